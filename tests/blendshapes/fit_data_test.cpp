@@ -228,6 +228,11 @@ TEST(FitData, DefaultTemplateFitOfEveryFaces68Photo) {
   const double n = static_cast<double>(photos.size());
   std::cout << "[fit-default] mean NME (worst): pose only " << sum[0] / n << " (" << worst[0] << "), + expressions " << sum[1] / n
             << " (" << worst[1] << "), + anthropometric " << sum[2] / n << " (" << worst[2] << ")\n";
+  // Regression guards, not targets: measured 0.0797 / 0.0720 / 0.0536 (README). Each richer
+  // shape space must keep covering real faces better than the one before.
+  EXPECT_LT(sum[2] / n, sum[1] / n);
+  EXPECT_LT(sum[1] / n, sum[0] / n);
+  EXPECT_LT(sum[2] / n, 0.06) << "mean NME with every shape";
 }
 
 }  // namespace
