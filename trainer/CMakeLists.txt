@@ -1,4 +1,6 @@
-# trainer: datasets, flip augmentation, GPA, PCA, profile training, evaluation.
+# trainer: datasets, flip augmentation, GPA, PCA, profile training, evaluation. Sources: every src/*.cpp.
+file(GLOB trainer_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 avateer_module(trainer
-  SOURCES src/import_ibug.cpp src/procrustes.cpp
-  PUBLIC_DEPS avateer::asm_core avateer::data_schema Eigen3::Eigen)
+  SOURCES ${trainer_sources}
+  PUBLIC_DEPS avateer::asm_core avateer::blendshapes avateer::data_schema Eigen3::Eigen opencv_core
+  PRIVATE_DEPS opencv_imgproc opencv_imgcodecs)

@@ -1,5 +1,7 @@
 # The ASM core: the model type and its search (no capture, no network), linked by trainer/ and
-# annotator/ too.
+# annotator/ too. Sources: every src/*.cpp.
+file(GLOB asm_core_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 avateer_module(asm_core
-  SOURCES src/similarity.cpp
-  PUBLIC_DEPS avateer::data_schema Eigen3::Eigen)
+  SOURCES ${asm_core_sources}
+  PUBLIC_DEPS avateer::data_schema Eigen3::Eigen opencv_core
+  PRIVATE_DEPS opencv_imgproc opencv_objdetect)

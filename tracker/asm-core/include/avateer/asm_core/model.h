@@ -1,0 +1,112 @@
+// avateer/asm_core/model.h — the Active Shape Model (Cootes et al. 1995, with the multi-resolution
+// search of Cootes, Taylor & Lanitis 1994): a point distribution model of the shape plus, for
+// every landmark at every pyramid level, a statistical model of the image around it.
+//
+// The model is a plain value. trainer/ makes it (train.h there), model_io.h reads and writes it
+// (the data-schema container, format "avateer.asm"), search.h fits it to an image.
+//
+// Coordinates (tested in tests/tracker):
+// - Image shapes: N x 2 matrices, row i = landmark i, pixels of the full-resolution image, x right,
+//   y DOWN, 0-based pixel centres (pixel (0, 0)'s centre is at (0, 0)).
+// - Model frame: the mean shape is centred (centroid 0), of unit RMS radius, y DOWN like the
+//   image (shapes are never flipped vertically anywhere in the ASM), upright faces upright.
+//   A shape vector is (x0, y0, x1, y1, ...): 2N values.
+// - An image shape is  similarity(mean + P b)  with b clamped to +-clamp_sigmas * sqrt(lambda).
+// - Pyramid level l is the grey image after cv::pyrDown l times; level 0 is full size. pyrDown's
+//   output pixel (x, y) is centred on input pixel (2x, 2y), so a point p at level 0 is at
+//   p / 2^l at level l, exactly, with 0-based pixel centres. Training and search both use it.
+//
+// Thread safety: value types.
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace avateer::asm_core {
+
+inline constexpr std::string_view kModelFormat = "avateer.asm";
+inline constexpr std::uint32_t kModelFormatVersion = 1;
+
+// The point distribution model.
+struct ShapeModel {
+  Eigen::VectorXd mean;          // 2N, model frame (see above)
+  Eigen::MatrixXd eigenvectors;  // 2N x M, orthonormal columns, in order of eigenvalue
+  Eigen::VectorXd eigenvalues;   // M, descending, > 0 (model-frame units squared)
+  double clamp_sigmas = 3.0;     // b_k is clamped to +-clamp_sigmas * sqrt(eigenvalues_k)
+
+  int landmark_count() const { return static_cast<int>(mean.size() / 2); }
+  int mode_count() const { return static_cast<int>(eigenvalues.size()); }
+  bool operator==(const ShapeModel&) const = default;
+};
+
+enum class ProfileKind : std::uint8_t {
+  kNormal1d = 1,   // normalised grey-level derivative profile along the landmark's normal
+  kPatch2d = 2,    // a 2D descriptor on a square grid around the landmark (interior points)
+};
+
+// The model of one landmark's image neighbourhood at one level: its mean descriptor and the
+// inverse of its regularised covariance, so the cost of a candidate descriptor g is the
+// Mahalanobis distance (g - mean)^T inv_covariance (g - mean).
+struct ProfileModel {
+  Eigen::VectorXd mean;             // D
+  Eigen::MatrixXd inv_covariance;   // D x D, symmetric positive definite
+  bool operator==(const ProfileModel&) const = default;
+};
+
+struct ProfileLevel {
+  int half_length = 4;         // 1D: samples each side of the landmark (profile of 2k+1); 2D: grid half-size
+  int search_half_range = 4;   // candidate offsets -r..r (1D along the normal; 2D in x and y) in level pixels
+  std::vector<ProfileKind> kinds;      // N, the descriptor each landmark uses at this level
+  std::vector<ProfileModel> profiles;  // N
+  bool operator==(const ProfileLevel&) const = default;
+};
+
+// Where the normal along which a landmark's 1D profile is sampled comes from.
+struct LandmarkInfo {
+  // Mirror partner of each landmark (itself on the midline): the flip map.
+  std::vector<int> mirror;                     // N
+  // The two landmarks whose difference is the local contour tangent (the normal is perpendicular
+  // to shape[next] - shape[prev]); -1 when the landmark has no contour (then model_normals is used).
+  std::vector<std::array<int, 2>> neighbours;  // N
+  // A fixed unit normal in the model frame for landmarks without contour neighbours (dense
+  // templates: from the template topology), rotated with the shape's similarity at search time.
+  Eigen::MatrixX2d model_normals;              // N x 2 (zero rows where neighbours are used)
+  Eigen::VectorXd weights;                     // N, > 0: weight of each landmark in the shape fit
+  bool operator==(const LandmarkInfo&) const = default;
+};
+
+// How a face box (from the detector, search.h) places the mean shape: the mean's centroid at
+// box centre + (dx, dy) * box width, its RMS radius = scale * box width.
+struct BoxPlacement {
+  std::string detector = "haarcascade_frontalface_alt2";   // the cascade the statistics are for
+  double dx = 0, dy = 0, scale = 0.3;
+  bool operator==(const BoxPlacement&) const = default;
+};
+
+// A dense model's template.
+struct TemplateLink {
+  std::string id;               // manifest id
+  std::string manifest_sha256;  // lower-case hex of the manifest file's bytes at training time
+  bool operator==(const TemplateLink&) const = default;
+};
+
+struct AsmModel {
+  ShapeModel shape;
+  std::vector<ProfileLevel> levels;    // levels[l] for pyramid level l; levels[0] is full size
+  LandmarkInfo landmarks;
+  BoxPlacement box;
+  std::optional<TemplateLink> template_link;   // set for dense models
+  // The 68-point correspondence: ibug68[k] = the landmark that is iBUG point k (0-based, 300-W
+  // order). For a 68-point model, 0..67.
+  std::vector<int> ibug68;
+  std::string training_options_json;   // the options the model was trained with, as JSON
+
+  int landmark_count() const { return shape.landmark_count(); }
+  bool operator==(const AsmModel&) const = default;
+};
+
+}  // namespace avateer::asm_core
