@@ -1,5 +1,7 @@
 // avateer-template: makes and inspects face templates.
 //   avateer-template generate OUT.glb                 the default template: OUT.glb + OUT.manifest.json
+//   avateer-template generate OUT.glb --from MESH_OR_MANIFEST [--mesh FILE]
+//                                                     that template with the generated blendshape set
 //   avateer-template inspect MESH_OR_MANIFEST [--json]
 //   avateer-template preview MESH_OR_MANIFEST OUT.png [--pose YAW,PITCH,ROLL] [--weights NAME=VALUE ...]
 // Wherever a template is asked for, a manifest or a mesh (.glb/.gltf/.obj) is accepted; a mesh
@@ -11,6 +13,7 @@
 #include <iostream>
 #include <opencv2/imgcodecs.hpp>
 
+#include "avateer/blendshapes/auto_blendshapes.h"
 #include "avateer/blendshapes/default_template.h"
 #include "avateer/blendshapes/symmetry.h"
 #include "avateer/blendshapes/template_io.h"
@@ -50,8 +53,21 @@ Result<face::FaceTemplate> load(const std::string& path, const std::string& mesh
   return face::load_template(path, o);
 }
 
-int generate(const fs::path& out) {
-  const face::FaceTemplate t = face::generate_default_template();
+// Exit codes: 0 done, 1 an input or output failed, 2 a malformed argument, 3 no OpenGL context.
+int generate_template(const fs::path& out, const std::string& from, const std::string& mesh) {
+  face::FaceTemplate t;
+  if (from.empty()) {
+    t = face::generate_default_template();
+  } else {
+    auto base = load(from, mesh);
+    if (!base) return fail(base.error());
+    auto shaped = face::generate_blendshapes(*base);
+    if (!shaped) {
+      std::cerr << "avateer-template: " << from << ": " << shaped.error().message() << "\n";
+      return 1;
+    }
+    t = std::move(shaped).value();
+  }
   if (Status s = face::save_template(t, out); !s) return fail(s.error());
   std::cout << "wrote " << out.string() << " and " << schema::manifest_path_for_mesh(out).string() << ": " << t.vertex_count()
             << " vertices, " << t.triangles.rows() << " triangles, " << t.manifest.blendshapes.size() << " blendshapes\n";
@@ -67,9 +83,11 @@ int inspect(const face::FaceTemplate& t, bool json) {
   int paired = 0;
   for (const auto& m : map) paired += m.has_value();
   const double ratio = n > 0 ? static_cast<double>(paired) / n : 0;
-  double residual = sym ? sym->residual : -1;
-  if (sym && !t.manifest.symmetry.empty()) {
-    residual = map_residual(t.neutral, t.manifest.symmetry, sym->plane_normal, sym->plane_offset);
+  // No residual without a mirror plane or without a pair (null in JSON, "n/a" in text).
+  std::optional<double> residual;
+  if (sym && paired > 0) {
+    residual = t.manifest.symmetry.empty() ? sym->residual
+                                           : map_residual(t.neutral, t.manifest.symmetry, sym->plane_normal, sym->plane_offset);
   }
   nlohmann::ordered_json shapes = nlohmann::ordered_json::object();
   for (const char* g : {"anthropometric", "expression", "fap", "caricature"}) shapes[g] = nlohmann::ordered_json::array();
@@ -84,7 +102,7 @@ int inspect(const face::FaceTemplate& t, bool json) {
     j["units"] = t.manifest.units;
     j["groups"] = groups;
     j["symmetric_pairs_ratio"] = ratio;
-    j["symmetry_residual"] = residual;
+    j["symmetry_residual"] = residual ? nlohmann::ordered_json(*residual) : nlohmann::ordered_json(nullptr);
     j["ibug68"] = !t.manifest.ibug68.empty();
     j["chin_anchor"] = t.manifest.chin_anchor ? nlohmann::ordered_json(*t.manifest.chin_anchor) : nlohmann::ordered_json(nullptr);
     j["blendshapes"] = shapes;
@@ -95,8 +113,12 @@ int inspect(const face::FaceTemplate& t, bool json) {
             << t.manifest.units << "\n";
   std::cout << "groups (" << groups.size() << "):";
   for (const auto& [name, count] : groups.items()) std::cout << " " << name << "(" << count << ")";
-  std::cout << "\nsymmetry: " << paired << " of " << n << " vertices paired (" << ratio * 100 << "%), residual "
-            << residual * 100 << "% of face width\n";
+  std::cout << "\nsymmetry: " << paired << " of " << n << " vertices paired (" << ratio * 100 << "%), residual ";
+  if (residual) {
+    std::cout << *residual * 100 << "% of face width\n";
+  } else {
+    std::cout << "n/a\n";
+  }
   std::cout << "68-point map: " << (t.manifest.ibug68.empty() ? "none" : "yes") << ", chin anchor: "
             << (t.manifest.chin_anchor ? std::to_string(*t.manifest.chin_anchor) : "none") << "\n";
   for (const auto& [group, names] : shapes.items()) {
@@ -135,6 +157,10 @@ int preview(const face::FaceTemplate& t, const fs::path& out, const std::string&
     o.weights[w.substr(0, eq)] = v;
   }
   auto image = apps::render_preview(t, o);
+  if (!image && image.error().kind() == ErrorKind::kUnsupported) {
+    std::cerr << "avateer-template: no OpenGL context: " << image.error().message() << "\n";
+    return 3;
+  }
   if (!image) return fail(image.error());
   std::vector<unsigned char> png;
   cv::imencode(".png", *image, png);
@@ -148,12 +174,14 @@ int preview(const face::FaceTemplate& t, const fs::path& out, const std::string&
 int main(int argc, char** argv) {
   CLI::App app{"avateer-template: make and inspect face templates"};
   app.require_subcommand(1);
-  std::string out, path, mesh, pose, png;
+  std::string out, path, mesh, pose, png, from;
   bool json = false, wireframe = false;
   int size = 512;
   std::vector<std::string> weights;
-  auto* gen = app.add_subcommand("generate", "Write the default template: OUT.glb and OUT.manifest.json");
+  auto* gen = app.add_subcommand("generate", "Write the default template (or, --from, another with generated blendshapes): OUT.glb and OUT.manifest.json");
   gen->add_option("out", out, "The .glb to write")->required();
+  gen->add_option("--from", from, "A template with semantic groups (manifest or mesh): add the generated shape set to it");
+  gen->add_option("--mesh", mesh, "With --from: the mesh of the given manifest, when it is not where the manifest says");
   auto* ins = app.add_subcommand("inspect", "Vertices, groups, symmetry and blendshapes of a template");
   ins->add_option("template", path, "A manifest or a mesh (.glb, .gltf, .obj)")->required();
   ins->add_option("--mesh", mesh, "The mesh of the given manifest, when it is not where the manifest says");
@@ -168,7 +196,7 @@ int main(int argc, char** argv) {
   pre->add_flag("--wireframe", wireframe, "Draw the triangle edges too");
   CLI11_PARSE(app, argc, argv);
 
-  if (*gen) return generate(out);
+  if (*gen) return generate_template(out, from, mesh);
   auto t = load(path, mesh);
   if (!t) return fail(t.error());
   if (*ins) return inspect(*t, json);

@@ -1,0 +1,23 @@
+# The programs in apps/, run as a user runs them: the real binary ($<TARGET_FILE:...>), its exit
+# status, stdout, stderr and the files it writes.
+add_library(avateer_test_run_program STATIC run_program.cpp)
+target_include_directories(avateer_test_run_program PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+
+# avateer-template: generate / inspect / argument checks (unit), the MediaPipe mesh (data),
+# preview images (gl).
+set(template_bin AVATEER_TEMPLATE_BIN="$<TARGET_FILE:avateer-template>")
+avateer_test(app_template LABELS unit
+  SOURCES template_cli_test.cpp
+  LIBS avateer_test_run_program nlohmann_json::nlohmann_json)
+avateer_test(app_template_data LABELS data
+  SOURCES template_data_test.cpp
+  LIBS avateer_test_run_program nlohmann_json::nlohmann_json)
+avateer_test(app_template_gl LABELS gl
+  SOURCES template_preview_test.cpp
+  LIBS avateer_test_run_program opencv_core opencv_imgcodecs)
+foreach(t app_template app_template_data app_template_gl)
+  if(TARGET test_${t})  # the sanitizer build registers no gl tests
+    target_compile_definitions(test_${t} PRIVATE ${template_bin})
+    add_dependencies(test_${t} avateer-template)
+  endif()
+endforeach()
