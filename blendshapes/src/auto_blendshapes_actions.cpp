@@ -38,14 +38,6 @@ std::vector<std::string> named(std::initializer_list<std::string_view> left, Sid
   for (std::string_view g : left) out.push_back(named(g, side));
   return out;
 }
-std::vector<std::string> both(std::initializer_list<std::string_view> left) {
-  std::vector<std::string> out;
-  for (std::string_view g : left) {
-    out.push_back(s(g));
-    if (mirror_group_name(g) != g) out.push_back(mirror_group_name(g));
-  }
-  return out;
-}
 
 double lip_profile(const Face& f, double x) {
   const double x0 = f.mouth_corner[1].x(), x1 = f.mouth_corner[0].x();
@@ -194,7 +186,7 @@ Field au23(const Face& f, Side) {
   }
   Field corners = Field::Zero(f.n, 3);
   for (Side side : kSides) corners += radial(f, f.mouth_corner[index(side)], 0.4 * f.mouth_width, f.scale * V3(-outward(side) * 0.04, 0, 0));
-  return d + tapered(f, corners, both({groups::kMouth, groups::kUpperLip, groups::kLowerLip}), 0.1);
+  return d + tapered(f, corners, both_sides({groups::kMouth, groups::kUpperLip, groups::kLowerLip}), 0.1);
 }
 
 // --- Lip corners: a radial move at the outer corner, smaller than the mouth so the other corner stays ---
@@ -282,7 +274,7 @@ Field au27(const Face& f, Side) {
   Field corners = Field::Zero(f.n, 3);
   for (Side side : kSides) corners += radial(f, f.mouth_corner[index(side)], 0.5 * f.mouth_width, f.scale * V3(-outward(side) * 0.05, -0.02, 0));
   return jaw_rotation(f, kMouthStretch, 0.25) + lip_margins(f, true, [&](int) -> V3 { return V3(0, 0.03, 0) * f.scale; }) +
-         tapered(f, corners, both({groups::kMouth, groups::kUpperLip, groups::kLowerLip, groups::kLeftCheek}), 0.12);
+         tapered(f, corners, both_sides({groups::kMouth, groups::kUpperLip, groups::kLowerLip, groups::kLeftCheek}), 0.12);
 }
 
 }  // namespace
@@ -310,8 +302,8 @@ std::vector<Spec> action_unit_specs() {
       {"AU23", e, false, lips, au23},
       {"AU25", e, false, lips, au25},
       {"AU26", e, false, {s(groups::kJaw), s(groups::kLowerLip), s(groups::kChin), s(groups::kMouth)}, au26},
-      {"AU27", e, false, both({groups::kJaw, groups::kLowerLip, groups::kChin, groups::kMouth, groups::kUpperLip, groups::kLeftCheek}), au27},
-      {"AU43", e, false, both({groups::kLeftUpperLid, groups::kLeftLowerLid, groups::kLeftEye}), au43},
+      {"AU27", e, false, both_sides({groups::kJaw, groups::kLowerLip, groups::kChin, groups::kMouth, groups::kUpperLip, groups::kLeftCheek}), au27},
+      {"AU43", e, false, both_sides({groups::kLeftUpperLid, groups::kLeftLowerLid, groups::kLeftEye}), au43},
       {"AU45", e, true, eye, au45},
   };
 }

@@ -188,6 +188,15 @@ std::string mirror_group_name(std::string_view name) {
   return std::string(name);
 }
 
+std::vector<std::string> both_sides(std::initializer_list<std::string_view> left) {
+  std::vector<std::string> out;
+  for (std::string_view g : left) {
+    out.emplace_back(g);
+    if (mirror_group_name(g) != g) out.push_back(mirror_group_name(g));
+  }
+  return out;
+}
+
 Mask Face::region(const std::vector<std::string>& names) const {
   Mask m(n, 0);
   for (const std::string& name : names) {

@@ -21,14 +21,6 @@ constexpr double kEyeSize = 0.15;        // scale of the eye region about its ce
 constexpr double kTaper = 0.1;           // region edge taper width, in L
 
 std::string s(std::string_view v) { return std::string(v); }
-std::vector<std::string> both(std::initializer_list<std::string_view> left) {
-  std::vector<std::string> out;
-  for (std::string_view g : left) {
-    out.push_back(s(g));
-    if (mirror_group_name(g) != g) out.push_back(mirror_group_name(g));
-  }
-  return out;
-}
 
 // The eye region of one side: the eye group and its lids; weight 1 at the lid margins.
 Mask eye_region(const Face& f, Side side) {
@@ -101,12 +93,12 @@ Field eye_height(const Face& f, Side) {
 Field nose_width(const Face& f, Side) {
   Field d = Field::Zero(f.n, 3);
   for (Side side : kSides) d += radial(f, f.nose_wing[index(side)], 0.35 * f.scale, V3(outward(side) * 0.06 * f.scale, 0, 0));
-  scale_rows(d, f.taper(f.region(both({groups::kNose, groups::kLeftCheek, groups::kUpperLip})), kTaper * f.scale));
+  scale_rows(d, f.taper(f.region(both_sides({groups::kNose, groups::kLeftCheek, groups::kUpperLip})), kTaper * f.scale));
   return d;
 }
 Field nose_length(const Face& f, Side) {
   Field d = radial(f, (f.nose_tip + f.nose_base) / 2, 0.5 * f.scale, V3(0, -0.07 * f.scale, 0.005 * f.scale));
-  scale_rows(d, f.taper(f.region(both({groups::kNose, groups::kUpperLip})), kTaper * f.scale));
+  scale_rows(d, f.taper(f.region(both_sides({groups::kNose, groups::kUpperLip})), kTaper * f.scale));
   return d;
 }
 Field nose_bridge(const Face& f, Side) {
@@ -118,13 +110,13 @@ Field nose_bridge(const Face& f, Side) {
 Field mouth_width(const Face& f, Side) {
   Field d = Field::Zero(f.n, 3);
   for (Side side : kSides) d += radial(f, f.mouth_corner[index(side)], 0.6 * f.mouth_width, V3(outward(side) * 0.07 * f.scale, 0, 0));
-  scale_rows(d, f.taper(f.region(both({groups::kMouth, groups::kUpperLip, groups::kLowerLip, groups::kLeftCheek})), 0.12 * f.scale));
+  scale_rows(d, f.taper(f.region(both_sides({groups::kMouth, groups::kUpperLip, groups::kLowerLip, groups::kLeftCheek})), 0.12 * f.scale));
   return d;
 }
 Field mouth_height(const Face& f, Side) {
   std::vector<int> margin = f.mouth.upper;
   margin.insert(margin.end(), f.mouth.lower.begin(), f.mouth.lower.end());
-  const Weights1 w = f.margin_weight(margin, f.region(both({groups::kMouth, groups::kUpperLip, groups::kLowerLip})));
+  const Weights1 w = f.margin_weight(margin, f.region(both_sides({groups::kMouth, groups::kUpperLip, groups::kLowerLip})));
   Field d = Field::Zero(f.n, 3);
   for (int i = 0; i < f.n; ++i) d(i, 1) = 0.05 * f.scale * w[i];
   return d;
@@ -153,18 +145,18 @@ Field lip_thickness(const Face& f, Side) {
 Field jaw_width(const Face& f, Side) {
   Field d = Field::Zero(f.n, 3);
   for (Side side : kSides) d += radial(f, f.gonion[index(side)], 0.7 * f.scale, V3(outward(side) * 0.06 * f.scale, 0, 0));
-  scale_rows(d, f.taper(f.region(both({groups::kJaw, groups::kChin, groups::kLeftCheek})), 0.12 * f.scale));
+  scale_rows(d, f.taper(f.region(both_sides({groups::kJaw, groups::kChin, groups::kLeftCheek})), 0.12 * f.scale));
   return d;
 }
 Field brow_height(const Face& f, Side) {
   Field d = Field::Zero(f.n, 3);
   for (Side side : kSides) d += radial(f, f.brow_centre[index(side)], 0.65 * f.scale, V3(0, 0.05 * f.scale, 0), 1.8);
-  scale_rows(d, f.taper(f.region(both({groups::kLeftBrow, groups::kForehead, groups::kLeftUpperLid, groups::kLeftEye})), kTaper * f.scale));
+  scale_rows(d, f.taper(f.region(both_sides({groups::kLeftBrow, groups::kForehead, groups::kLeftUpperLid, groups::kLeftEye})), kTaper * f.scale));
   return d;
 }
 Field chin_length(const Face& f, Side) {
   Field d = radial(f, f.chin, 0.6 * f.scale, V3(0, -0.05 * f.scale, 0.01 * f.scale));
-  scale_rows(d, f.taper(f.region(both({groups::kChin, groups::kJaw})), 0.15 * f.scale));
+  scale_rows(d, f.taper(f.region(both_sides({groups::kChin, groups::kJaw})), 0.15 * f.scale));
   return d;
 }
 
@@ -172,22 +164,22 @@ Field chin_length(const Face& f, Side) {
 
 std::vector<Spec> anthropometric_specs() {
   const G a = G::kAnthropometric;
-  auto eyes_region = both({groups::kLeftEye, groups::kLeftUpperLid, groups::kLeftLowerLid});
+  auto eyes_region = both_sides({groups::kLeftEye, groups::kLeftUpperLid, groups::kLeftLowerLid});
   return {
       {"face_width", a, false, {s(groups::kFace)}, face_width},
       {"face_height", a, false, {s(groups::kFace)}, face_height},
       {"eye_size", a, false, eyes_region, eye_size},
       {"eye_spacing", a, false, eyes_region, eye_spacing},
       {"eye_height", a, false, eyes_region, eye_height},
-      {"nose_width", a, false, both({groups::kNose, groups::kLeftCheek, groups::kUpperLip}), nose_width},
-      {"nose_length", a, false, both({groups::kNose, groups::kUpperLip}), nose_length},
+      {"nose_width", a, false, both_sides({groups::kNose, groups::kLeftCheek, groups::kUpperLip}), nose_width},
+      {"nose_length", a, false, both_sides({groups::kNose, groups::kUpperLip}), nose_length},
       {"nose_bridge", a, false, {s(groups::kNose)}, nose_bridge},
-      {"mouth_width", a, false, both({groups::kMouth, groups::kUpperLip, groups::kLowerLip, groups::kLeftCheek}), mouth_width},
-      {"mouth_height", a, false, both({groups::kMouth, groups::kUpperLip, groups::kLowerLip}), mouth_height},
-      {"lip_thickness", a, false, both({groups::kUpperLip, groups::kLowerLip}), lip_thickness},
-      {"jaw_width", a, false, both({groups::kJaw, groups::kChin, groups::kLeftCheek}), jaw_width},
-      {"brow_height", a, false, both({groups::kLeftBrow, groups::kForehead, groups::kLeftUpperLid, groups::kLeftEye}), brow_height},
-      {"chin_length", a, false, both({groups::kChin, groups::kJaw}), chin_length},
+      {"mouth_width", a, false, both_sides({groups::kMouth, groups::kUpperLip, groups::kLowerLip, groups::kLeftCheek}), mouth_width},
+      {"mouth_height", a, false, both_sides({groups::kMouth, groups::kUpperLip, groups::kLowerLip}), mouth_height},
+      {"lip_thickness", a, false, both_sides({groups::kUpperLip, groups::kLowerLip}), lip_thickness},
+      {"jaw_width", a, false, both_sides({groups::kJaw, groups::kChin, groups::kLeftCheek}), jaw_width},
+      {"brow_height", a, false, both_sides({groups::kLeftBrow, groups::kForehead, groups::kLeftUpperLid, groups::kLeftEye}), brow_height},
+      {"chin_length", a, false, both_sides({groups::kChin, groups::kJaw}), chin_length},
   };
 }
 

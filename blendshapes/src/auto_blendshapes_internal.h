@@ -7,6 +7,7 @@
 
 #include <Eigen/Core>
 #include <functional>
+#include <initializer_list>
 #include <map>
 #include <string>
 #include <string_view>
@@ -28,6 +29,8 @@ inline int index(Side s) { return s == Side::kLeft ? 0 : 1; }
 inline double outward(Side s) { return s == Side::kLeft ? 1.0 : -1.0; }  // +x on the left
 // "left_eye" <-> "right_eye"; other names unchanged.
 std::string mirror_group_name(std::string_view name);
+// Each group named for the face's left, and its mirror when it has one (a region on both sides).
+std::vector<std::string> both_sides(std::initializer_list<std::string_view> left);
 
 // An opening of the mesh (an eye, the mouth): its margin vertices above and below, each sorted by
 // x, and its two ends (the corners where the margins meet), ends[0] at smaller x.

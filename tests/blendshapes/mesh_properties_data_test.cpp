@@ -30,6 +30,18 @@ namespace {
 
 enum class Mesh { kDefault, kMediapipe, kRobot };
 
+// The annotation of a posed face: its landmarks and visibility, and the state that posed it.
+schema::AnnotatedFace annotated(const PosedFace& posed, const FaceState& state) {
+  schema::AnnotatedFace face;
+  face.landmarks = posed.landmarks;
+  face.visible = posed.visible;
+  face.pose = state.pose;
+  face.camera = state.camera;
+  face.weights = state.weights;
+  face.offsets = state.offsets;
+  return face;
+}
+
 std::string mesh_name(const ::testing::TestParamInfo<Mesh>& info) {
   switch (info.param) {
     case Mesh::kDefault: return "DefaultTemplate";
@@ -203,13 +215,7 @@ TEST_P(MeshProperties, FlipTwiceIsTheIdentity) {
     for (int v : edited) state.offsets.push_back({v, Eigen::Vector3d(0.01, -0.02, 0.005) * size_});
     auto posed = pose_face(t_, state);
     ASSERT_TRUE(posed) << posed.error().message();
-    schema::AnnotatedFace face;
-    face.landmarks = posed->landmarks;
-    face.visible = posed->visible;
-    face.pose = state.pose;
-    face.camera = state.camera;
-    face.weights = state.weights;
-    face.offsets = state.offsets;
+    const schema::AnnotatedFace face = annotated(*posed, state);
     auto once = flip_face(face, t_.manifest.symmetry, kWidth, {"a.avateer.json", 0});
     ASSERT_TRUE(once) << once.error().message();
     EXPECT_FALSE(once->landmarks.isApprox(face.landmarks)) << "a flip changes the face";
@@ -233,13 +239,7 @@ TEST_P(MeshProperties, FlippedStatePosesToTheFlippedLandmarks) {
   state.offsets = {{t_.manifest.chin_anchor.value_or(0), Eigen::Vector3d(0.01, 0, 0) * size_}};
   auto posed = pose_face(t_, state);
   ASSERT_TRUE(posed) << posed.error().message();
-  schema::AnnotatedFace face;
-  face.landmarks = posed->landmarks;
-  face.visible = posed->visible;
-  face.pose = state.pose;
-  face.camera = state.camera;
-  face.weights = state.weights;
-  face.offsets = state.offsets;
+  const schema::AnnotatedFace face = annotated(*posed, state);
   auto flipped = flip_face(face, t_.manifest.symmetry, kWidth, {"a.avateer.json", 0});
   ASSERT_TRUE(flipped) << flipped.error().message();
   FaceState mirrored{flipped->pose, flipped->camera, flipped->weights, flipped->offsets};
