@@ -31,7 +31,9 @@
 #include <vector>
 
 #include "avateer/blendshapes/default_template.h"
+#include "avateer/blendshapes/fit_annotation.h"
 #include "avateer/blendshapes/fit_sparse.h"
+#include "avateer/blendshapes/projection.h"
 #include "avateer/blendshapes/reconstruct_face.h"
 #include "avateer/data_schema/ibug_pts.h"
 #include "testing.h"
@@ -233,6 +235,39 @@ TEST(FitData, DefaultTemplateFitOfEveryFaces68Photo) {
   EXPECT_LT(sum[2] / n, sum[1] / n);
   EXPECT_LT(sum[1] / n, sum[0] / n);
   EXPECT_LT(sum[2] / n, 0.06) << "mean NME with every shape";
+}
+
+// The dense annotation of each photo from its 68 points (fit_annotation.h): the 68 vertices land
+// on the ground truth, the other 1,318 follow smoothly, and the annotation is valid.
+TEST(FitData, DenseAnnotationOfEveryFaces68PhotoLandsOnItsPoints) {
+  AVATEER_REQUIRE_DATA(root, "faces68");
+  const std::vector<Photo> photos = load_photos(root);
+  const FaceTemplate t = generate_default_template();
+  double fit_sum = 0;
+  for (const Photo& photo : photos) {
+    SCOPED_TRACE(photo.name);
+    auto f = fit_annotation(t, ibug68_points(t, photo.points).value(), photo.width, photo.height);
+    ASSERT_TRUE(f) << f.error().message();
+    const double iod = (photo.points.row(36) - photo.points.row(45)).norm();
+    EXPECT_LT(f->landed_rms_px, 1e-6 * iod);
+    EXPECT_EQ(f->face.landmarks.rows(), t.vertex_count());
+    EXPECT_TRUE(f->face.landmarks.allFinite());
+    EXPECT_EQ(f->face.origin, schema::AnnotationOrigin::kAutoFit);
+    // Smooth: no vertex moves by more than the largest point correction plus a margin.
+    const double largest = f->stages.back().residuals_px.maxCoeff();
+    const Eigen::MatrixX3d fitted = evaluate_shape(t, f->face.weights).value();
+    const Projection before = project(fitted, f->face.pose, f->face.camera);
+    const double moved = (f->face.landmarks - before.pixels).rowwise().norm().maxCoeff();
+    EXPECT_LT(moved, 2.0 * largest + 1.0) << "largest point residual " << largest << " px";
+    int visible = 0;
+    for (bool v : f->face.visible) visible += v;
+    EXPECT_GT(visible, t.vertex_count() / 3);
+    fit_sum += f->fit_rms_px / iod;
+    std::cout << "[dense] " << std::left << std::setw(20) << photo.name << " fit NME " << f->fit_rms_px / iod << "  landed "
+              << f->landed_rms_px << " px, " << f->face.offsets.size() << " offsets, largest move " << moved << " px, visible "
+              << visible << "\n";
+  }
+  std::cout << "[dense] mean fit NME before landing " << fit_sum / photos.size() << "\n";
 }
 
 }  // namespace

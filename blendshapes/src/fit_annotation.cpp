@@ -1,0 +1,170 @@
+// fit_annotation (fit_annotation.h): staged fit_sparse, then the thin-plate-spline landing.
+#include "avateer/blendshapes/fit_annotation.h"
+
+#include <Eigen/Dense>
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <string>
+
+#include "avateer/blendshapes/posing.h"
+#include "avateer/blendshapes/projection.h"
+
+namespace avateer::face {
+namespace {
+
+Error invalid(const std::string& field, const std::string& what) { return Error(ErrorKind::kInvalid, "fit_annotation", field, what); }
+
+// The thin-plate spline kernel U(r) = r^2 log r (0 at r = 0), of the squared distance.
+double tps_kernel(double r2) { return r2 > 0 ? 0.5 * r2 * std::log(r2) : 0.0; }
+
+// A 2D -> 2D thin-plate spline through (centres_j -> values_j), coordinates divided by `unit`.
+struct Spline {
+  Eigen::MatrixX2d centres;   // K x 2, in units
+  Eigen::MatrixX2d w;         // K x 2 kernel weights
+  Eigen::Matrix<double, 3, 2> a;   // affine part: [1 x y] a
+  double unit = 1;
+
+  Eigen::RowVector2d operator()(const Eigen::RowVector2d& p_px) const {
+    const Eigen::RowVector2d p = p_px / unit;
+    Eigen::RowVector2d v = a.row(0) + p.x() * a.row(1) + p.y() * a.row(2);
+    for (Eigen::Index j = 0; j < centres.rows(); ++j) v += tps_kernel((centres.row(j) - p).squaredNorm()) * w.row(j);
+    return v;
+  }
+};
+
+Result<Spline> fit_spline(const Eigen::MatrixX2d& centres_px, const Eigen::MatrixX2d& values, double unit, double smoothing_px2) {
+  const Eigen::Index k = centres_px.rows();
+  if (k < 3) return invalid("points", "the landing spline needs at least 3 distinct points, found " + std::to_string(k));
+  Spline s;
+  s.unit = unit;
+  s.centres = centres_px / unit;
+  Eigen::MatrixXd m = Eigen::MatrixXd::Zero(k + 3, k + 3);
+  for (Eigen::Index i = 0; i < k; ++i) {
+    for (Eigen::Index j = 0; j < k; ++j) m(i, j) = tps_kernel((s.centres.row(i) - s.centres.row(j)).squaredNorm());
+    m(i, i) += smoothing_px2 / (unit * unit);
+    m(i, k) = 1;
+    m(i, k + 1) = s.centres(i, 0);
+    m(i, k + 2) = s.centres(i, 1);
+    m(k, i) = 1;
+    m(k + 1, i) = s.centres(i, 0);
+    m(k + 2, i) = s.centres(i, 1);
+  }
+  Eigen::MatrixX2d rhs = Eigen::MatrixX2d::Zero(k + 3, 2);
+  rhs.topRows(k) = values;
+  const Eigen::FullPivLU<Eigen::MatrixXd> lu(m);
+  if (lu.rank() < k + 3) return invalid("points", "the landing spline is singular: the points lie on one line");
+  const Eigen::MatrixX2d x = lu.solve(rhs);
+  s.w = x.topRows(k);
+  s.a = x.bottomRows(3);
+  return s;
+}
+
+FitOptions stage_options(const FitAnnotationOptions& o) {
+  FitOptions f;
+  f.prior.strength_px = o.prior_strength_px;
+  return f;
+}
+
+}  // namespace
+
+Result<FittedAnnotation> fit_annotation(const FaceTemplate& t, const std::vector<SparsePoint>& points, int width, int height,
+                                        const FitAnnotationOptions& options) {
+  if (width < 1) return invalid("width", "expected >= 1 pixel, found " + std::to_string(width));
+  if (height < 1) return invalid("height", "expected >= 1 pixel, found " + std::to_string(height));
+  if (!(options.prior_strength_px >= 0) || !std::isfinite(options.prior_strength_px)) {
+    return invalid("options.prior_strength_px", "expected a finite value >= 0");
+  }
+  if (!(options.falloff > 0) || !std::isfinite(options.falloff)) return invalid("options.falloff", "expected a finite value > 0");
+  if (!(options.spline_smoothing >= 0) || !std::isfinite(options.spline_smoothing)) {
+    return invalid("options.spline_smoothing", "expected a finite value >= 0");
+  }
+  schema::Camera cam;
+  if (options.camera) {
+    cam = *options.camera;
+  } else {
+    cam.model = schema::CameraModel::kPinhole;
+    cam.focal_px = std::max(width, height);
+    cam.principal_px = {(width - 1) / 2.0, (height - 1) / 2.0};
+  }
+
+  // Step 2: the staged fit.
+  FittedAnnotation out;
+  FitOptions o = stage_options(options);
+  std::vector<std::vector<schema::BlendshapeGroup>> stages = {{}};
+  if (options.expressions) stages.push_back({schema::BlendshapeGroup::kExpression});
+  if (options.anthropometric) {
+    auto last = stages.back();
+    last.push_back(schema::BlendshapeGroup::kAnthropometric);
+    stages.push_back(last);
+  }
+  for (const auto& groups : stages) {
+    o.groups = groups;
+    auto r = fit_sparse(t, points, cam, o);
+    if (!r) return r.error();
+    o.initial_pose = r->pose;
+    o.initial_weights = r->weights;
+    out.stages.push_back(std::move(r).value());
+  }
+  const FitResult& fit = out.stages.back();
+  out.fit_rms_px = fit.rms_px;
+
+  FaceState state;
+  state.pose = fit.pose;
+  state.camera = fit.camera;
+  state.weights = fit.weights;
+
+  // Step 3: the landing, one spline centre per distinct vertex (repeated vertices: mean target).
+  if (options.land_points) {
+    std::map<int, std::pair<Eigen::RowVector2d, int>> target;
+    for (const SparsePoint& p : points) {
+      auto& [sum, count] = target.try_emplace(p.vertex, Eigen::RowVector2d::Zero(), 0).first->second;
+      sum += p.pixel.transpose();
+      ++count;
+    }
+    auto shape = evaluate_shape(t, state.weights);
+    if (!shape) return shape.error();
+    const Eigen::MatrixX3d cam_points = to_camera(*shape, state.pose);
+    const Projection projected = project(cam_points, state.camera);
+    Eigen::MatrixX2d centres(static_cast<Eigen::Index>(target.size()), 2), residuals(centres.rows(), 2);
+    Eigen::Index j = 0;
+    for (const auto& [v, sum_count] : target) {
+      centres.row(j) = projected.pixels.row(v);
+      residuals.row(j) = sum_count.first / sum_count.second - projected.pixels.row(v);
+      ++j;
+    }
+    auto spline = fit_spline(centres, residuals, std::max(width, height), options.spline_smoothing);
+    if (!spline) return spline.error();
+    // Beyond the points (forehead, ears) a thin-plate spline extrapolates without bound: fade it
+    // with the distance to the nearest point, exp(-(d / falloff)^2), 1 at every point.
+    const double falloff = options.falloff * (centres.colwise().maxCoeff() - centres.colwise().minCoeff()).norm();
+    const Eigen::Matrix3d r_inv = state.pose.rotation.toRotationMatrix().transpose();
+    const bool pinhole = state.camera.model == schema::CameraModel::kPinhole;
+    for (int i = 0; i < t.vertex_count(); ++i) {
+      const double nearest2 = (centres.rowwise() - projected.pixels.row(i)).rowwise().squaredNorm().minCoeff();
+      const Eigen::RowVector2d d_px = (*spline)(projected.pixels.row(i)) * std::exp(-nearest2 / (falloff * falloff));
+      const double depth = pinhole ? std::max(std::abs(cam_points(i, 2)), 1e-12) : 1.0;
+      const Eigen::Vector3d d_cam(d_px.x() * depth / state.camera.focal_px, -d_px.y() * depth / state.camera.focal_px, 0.0);
+      const Eigen::Vector3d delta = r_inv * d_cam / state.pose.scale;
+      if (delta.squaredNorm() > 0) state.offsets.push_back({i, delta});
+    }
+  }
+
+  // Step 4.
+  auto posed = pose_face(t, state);
+  if (!posed) return posed.error();
+  out.face.landmarks = posed->landmarks;
+  out.face.visible = posed->visible;
+  out.face.pose = state.pose;
+  out.face.camera = state.camera;
+  out.face.weights = state.weights;
+  out.face.offsets = std::move(state.offsets);
+  out.face.origin = schema::AnnotationOrigin::kAutoFit;
+  double sum = 0;
+  for (const SparsePoint& p : points) sum += (posed->landmarks.row(p.vertex) - p.pixel.transpose()).squaredNorm();
+  out.landed_rms_px = std::sqrt(sum / static_cast<double>(points.size()));
+  return out;
+}
+
+}  // namespace avateer::face
