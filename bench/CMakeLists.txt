@@ -12,3 +12,12 @@ endfunction()
 avateer_bench(wire SOURCES wire_bench.cpp LIBS avateer::data_schema flatbuffers::flatbuffers)
 target_include_directories(bench_wire PRIVATE ${CMAKE_SOURCE_DIR}/tests/data-schema ${CMAKE_BINARY_DIR}/data-schema/generated)
 add_dependencies(bench_wire avateer_wire_headers)
+
+# dlib, the 68-point peer (libdlib-dev's CMake config; dlib is included by dlib_peer.cpp only).
+# bench_dlib_peer times dlib on ../shared/data/faces68; bench_dlib_peer --folds 7 cross-validates
+# dlib's trainer there through trainer/evaluation.h.
+find_package(dlib REQUIRED)
+avateer_bench(dlib_peer
+  SOURCES dlib_peer_bench.cpp dlib_peer.cpp dlib_peer_faces.cpp dlib_peer_folds.cpp
+  LIBS avateer::trainer dlib::dlib opencv_imgproc opencv_imgcodecs)
+target_compile_definitions(bench_dlib_peer PRIVATE AVATEER_DEFAULT_SHARED_DATA="${AVATEER_SHARED_DATA}")

@@ -1,0 +1,155 @@
+// bench_dlib_peer: dlib, the peer our 68-point tracker is measured against, on the real photos of
+// ../shared/data/faces68 (21 photos with iBUG 68-point ground truth).
+//
+//   bench_dlib_peer [benchmark flags]     times, per face and over all faces:
+//       dlib_hog/<image>          the HOG detector on the image as it is (ms per image)
+//       dlib_hog_2x/<image>       the 2x retry, for the images whose face the first pass missed
+//       dlib_300w_predict/<image> the 300-W predictor given the detector's box (predict only)
+//       dlib_300w_predict/all     every found face once per iteration; per_face = CPU s per face
+//   bench_dlib_peer --folds 7 [--seed 1] [--threads 0] [--out DIR]
+//       no benchmarks: dlib's trainer in 7-fold cross-validation and the 300-W model's reference
+//       figures (dlib_peer_folds.h), printed, and with --out written as JSON and a CED plot.
+//
+// The data folder is $AVATEER_SHARED_DATA/faces68, or the build's AVATEER_SHARED_DATA; without it
+// the program says so and exits 0. The 300-W model is /usr/share/dlib/shape_predictor_68_face_landmarks.dat
+// (libdlib-data), or $AVATEER_DLIB_PREDICTOR.
+#include <benchmark/benchmark.h>
+
+#include <cstdlib>
+#include <cstring>
+#include <iostream>
+#include <opencv2/imgproc.hpp>
+#include <string>
+
+#include "dlib_peer_faces.h"
+#include "dlib_peer_folds.h"
+
+namespace {
+
+using namespace avateer::bench;
+
+std::filesystem::path shared_data_root() {
+  if (const char* env = std::getenv("AVATEER_SHARED_DATA"); env && *env) return env;
+  return AVATEER_DEFAULT_SHARED_DATA;
+}
+
+std::filesystem::path predictor_path() {
+  if (const char* env = std::getenv("AVATEER_DLIB_PREDICTOR"); env && *env) return env;
+  return "/usr/share/dlib/shape_predictor_68_face_landmarks.dat";
+}
+
+// Our own flags, removed from argv before Google Benchmark sees the rest.
+struct Args {
+  bool folds_mode = false;
+  FoldsRun run;
+  bool ok = true;
+};
+
+Args parse_args(int& argc, char** argv) {
+  Args a;
+  int out = 1;
+  for (int i = 1; i < argc; ++i) {
+    const std::string flag = argv[i];
+    const bool has_value = i + 1 < argc;
+    if (flag == "--folds" && has_value) {
+      a.folds_mode = true;
+      a.run.folds = std::atoi(argv[++i]);
+    } else if (flag == "--seed" && has_value) {
+      a.run.seed = std::strtoull(argv[++i], nullptr, 10);
+    } else if (flag == "--threads" && has_value) {
+      a.run.threads = std::atoi(argv[++i]);
+    } else if (flag == "--out" && has_value) {
+      a.run.out = argv[++i];
+    } else if (flag == "--folds" || flag == "--seed" || flag == "--threads" || flag == "--out") {
+      std::cerr << "bench_dlib_peer: " << flag << " needs a value\n";
+      a.ok = false;
+    } else {
+      argv[out++] = argv[i];
+    }
+  }
+  argc = out;
+  return a;
+}
+
+void register_benchmarks(std::vector<Face>& faces, const DlibShapePredictor& sp) {
+  for (Face& f : faces) {
+    Face* face = &f;
+    benchmark::RegisterBenchmark(("dlib_hog/" + f.name).c_str(), [face](benchmark::State& state) {
+      DlibDetector det;
+      for (auto _ : state) benchmark::DoNotOptimize(det.detect(face->bgr));
+      state.counters["pixels"] = static_cast<double>(face->bgr.total());
+    })->Unit(benchmark::kMillisecond);
+    if (f.box_from_2x || !f.box) {
+      benchmark::RegisterBenchmark(("dlib_hog_2x/" + f.name).c_str(), [face](benchmark::State& state) {
+        DlibDetector det;
+        cv::Mat big;
+        for (auto _ : state) {
+          cv::resize(face->bgr, big, cv::Size(), 2.0, 2.0, cv::INTER_LINEAR);
+          benchmark::DoNotOptimize(det.detect(big));
+        }
+        state.counters["pixels"] = static_cast<double>(big.total());
+      })->Unit(benchmark::kMillisecond);
+    }
+  }
+  std::vector<const Face*> found;
+  for (const Face& f : faces) {
+    if (!f.box) continue;
+    found.push_back(&f);
+    const Face* face = &f;
+    benchmark::RegisterBenchmark(("dlib_300w_predict/" + f.name).c_str(), [face, sp](benchmark::State& state) {
+      for (auto _ : state) benchmark::DoNotOptimize(sp.predict(face->bgr, *face->box));
+      state.counters["box_px"] = face->box->width;
+    })->Unit(benchmark::kMillisecond);
+  }
+  benchmark::RegisterBenchmark("dlib_300w_predict/all", [found, sp](benchmark::State& state) {
+    for (auto _ : state) {
+      for (const Face* f : found) benchmark::DoNotOptimize(sp.predict(f->bgr, *f->box));
+    }
+    // CPU seconds per face (printed with an SI prefix, e.g. 1.9m = 1.9 ms).
+    state.counters["per_face"] = benchmark::Counter(static_cast<double>(found.size()),
+                                                    benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  })->Unit(benchmark::kMillisecond);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Args args = parse_args(argc, argv);
+  if (!args.ok) return 2;
+  const std::filesystem::path root = shared_data_root() / "faces68";
+  if (!std::filesystem::is_directory(root)) {
+    std::cout << "bench_dlib_peer: skipped, shared data missing: " << root.string()
+              << " (set AVATEER_SHARED_DATA to the folder that holds faces68/)\n";
+    return 0;
+  }
+  avateer::Result<std::vector<Face>> faces = load_faces(root);
+  if (!faces) {
+    std::cerr << faces.error().message() << "\n";
+    return 1;
+  }
+  DlibDetector detector;
+  int found = 0, found_2x = 0;
+  for (Face& f : *faces) {
+    detect_face(detector, f);
+    found += f.box.has_value();
+    found_2x += f.box_from_2x;
+  }
+  std::cout << "faces68: " << faces->size() << " faces, dlib HOG found " << found << " (" << found_2x
+            << " of them only at 2x)\n";
+
+  if (args.folds_mode) {
+    args.run.predictor_300w = predictor_path();
+    return run_folds(*faces, args.run);
+  }
+  avateer::Result<DlibShapePredictor> sp = DlibShapePredictor::load(predictor_path());
+  if (!sp) {
+    std::cerr << sp.error().message() << "\n";
+    return 1;
+  }
+  register_benchmarks(*faces, *sp);
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 2;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

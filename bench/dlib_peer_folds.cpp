@@ -1,0 +1,140 @@
+#include "dlib_peer_folds.h"
+
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+
+#include "avateer/trainer/evaluation.h"
+#include "avateer/trainer/folds.h"
+
+namespace avateer::bench {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+// The fold's training samples: every training face and its mirror (each sample's cv::Mat shares,
+// and so keeps alive, the pixels dlib trains on).
+std::vector<DlibTrainSample> training_samples(const std::vector<Face>& faces, const std::vector<int>& items,
+                                              int& placed_boxes) {
+  const BoxFromPoints placement = calibrate_boxes(faces, items);
+  std::vector<DlibTrainSample> samples;
+  placed_boxes = 0;
+  for (int i : items) {
+    const Face& f = faces[static_cast<std::size_t>(i)];
+    cv::Rect box = f.box ? *f.box : placement.apply(f.truth);
+    placed_boxes += !f.box;
+    samples.push_back({f.gray, box, f.truth});
+    cv::Mat flipped;
+    cv::flip(f.gray, flipped, 1);
+    samples.push_back({flipped, mirror_box(box, f.gray.cols), mirror_points(f.truth, f.gray.cols)});
+  }
+  return samples;
+}
+
+std::string nme_text(const trainer::FaceOutcome& f) {
+  if (!f) return "miss";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.2f", f->nme);
+  return buf;
+}
+
+}  // namespace
+
+int run_folds(const std::vector<Face>& faces, const FoldsRun& run) {
+  std::vector<std::string> groups;
+  std::vector<Eigen::MatrixX2d> truth;
+  for (const Face& f : faces) {
+    groups.push_back(f.group);
+    truth.push_back(f.truth);
+  }
+  Result<std::vector<int>> folds = trainer::assign_folds(groups, run.folds, run.seed);
+  if (!folds) {
+    std::cerr << folds.error().message() << "\n";
+    return 1;
+  }
+
+  std::vector<double> train_seconds;
+  trainer::TrainFold train = [&](const std::vector<int>& items, int fold) -> Result<trainer::Predictor> {
+    int placed = 0;
+    const std::vector<DlibTrainSample> samples = training_samples(faces, items, placed);
+    const auto t0 = Clock::now();
+    Result<DlibShapePredictor> sp = train_dlib_shape_predictor(samples, {.threads = run.threads});
+    if (!sp) return sp.error();
+    train_seconds.push_back(seconds_since(t0));
+    std::printf("fold %d: trained on %zu samples (%zu faces + mirrors, %d boxes placed from points) in %.1f s\n", fold,
+                samples.size(), items.size(), placed, train_seconds.back());
+    std::fflush(stdout);
+    return trainer::Predictor([&faces, model = std::move(*sp)](int item) -> Result<std::optional<Eigen::MatrixX2d>> {
+      const Face& f = faces[static_cast<std::size_t>(item)];
+      if (!f.box) return std::optional<Eigen::MatrixX2d>();
+      return std::optional<Eigen::MatrixX2d>(model.predict(f.gray, *f.box));
+    });
+  };
+  const auto t_cv = Clock::now();
+  Result<trainer::CrossValidation> cv =
+      trainer::cross_validate(truth, *folds, train, [](int fold, int k, const trainer::EvaluationSummary& s) {
+        std::printf("fold %d/%d: %s\n", fold, k, s.report().c_str());
+        std::fflush(stdout);
+      });
+  if (!cv) {
+    std::cerr << cv.error().message() << "\n";
+    return 1;
+  }
+  const double cv_seconds = seconds_since(t_cv);
+
+  Result<DlibShapePredictor> ref = DlibShapePredictor::load(run.predictor_300w);
+  if (!ref) {
+    std::cerr << ref.error().message() << "\n";
+    return 1;
+  }
+  std::vector<int> all(faces.size());
+  for (std::size_t i = 0; i < all.size(); ++i) all[i] = static_cast<int>(i);
+  Result<trainer::ItemsEvaluation> ref_eval = trainer::evaluate_items(truth, all, [&](int item) -> Result<std::optional<Eigen::MatrixX2d>> {
+    const Face& f = faces[static_cast<std::size_t>(item)];
+    if (!f.box) return std::optional<Eigen::MatrixX2d>();
+    return std::optional<Eigen::MatrixX2d>(ref->predict(f.bgr, *f.box));
+  });
+  if (!ref_eval) {
+    std::cerr << ref_eval.error().message() << "\n";
+    return 1;
+  }
+
+  std::printf("\n%-28s %-16s %4s %-5s %8s %8s\n", "face", "group", "fold", "box", "cv_nme", "300w_nme");
+  for (std::size_t i = 0; i < faces.size(); ++i) {
+    const Face& f = faces[i];
+    std::printf("%-28s %-16s %4d %-5s %8s %8s\n", f.name.c_str(), f.group.c_str(), (*folds)[i],
+                !f.box ? "miss" : (f.box_from_2x ? "2x" : "1x"), nme_text(cv->faces[i]).c_str(),
+                nme_text(ref_eval->faces[i]).c_str());
+  }
+  double total_train = 0;
+  for (double s : train_seconds) total_train += s;
+  std::printf("\ndlib shape_predictor_trainer (defaults), %d-fold CV, seed %llu, faces + mirrors, dlib HOG boxes:\n  %s\n",
+              run.folds, static_cast<unsigned long long>(run.seed), cv->summary.report().c_str());
+  std::printf("  training %.1f s in all (%.1f s per fold), cross-validation %.1f s\n", total_train,
+              total_train / static_cast<double>(train_seconds.size()), cv_seconds);
+  std::printf("dlib 300-W model (trained on 300-W, which holds these HELEN and LFPW photos), all faces, same boxes:\n  %s\n",
+              ref_eval->summary.report().c_str());
+
+  if (!run.out.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(run.out, ec);
+    for (Status s : {trainer::write_summary_json(run.out / "dlib_trained_cv.json", cv->summary),
+                     trainer::write_summary_json(run.out / "dlib_300w.json", ref_eval->summary),
+                     trainer::write_ced_png(run.out / "ced.png",
+                                            {trainer::ced_curve("dlib trainer, " + std::to_string(run.folds) + "-fold CV", cv->faces),
+                                             trainer::ced_curve("dlib 300-W model (seen)", ref_eval->faces)},
+                                            {.title = "faces68, dlib HOG boxes, misses as failures"})}) {
+      if (!s) {
+        std::cerr << s.error().message() << "\n";
+        return 1;
+      }
+    }
+    std::printf("wrote %s/{dlib_trained_cv.json,dlib_300w.json,ced.png}\n", run.out.string().c_str());
+  }
+  return 0;
+}
+
+}  // namespace avateer::bench
