@@ -31,6 +31,12 @@ namespace avateer::asm_core {
 inline constexpr std::string_view kModelFormat = "avateer.asm";
 inline constexpr std::uint32_t kModelFormatVersion = 1;
 
+// Eigen's == asserts on matrices of different sizes: compare the sizes first.
+template <class A, class B>
+bool same_matrix(const A& a, const B& b) {
+  return a.rows() == b.rows() && a.cols() == b.cols() && a == b;
+}
+
 // The point distribution model.
 struct ShapeModel {
   Eigen::VectorXd mean;          // 2N, model frame (see above)
@@ -40,7 +46,10 @@ struct ShapeModel {
 
   int landmark_count() const { return static_cast<int>(mean.size() / 2); }
   int mode_count() const { return static_cast<int>(eigenvalues.size()); }
-  bool operator==(const ShapeModel&) const = default;
+  bool operator==(const ShapeModel& o) const {
+    return same_matrix(mean, o.mean) && same_matrix(eigenvectors, o.eigenvectors) && same_matrix(eigenvalues, o.eigenvalues) &&
+           clamp_sigmas == o.clamp_sigmas;
+  }
 };
 
 enum class ProfileKind : std::uint8_t {
@@ -54,14 +63,24 @@ enum class ProfileKind : std::uint8_t {
 struct ProfileModel {
   Eigen::VectorXd mean;             // D
   Eigen::MatrixXd inv_covariance;   // D x D, symmetric positive definite
-  bool operator==(const ProfileModel&) const = default;
+  bool operator==(const ProfileModel& o) const { return same_matrix(mean, o.mean) && same_matrix(inv_covariance, o.inv_covariance); }
 };
 
 struct ProfileLevel {
-  int half_length = 4;         // 1D: samples each side of the landmark (profile of 2k+1); 2D: grid half-size
-  int search_half_range = 4;   // candidate offsets -r..r (1D along the normal; 2D in x and y) in level pixels
+  int half_length = 4;         // 1D: samples each side of the landmark (profile of 2k+1)
+  int search_half_range = 4;   // 1D: candidate offsets -r..r along the normal, in level pixels
+  // 2D (kPatch2d) landmarks: the grid is (2h+1) x (2h+1) points, 1 level pixel apart, in the
+  // shape's axes, and candidates are offsets -r..r along both axes (profile.h). Added by the ASM
+  // search work (profile.h, search.h); the 2D grid is kept smaller than the 1D profile because
+  // its descriptor has 2 (2h+1)^2 values and there are (2r+1)^2 candidates.
+  int patch_half_size = 2;            // h >= 1
+  int patch_search_half_range = 2;    // r >= 1
   std::vector<ProfileKind> kinds;      // N, the descriptor each landmark uses at this level
   std::vector<ProfileModel> profiles;  // N
+  // The mean over training images and landmarks of the Mahalanobis cost at the true landmark
+  // positions (in-sample). search.h's fit quality is train_cost_mean / (the fit's mean cost),
+  // capped at 1. 0 when unknown (then the quality is reported as 0).
+  double train_cost_mean = 0;
   bool operator==(const ProfileLevel&) const = default;
 };
 
@@ -76,7 +95,9 @@ struct LandmarkInfo {
   // templates: from the template topology), rotated with the shape's similarity at search time.
   Eigen::MatrixX2d model_normals;              // N x 2 (zero rows where neighbours are used)
   Eigen::VectorXd weights;                     // N, > 0: weight of each landmark in the shape fit
-  bool operator==(const LandmarkInfo&) const = default;
+  bool operator==(const LandmarkInfo& o) const {
+    return mirror == o.mirror && neighbours == o.neighbours && same_matrix(model_normals, o.model_normals) && same_matrix(weights, o.weights);
+  }
 };
 
 // How a face box (from the detector, search.h) places the mean shape: the mean's centroid at
@@ -104,6 +125,11 @@ struct AsmModel {
   // order). For a 68-point model, 0..67.
   std::vector<int> ibug68;
   std::string training_options_json;   // the options the model was trained with, as JSON
+  // Added by the ASM search work: training and search both sample a face in its region
+  // (profile.h, extract_face_region): the image resampled so that the face's RMS radius about its
+  // centroid is `face_radius` pixels at level 0, so profiles are learned and searched at one face
+  // size whatever the photo's resolution. > 0.
+  double face_radius = 64;
 
   int landmark_count() const { return shape.landmark_count(); }
   bool operator==(const AsmModel&) const = default;
