@@ -17,7 +17,14 @@ add_dependencies(bench_wire avateer_wire_headers)
 # bench_dlib_peer times dlib on ../shared/data/faces68; bench_dlib_peer --folds 7 cross-validates
 # dlib's trainer there through trainer/evaluation.h.
 find_package(dlib REQUIRED)
+add_library(avateer_dlib_peer STATIC dlib_peer.cpp dlib_peer_faces.cpp)   # compiled once for both benches
+target_link_libraries(avateer_dlib_peer PUBLIC avateer::trainer dlib::dlib opencv_imgproc opencv_imgcodecs)
 avateer_bench(dlib_peer
-  SOURCES dlib_peer_bench.cpp dlib_peer.cpp dlib_peer_faces.cpp dlib_peer_folds.cpp
-  LIBS avateer::trainer dlib::dlib opencv_imgproc opencv_imgcodecs)
+  SOURCES dlib_peer_bench.cpp dlib_peer_folds.cpp
+  LIBS avateer_dlib_peer)
 target_compile_definitions(bench_dlib_peer PRIVATE AVATEER_DEFAULT_SHARED_DATA="${AVATEER_SHARED_DATA}")
+
+# Our 68-point and dense ASMs against dlib's predictor, fit time per face (bench_asm).
+avateer_bench(asm SOURCES asm_bench.cpp
+  LIBS avateer_dlib_peer avateer::asm_core avateer::blendshapes)
+target_compile_definitions(bench_asm PRIVATE AVATEER_DEFAULT_SHARED_DATA="${AVATEER_SHARED_DATA}")

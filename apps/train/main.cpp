@@ -1,4 +1,6 @@
-// avateer-train: datasets and (with the ASM issue) model training.
+// avateer-train: Active Shape Model training, and datasets.
+//   avateer-train --out MODEL [--template MANIFEST_OR_MESH] [--flip] [--seed N] [--report FILE.json] DATA...
+//       DATA: folders of images with .pts / .avateer.json, dlib XML, or .dataset.json manifests
 //   avateer-train dataset --ibug DIR --out NAME.dataset.json [--test-fraction F] [--seed S]
 //   avateer-train align DATASET.dataset.json      generalised Procrustes over the dataset's shapes
 #include <CLI/CLI.hpp>
@@ -8,13 +10,26 @@
 #include "avateer/data_schema/ibug_pts.h"
 #include "avateer/trainer/import_ibug.h"
 #include "avateer/trainer/procrustes.h"
+#include "train_model.h"
 
 namespace fs = std::filesystem;
 using namespace avateer;
 
 int main(int argc, char** argv) {
   CLI::App app{"avateer-train: build datasets and train Active Shape Models"};
-  app.require_subcommand(1);
+  app.require_subcommand(0, 1);
+  apps::TrainCommand train;
+  app.add_option("--out", train.out, "The model file to write (training)");
+  app.add_option("--template", train.template_path, "Train a dense model of this template (manifest or mesh, or \"default\" for the embedded one); 68-point .pts are densified by its fit");
+  app.add_option("--mesh", train.mesh, "With --template: the manifest's mesh, when it is not where the manifest says");
+  app.add_flag("--flip", train.flip, "Add every face's mirror image (through the mirror table or the template's symmetry)");
+  app.add_flag("--interior-2d", train.interior_2d, "2D descriptors for interior landmarks, where a 1D profile has no edge (levels 0-1)");
+  app.add_option("--seed", train.seed, "Seed (training is deterministic given it)");
+  app.add_option("--report", train.report, "Write a JSON report of the training");
+  app.add_option("--levels", train.levels, "Pyramid levels")->check(CLI::Range(1, 8));
+  app.add_option("--clamp", train.clamp_sigmas, "Shape coefficients clamped to +-CLAMP sqrt(eigenvalue)")->check(CLI::Range(0.1, 10.0));
+  app.add_option("--shrinkage", train.shrinkage, "Profile covariance shrinkage toward its diagonal, 0..1")->check(CLI::Range(0.0, 1.0));
+  app.add_option("data", train.data, "Folders of images with .pts / .avateer.json, dlib XML files, or .dataset.json manifests");
   std::string ibug, out, dataset_path;
   trainer::ImportOptions opts;
   auto* ds = app.add_subcommand("dataset", "Make a dataset manifest from a folder of images with iBUG .pts files");
@@ -26,6 +41,14 @@ int main(int argc, char** argv) {
   auto* al = app.add_subcommand("align", "Generalised Procrustes analysis of a dataset's shapes; prints the residual");
   al->add_option("dataset", dataset_path, "A .dataset.json")->required();
   CLI11_PARSE(app, argc, argv);
+
+  if (!*ds && !*al) {
+    if (train.out.empty() || train.data.empty()) {
+      std::cerr << "avateer-train: training needs --out MODEL and at least one DATA folder or file (see --help)\n";
+      return 2;
+    }
+    return apps::run_train(train);
+  }
 
   if (*ds) {
     const fs::path out_path(out);

@@ -21,3 +21,13 @@ foreach(t app_template app_template_data app_template_gl)
     add_dependencies(test_${t} avateer-template)
   endif()
 endforeach()
+
+# avateer-train / avateer-fit / avateer-eval on real photos (data).
+avateer_test(app_asm_data LABELS data
+  SOURCES asm_cli_data_test.cpp
+  LIBS avateer_test_run_program avateer::data_schema nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs)
+if(TARGET test_app_asm_data)
+  target_compile_definitions(test_app_asm_data PRIVATE AVATEER_TRAIN_BIN="$<TARGET_FILE:avateer-train>"
+    AVATEER_FIT_BIN="$<TARGET_FILE:avateer-fit>" AVATEER_EVAL_BIN="$<TARGET_FILE:avateer-eval>")
+  add_dependencies(test_app_asm_data avateer-train avateer-fit avateer-eval)
+endif()

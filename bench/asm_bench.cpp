@@ -1,0 +1,177 @@
+// bench_asm: the fit time per face of our 68-point and dense (default template, 1,386 landmarks)
+// Active Shape Models against dlib's 300-W predictor, on the same faces68 photos in the same run,
+// one core, reported as ratios.
+//
+//   bench_asm [benchmark flags]
+//     asm68_fit/all, asm_dense_fit/all      Searcher::fit from the face box (region, pyramid, search)
+//     asm68_track/all, asm_dense_track/all  Searcher::fit_from the previous shape (tracking mode)
+//     dlib_300w_predict/all                 dlib's predict given its box (predict only)
+//   each over the faces that both detectors found; per_face = CPU seconds per face.
+// Then a table of medians over 5 passes and the ratios to dlib (this machine's noise is large;
+// ratios from one run are what to compare).
+//
+// The models are trained at start-up on all 21 photos with their mirrors (speed, not accuracy:
+// accuracy is measured by cross-validation, avateer-eval --folds). The tracking start is the
+// photo's own full-search result, as the previous frame's shape would be.
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdlib>
+#include <iomanip>
+#include <iostream>
+#include <functional>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "avateer/asm_core/landmarker.h"
+#include "avateer/blendshapes/default_template.h"
+#include "avateer/trainer/dense.h"
+#include "avateer/trainer/train.h"
+#include "avateer/trainer/training_data.h"
+#include "dlib_peer.h"
+#include "dlib_peer_faces.h"
+
+namespace {
+
+using namespace avateer;
+namespace fs = std::filesystem;
+
+fs::path shared_data_root() {
+  if (const char* env = std::getenv("AVATEER_SHARED_DATA"); env && *env) return env;
+  return AVATEER_DEFAULT_SHARED_DATA;
+}
+
+struct Case {
+  cv::Mat image;
+  asm_core::FaceBox box;      // our Haar box matched to the truth
+  cv::Rect dlib_box;          // dlib's HOG box
+  Eigen::MatrixX2d previous;  // tracking start (per model)
+  Eigen::MatrixX2d previous_dense;
+};
+
+struct Models {
+  std::unique_ptr<asm_core::Landmarker> m68, dense;
+};
+
+Result<asm_core::AsmModel> train_model(const std::vector<trainer::LabelledFace>& faces, const trainer::DenseTables* tables) {
+  auto samples = trainer::read_samples(faces);
+  if (!samples) return samples.error();
+  trainer::TrainOptions o;
+  o.flip = true;
+  o.clamp_sigmas = 1.5;
+  o.shrinkage = 0.5;
+  if (tables) {
+    o.landmarks = tables->landmarks;
+    o.ibug68 = tables->ibug68;
+  }
+  auto m = trainer::train(*samples, o);
+  if (m && tables) m->template_link = tables->link;
+  return m;
+}
+
+template <class F>
+double median_ms_per_face(const std::vector<Case>& cases, F&& f) {
+  std::vector<double> passes;
+  for (int pass = 0; pass < 5; ++pass) {
+    const auto t0 = std::chrono::steady_clock::now();
+    for (const Case& c : cases) f(c);
+    passes.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() / cases.size());
+  }
+  std::sort(passes.begin(), passes.end());
+  return passes[2];
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const fs::path root = shared_data_root() / "faces68";
+  if (!fs::is_directory(root)) {
+    std::cout << "bench_asm: skipped, shared data missing: " << root.string() << "\n";
+    return 0;
+  }
+  const face::FaceTemplate tmpl = face::generate_default_template();
+  auto faces68 = trainer::load_labelled_faces({root});
+  trainer::DataOptions dense_options;
+  dense_options.template_ = &tmpl;
+  auto faces_dense = trainer::load_labelled_faces({root}, dense_options);
+  auto tables = trainer::dense_tables(tmpl);
+  if (!faces68 || !faces_dense || !tables) {
+    std::cerr << "bench_asm: " << (!faces68 ? faces68.error() : !faces_dense ? faces_dense.error() : tables.error()).message() << "\n";
+    return 1;
+  }
+  auto model68 = train_model(*faces68, nullptr);
+  auto model_dense = train_model(*faces_dense, &*tables);
+  if (!model68 || !model_dense) {
+    std::cerr << "bench_asm: " << (!model68 ? model68.error() : model_dense.error()).message() << "\n";
+    return 1;
+  }
+  auto lm68 = asm_core::Landmarker::create(std::move(model68).value());
+  auto lm_dense = asm_core::Landmarker::create(std::move(model_dense).value());
+  auto sp = bench::DlibShapePredictor::load("/usr/share/dlib/shape_predictor_68_face_landmarks.dat");
+  if (!lm68 || !lm_dense || !sp) {
+    std::cerr << "bench_asm: " << (!lm68 ? lm68.error() : !lm_dense ? lm_dense.error() : sp.error()).message() << "\n";
+    return 1;
+  }
+  bench::DlibDetector dlib_detector;
+  std::vector<Case> cases;
+  for (const trainer::LabelledFace& f : *faces68) {
+    bench::Face df{f.image.string(), f.group, cv::imread(f.image.string(), cv::IMREAD_COLOR), {}, f.truth68, {}, false};
+    cv::cvtColor(df.bgr, df.gray, cv::COLOR_BGR2GRAY);
+    bench::detect_face(dlib_detector, df);
+    auto boxes = lm68->detect(df.bgr);
+    if (!boxes || !df.box) continue;
+    const auto match = asm_core::match_box(*boxes, f.truth68);
+    if (!match) continue;
+    Case c{df.bgr, (*boxes)[*match], *df.box, {}, {}};
+    auto full = lm68->fit(c.image, c.box);
+    auto full_dense = lm_dense->fit(c.image, c.box);
+    if (!full || !full_dense) continue;
+    c.previous = full->fit.shape;
+    c.previous_dense = full_dense->fit.shape;
+    cases.push_back(std::move(c));
+  }
+  std::cout << "bench_asm: " << cases.size() << " of " << faces68->size() << " faces found by both detectors; models: 68 points ("
+            << lm68->model().shape.mode_count() << " modes), dense " << lm_dense->model().landmark_count() << " landmarks ("
+            << lm_dense->model().shape.mode_count() << " modes)\n";
+  if (cases.empty()) return 1;
+
+  asm_core::Landmarker* a = &*lm68;
+  asm_core::Landmarker* d = &*lm_dense;
+  const bench::DlibShapePredictor* p = &*sp;
+  const std::vector<Case>* all = &cases;
+  auto per_face = [all](benchmark::State& state) {
+    state.counters["per_face"] = benchmark::Counter(static_cast<double>(all->size()), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  };
+  const auto fit68 = [a](const Case& c) { benchmark::DoNotOptimize(a->fit(c.image, c.box)); };
+  const auto fit_dense = [d](const Case& c) { benchmark::DoNotOptimize(d->fit(c.image, c.box)); };
+  const auto track68 = [a](const Case& c) { benchmark::DoNotOptimize(a->track(c.image, c.previous)); };
+  const auto track_dense = [d](const Case& c) { benchmark::DoNotOptimize(d->track(c.image, c.previous_dense)); };
+  const auto dlib = [p](const Case& c) { benchmark::DoNotOptimize(p->predict(c.image, c.dlib_box)); };
+  const std::vector<std::pair<std::string, std::function<void(const Case&)>>> runs = {
+      {"dlib_300w_predict/all", dlib}, {"asm68_fit/all", fit68}, {"asm68_track/all", track68},
+      {"asm_dense_fit/all", fit_dense}, {"asm_dense_track/all", track_dense}};
+  for (const auto& [name, f] : runs) {
+    benchmark::RegisterBenchmark(name.c_str(), [all, f, per_face](benchmark::State& state) {
+      for (auto _ : state) {
+        for (const Case& c : *all) f(c);
+      }
+      per_face(state);
+    })->Unit(benchmark::kMillisecond);
+  }
+  benchmark::Initialize(&argc, argv);
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+
+  std::cout << "\nmedian of 5 passes over the " << cases.size() << " faces, ms per face, and the ratio to dlib's predict:\n";
+  std::vector<double> ms_of;
+  for (const auto& run : runs) ms_of.push_back(median_ms_per_face(cases, run.second));
+  const double base = ms_of[0];   // dlib
+  for (std::size_t k = 0; k < runs.size(); ++k) {
+    const std::string& name = runs[k].first;
+    const double ms = ms_of[k];
+    std::cout << "  " << std::left << std::setw(24) << name << std::right << std::fixed << std::setprecision(2) << std::setw(8) << ms << " ms   x"
+              << std::setprecision(2) << ms / base << "\n";
+  }
+  return 0;
+}
