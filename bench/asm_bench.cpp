@@ -10,6 +10,11 @@
 // Then a table of medians over 5 passes and the ratios to dlib (this machine's noise is large;
 // ratios from one run are what to compare).
 //
+//   bench_asm --train-synthetic [IMAGES [LANDMARKS]]
+//     no benchmarks: times train() on IMAGES (default 1000) synthetic 256 x 256 faces of
+//     LANDMARKS (default 500) points (a jittered ellipse grid drawn as dots on noise), no flips,
+//     box placement from shape bounds (the 60 s target).
+//
 // The models are trained at start-up on all 21 photos with their mirrors (speed, not accuracy:
 // accuracy is measured by cross-validation, avateer-eval --folds). The tracking start is the
 // photo's own full-search result, as the previous frame's shape would be.
@@ -20,7 +25,9 @@
 #include <cstdlib>
 #include <iomanip>
 #include <iostream>
+#include <cmath>
 #include <functional>
+#include <random>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -82,9 +89,63 @@ double median_ms_per_face(const std::vector<Case>& cases, F&& f) {
   return passes[2];
 }
 
+// The synthetic training run of --train-synthetic.
+int train_synthetic(int images, int landmarks) {
+  std::mt19937 rng(7);
+  std::normal_distribution<double> jitter(0.0, 1.5);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const int rows = std::max(1, static_cast<int>(std::sqrt(landmarks / 1.3)));
+  Eigen::MatrixX2d base(landmarks, 2);
+  for (int i = 0; i < landmarks; ++i) {
+    const int r = i % rows, k = i / rows, cols = (landmarks + rows - 1) / rows;
+    const double a = 6.2831853 * k / cols, rad = 0.3 + 0.7 * (r + 1) / rows;
+    base.row(i) << rad * std::cos(a), 1.25 * rad * std::sin(a);
+  }
+  std::vector<trainer::TrainingSample> samples;
+  samples.reserve(static_cast<std::size_t>(images));
+  for (int n = 0; n < images; ++n) {
+    cv::Mat img(256, 256, CV_8UC1);
+    cv::randn(img, 128, 20);
+    const double scale = 70 * (1 + 0.1 * u(rng)), angle = 0.1 * u(rng);
+    const Eigen::Vector2d centre(128 + 8 * u(rng), 128 + 8 * u(rng));
+    Eigen::MatrixX2d shape(landmarks, 2);
+    for (int i = 0; i < landmarks; ++i) {
+      const Eigen::Vector2d p = base.row(i).transpose() * scale;
+      shape.row(i) << centre.x() + std::cos(angle) * p.x() - std::sin(angle) * p.y() + jitter(rng),
+          centre.y() + std::sin(angle) * p.x() + std::cos(angle) * p.y() + jitter(rng);
+      cv::circle(img, cv::Point2d(shape(i, 0), shape(i, 1)), 1, cv::Scalar(230), -1);
+    }
+    samples.push_back({img, shape});
+  }
+  trainer::TrainOptions o;
+  o.flip = false;
+  o.detector_cascade.clear();   // box placement from shape bounds
+  o.landmarks.mirror.resize(static_cast<std::size_t>(landmarks));
+  for (int i = 0; i < landmarks; ++i) o.landmarks.mirror[static_cast<std::size_t>(i)] = i;
+  o.landmarks.neighbours.assign(static_cast<std::size_t>(landmarks), {-1, -1});
+  o.landmarks.model_normals.resize(landmarks, 2);
+  for (int i = 0; i < landmarks; ++i) o.landmarks.model_normals.row(i) = base.row(i).normalized();
+  o.landmarks.weights = Eigen::VectorXd::Ones(landmarks);
+  o.ibug68.clear();
+  const auto t0 = std::chrono::steady_clock::now();
+  auto model = trainer::train(samples, o);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (!model) {
+    std::cerr << "bench_asm: " << model.error().message() << "\n";
+    return 1;
+  }
+  std::cout << "bench_asm --train-synthetic: " << images << " images x " << landmarks << " landmarks trained in " << std::fixed
+            << std::setprecision(1) << seconds << " s (" << model->shape.mode_count() << " modes, " << model->levels.size()
+            << " levels; target <= 60 s)\n";
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc >= 2 && std::string(argv[1]) == "--train-synthetic") {
+    return train_synthetic(argc >= 3 ? std::atoi(argv[2]) : 1000, argc >= 4 ? std::atoi(argv[3]) : 500);
+  }
   const fs::path root = shared_data_root() / "faces68";
   if (!fs::is_directory(root)) {
     std::cout << "bench_asm: skipped, shared data missing: " << root.string() << "\n";
