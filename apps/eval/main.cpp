@@ -57,7 +57,7 @@ int main(int argc, char** argv) {
   bool flip = false, json = false;
   std::uint64_t seed = 1;
   int levels = 3;
-  double clamp = 1.5, shrinkage = 0.5;   // avateer-train's defaults
+  double clamp = 3.0, shrinkage = 0.5;   // avateer-train's defaults
   std::vector<std::string> data;
   app.add_option("--model", model_path, "A trained model to evaluate");
   app.add_option("--folds", folds, "Cross-validate: train and test within K folds")->check(CLI::Range(2, 100));

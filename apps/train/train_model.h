@@ -17,9 +17,9 @@ struct TrainCommand {
   bool interior_2d = false;         // 2D descriptors for interior landmarks (levels 0-1)
   std::uint64_t seed = 1;
   std::string report;              // JSON report path, or empty
-  // Defaults chosen by 7-fold cross-validation on faces68 (tests/trainer/train_faces68_data_test.cpp).
+  // levels and shrinkage chosen by 7-fold cross-validation on faces68 (tests/trainer/train_faces68_data_test.cpp).
   int levels = 3;
-  double clamp_sigmas = 1.5;
+  double clamp_sigmas = 3.0;   // the issue's +-3 sqrt(lambda); 1.5 scored better on faces68 (README)
   double shrinkage = 0.5;
   std::vector<std::string> data;
 };
