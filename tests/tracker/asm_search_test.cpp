@@ -13,7 +13,14 @@
 // ---- Counting every heap allocation of this process (glibc), while `g_counting` is set --------
 // Eigen allocates with malloc and OpenCV with posix_memalign, so operator new alone would miss
 // them; glibc lets a program replace the malloc family and reach the real one through __libc_*.
-#if !defined(__SANITIZE_ADDRESS__) && defined(__GLIBC__)
+// Sanitizers replace the malloc family themselves (GCC says so with __SANITIZE_ADDRESS__, clang
+// with __has_feature): no counting there.
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(memory_sanitizer) || __has_feature(thread_sanitizer)
+#define AVATEER_SANITIZED 1
+#endif
+#endif
+#if !defined(__SANITIZE_ADDRESS__) && !defined(AVATEER_SANITIZED) && defined(__GLIBC__)
 #define AVATEER_COUNT_ALLOCATIONS 1
 namespace {
 std::atomic<bool> g_counting{false};
