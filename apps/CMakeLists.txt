@@ -1,6 +1,6 @@
 # The programs a user runs: build/bin/avateer-<name>. Each answers --help (tested).
 avateer_program(schema SOURCES schema/main.cpp LIBS avateer::data_schema)
-avateer_program(annotate SOURCES annotate/main.cpp LIBS avateer::annotator)
+avateer_program(annotate SOURCES annotate/main.cpp common/progress.cpp LIBS avateer::annotator avateer::blendshapes)
 avateer_program(train SOURCES train/main.cpp train/train_model.cpp common/progress.cpp
   LIBS avateer::trainer avateer::asm_core avateer::blendshapes nlohmann_json::nlohmann_json)
 avateer_program(template SOURCES template/main.cpp template/preview.cpp

@@ -4,11 +4,20 @@
 //   avateer-annotate import --dlib FILE.xml --out DIR    a dlib dataset -> .avateer.json per image
 //   avateer-annotate export --dlib OUT.xml DIR           every .avateer.json in DIR -> dlib XML
 //   avateer-annotate list DIR                            photos and whether each is annotated
+//   avateer-annotate auto DIR [--model M] [--template T] [--force]
+//                                 auto-fit every photo (dlib's 68 points, or model M's, then the
+//                                 template fit); annotations already there are kept unless --force
+//   avateer-annotate flip DIR [--template T] [--force]  mirrored photos and their annotations
 #include <CLI/CLI.hpp>
 
 #include <iostream>
 
+#include "../common/progress.h"
+#include "avateer/annotator/auto_fit.h"
+#include "avateer/annotator/flip_folder.h"
 #include "avateer/annotator/import_export.h"
+#include "avateer/blendshapes/default_template.h"
+#include "avateer/blendshapes/template_io.h"
 #include "avateer/annotator/photo_folder.h"
 
 namespace fs = std::filesystem;
@@ -75,6 +84,59 @@ int export_dlib(const fs::path& dir, const fs::path& out) {
   return 0;
 }
 
+Result<face::FaceTemplate> load_template(const std::string& path) {
+  if (path.empty() || path == "default") return face::generate_default_template();
+  return face::load_template(path);
+}
+
+int auto_fit(const fs::path& dir, const std::string& model, const std::string& template_path, bool force) {
+  auto t = load_template(template_path);
+  if (!t) return fail(t.error());
+  auto source = model.empty() ? annotator::dlib_sparse_source() : annotator::asm_sparse_source(model);
+  if (!source) return fail(source.error());
+  auto photos = annotator::scan_photo_folder(dir);
+  if (!photos) return fail(photos.error());
+  apps::ProgressBar bar("auto-fit (" + (*source)->name() + ")");
+  int written = 0, kept = 0, faces = 0, status = 0;
+  for (std::size_t k = 0; k < photos->size(); ++k) {
+    const annotator::PhotoEntry& p = (*photos)[k];
+    bar.update(static_cast<int>(k), static_cast<int>(photos->size()));
+    if (p.is_flip) continue;
+    if (p.state == annotator::AnnotationState::kPresent && !force) {
+      ++kept;
+      continue;
+    }
+    auto r = annotator::auto_fit_image(p.image, *t, **source);
+    if (!r) {
+      std::cerr << "\n" << r.error().message() << "\n";
+      status = 1;
+      continue;
+    }
+    if (Status s = schema::write_annotation(p.annotation, r->annotation); !s) {
+      std::cerr << "\n" << s.error().message() << "\n";
+      status = 1;
+      continue;
+    }
+    ++written;
+    faces += static_cast<int>(r->annotation.faces.size());
+  }
+  bar.update(static_cast<int>(photos->size()), static_cast<int>(photos->size()));
+  bar.finish();
+  std::cout << "auto-fit: " << written << " annotations written (" << faces << " faces), " << kept
+            << " kept (already annotated; --force refits them)\n";
+  return status;
+}
+
+int flip_dir(const fs::path& dir, const std::string& template_path, bool force) {
+  auto t = load_template(template_path);
+  if (!t) return fail(t.error());
+  auto r = annotator::flip_folder(dir, *t, force);
+  if (!r) return fail(r.error());
+  std::cout << "flip: " << r->written << " mirrored photos and annotations written, " << r->existed << " already there (--force rewrites), "
+            << r->unannotated << " photos without an annotation\n";
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -91,7 +153,21 @@ int main(int argc, char** argv) {
   exp->add_option("dir", export_dir, "Folder of .avateer.json files")->required();
   auto* lst = app.add_subcommand("list", "List the photos of a folder and their annotation state");
   lst->add_option("dir", list_dir, "Folder of photos")->required();
+  std::string auto_dir, model, template_path, flip_dir_path;
+  bool force = false;
+  auto* au = app.add_subcommand("auto", "Auto-fit the template to every photo of a folder, with no window");
+  au->add_option("dir", auto_dir, "The folder of photos")->required();
+  au->add_option("--model", model, "A trained avateer model as the sparse source (default: dlib's 68-point predictor)");
+  au->add_option("--template", template_path, "The face template (manifest or mesh; default: the embedded default)");
+  au->add_flag("--force", force, "Refit photos that already have an annotation");
+  auto* fl = app.add_subcommand("flip", "Write the mirrored photo and its index-invariant annotation for every annotated photo");
+  fl->add_option("dir", flip_dir_path, "The folder of photos")->required();
+  fl->add_option("--template", template_path, "The annotations' template (default: the embedded default)");
+  fl->add_flag("--force", force, "Rewrite mirrored files that already exist");
   CLI11_PARSE(app, argc, argv);
+
+  if (*au) return auto_fit(auto_dir, model, template_path, force);
+  if (*fl) return flip_dir(flip_dir_path, template_path, force);
 
   if (*imp) {
     if (!out_dir.empty()) fs::create_directories(out_dir);

@@ -1,0 +1,63 @@
+// avateer/annotator/auto_fit.h — the annotator's auto-fit: detect each face, find its 68 sparse
+// landmarks, and fit the template to them (blendshapes/fit_annotation.h), so that the template
+// lands on the face and the user only refines.
+//
+// Sparse sources:
+// - dlib (the default): dlib's HOG frontal face detector (on the image, and on a 2x copy when it
+//   finds nothing there) and its 68-point predictor from libdlib-data
+//   (/usr/share/dlib/shape_predictor_68_face_landmarks.dat). It was trained on 300-W, which
+//   includes the HELEN and LFPW photos of ../shared/data/faces68: score it elsewhere.
+// - a trained avateer model (avateer-train; asm_core/landmarker.h): its own Haar detector, and its
+//   68 correspondence points.
+// Images are read with OpenCV (Debian's dlib::load_image decodes these files wrongly).
+//
+//   auto src = dlib_sparse_source();                   // or asm_sparse_source("face.avtm")
+//   Result<schema::Annotation> a = auto_fit_image("p.jpg", tmpl, **src);
+//   write_annotation(annotation_path_for_image("p.jpg"), *a);   // one faces[] entry per face
+//
+// Thread safety: a SparseSource is one thread's. Nothing is printed.
+#pragma once
+
+#include <Eigen/Core>
+#include <filesystem>
+#include <memory>
+#include <opencv2/core/mat.hpp>
+#include <string>
+#include <vector>
+
+#include "avateer/blendshapes/face_template.h"
+#include "avateer/data_schema/annotation.h"
+#include "avateer/data_schema/result.h"
+
+namespace avateer::annotator {
+
+inline constexpr std::string_view kDlibPredictorPath = "/usr/share/dlib/shape_predictor_68_face_landmarks.dat";
+
+// 68 iBUG points (0-based pixels) of each face in an image, largest face first.
+class SparseSource {
+ public:
+  virtual ~SparseSource() = default;
+  virtual Result<std::vector<Eigen::MatrixX2d>> find_faces(const cv::Mat& bgr) = 0;
+  virtual std::string name() const = 0;   // e.g. "dlib 68-point predictor"
+};
+
+// Fails (kIo) naming the predictor file when it cannot be loaded.
+Result<std::unique_ptr<SparseSource>> dlib_sparse_source(const std::filesystem::path& predictor = std::filesystem::path(kDlibPredictorPath));
+// Fails as read_model / Landmarker::create do; (kInvalid) when the model has no 68-point map.
+Result<std::unique_ptr<SparseSource>> asm_sparse_source(const std::filesystem::path& model);
+
+struct AutoFitFace {
+  Eigen::MatrixX2d sparse;   // the source's 68 points
+  double fit_rms_px = 0;     // the template fit's RMS at those points before its landing
+};
+
+struct AutoFitResult {
+  schema::Annotation annotation;   // image: file name (the annotation sits beside it), size, SHA-256
+  std::vector<AutoFitFace> faces;  // as annotation.faces, what each came from
+};
+
+// Auto-fits every face of `image` (none found: an annotation with no faces). Fails (kIo) naming
+// the image when it cannot be read or decoded, or with the source's or the fit's error.
+Result<AutoFitResult> auto_fit_image(const std::filesystem::path& image, const face::FaceTemplate& t, SparseSource& source);
+
+}  // namespace avateer::annotator
