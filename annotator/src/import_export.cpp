@@ -94,6 +94,32 @@ Result<std::vector<fs::path>> export_pts(const schema::Annotation& a, const fs::
   return written;
 }
 
+Result<Eigen::MatrixX2d> points68(const schema::Annotation& a, std::size_t k, const face::FaceTemplate* t) {
+  if (k >= a.faces.size()) return Error(ErrorKind::kInvalid, a.image.path, "faces", "no face " + std::to_string(k));
+  const Eigen::MatrixX2d& l = a.faces[k].landmarks;
+  if (a.template_ref.id == "ibug68" && l.rows() == 68) return l;
+  if (!t || t->manifest.id != a.template_ref.id || t->vertex_count() != a.template_ref.vertex_count || t->manifest.ibug68.size() != 68) {
+    return Error(ErrorKind::kInvalid, a.image.path, "template.id",
+                 "a dense annotation of \"" + a.template_ref.id + "\": its template (with a 68-point map) is needed for 68 points");
+  }
+  Eigen::MatrixX2d p(68, 2);
+  for (int i = 0; i < 68; ++i) p.row(i) = l.row(t->manifest.ibug68[static_cast<std::size_t>(i)]);
+  return p;
+}
+
+std::size_t largest_face(const std::vector<Eigen::MatrixX2d>& faces68) {
+  std::size_t best = 0;
+  double best_area = -1;
+  for (std::size_t k = 0; k < faces68.size(); ++k) {
+    const Eigen::RowVector2d size = faces68[k].colwise().maxCoeff() - faces68[k].colwise().minCoeff();
+    if (size.prod() > best_area) {
+      best_area = size.prod();
+      best = k;
+    }
+  }
+  return best;
+}
+
 schema::DlibDataset export_dlib(const std::vector<schema::Annotation>& annotations, const std::string& name) {
   schema::DlibDataset d;
   d.name = name;

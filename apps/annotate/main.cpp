@@ -16,6 +16,7 @@
 #include "avateer/annotator/auto_fit.h"
 #include "avateer/annotator/flip_folder.h"
 #include "avateer/annotator/import_export.h"
+#include "avateer/data_schema/ibug_pts.h"
 #include "avateer/blendshapes/default_template.h"
 #include "avateer/blendshapes/template_io.h"
 #include "avateer/annotator/photo_folder.h"
@@ -127,6 +128,67 @@ int auto_fit(const fs::path& dir, const std::string& model, const std::string& t
   return status;
 }
 
+// export --pts --out OUTDIR DIR [--all-faces] [--force] and export --dlib-xml --out FILE DIR: the
+// 68 correspondence points of each annotation in DIR (dense ones through their template).
+int export_68(const fs::path& dir, const fs::path& out, bool pts, bool all_faces, bool force, const std::string& template_path) {
+  auto t = load_template(template_path);
+  if (!t) return fail(t.error());
+  std::vector<fs::path> files;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    const std::string n = e.path().filename().string();
+    if (n.size() > 13 && n.substr(n.size() - 13) == ".avateer.json") files.push_back(e.path());
+  }
+  if (ec) return fail(Error(ErrorKind::kIo, dir.string(), "folder", ec.message()));
+  std::sort(files.begin(), files.end());
+  if (pts) {
+    fs::create_directories(out, ec);
+    if (ec) return fail(Error(ErrorKind::kIo, out.string(), "folder", ec.message()));
+  }
+  std::vector<schema::Annotation> as68;
+  int written = 0, skipped = 0;
+  for (const fs::path& f : files) {
+    auto a = schema::read_annotation(f);
+    if (!a) return fail(a.error());
+    std::vector<Eigen::MatrixX2d> faces;
+    for (std::size_t k = 0; k < a->faces.size(); ++k) {
+      auto p = annotator::points68(*a, k, &*t);
+      if (!p) return fail(Error(p.error().kind(), f.string(), p.error().field(), p.error().what()));
+      faces.push_back(*p);
+    }
+    if (faces.empty()) continue;
+    if (!pts) {
+      schema::Annotation copy = *a;
+      copy.template_ref = {"ibug68", 68};
+      for (std::size_t k = 0; k < faces.size(); ++k) copy.faces[k].landmarks = faces[k];
+      copy.image.path = fs::relative(fs::absolute(dir / a->image.path), fs::absolute(out).parent_path()).generic_string();
+      as68.push_back(std::move(copy));
+      continue;
+    }
+    const std::string stem = fs::path(a->image.path).stem().string();
+    std::vector<std::pair<fs::path, std::size_t>> targets = {{out / (stem + ".pts"), annotator::largest_face(faces)}};
+    if (all_faces) {
+      for (std::size_t k = 0; k < faces.size(); ++k) targets.push_back({out / (stem + "_face" + std::to_string(k) + ".pts"), k});
+    }
+    for (const auto& [path, k] : targets) {
+      if (fs::exists(path) && !force) {
+        ++skipped;
+        continue;
+      }
+      if (Status s = schema::write_pts(path, faces[k]); !s) return fail(s.error());
+      ++written;
+    }
+  }
+  if (!pts) {
+    const schema::DlibDataset d = annotator::export_dlib(as68, "avateer export of " + dir.string());
+    if (Status s = schema::write_dlib_xml(out, d); !s) return fail(s.error());
+    std::cout << "exported " << as68.size() << " images with " << d.face_count() << " faces (68 points each) to " << out.string() << "\n";
+    return 0;
+  }
+  std::cout << "exported " << written << " .pts files to " << out.string() << (skipped ? ", " + std::to_string(skipped) + " kept (exist; --force overwrites)" : "") << "\n";
+  return 0;
+}
+
 int flip_dir(const fs::path& dir, const std::string& template_path, bool force) {
   auto t = load_template(template_path);
   if (!t) return fail(t.error());
@@ -148,13 +210,21 @@ int main(int argc, char** argv) {
   auto* o_dlib = imp->add_option("--dlib", dlib_xml, "A dlib imglab XML dataset");
   o_pts->excludes(o_dlib);
   imp->add_option("--out", out_dir, "Folder for the annotations (default: beside the photos; required with --dlib)");
+  std::string auto_dir, model, template_path, flip_dir_path;
+  bool force = false;
   auto* exp = app.add_subcommand("export", "Export annotations to a dlib XML dataset");
-  exp->add_option("--dlib", export_xml, "The XML file to write")->required();
+  std::string export_out;
+  bool export_pts_flag = false, export_dlib68 = false, all_faces = false;
+  exp->add_option("--dlib", export_xml, "The XML file to write (every landmark of every face)");
+  exp->add_flag("--pts", export_pts_flag, "Write OUTDIR/<stem>.pts: the 68 correspondence points of the largest face (1-based iBUG)");
+  exp->add_flag("--dlib-xml", export_dlib68, "Write FILE (--out): dlib XML with the 68 points of every face");
+  exp->add_option("--out", export_out, "With --pts the folder (made if needed), with --dlib-xml the file");
+  exp->add_flag("--all-faces", all_faces, "With --pts: also <stem>_face<k>.pts for every face");
+  exp->add_option("--template", template_path, "The template of dense annotations (default: the embedded default)");
+  exp->add_flag("--force", force, "With --pts: overwrite existing .pts files");
   exp->add_option("dir", export_dir, "Folder of .avateer.json files")->required();
   auto* lst = app.add_subcommand("list", "List the photos of a folder and their annotation state");
   lst->add_option("dir", list_dir, "Folder of photos")->required();
-  std::string auto_dir, model, template_path, flip_dir_path;
-  bool force = false;
   auto* au = app.add_subcommand("auto", "Auto-fit the template to every photo of a folder, with no window");
   au->add_option("dir", auto_dir, "The folder of photos")->required();
   au->add_option("--model", model, "A trained avateer model as the sparse source (default: dlib's 68-point predictor)");
@@ -179,7 +249,20 @@ int main(int argc, char** argv) {
     std::cerr << "import needs --pts DIR or --dlib FILE\n";
     return 2;
   }
-  if (*exp) return export_dlib(export_dir, export_xml);
+  if (*exp) {
+    if (export_pts_flag || export_dlib68) {
+      if (export_out.empty() || (export_pts_flag && export_dlib68)) {
+        std::cerr << "export: give one of --pts and --dlib-xml, with --out\n";
+        return 2;
+      }
+      return export_68(export_dir, export_out, export_pts_flag, all_faces, force, template_path);
+    }
+    if (export_xml.empty()) {
+      std::cerr << "export: give --dlib FILE, --pts --out DIR or --dlib-xml --out FILE\n";
+      return 2;
+    }
+    return export_dlib(export_dir, export_xml);
+  }
   auto photos = annotator::scan_photo_folder(list_dir);
   if (!photos) return fail(photos.error());
   for (const auto& p : *photos) {

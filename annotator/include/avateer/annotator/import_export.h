@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <vector>
 
+#include "avateer/blendshapes/face_template.h"
 #include "avateer/data_schema/annotation.h"
 #include "avateer/data_schema/dlib_xml.h"
 
@@ -33,6 +34,13 @@ Result<std::vector<schema::Annotation>> import_dlib_annotations(const schema::Dl
 
 // The landmarks of every face, as .pts files "<stem>_face<k>.pts" in `folder`; returns their paths.
 Result<std::vector<std::filesystem::path>> export_pts(const schema::Annotation& a, const std::filesystem::path& folder);
+
+// The 68 iBUG points of face `k`: its landmarks for a 68-point annotation (template "ibug68"),
+// or the template's manifest.ibug68 vertices for a dense one (t must then be its template: same
+// id and vertex count). Fails (kInvalid) naming the field otherwise.
+Result<Eigen::MatrixX2d> points68(const schema::Annotation& a, std::size_t k, const face::FaceTemplate* t);
+// The index of the face whose 68 points' bounding box is largest (0 when there is one face).
+std::size_t largest_face(const std::vector<Eigen::MatrixX2d>& faces68);
 
 // A dlib dataset of the given annotations; each face's box is its landmarks' bounding box.
 // Image paths are written as in the annotations.
