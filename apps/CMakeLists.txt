@@ -1,10 +1,10 @@
 # The programs a user runs: build/bin/avateer-<name>. Each answers --help (tested).
 avateer_program(schema SOURCES schema/main.cpp LIBS avateer::data_schema)
-avateer_program(annotate SOURCES annotate/main.cpp common/progress.cpp LIBS avateer::annotator avateer::blendshapes)
-avateer_program(train SOURCES train/main.cpp train/train_model.cpp common/progress.cpp
+avateer_program(annotate SOURCES annotate/main.cpp common/progress.cpp common/template_arg.cpp LIBS avateer::annotator avateer::blendshapes)
+avateer_program(train SOURCES train/main.cpp train/train_model.cpp common/progress.cpp common/training.cpp common/template_arg.cpp
   LIBS avateer::trainer avateer::asm_core avateer::blendshapes nlohmann_json::nlohmann_json)
 avateer_program(template SOURCES template/main.cpp template/preview.cpp
   LIBS avateer::blendshapes avateer::render nlohmann_json::nlohmann_json opencv_imgcodecs)
 avateer_program(fit SOURCES fit/main.cpp LIBS avateer::asm_core opencv_imgcodecs opencv_imgproc)
-avateer_program(eval SOURCES eval/main.cpp common/progress.cpp
+avateer_program(eval SOURCES eval/main.cpp common/progress.cpp common/training.cpp common/template_arg.cpp
   LIBS avateer::trainer avateer::asm_core avateer::blendshapes opencv_imgcodecs)

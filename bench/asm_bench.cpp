@@ -68,13 +68,8 @@ Result<asm_core::AsmModel> train_model(const std::vector<trainer::LabelledFace>&
   o.flip = true;
   o.clamp_sigmas = 1.5;
   o.shrinkage = 0.5;
-  if (tables) {
-    o.landmarks = tables->landmarks;
-    o.ibug68 = tables->ibug68;
-  }
-  auto m = trainer::train(*samples, o);
-  if (m && tables) m->template_link = tables->link;
-  return m;
+  if (tables) trainer::use_dense_tables(*tables, o);
+  return trainer::train(*samples, o);
 }
 
 template <class F>

@@ -5,7 +5,9 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "avateer/asm_core/profile.h"
 #include "avateer/data_schema/ibug_pts.h"
+#include "avateer/trainer/flip.h"
 #include "avateer/trainer/folds.h"
 #include "avateer/trainer/import_ibug.h"
 
@@ -81,12 +83,7 @@ void detect_face(DlibDetector& detector, Face& face) {
 }
 
 Eigen::MatrixX2d mirror_points(const Eigen::MatrixX2d& p, int width) {
-  Eigen::MatrixX2d out(68, 2);
-  for (int i = 0; i < 68; ++i) {
-    const int j = kIbug68Mirror[static_cast<std::size_t>(i)];
-    out.row(i) << (width - 1) - p(j, 0), p(j, 1);
-  }
-  return out;
+  return trainer::flip_shape(p, width, asm_core::ibug68_mirror()).value();   // 68 points: cannot fail
 }
 
 cv::Rect mirror_box(const cv::Rect& b, int width) { return {width - b.x - b.width, b.y, b.width, b.height}; }
@@ -120,16 +117,4 @@ BoxFromPoints calibrate_boxes(const std::vector<Face>& faces, const std::vector<
   return c;
 }
 
-}  // namespace avateer::bench
-
-namespace avateer::bench {
-namespace {
-constexpr bool is_involution(const std::array<int, 68>& m) {
-  for (int i = 0; i < 68; ++i) {
-    if (m[static_cast<std::size_t>(m[static_cast<std::size_t>(i)])] != i) return false;
-  }
-  return true;
-}
-static_assert(is_involution(kIbug68Mirror), "mirroring twice must give the original points");
-}  // namespace
 }  // namespace avateer::bench

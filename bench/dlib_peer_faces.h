@@ -10,7 +10,7 @@
 //   A face with no match is a miss, which the evaluation counts as a failure.
 //
 // Mirrors (for training only): the image flipped left-right, x -> (width - 1) - x in 0-based
-// pixels, and the points re-ordered through the iBUG 68 mirror table (kIbug68Mirror), so that
+// pixels, and the points re-ordered through the iBUG 68 mirror table (asm_core::ibug68_mirror, trainer::flip_shape), so that
 // point i of the mirrored face is again the iBUG point i (e.g. 36, the outer corner of the eye on
 // the image's left, comes from the original's 45).
 //
@@ -18,7 +18,6 @@
 #pragma once
 
 #include <Eigen/Core>
-#include <array>
 #include <filesystem>
 #include <opencv2/core.hpp>
 #include <optional>
@@ -31,15 +30,6 @@
 namespace avateer::bench {
 
 inline constexpr double kMinMatchIou = 0.25;
-
-// Mirror partner of each iBUG 68 point (0-based, 300-W order).
-inline constexpr std::array<int, 68> kIbug68Mirror = {
-    16, 15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0,   // jaw
-    26, 25, 24, 23, 22, 21, 20, 19, 18, 17,                     // brows
-    27, 28, 29, 30, 35, 34, 33, 32, 31,                         // nose
-    45, 44, 43, 42, 47, 46, 39, 38, 37, 36, 41, 40,             // eyes
-    54, 53, 52, 51, 50, 49, 48, 59, 58, 57, 56, 55,             // outer lips
-    64, 63, 62, 61, 60, 67, 66, 65};                            // inner lips
 
 struct Face {
   std::string name;            // relative image path, e.g. "helen/18489332_4.jpg"

@@ -13,12 +13,11 @@
 #include <iostream>
 
 #include "../common/progress.h"
+#include "../common/template_arg.h"
 #include "avateer/annotator/auto_fit.h"
 #include "avateer/annotator/flip_folder.h"
 #include "avateer/annotator/import_export.h"
 #include "avateer/data_schema/ibug_pts.h"
-#include "avateer/blendshapes/default_template.h"
-#include "avateer/blendshapes/template_io.h"
 #include "avateer/annotator/photo_folder.h"
 
 namespace fs = std::filesystem;
@@ -85,10 +84,7 @@ int export_dlib(const fs::path& dir, const fs::path& out) {
   return 0;
 }
 
-Result<face::FaceTemplate> load_template(const std::string& path) {
-  if (path.empty() || path == "default") return face::generate_default_template();
-  return face::load_template(path);
-}
+Result<face::FaceTemplate> load_template(const std::string& path) { return apps::load_template_arg(path.empty() ? "default" : path); }
 
 int auto_fit(const fs::path& dir, const std::string& model, const std::string& template_path, bool force) {
   auto t = load_template(template_path);

@@ -12,10 +12,9 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "../common/progress.h"
+#include "../common/training.h"
 #include "avateer/asm_core/landmarker.h"
 #include "avateer/asm_core/model_io.h"
-#include "avateer/blendshapes/default_template.h"
-#include "avateer/blendshapes/template_io.h"
 #include "avateer/trainer/dense.h"
 #include "avateer/trainer/evaluation.h"
 #include "avateer/trainer/folds.h"
@@ -32,11 +31,13 @@ int fail(const Error& e) {
   return 1;
 }
 
-// The predictor of one landmarker over the faces: detect, take the box of this face, fit.
-trainer::Predictor predictor(std::shared_ptr<asm_core::Landmarker> lm, const std::vector<trainer::LabelledFace>& faces) {
-  return [lm, &faces](int item) -> Result<std::optional<Eigen::MatrixX2d>> {
+// The predictor of one landmarker over the faces: detect, take the box of this face, fit. The
+// image comes from `images` when given (already read), else from its file.
+trainer::Predictor predictor(std::shared_ptr<asm_core::Landmarker> lm, const std::vector<trainer::LabelledFace>& faces,
+                             const std::vector<trainer::TrainingSample>* images = nullptr) {
+  return [lm, &faces, images](int item) -> Result<std::optional<Eigen::MatrixX2d>> {
     const trainer::LabelledFace& f = faces[static_cast<std::size_t>(item)];
-    const cv::Mat image = cv::imread(f.image.string(), cv::IMREAD_COLOR);
+    const cv::Mat image = images ? (*images)[static_cast<std::size_t>(item)].image : cv::imread(f.image.string(), cv::IMREAD_COLOR);
     if (image.empty()) return Error(ErrorKind::kIo, f.image.string(), "image", "cannot be read or decoded");
     auto boxes = lm->detect(image);
     if (!boxes) return boxes.error();
@@ -54,20 +55,14 @@ int main(int argc, char** argv) {
   CLI::App app{"avateer-eval: NME, failure rates, AUC and a CED curve of an Active Shape Model"};
   std::string model_path, template_path, mesh, ced = "avateer-eval-ced.png";
   int folds = 0;
-  bool flip = false, json = false;
-  std::uint64_t seed = 1;
-  int levels = 3;
-  double clamp = 3.0, shrinkage = 0.5;   // avateer-train's defaults
+  bool json = false;
+  apps::TrainingSettings settings;   // avateer-train's defaults
   std::vector<std::string> data;
   app.add_option("--model", model_path, "A trained model to evaluate");
   app.add_option("--folds", folds, "Cross-validate: train and test within K folds")->check(CLI::Range(2, 100));
   app.add_option("--template", template_path, "With --folds: train dense models of this template (manifest or mesh, or \"default\")");
   app.add_option("--mesh", mesh, "With --template: the manifest's mesh, when it is not where the manifest says");
-  app.add_flag("--flip", flip, "With --folds: add the mirrors of each training fold's faces");
-  app.add_option("--seed", seed, "Seed of the folds and the training");
-  app.add_option("--levels", levels, "With --folds: pyramid levels")->check(CLI::Range(1, 8));
-  app.add_option("--clamp", clamp, "With --folds: shape coefficient clamp, in sqrt(eigenvalue)")->check(CLI::Range(0.1, 10.0));
-  app.add_option("--shrinkage", shrinkage, "With --folds: profile covariance shrinkage, 0..1")->check(CLI::Range(0.0, 1.0));
+  apps::add_training_options(app, settings, "With --folds: ");
   app.add_flag("--json", json, "Print the figures as one JSON object on stdout");
   app.add_option("--ced", ced, "The CED curve PNG to write");
   app.add_option("data", data, "Folders of images with .pts / .avateer.json, dlib XML files, or .dataset.json manifests")->required();
@@ -79,15 +74,9 @@ int main(int argc, char** argv) {
 
   std::optional<face::FaceTemplate> tmpl;
   if (!template_path.empty()) {
-    if (template_path == "default") {
-      tmpl = face::generate_default_template();   // the embedded default
-    } else {
-      face::LoadOptions lo;
-      if (!mesh.empty()) lo.mesh = fs::path(mesh);
-      auto t = face::load_template(template_path, lo);
-      if (!t) return fail(t.error());
-      tmpl = std::move(t).value();
-    }
+    auto t = apps::load_template_arg(template_path, mesh);
+    if (!t) return fail(t.error());
+    tmpl = std::move(t).value();
   }
   trainer::DataOptions dopt;
   dopt.template_ = tmpl ? &*tmpl : nullptr;
@@ -113,7 +102,7 @@ int main(int argc, char** argv) {
   } else {
     std::vector<std::string> groups;
     for (const auto& f : *faces) groups.push_back(f.group);
-    auto fold_of = trainer::assign_folds(groups, folds, seed);
+    auto fold_of = trainer::assign_folds(groups, folds, settings.seed);
     if (!fold_of) return fail(fold_of.error());
     std::optional<trainer::DenseTables> tables;
     if (tmpl) {
@@ -121,29 +110,20 @@ int main(int argc, char** argv) {
       if (!d) return fail(d.error());
       tables = std::move(d).value();
     }
+    // Every image read once, not once per fold it trains in or is tested in.
+    auto all_samples = trainer::read_samples(*faces);
+    if (!all_samples) return fail(all_samples.error());
+    const trainer::TrainOptions o = train_options(settings, static_cast<int>(faces->front().shape.rows()), tables ? &*tables : nullptr);
     apps::ProgressBar bar("folds");
     bar.update(0, folds);
     auto train_fold = [&](const std::vector<int>& train_items, int) -> Result<trainer::Predictor> {
-      std::vector<trainer::LabelledFace> chosen;
-      for (int i : train_items) chosen.push_back((*faces)[static_cast<std::size_t>(i)]);
-      auto samples = trainer::read_samples(chosen);
-      if (!samples) return samples.error();
-      trainer::TrainOptions o;
-      o.flip = flip;
-      o.seed = seed;
-      o.levels = levels;
-      o.clamp_sigmas = clamp;
-      o.shrinkage = shrinkage;
-      if (tables) {
-        o.landmarks = tables->landmarks;
-        o.ibug68 = tables->ibug68;
-      }
-      auto model = trainer::train(*samples, o);
+      std::vector<trainer::TrainingSample> samples;
+      for (int i : train_items) samples.push_back((*all_samples)[static_cast<std::size_t>(i)]);
+      auto model = trainer::train(samples, o);
       if (!model) return model.error();
-      if (tables) model->template_link = tables->link;
       auto lm = asm_core::Landmarker::create(std::move(model).value());
       if (!lm) return lm.error();
-      return predictor(std::make_shared<asm_core::Landmarker>(std::move(lm).value()), *faces);
+      return predictor(std::make_shared<asm_core::Landmarker>(std::move(lm).value()), *faces, &*all_samples);
     };
     auto cv = trainer::cross_validate(truth, *fold_of, train_fold,
                                       [&](int fold, int k, const trainer::EvaluationSummary&) { bar.update(fold + 1, k); });

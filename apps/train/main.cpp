@@ -22,13 +22,8 @@ int main(int argc, char** argv) {
   app.add_option("--out", train.out, "The model file to write (training)");
   app.add_option("--template", train.template_path, "Train a dense model of this template (manifest or mesh, or \"default\" for the embedded one); 68-point .pts are densified by its fit");
   app.add_option("--mesh", train.mesh, "With --template: the manifest's mesh, when it is not where the manifest says");
-  app.add_flag("--flip", train.flip, "Add every face's mirror image (through the mirror table or the template's symmetry)");
-  app.add_flag("--interior-2d", train.interior_2d, "2D descriptors for interior landmarks, where a 1D profile has no edge (levels 0-1)");
-  app.add_option("--seed", train.seed, "Seed (training is deterministic given it)");
   app.add_option("--report", train.report, "Write a JSON report of the training");
-  app.add_option("--levels", train.levels, "Pyramid levels")->check(CLI::Range(1, 8));
-  app.add_option("--clamp", train.clamp_sigmas, "Shape coefficients clamped to +-CLAMP sqrt(eigenvalue)")->check(CLI::Range(0.1, 10.0));
-  app.add_option("--shrinkage", train.shrinkage, "Profile covariance shrinkage toward its diagonal, 0..1")->check(CLI::Range(0.0, 1.0));
+  apps::add_training_options(app, train.settings);
   app.add_option("data", train.data, "Folders of images with .pts / .avateer.json, dlib XML files, or .dataset.json manifests");
   std::string ibug, out, dataset_path;
   trainer::ImportOptions opts;

@@ -6,8 +6,6 @@
 
 #include "../common/progress.h"
 #include "avateer/asm_core/model_io.h"
-#include "avateer/blendshapes/default_template.h"
-#include "avateer/blendshapes/template_io.h"
 #include "avateer/data_schema/files.h"
 #include "avateer/trainer/dense.h"
 #include "avateer/trainer/train.h"
@@ -25,28 +23,13 @@ int fail(const Error& e) {
 
 }  // namespace
 
-std::vector<bool> interior_landmarks(int n, const trainer::DenseTables* tables) {
-  std::vector<bool> interior(static_cast<std::size_t>(n), false);
-  for (int i = 0; i < n; ++i) {
-    // 68 points: all but the jaw contour (0-16); dense: the vertices off every boundary loop.
-    interior[static_cast<std::size_t>(i)] = tables ? tables->landmarks.weights(i) < 1.0 : i > 16;
-  }
-  return interior;
-}
-
 int run_train(const TrainCommand& c) {
   const auto start = std::chrono::steady_clock::now();
   std::optional<face::FaceTemplate> tmpl;
   if (!c.template_path.empty()) {
-    if (c.template_path == "default") {
-      tmpl = face::generate_default_template();   // the embedded default
-    } else {
-      face::LoadOptions lo;
-      if (!c.mesh.empty()) lo.mesh = fs::path(c.mesh);
-      auto t = face::load_template(c.template_path, lo);
-      if (!t) return fail(t.error());
-      tmpl = std::move(t).value();
-    }
+    auto t = load_template_arg(c.template_path, c.mesh);
+    if (!t) return fail(t.error());
+    tmpl = std::move(t).value();
   }
   trainer::DataOptions dopt;
   dopt.template_ = tmpl ? &*tmpl : nullptr;
@@ -59,26 +42,17 @@ int run_train(const TrainCommand& c) {
   auto samples = trainer::read_samples(*faces);
   if (!samples) return fail(samples.error());
 
-  trainer::TrainOptions o;
-  o.levels = c.levels;
-  o.flip = c.flip;
-  o.seed = c.seed;
-  o.clamp_sigmas = c.clamp_sigmas;
-  o.shrinkage = c.shrinkage;
   std::optional<trainer::DenseTables> tables;
   if (tmpl) {
     auto d = trainer::dense_tables(*tmpl);
     if (!d) return fail(d.error());
     tables = std::move(d).value();
-    o.landmarks = tables->landmarks;
-    o.ibug68 = tables->ibug68;
   }
-  if (c.interior_2d) o.patch_landmarks = interior_landmarks(samples->front().shape.rows(), tables ? &*tables : nullptr);
+  const trainer::TrainOptions o = train_options(c.settings, static_cast<int>(samples->front().shape.rows()), tables ? &*tables : nullptr);
   ProgressBar training("training");
   auto model = trainer::train(*samples, o, [&](int done, int total) { training.update(done, total); });
   training.finish();
   if (!model) return fail(model.error());
-  if (tables) model->template_link = tables->link;
   if (Status s = asm_core::write_model(c.out, *model); !s) return fail(s.error());
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
@@ -89,14 +63,14 @@ int run_train(const TrainCommand& c) {
     densify_rms += f.densify_rms_px;
   }
   std::cout << "wrote " << c.out << ": " << model->landmark_count() << " landmarks, " << model->shape.mode_count() << " shape modes, "
-            << model->levels.size() << " levels, from " << faces->size() << " faces" << (c.flip ? " and their mirrors" : "")
+            << model->levels.size() << " levels, from " << faces->size() << " faces" << (c.settings.flip ? " and their mirrors" : "")
             << (densified ? " (" + std::to_string(densified) + " densified by the template fit)" : "") << " in " << seconds << " s\n";
   if (!c.report.empty()) {
     nlohmann::ordered_json j;
     j["model"] = c.out;
     j["faces"] = faces->size();
-    j["flip"] = c.flip;
-    j["seed"] = c.seed;
+    j["flip"] = c.settings.flip;
+    j["seed"] = c.settings.seed;
     j["landmarks"] = model->landmark_count();
     j["shape_modes"] = model->shape.mode_count();
     j["levels"] = model->levels.size();

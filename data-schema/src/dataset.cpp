@@ -55,20 +55,29 @@ Status validate(const DatasetManifest& d) {
   return Ok{};
 }
 
-std::map<std::string, Split> split_by_group(const std::vector<DatasetItem>& items, double test_fraction, std::uint64_t seed) {
-  std::vector<std::string> groups;
-  for (const DatasetItem& it : items) groups.push_back(it.group);
-  std::sort(groups.begin(), groups.end());
-  groups.erase(std::unique(groups.begin(), groups.end()), groups.end());
-  // A portable Fisher-Yates with splitmix64, so that a seed gives the same split on every platform.
+std::vector<std::size_t> seeded_permutation(std::size_t n, std::uint64_t seed) {
+  std::vector<std::size_t> p(n);
+  for (std::size_t i = 0; i < n; ++i) p[i] = i;
   std::uint64_t state = seed;
-  auto next = [&state] {
+  auto next = [&state] {   // splitmix64
     std::uint64_t z = (state += 0x9e3779b97f4a7c15ULL);
     z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
     z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
     return z ^ (z >> 31);
   };
-  for (std::size_t i = groups.size(); i > 1; --i) std::swap(groups[i - 1], groups[next() % i]);
+  for (std::size_t i = n; i > 1; --i) std::swap(p[i - 1], p[next() % i]);
+  return p;
+}
+
+std::map<std::string, Split> split_by_group(const std::vector<DatasetItem>& items, double test_fraction, std::uint64_t seed) {
+  std::vector<std::string> groups;
+  for (const DatasetItem& it : items) groups.push_back(it.group);
+  std::sort(groups.begin(), groups.end());
+  groups.erase(std::unique(groups.begin(), groups.end()), groups.end());
+  const std::vector<std::size_t> order = seeded_permutation(groups.size(), seed);
+  std::vector<std::string> shuffled;
+  for (std::size_t i : order) shuffled.push_back(groups[i]);
+  groups = std::move(shuffled);
   std::size_t n_test = static_cast<std::size_t>(std::llround(std::clamp(test_fraction, 0.0, 1.0) * static_cast<double>(groups.size())));
   if (groups.size() >= 2 && test_fraction > 0) n_test = std::clamp<std::size_t>(n_test, 1, groups.size() - 1);
   std::map<std::string, Split> out;

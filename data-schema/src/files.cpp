@@ -4,6 +4,8 @@
 #include <openssl/evp.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -123,6 +125,12 @@ Result<std::string> sha256_file(const fs::path& path) {
   unsigned len = 0;
   EVP_DigestFinal_ex(ctx.get(), digest, &len);
   return to_hex(digest, len);
+}
+
+bool is_image_path(const std::filesystem::path& path) {
+  std::string ext = path.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return ext == ".jpg" || ext == ".jpeg" || ext == ".png" || ext == ".bmp";
 }
 
 bool is_sha256_hex(std::string_view s) {

@@ -4,4 +4,4 @@ file(GLOB asm_core_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.c
 avateer_module(asm_core
   SOURCES ${asm_core_sources}
   PUBLIC_DEPS avateer::data_schema Eigen3::Eigen opencv_core
-  PRIVATE_DEPS opencv_imgproc opencv_objdetect)
+  PRIVATE_DEPS opencv_imgproc opencv_objdetect nlohmann_json::nlohmann_json)

@@ -1,6 +1,7 @@
 // dense_tables (dense.h).
 #include "avateer/trainer/dense.h"
 
+#include "avateer/blendshapes/flip.h"
 #include "avateer/blendshapes/topology.h"
 #include "avateer/data_schema/files.h"
 #include "avateer/data_schema/template_manifest.h"
@@ -13,6 +14,12 @@ Result<asm_core::TemplateLink> template_link(const face::FaceTemplate& t) {
   return asm_core::TemplateLink{t.manifest.id, schema::sha256_hex(*json)};
 }
 
+void use_dense_tables(const DenseTables& tables, TrainOptions& options) {
+  options.landmarks = tables.landmarks;
+  options.ibug68 = tables.ibug68;
+  options.template_link = tables.link;
+}
+
 Result<DenseTables> dense_tables(const face::FaceTemplate& t, double interior_weight) {
   const std::string source = "template \"" + t.manifest.id + "\"";
   if (!(interior_weight > 0 && interior_weight <= 1)) return Error(ErrorKind::kInvalid, "dense_tables", "interior_weight", "expected a value in (0, 1]");
@@ -21,11 +28,10 @@ Result<DenseTables> dense_tables(const face::FaceTemplate& t, double interior_we
   if (!topo) return topo.error();
   const int n = t.vertex_count();
   DenseTables d;
-  d.landmarks.mirror.resize(static_cast<std::size_t>(n));
-  for (int i = 0; i < n; ++i) {
-    const auto& m = i < static_cast<int>(t.manifest.symmetry.size()) ? t.manifest.symmetry[static_cast<std::size_t>(i)] : std::nullopt;
-    d.landmarks.mirror[static_cast<std::size_t>(i)] = m ? *m : i;
-  }
+  // The flip's own map: complete, an involution, unmatched vertices their own mirrors.
+  auto mirror = face::flip_map(t.manifest.symmetry, {.unmatched_to_self = true});
+  if (!mirror) return Error(mirror.error().kind(), source, mirror.error().field(), mirror.error().what());
+  d.landmarks.mirror = std::move(mirror).value();
   d.landmarks.neighbours.assign(static_cast<std::size_t>(n), {-1, -1});
   // The frontal view, y down: the model frame's axes.
   Eigen::MatrixX2d projected(n, 2);

@@ -30,16 +30,9 @@ Result<std::vector<int>> assign_folds(const std::vector<std::string>& groups, in
                  std::to_string(k) + " folds need at least " + std::to_string(k) + " groups, found " +
                      std::to_string(size.size()) + " groups in " + std::to_string(groups.size()) + " items");
   }
-  std::vector<std::pair<std::string, int>> order(size.begin(), size.end());
-  // A portable Fisher-Yates with splitmix64 (as schema::split_by_group).
-  std::uint64_t state = seed;
-  auto next = [&state] {
-    std::uint64_t z = (state += 0x9e3779b97f4a7c15ULL);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-    return z ^ (z >> 31);
-  };
-  for (std::size_t i = order.size(); i > 1; --i) std::swap(order[i - 1], order[next() % i]);
+  const std::vector<std::pair<std::string, int>> sorted(size.begin(), size.end());
+  std::vector<std::pair<std::string, int>> order;
+  for (std::size_t i : schema::seeded_permutation(sorted.size(), seed)) order.push_back(sorted[i]);   // as schema::split_by_group
   std::stable_sort(order.begin(), order.end(), [](const auto& a, const auto& b) { return a.second > b.second; });
 
   std::vector<int> load(static_cast<std::size_t>(k), 0);

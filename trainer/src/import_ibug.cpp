@@ -1,19 +1,14 @@
 #include "avateer/trainer/import_ibug.h"
 
 #include <algorithm>
-#include <cctype>
 #include <vector>
+
+#include "avateer/data_schema/files.h"
 
 namespace avateer::trainer {
 namespace fs = std::filesystem;
 
 namespace {
-
-bool is_image(const fs::path& p) {
-  std::string ext = p.extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return ext == ".jpg" || ext == ".jpeg" || ext == ".png" || ext == ".bmp";
-}
 
 // A path relative to `base`, or absolute when it is not below it.
 std::string relative_or_absolute(const fs::path& p, const fs::path& base) {
@@ -40,7 +35,7 @@ Result<schema::DatasetManifest> import_ibug_folder(const fs::path& root, const f
   std::vector<fs::path> images;
   for (auto it = fs::recursive_directory_iterator(root, fs::directory_options::skip_permission_denied, ec);
        !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
-    if (it->is_regular_file() && is_image(it->path()) && fs::exists(fs::path(it->path()).replace_extension(".pts"))) {
+    if (it->is_regular_file() && schema::is_image_path(it->path()) && fs::exists(fs::path(it->path()).replace_extension(".pts"))) {
       images.push_back(it->path());
     }
   }

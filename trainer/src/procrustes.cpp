@@ -13,6 +13,44 @@ Eigen::MatrixX2d normalised(const Eigen::MatrixX2d& s) {
   return c / r;
 }
 
+// The GPA iteration from r.mean: align every shape to the mean (weighted least squares when
+// `weights` is set), average, normalise, turn the average back to `reference`'s orientation;
+// until the mean moves less than the tolerance. Then the final alignments and the residual.
+Status iterate(const std::vector<Eigen::MatrixX2d>& shapes, const Eigen::VectorXd& weights, const Eigen::MatrixX2d& reference,
+               const ProcrustesOptions& options, ProcrustesResult& r) {
+  const Eigen::Index n = shapes[0].rows();
+  for (int it = 1; it <= options.max_iterations; ++it) {
+    r.iterations = it;
+    Eigen::MatrixX2d next = Eigen::MatrixX2d::Zero(n, 2);
+    for (std::size_t k = 0; k < shapes.size(); ++k) {
+      auto t = asm_core::align_similarity(shapes[k], r.mean, weights);
+      if (!t) return t.error().with_source("align_shapes: shapes[" + std::to_string(k) + "]");
+      next += t->apply(shapes[k]);
+    }
+    next = normalised(next / static_cast<double>(shapes.size()));
+    // Keep the reference's orientation so the mean cannot rotate from one iteration to the next.
+    auto back = asm_core::align_similarity(next, reference);
+    if (!back) return back.error();
+    asm_core::Similarity rot = *back;
+    const double s = rot.scale();
+    rot.a /= s;
+    rot.b /= s;
+    rot.t.setZero();
+    next = rot.apply(next);
+    const double change = asm_core::rms_distance(next, r.mean);
+    r.mean = next;
+    if (change < options.tolerance) break;
+  }
+  double sum = 0;
+  for (std::size_t k = 0; k < shapes.size(); ++k) {
+    r.to_mean[k] = asm_core::align_similarity(shapes[k], r.mean, weights).value();
+    r.aligned[k] = r.to_mean[k].apply(shapes[k]);
+    sum += (r.aligned[k] - r.mean).rowwise().squaredNorm().sum();
+  }
+  r.rms_residual = std::sqrt(sum / (static_cast<double>(shapes.size()) * static_cast<double>(n)));
+  return Ok{};
+}
+
 }  // namespace
 
 Result<ProcrustesResult> align_shapes(const std::vector<Eigen::MatrixX2d>& shapes, const ProcrustesOptions& options) {
@@ -24,6 +62,11 @@ Result<ProcrustesResult> align_shapes(const std::vector<Eigen::MatrixX2d>& shape
                    "has " + std::to_string(shapes[k].rows()) + " points, shape 0 has " + std::to_string(n));
     }
   }
+  const Eigen::VectorXd& w = options.weights;
+  if (w.size() != 0 && w.size() != n) {
+    return Error(ErrorKind::kInvalid, "align_shapes", "options.weights", "expected " + std::to_string(n) + " values, found " + std::to_string(w.size()));
+  }
+  if (w.size() != 0 && (!w.allFinite() || !(w.array() > 0).all())) return Error(ErrorKind::kInvalid, "align_shapes", "options.weights", "expected finite values > 0");
   for (std::size_t k = 0; k < shapes.size(); ++k) {
     const Eigen::MatrixX2d c = shapes[k].rowwise() - shapes[k].colwise().mean();
     if (!shapes[k].allFinite() || !(c.rowwise().squaredNorm().sum() > 1e-300)) {
@@ -39,38 +82,11 @@ Result<ProcrustesResult> align_shapes(const std::vector<Eigen::MatrixX2d>& shape
   r.mean = reference;
   r.aligned.resize(shapes.size());
   r.to_mean.resize(shapes.size());
-  for (int it = 1; it <= options.max_iterations; ++it) {
-    r.iterations = it;
-    for (std::size_t k = 0; k < shapes.size(); ++k) {
-      auto t = asm_core::align_similarity(shapes[k], r.mean);
-      if (!t) return t.error().with_source("align_shapes: shapes[" + std::to_string(k) + "]");
-      r.to_mean[k] = *t;
-      r.aligned[k] = t->apply(shapes[k]);
-    }
-    Eigen::MatrixX2d next = Eigen::MatrixX2d::Zero(n, 2);
-    for (const auto& a : r.aligned) next += a;
-    next = normalised(next / static_cast<double>(shapes.size()));
-    // Keep the orientation of the first shape so the mean cannot rotate from one iteration to the next.
-    auto back = asm_core::align_similarity(next, reference);
-    if (!back) return back.error();
-    asm_core::Similarity rot = *back;
-    const double s = rot.scale();
-    rot.a /= s;
-    rot.b /= s;
-    rot.t.setZero();
-    next = rot.apply(next);
-    const double change = asm_core::rms_distance(next, r.mean);
-    r.mean = next;
-    if (change < options.tolerance) break;
-  }
-  // Final alignment to the converged mean.
-  double sum = 0;
-  for (std::size_t k = 0; k < shapes.size(); ++k) {
-    r.to_mean[k] = asm_core::align_similarity(shapes[k], r.mean).value();
-    r.aligned[k] = r.to_mean[k].apply(shapes[k]);
-    sum += (r.aligned[k] - r.mean).rowwise().squaredNorm().sum();
-  }
-  r.rms_residual = std::sqrt(sum / (static_cast<double>(shapes.size()) * static_cast<double>(n)));
+  if (Status s = iterate(shapes, Eigen::VectorXd(), reference, options, r); !s) return s.error();
+  if (w.size() == 0 || (w.array() == w[0]).all()) return r;
+  // The weighted refinement, from the plain result and keeping its orientation.
+  const Eigen::MatrixX2d plain = r.mean;
+  if (Status s = iterate(shapes, w, plain, options, r); !s) return s.error();
   return r;
 }
 

@@ -11,51 +11,7 @@ namespace {
 
 Error invalid(const std::string& field, const std::string& what) { return Error(ErrorKind::kInvalid, "train_shape_model", field, what); }
 
-Eigen::MatrixX2d normalised(const Eigen::MatrixX2d& s) {
-  Eigen::MatrixX2d c = s.rowwise() - s.colwise().mean();
-  return c / std::sqrt(c.rowwise().squaredNorm().mean());
-}
-
 }  // namespace
-
-Result<ProcrustesResult> align_shapes_weighted(const std::vector<Eigen::MatrixX2d>& shapes, const Eigen::VectorXd& weights,
-                                               const ProcrustesOptions& options) {
-  Result<ProcrustesResult> base = align_shapes(shapes, options);
-  if (!base) return base.error();
-  const Eigen::Index n = shapes[0].rows();
-  if (weights.size() == 0) return base;
-  if (weights.size() != n) return invalid("weights", "expected " + std::to_string(n) + " values, found " + std::to_string(weights.size()));
-  if (!(weights.array() > 0).all() || !weights.allFinite()) return invalid("weights", "expected finite values > 0");
-  if ((weights.array() == weights[0]).all()) return base;
-  ProcrustesResult r = std::move(base).value();
-  const Eigen::MatrixX2d reference = r.mean;
-  for (int it = 1; it <= options.max_iterations; ++it) {
-    r.iterations = it;
-    Eigen::MatrixX2d next = Eigen::MatrixX2d::Zero(n, 2);
-    for (std::size_t k = 0; k < shapes.size(); ++k) {
-      Result<asm_core::Similarity> t = asm_core::align_similarity(shapes[k], r.mean, weights);
-      if (!t) return t.error().with_source("align_shapes_weighted: shapes[" + std::to_string(k) + "]");
-      next += t->apply(shapes[k]);
-    }
-    next = normalised(next);
-    asm_core::Similarity rot = asm_core::align_similarity(next, reference).value();
-    const double s = rot.scale();
-    rot.a /= s, rot.b /= s;
-    rot.t.setZero();
-    next = rot.apply(next);
-    const double change = asm_core::rms_distance(next, r.mean);
-    r.mean = next;
-    if (change < options.tolerance) break;
-  }
-  double sum = 0;
-  for (std::size_t k = 0; k < shapes.size(); ++k) {
-    r.to_mean[k] = asm_core::align_similarity(shapes[k], r.mean, weights).value();
-    r.aligned[k] = r.to_mean[k].apply(shapes[k]);
-    sum += (r.aligned[k] - r.mean).rowwise().squaredNorm().sum();
-  }
-  r.rms_residual = std::sqrt(sum / (static_cast<double>(shapes.size()) * static_cast<double>(n)));
-  return r;
-}
 
 Result<asm_core::ShapeModel> train_shape_model(const std::vector<Eigen::MatrixX2d>& shapes, const Eigen::VectorXd& weights,
                                                const ShapeModelOptions& options) {
@@ -64,7 +20,9 @@ Result<asm_core::ShapeModel> train_shape_model(const std::vector<Eigen::MatrixX2
   }
   if (options.max_modes < 0) return invalid("options.max_modes", "expected >= 0, found " + std::to_string(options.max_modes));
   if (!(options.clamp_sigmas > 0)) return invalid("options.clamp_sigmas", "expected > 0, found " + std::to_string(options.clamp_sigmas));
-  Result<ProcrustesResult> g = align_shapes_weighted(shapes, weights, options.procrustes);
+  ProcrustesOptions procrustes = options.procrustes;
+  procrustes.weights = weights;
+  Result<ProcrustesResult> g = align_shapes(shapes, procrustes);
   if (!g) return g.error();
   const Eigen::Index n = g->mean.rows(), dim = 2 * n;
   const Eigen::Index count = static_cast<Eigen::Index>(shapes.size());

@@ -193,6 +193,7 @@ Result<asm_core::AsmModel> train(const std::vector<TrainingSample>& samples, con
     m.ibug68.resize(68);
     std::iota(m.ibug68.begin(), m.ibug68.end(), 0);
   }
+  m.template_link = options.template_link;
   m.training_options_json = to_json(options);
   return m;
 }

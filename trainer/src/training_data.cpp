@@ -1,4 +1,5 @@
 // load_labelled_faces and read_samples (training_data.h).
+#include "avateer/data_schema/files.h"
 #include "avateer/trainer/training_data.h"
 
 #include <algorithm>
@@ -21,16 +22,6 @@ namespace {
 
 Error invalid(const std::string& source, const std::string& field, const std::string& what) {
   return Error(ErrorKind::kInvalid, source, field, what);
-}
-
-bool is_image(const fs::path& p) {
-  std::string e = p.extension().string();
-  std::transform(e.begin(), e.end(), e.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return e == ".jpg" || e == ".jpeg" || e == ".png" || e == ".bmp";
-}
-
-bool ends_with(const std::string& s, const std::string& suffix) {
-  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
 // A dlib XML file: its first element (after the declaration and comments) is <dataset>.
@@ -74,12 +65,13 @@ class Loader {
     return add_68(image, pts, 0, group, *p);
   }
 
-  Status add_annotation(const fs::path& image, const fs::path& json, const std::string& group) {
+  // Every face of the annotation, or only face `only` (a dataset item's).
+  Status add_annotation(const fs::path& image, const fs::path& json, const std::string& group, std::optional<int> only = std::nullopt) {
     auto a = schema::read_annotation(json);
     if (!a) return a.error();
     for (std::size_t k = 0; k < a->faces.size(); ++k) {
+      if (only && static_cast<int>(k) != *only) continue;
       const schema::AnnotatedFace& af = a->faces[k];
-      const std::string field = "faces[" + std::to_string(k) + "]";
       if (a->template_ref.id == "ibug68" && af.landmarks.rows() == 68) {
         if (Status s = add_68(image, json, static_cast<int>(k), group, af.landmarks); !s) return s;
         continue;
@@ -133,7 +125,7 @@ class Loader {
         if (Status s = add_dlib(f, root); !s) return s;
         continue;
       }
-      if (!is_image(f)) continue;
+      if (!schema::is_image_path(f)) continue;
       const std::string group = fold_group_of(fs::relative(f, root).generic_string());
       const fs::path json = schema::annotation_path_for_image(f);
       fs::path pts = f;
@@ -156,15 +148,8 @@ class Loader {
       const fs::path image = dir / it.image, annotation = dir / it.annotation;
       if (annotation.extension() == ".pts") {
         if (Status s = add_pts(image, annotation, it.group); !s) return s;
-      } else {
-        const std::size_t before = faces.size();
-        if (Status s = add_annotation(image, annotation, it.group); !s) return s;
-        // Keep only the item's own face of the annotation.
-        std::vector<LabelledFace> kept(faces.begin(), faces.begin() + static_cast<std::ptrdiff_t>(before));
-        for (std::size_t k = before; k < faces.size(); ++k) {
-          if (faces[k].face == it.face) kept.push_back(std::move(faces[k]));
-        }
-        faces = std::move(kept);
+      } else if (Status s = add_annotation(image, annotation, it.group, it.face); !s) {
+        return s;
       }
     }
     return Ok{};
@@ -187,7 +172,7 @@ Result<std::vector<LabelledFace>> load_labelled_faces(const std::vector<fs::path
       s = loader.add_folder(in);
     } else if (!fs::is_regular_file(in, ec)) {
       return Error(ErrorKind::kIo, in.string(), "path", "no such file or folder");
-    } else if (ends_with(in.filename().string(), ".dataset.json")) {
+    } else if (in.filename().string().ends_with(".dataset.json")) {
       s = loader.add_dataset(in);
     } else if (in.extension() == ".xml") {
       s = loader.add_dlib(in, in.parent_path());

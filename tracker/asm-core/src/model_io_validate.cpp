@@ -1,11 +1,13 @@
 // validate(AsmModel): every rule of model_io.h's list, in that order, with the field named; and the
-// JSON syntax check for training_options_json.
+// JSON check of training_options_json (nlohmann::json's parser).
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <sstream>
 #include <string>
 #include <string_view>
 #include <vector>
+#include <nlohmann/json.hpp>
 
 #include "avateer/asm_core/model_io.h"
 #include "avateer/data_schema/files.h"
@@ -43,176 +45,26 @@ Status check_finite_matrix(const M& m, const std::string& f) {
   return Ok{};
 }
 
-// ---- JSON syntax (RFC 8259), without building a value ---------------------------------------------
+// ---- JSON syntax (RFC 8259, through nlohmann::json) -------------------------------------------
 
-class JsonChecker {
- public:
-  explicit JsonChecker(std::string_view s) : s_(s) {}
-
-  // "" when s is exactly one JSON value with optional surrounding white space; else what is wrong.
-  std::string check() {
-    skip_ws();
-    if (!value(0)) return error_;
-    skip_ws();
-    if (pos_ != s_.size()) return fail("unexpected text after the JSON value");
-    return "";
-  }
-
- private:
-  bool fail_bool(const std::string& what) {
-    if (error_.empty()) error_ = what + " at byte " + std::to_string(pos_);
-    return false;
-  }
-  std::string fail(const std::string& what) {
-    fail_bool(what);
-    return error_;
-  }
-  bool at_end() const { return pos_ >= s_.size(); }
-  char peek() const { return s_[pos_]; }
-  void skip_ws() {
-    while (!at_end() && (peek() == ' ' || peek() == '\t' || peek() == '\n' || peek() == '\r')) ++pos_;
-  }
-  bool literal(std::string_view word) {
-    if (s_.substr(pos_, word.size()) != word) return fail_bool("not a JSON value");
-    pos_ += word.size();
+// "" when s is exactly one JSON value no deeper than kMaxTrainingOptionsDepth; else what is wrong.
+std::string json_problem(const std::string& s) {
+  // nlohmann stops at a NUL byte as if the text ended there: refuse it first.
+  if (s.find('\0') != std::string::npos) return "a NUL byte at offset " + std::to_string(s.find('\0'));
+  int deepest = 0;
+  const auto depth = [&deepest](int d, nlohmann::json::parse_event_t e, const nlohmann::json&) {
+    if (e == nlohmann::json::parse_event_t::object_start || e == nlohmann::json::parse_event_t::array_start) deepest = std::max(deepest, d + 1);
     return true;
+  };
+  try {
+    const nlohmann::json parsed = nlohmann::json::parse(s, depth);
+    (void)parsed;
+  } catch (const nlohmann::json::exception& e) {
+    return e.what();
   }
-  bool digits() {
-    const std::size_t start = pos_;
-    while (!at_end() && peek() >= '0' && peek() <= '9') ++pos_;
-    return pos_ > start || fail_bool("expected a digit");
-  }
-  bool number() {
-    if (peek() == '-') ++pos_;
-    if (at_end()) return fail_bool("expected a digit");
-    if (peek() == '0') {
-      ++pos_;
-    } else if (!digits()) {
-      return false;
-    }
-    if (!at_end() && peek() == '.') {
-      ++pos_;
-      if (!digits()) return false;
-    }
-    if (!at_end() && (peek() == 'e' || peek() == 'E')) {
-      ++pos_;
-      if (!at_end() && (peek() == '+' || peek() == '-')) ++pos_;
-      if (!digits()) return false;
-    }
-    return true;
-  }
-  // Four hex digits after "\u".
-  bool hex4(std::uint32_t& out) {
-    if (s_.size() - pos_ < 4) return fail_bool("truncated \\u escape");
-    out = 0;
-    for (int i = 0; i < 4; ++i) {
-      const char c = s_[pos_++];
-      out <<= 4;
-      if (c >= '0' && c <= '9') out |= static_cast<std::uint32_t>(c - '0');
-      else if (c >= 'a' && c <= 'f') out |= static_cast<std::uint32_t>(c - 'a' + 10);
-      else if (c >= 'A' && c <= 'F') out |= static_cast<std::uint32_t>(c - 'A' + 10);
-      else return fail_bool("bad hex digit in a \\u escape");
-    }
-    return true;
-  }
-  // One UTF-8 sequence starting at a byte >= 0x80 (shortest form, no surrogates, <= U+10FFFF).
-  bool utf8() {
-    const auto b0 = static_cast<unsigned char>(s_[pos_]);
-    int extra = 0;
-    std::uint32_t cp = 0;
-    if (b0 >= 0xC2 && b0 <= 0xDF) { extra = 1; cp = b0 & 0x1F; }
-    else if (b0 >= 0xE0 && b0 <= 0xEF) { extra = 2; cp = b0 & 0x0F; }
-    else if (b0 >= 0xF0 && b0 <= 0xF4) { extra = 3; cp = b0 & 0x07; }
-    else return fail_bool("invalid UTF-8");
-    if (s_.size() - pos_ <= static_cast<std::size_t>(extra)) return fail_bool("truncated UTF-8");
-    for (int i = 1; i <= extra; ++i) {
-      const auto b = static_cast<unsigned char>(s_[pos_ + i]);
-      if ((b & 0xC0) != 0x80) return fail_bool("invalid UTF-8");
-      cp = (cp << 6) | (b & 0x3F);
-    }
-    const std::uint32_t min[] = {0, 0x80, 0x800, 0x10000};
-    if (cp < min[extra] || cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF)) return fail_bool("invalid UTF-8");
-    pos_ += static_cast<std::size_t>(extra) + 1;
-    return true;
-  }
-  bool string() {
-    ++pos_;  // the opening quote
-    while (true) {
-      if (at_end()) return fail_bool("unterminated string");
-      const auto c = static_cast<unsigned char>(peek());
-      if (c == '"') {
-        ++pos_;
-        return true;
-      }
-      if (c < 0x20) return fail_bool("control character in a string");
-      if (c >= 0x80) {
-        if (!utf8()) return false;
-        continue;
-      }
-      ++pos_;
-      if (c != '\\') continue;
-      if (at_end()) return fail_bool("unterminated escape");
-      const char e = s_[pos_++];
-      if (e == 'u') {
-        std::uint32_t u = 0;
-        if (!hex4(u)) return false;
-        if (u >= 0xDC00 && u <= 0xDFFF) return fail_bool("lone low surrogate in a \\u escape");
-        if (u >= 0xD800 && u <= 0xDBFF) {
-          std::uint32_t low = 0;
-          if (s_.substr(pos_, 2) != "\\u") return fail_bool("high surrogate without its low half");
-          pos_ += 2;
-          if (!hex4(low)) return false;
-          if (low < 0xDC00 || low > 0xDFFF) return fail_bool("high surrogate without its low half");
-        }
-      } else if (std::string_view("\"\\/bfnrt").find(e) == std::string_view::npos) {
-        return fail_bool("bad escape");
-      }
-    }
-  }
-  bool value(int depth) {
-    if (at_end()) return fail_bool("expected a JSON value");
-    const char c = peek();
-    if (c == '"') return string();
-    if (c == '-' || (c >= '0' && c <= '9')) return number();
-    if (c == 't') return literal("true");
-    if (c == 'f') return literal("false");
-    if (c == 'n') return literal("null");
-    if (c != '{' && c != '[') return fail_bool("not a JSON value");
-    if (depth + 1 > kMaxTrainingOptionsDepth) return fail_bool("nested deeper than " + std::to_string(kMaxTrainingOptionsDepth));
-    const bool object = c == '{';
-    const char close = object ? '}' : ']';
-    ++pos_;
-    skip_ws();
-    if (!at_end() && peek() == close) {
-      ++pos_;
-      return true;
-    }
-    while (true) {
-      if (object) {
-        if (at_end() || peek() != '"') return fail_bool("expected a member name");
-        if (!string()) return false;
-        skip_ws();
-        if (at_end() || peek() != ':') return fail_bool("expected ':'");
-        ++pos_;
-        skip_ws();
-      }
-      if (!value(depth + 1)) return false;
-      skip_ws();
-      if (at_end()) return fail_bool(std::string("expected ',' or '") + close + "'");
-      if (peek() == close) {
-        ++pos_;
-        return true;
-      }
-      if (peek() != ',') return fail_bool(std::string("expected ',' or '") + close + "'");
-      ++pos_;
-      skip_ws();
-    }
-  }
-
-  std::string_view s_;
-  std::size_t pos_ = 0;
-  std::string error_;
-};
+  if (deepest > kMaxTrainingOptionsDepth) return "nested deeper than " + std::to_string(kMaxTrainingOptionsDepth);
+  return {};
+}
 
 // ---- The rules, part by part ----------------------------------------------------------------------
 
@@ -412,7 +264,7 @@ Status validate_rest(const AsmModel& model, std::size_t n) {
     return Error(ErrorKind::kTooLarge, "", "training_options_json", std::to_string(json.size()) + " bytes, the limit is " + std::to_string(kMaxTrainingOptionsBytes));
   }
   if (!json.empty()) {
-    if (auto e = JsonChecker(json).check(); !e.empty()) return invalid("training_options_json", "not JSON: " + e);
+    if (auto e = json_problem(json); !e.empty()) return invalid("training_options_json", "not JSON: " + e);
   }
   return Ok{};
 }

@@ -55,6 +55,10 @@ struct DatasetManifest {
 // to exactly one split, no split entry without items.
 Status validate(const DatasetManifest& d);
 
+// 0..n-1 shuffled by Fisher-Yates driven by splitmix64 from `seed`: the same order on every
+// platform (split_by_group's shuffle; the trainer's folds use it too).
+std::vector<std::size_t> seeded_permutation(std::size_t n, std::uint64_t seed);
+
 // Splits whole groups: about test_fraction of the groups (at least one when there are two or more)
 // go to test, chosen by a deterministic shuffle from seed. Returns group -> split.
 std::map<std::string, Split> split_by_group(const std::vector<DatasetItem>& items, double test_fraction,

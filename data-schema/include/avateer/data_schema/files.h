@@ -42,6 +42,9 @@ std::string sha256_hex(std::string_view bytes);
 // SHA-256 of a file's content (streamed, any size), as 64 lowercase hex digits.
 Result<std::string> sha256_file(const std::filesystem::path& path);
 
+// True when the path names an image avateer reads: .jpg .jpeg .png .bmp, in any case.
+bool is_image_path(const std::filesystem::path& path);
+
 // True when s is 64 lowercase hex digits.
 bool is_sha256_hex(std::string_view s);
 

@@ -21,6 +21,10 @@ namespace avateer::trainer {
 struct ProcrustesOptions {
   int max_iterations = 100;
   double tolerance = 1e-10;   // RMS change of the normalised mean between iterations
+  // Per-landmark weights of the alignments: empty (or all equal) for plain GPA; otherwise N
+  // values > 0, and the plain GPA's result is refined by the same iteration with every shape
+  // aligned to the mean by weighted least squares, the mean keeping the plain result's orientation.
+  Eigen::VectorXd weights;
 };
 
 struct ProcrustesResult {
@@ -31,7 +35,8 @@ struct ProcrustesResult {
   double rms_residual = 0;                     // RMS over shapes and points of |aligned - mean|
 };
 
-// Fails (kInvalid) on fewer than 2 shapes, shapes of different sizes, or a degenerate shape.
+// Fails (kInvalid) on fewer than 2 shapes, shapes of different sizes, a degenerate shape, or
+// weights of the wrong size or not all > 0.
 Result<ProcrustesResult> align_shapes(const std::vector<Eigen::MatrixX2d>& shapes, const ProcrustesOptions& options = {});
 
 }  // namespace avateer::trainer

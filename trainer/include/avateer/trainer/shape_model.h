@@ -1,11 +1,9 @@
 // avateer/trainer/shape_model.h — the point distribution model (Cootes et al. 1995, Sec. 3-4):
 // weighted generalised Procrustes analysis, then principal components.
 //
-// 1. Align: procrustes.h's align_shapes gives the mean's frame (centred, unit RMS radius, upright).
-//    With non-uniform landmark weights w, the alignment is then repeated with every shape aligned
-//    to the mean by the weighted similarity (sum_i w_i |T x_i - mean_i|^2), the mean re-estimated
-//    and renormalised (centroid 0, RMS radius 1, its orientation held), until it moves less than
-//    the Procrustes tolerance.
+// 1. Align: procrustes.h's align_shapes with the landmark weights (ProcrustesOptions::weights)
+//    gives the mean's frame (centred, unit RMS radius, upright); with non-uniform weights every
+//    shape is aligned by the weighted similarity (sum_i w_i |T x_i - mean_i|^2).
 // 2. Tangent space: each aligned shape x is scaled by (mean . mean) / (x . mean), so that the
 //    variation is linear about the mean.
 // 3. PCA of the 2N-vectors (x0, y0, x1, y1, ...): the eigenvectors of their covariance (computed
@@ -42,9 +40,5 @@ struct ShapeModelOptions {
 // `shapes`: S shapes, N x 2 each (any frame, e.g. image pixels). `weights`: empty (all 1) or N > 0.
 Result<asm_core::ShapeModel> train_shape_model(const std::vector<Eigen::MatrixX2d>& shapes, const Eigen::VectorXd& weights,
                                                const ShapeModelOptions& options = {});
-
-// The shapes of step 1, in the mean's frame (exposed for tests and diagnostics).
-Result<ProcrustesResult> align_shapes_weighted(const std::vector<Eigen::MatrixX2d>& shapes, const Eigen::VectorXd& weights,
-                                               const ProcrustesOptions& options = {});
 
 }  // namespace avateer::trainer

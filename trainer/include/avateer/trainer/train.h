@@ -32,6 +32,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -66,6 +67,7 @@ struct TrainOptions {
   std::string detector_cascade = std::string(asm_core::kDefaultCascadePath);
   asm_core::DetectOptions detect;           // its settings (detect.cascade is ignored)
   std::vector<int> ibug68;                  // AsmModel::ibug68; empty: 0..67 when N == 68
+  std::optional<asm_core::TemplateLink> template_link;   // AsmModel::template_link (dense models)
 };
 
 // Checks the options for N landmarks (kInvalid, field named).

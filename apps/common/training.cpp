@@ -1,0 +1,33 @@
+#include "training.h"
+
+
+namespace avateer::apps {
+
+void add_training_options(CLI::App& app, TrainingSettings& s, const std::string& when) {
+  app.add_flag("--flip", s.flip, when + "Add every training face's mirror image (through the mirror table or the template's symmetry)");
+  app.add_option("--seed", s.seed, "Seed (training and folds are deterministic given it)");
+  app.add_option("--levels", s.levels, when + "Pyramid levels")->check(CLI::Range(1, 8));
+  app.add_option("--clamp", s.clamp_sigmas, when + "Shape coefficients clamped to +-CLAMP sqrt(eigenvalue)")->check(CLI::Range(0.1, 10.0));
+  app.add_option("--shrinkage", s.shrinkage, when + "Profile covariance shrinkage toward its diagonal, 0..1")->check(CLI::Range(0.0, 1.0));
+  app.add_flag("--interior-2d", s.interior_2d, when + "2D descriptors for interior landmarks, where a 1D profile has no edge (levels 0-1)");
+}
+
+std::vector<bool> interior_landmarks(int n, const trainer::DenseTables* tables) {
+  std::vector<bool> interior(static_cast<std::size_t>(n), false);
+  for (int i = 0; i < n; ++i) interior[static_cast<std::size_t>(i)] = tables ? tables->landmarks.weights(i) < 1.0 : i > 16;
+  return interior;
+}
+
+trainer::TrainOptions train_options(const TrainingSettings& s, int n, const trainer::DenseTables* tables) {
+  trainer::TrainOptions o;
+  o.levels = s.levels;
+  o.flip = s.flip;
+  o.seed = s.seed;
+  o.clamp_sigmas = s.clamp_sigmas;
+  o.shrinkage = s.shrinkage;
+  if (tables) trainer::use_dense_tables(*tables, o);
+  if (s.interior_2d) o.patch_landmarks = interior_landmarks(n, tables);
+  return o;
+}
+
+}  // namespace avateer::apps
