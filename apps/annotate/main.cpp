@@ -1,5 +1,7 @@
-// avateer-annotate: the annotator. The window arrives with the annotator issue; the headless
-// commands are here:
+// avateer-annotate: the annotator.
+//   avateer-annotate DIR|DATASET [--model M] [--template T] [--script FILE] ...
+//                                 the window (annotator/app.h; same as `avateer-annotate open`)
+// and its headless commands:
 //   avateer-annotate import --pts DIR [--out DIR]        .pts beside photos -> .avateer.json
 //   avateer-annotate import --dlib FILE.xml --out DIR    a dlib dataset -> .avateer.json per image
 //   avateer-annotate export --dlib OUT.xml DIR           every .avateer.json in DIR -> dlib XML
@@ -14,6 +16,7 @@
 
 #include "../common/progress.h"
 #include "../common/template_arg.h"
+#include "avateer/annotator/app.h"
 #include "avateer/annotator/auto_fit.h"
 #include "avateer/annotator/flip_folder.h"
 #include "avateer/annotator/import_export.h"
@@ -195,11 +198,65 @@ int flip_dir(const fs::path& dir, const std::string& template_path, bool force) 
   return 0;
 }
 
+struct WindowArgs {
+  std::string input, model, template_path, script;
+  int width = 1400, height = 900;
+  bool hidden = false, no_auto_fit = false;
+  double autosave = 30, recovery = 2;
+};
+
+int open_window(const WindowArgs& w) {
+  auto t = apps::load_template_arg(w.template_path.empty() ? "default" : w.template_path);
+  if (!t) return fail(t.error());
+  annotator::AppOptions o;
+  o.input = w.input;
+  if (!w.model.empty()) o.model = w.model;
+  if (!w.script.empty()) o.script = w.script;
+  o.width = w.width;
+  o.height = w.height;
+  o.visible = !w.hidden;
+  o.auto_fit = !w.no_auto_fit;
+  o.session.autosave_seconds = w.autosave;
+  o.session.recovery_seconds = w.recovery;
+  auto r = annotator::run_app(*t, o);
+  if (!r) {
+    std::cerr << r.error().message() << "\n";
+    return r.error().kind() == ErrorKind::kUnsupported ? 3 : 1;
+  }
+  for (const std::string& line : r->log) std::cout << line << "\n";
+  for (const std::string& miss : r->failed_expectations) std::cerr << "expectation failed: " << miss << "\n";
+  std::cout << r->frames << " frames, " << r->photos << " photos, zoom " << r->view_zoom << "\n";
+  return r->failed_expectations.empty() ? 0 : 4;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"avateer-annotate: annotate photos with the face template (headless commands)"};
+  // `avateer-annotate DIR` is `avateer-annotate open DIR`.
+  std::vector<std::string> args(argv, argv + argc);
+  const std::vector<std::string> commands = {"open", "import", "export", "list", "auto", "flip"};
+  if (args.size() > 1 && !args[1].starts_with("-") && std::find(commands.begin(), commands.end(), args[1]) == commands.end()) {
+    args.insert(args.begin() + 1, "open");
+  }
+  std::vector<char*> argv2;
+  for (std::string& a : args) argv2.push_back(a.data());
+  argc = static_cast<int>(argv2.size());
+  argv = argv2.data();
+
+  CLI::App app{"avateer-annotate: annotate photos with the face template: the window (DIR or open DIR) and headless commands"};
   app.require_subcommand(1);
+  WindowArgs window;
+  auto* op = app.add_subcommand("open", "Open the annotator's window on a folder of photos or a dataset (the default command)");
+  op->add_option("input", window.input, "A folder of photos, or an avateer.dataset manifest")->required();
+  op->add_option("--model", window.model, "A trained avateer model as the auto-fit's sparse source (default: dlib's 68-point predictor)");
+  op->add_option("--template", window.template_path, "The face template (manifest or mesh; default: the embedded default)");
+  op->add_option("--script", window.script, "Drive the window with a script of synthetic input (annotator/app.h)");
+  op->add_option("--width", window.width, "Window width")->check(CLI::Range(320, 8192));
+  op->add_option("--height", window.height, "Window height")->check(CLI::Range(240, 8192));
+  op->add_flag("--hidden", window.hidden, "Do not show the window (scripts and tests)");
+  op->add_flag("--no-auto-fit", window.no_auto_fit, "Do not auto-fit photos without an annotation when they are opened");
+  op->add_option("--autosave", window.autosave, "Seconds between autosaves")->check(CLI::Range(0.05, 3600.0));
+  op->add_option("--recovery", window.recovery, "Seconds between recovery snapshots")->check(CLI::Range(0.05, 3600.0));
   std::string pts_dir, dlib_xml, out_dir, export_xml, export_dir, list_dir;
   auto* imp = app.add_subcommand("import", "Make .avateer.json annotations from iBUG .pts or dlib XML");
   auto* o_pts = imp->add_option("--pts", pts_dir, "Folder of photos with .pts beside them");
@@ -232,6 +289,7 @@ int main(int argc, char** argv) {
   fl->add_flag("--force", force, "Rewrite mirrored files that already exist");
   CLI11_PARSE(app, argc, argv);
 
+  if (*op) return open_window(window);
   if (*au) return auto_fit(auto_dir, model, template_path, force);
   if (*fl) return flip_dir(flip_dir_path, template_path, force);
 

@@ -21,6 +21,15 @@ struct ProgramRun {
 ProgramRun run_program(const std::string& program, const std::vector<std::string>& args,
                        const std::filesystem::path& scratch);
 
+// The same, in two halves, for tests that act while the program runs (e.g. kill it by its pid).
+struct SpawnedProgram {
+  int pid = -1;                       // > 0 when it started
+  std::filesystem::path out, err;     // where its stdout and stderr go
+};
+SpawnedProgram spawn_program(const std::string& program, const std::vector<std::string>& args,
+                             const std::filesystem::path& scratch);
+ProgramRun wait_program(const SpawnedProgram& p);  // waits for it to end (however it ends)
+
 // "exited with 0", "exited with 1", "killed by signal 11": for assertion messages.
 std::string describe(const ProgramRun& run);
 
