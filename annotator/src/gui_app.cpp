@@ -7,6 +7,7 @@
 #include <imgui.h>
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <opencv2/imgcodecs.hpp>
 #include <unordered_set>
@@ -42,6 +43,19 @@ Result<std::vector<Photo>> list_photos(const fs::path& input) {
 }
 
 }  // namespace
+
+Status save_screenshot(render::Device& device, const fs::path& path) {
+  std::string ext = path.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  if (ext != ".jpg" && ext != ".jpeg") return device.save_png(path);
+  auto pixels = device.read_pixels(render::PixelFormat::kBgr);
+  if (!pixels) return pixels.error();
+  std::vector<unsigned char> bytes;
+  if (!cv::imencode(".jpg", *pixels, bytes, {cv::IMWRITE_JPEG_QUALITY, 88})) {
+    return Error(ErrorKind::kIo, path.string(), "", "JPEG encoding failed");
+  }
+  return schema::write_file_atomic(path, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+}
 
 const char* to_string(PhotoStatus s) {
   switch (s) {
@@ -298,7 +312,7 @@ Result<AppReport> run_app(const face::FaceTemplate& t, const AppOptions& options
     (void)app.device.make_current();
     ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
     if (app.screenshot_path) {
-      if (Status s = app.device.save_png(*app.screenshot_path); !s) {
+      if (Status s = gui::save_screenshot(app.device, *app.screenshot_path); !s) {
         app.say(s.error().message());
       } else {
         app.say("screenshot " + *app.screenshot_path);

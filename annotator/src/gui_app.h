@@ -24,6 +24,9 @@ namespace avateer::annotator::gui {
 enum class PhotoStatus { kTodo, kAutoFitted, kEdited, kFlipped };
 const char* to_string(PhotoStatus s);
 
+// The window's picture as PNG, or JPEG (quality 88) when the path ends in .jpg / .jpeg; atomic.
+Status save_screenshot(render::Device& device, const std::filesystem::path& path);
+
 struct Photo {
   std::filesystem::path image;
   PhotoStatus status = PhotoStatus::kTodo;

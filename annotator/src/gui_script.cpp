@@ -62,6 +62,8 @@ struct Shape {
   std::size_t numbers;     // required numbers after the name (or after the text, for items)
   bool text_first;         // a text token comes before the numbers
   std::size_t optional;    // how many numbers may follow the required ones
+  bool button = false;     // takes a button word: left, right, middle
+  bool mods = false;       // takes modifier words: ctrl, shift, alt
 };
 
 }  // namespace
@@ -70,13 +72,20 @@ Result<std::vector<ScriptCommand>> parse_script(std::string_view text, const std
   using K = ScriptCommand::Kind;
   if (text.size() > kMaxScriptBytes) return Error(ErrorKind::kInvalid, source, "", "script over 1 MiB");
   const Shape shapes[] = {
-      {"frames", K::kFrames, 1, false, 0},     {"sleep", K::kSleep, 1, false, 0},
-      {"move", K::kMove, 2, false, 0},         {"press", K::kPress, 0, false, 0},
-      {"release", K::kRelease, 0, false, 0},   {"scroll", K::kScroll, 1, false, 0},
-      {"key", K::kKey, 0, true, 0},            {"type", K::kType, 0, true, 0},
-      {"drag", K::kDrag, 4, false, 0},         {"click_item", K::kClickItem, 0, true, 2},
-      {"drag_vertex", K::kDragVertex, 3, false, 0}, {"click_vertex", K::kClickVertex, 1, false, 0},
-      {"screenshot", K::kScreenshot, 0, true, 0}, {"expect", K::kExpect, 1, true, 0},
+      {"frames", K::kFrames, 1, false, 0},
+      {"sleep", K::kSleep, 1, false, 0},
+      {"move", K::kMove, 2, false, 0},
+      {"press", K::kPress, 0, false, 0, true},
+      {"release", K::kRelease, 0, false, 0, true},
+      {"scroll", K::kScroll, 1, false, 0},
+      {"key", K::kKey, 0, true, 0, false, true},
+      {"type", K::kType, 0, true, 0},
+      {"drag", K::kDrag, 4, false, 0, true},
+      {"click_item", K::kClickItem, 0, true, 2},
+      {"drag_vertex", K::kDragVertex, 3, false, 0, true},
+      {"click_vertex", K::kClickVertex, 1, false, 0, false, true},
+      {"screenshot", K::kScreenshot, 0, true, 0},
+      {"expect", K::kExpect, 1, true, 0},
       {"quit", K::kQuit, 0, false, 0},
   };
   std::vector<ScriptCommand> out;
@@ -107,22 +116,17 @@ Result<std::vector<ScriptCommand>> parse_script(std::string_view text, const std
       next = 2;
     }
     // Words that may follow: a button (press, release, drag, drag_vertex), modifiers (key,
-    // click_vertex). Everything else must be a number.
-    std::vector<std::string> words;
+    // click_vertex), the rest of the text (type). Everything else must be a number.
     for (std::size_t i = next; i < toks->size(); ++i) {
       const std::string& t = (*toks)[i];
-      if (t == "left" || t == "right" || t == "middle") {
+      if (c.kind == K::kType) {
+        c.text += " " + t;
+      } else if (shape->button && (t == "left" || t == "right" || t == "middle")) {
         auto b = button_of(t, where);
         if (!b) return b.error();
         c.button = *b;
-      } else if (t == "ctrl") {
-        c.mods |= GLFW_MOD_CONTROL;
-      } else if (t == "shift") {
-        c.mods |= GLFW_MOD_SHIFT;
-      } else if (t == "alt") {
-        c.mods |= GLFW_MOD_ALT;
-      } else if (c.kind == K::kType) {
-        c.text += " " + t;
+      } else if (shape->mods && (t == "ctrl" || t == "shift" || t == "alt")) {
+        c.mods |= t == "ctrl" ? GLFW_MOD_CONTROL : t == "shift" ? GLFW_MOD_SHIFT : GLFW_MOD_ALT;
       } else {
         auto v = number_of(t, where, std::string(shape->name) + " argument " + std::to_string(i));
         if (!v) return v.error();

@@ -13,6 +13,7 @@
 #include "avateer/annotator/import_export.h"
 #include "avateer/blendshapes/default_template.h"
 #include "avateer/data_schema/annotation.h"
+#include "avateer/data_schema/dataset.h"
 #include "avateer/data_schema/ibug_pts.h"
 #include "run_program.h"
 #include "testing.h"
@@ -37,7 +38,8 @@ Window run_window(const fs::path& photos, const std::string& script, const fs::p
                   const std::vector<std::string>& extra = {}) {
   const fs::path file = scratch / "script.txt";
   std::ofstream(file) << script;
-  std::vector<std::string> args = {photos.string(), "--script", file.string()};
+  // 1200 x 800 fits the 1280 x 1024 screen scripts/test gives Xvfb: canvas x 250 .. 860, y 0 .. 774.
+  std::vector<std::string> args = {photos.string(), "--script", file.string(), "--width", "1200", "--height", "800"};
   args.insert(args.end(), extra.begin(), extra.end());
   Window w;
   w.run = avateer::testing::run_program(AVATEER_ANNOTATE_BIN, args, scratch);
@@ -111,12 +113,12 @@ TEST_F(AnnotatorWindow, OpensAFolderAutoFitsAndTakesAScreenshot) {
   for (const fs::path& p : {shot, shot2}) {
     const cv::Mat img = cv::imread(p.string());
     ASSERT_FALSE(img.empty()) << p;
-    EXPECT_EQ(img.cols, 1400);
-    EXPECT_EQ(img.rows, 900);
-    // The wireframe over the face: bright green pixels in the canvas (250 .. 1060).
+    EXPECT_EQ(img.cols, 1200);
+    EXPECT_EQ(img.rows, 800);
+    // The wireframe over the face: bright green pixels in the canvas (250 .. 860).
     int green = 0;
     for (int y = 0; y < img.rows; ++y) {
-      for (int x = 260; x < 1050; ++x) {
+      for (int x = 260; x < 850; ++x) {
         const cv::Vec3b c = img.at<cv::Vec3b>(y, x);
         green += c[1] > 150 && c[1] > c[0] + 60 && c[1] > c[2] + 60;
       }
@@ -138,7 +140,7 @@ TEST_F(AnnotatorWindow, ScriptedInputEditsTheSavedAnnotation) {
   ASSERT_EQ(fitted.origin, schema::AnnotationOrigin::kAutoFit);
 
   // Pose: an arcball drag on the photo beside the face turns the template; nothing else changes.
-  w = run_window(photos, "frames 3\ndrag 430 760 520 700\nframes 2\nexpect undo 1\nexpect dirty 1\n", dir.path());
+  w = run_window(photos, "frames 3\ndrag 400 700 480 640\nframes 2\nexpect undo 1\nexpect dirty 1\n", dir.path());
   REQUIRE_WINDOW(w);
   const schema::AnnotatedFace posed = saved_face(image);
   EXPECT_GT(angle_between(posed.pose.rotation, fitted.pose.rotation), 2.0);
@@ -217,6 +219,27 @@ TEST_F(AnnotatorWindow, ScriptedInputEditsTheSavedAnnotation) {
     EXPECT_EQ(mf.visible[static_cast<std::size_t>(i)], marked.visible[static_cast<std::size_t>(s)]);
   }
   EXPECT_LT(worst, 1e-6);
+}
+
+// A dataset manifest opens the same way: its photos, in its order, each auto-fitted when opened.
+TEST_F(AnnotatorWindow, OpensADatasetManifest) {
+  AVATEER_REQUIRE_DATA(lfpw, "faces68/lfpw");
+  copy_photos(lfpw, 2);
+  schema::DatasetManifest d;
+  d.name = "two";
+  d.landmark_scheme = "ibug68";
+  for (int i = 1; i >= 0; --i) {  // the manifest's order, not the folder's
+    const std::string stem = images[static_cast<std::size_t>(i)].stem().string();
+    d.items.push_back({"photos/" + stem + ".png", "photos/" + stem + ".pts", 0, stem});
+    d.split[stem] = schema::Split::kTrain;
+  }
+  const fs::path manifest = dir / "two.dataset.json";
+  ASSERT_TRUE(schema::write_dataset(manifest, d));
+  const Window w = run_window(manifest, "frames 3\nexpect image 0\nexpect faces 1\nkey PageDown\nframes 3\nexpect image 1\n", dir.path());
+  REQUIRE_WINDOW(w);
+  EXPECT_NE(w.run.out.find("opened image_0002.png"), std::string::npos) << w.run.out;
+  EXPECT_LT(w.run.out.find("opened image_0002.png"), w.run.out.find("opened image_0001.png")) << w.run.out;
+  for (const fs::path& image : images) EXPECT_TRUE(schema::read_annotation(schema::annotation_path_for_image(image))) << image;
 }
 
 // A bad script is refused before any window opens, naming the file and the line.

@@ -36,7 +36,7 @@
 //                              label), fractions, 0.5 0.5 by default
 //   drag_vertex V DX DY [B]    drag the active face's vertex V by (DX, DY) window pixels
 //   click_vertex V [shift]     click vertex V
-//   screenshot PATH            save the next frame as a PNG
+//   screenshot PATH            save the next frame as a PNG (JPEG if PATH ends in .jpg)
 //   expect WHAT N              check the state; a miss is listed in AppReport::failed_expectations.
 //                              WHAT: image (index of the open photo), faces, offsets (of the active
 //                              face), marks (visibility marks), dirty (0 or 1), undo (1 if there
