@@ -96,6 +96,8 @@ struct EditSession::State {
   std::string recovery_note;
   int last_edited = 0;
   bool recovery_stale = true;                 // edits since the recovery file was last written
+  bool recovery_on_disk = false;              // a recovery file exists (read at open, or written)
+  std::optional<Snapshot> pending;            // begin_edit()'s state, pushed by the first change
 
   std::optional<double> last_tick, last_active, last_save, last_recovery;
 
@@ -115,11 +117,22 @@ struct EditSession::State {
     recovery_stale = true;
   }
 
-  void push_undo() {
+  // One undo step of `before`; a step that changes nothing is not kept. Redo goes: a new edit
+  // was made.
+  void push_undo(const Snapshot& before) {
     redo.clear();
-    if (!undo.empty() && same_content(undo.back(), current)) return;
-    undo.push_back(current);
+    if (!undo.empty() && same_content(undo.back(), before)) return;
+    undo.push_back(before);
     while (undo.size() > options.max_undo) undo.pop_front();
+  }
+
+  // The edit time of the file lags the session's (time alone does not make the session dirty).
+  bool time_unsaved() const {
+    if (!current.has_annotation || !saved || saved->faces.size() != current.faces.size()) return false;
+    for (std::size_t k = 0; k < current.faces.size(); ++k) {
+      if (current.faces[k].edit_seconds != saved->faces[k].edit_seconds) return true;
+    }
+    return false;
   }
 
   bool dirty() const { return current.has_annotation && (!saved || !same_content(current, *saved)); }
@@ -168,10 +181,11 @@ Result<EditSession> EditSession::open(const face::FaceTemplate& t, const fs::pat
         s->recovery_note = "ignored the recovery file: " + rec.error().with_source(s->recovery.string()).message();
       } else if (auto snap = snapshot_of(t, *rec, s->recovery.string()); !snap) {
         s->recovery_note = "ignored the recovery file: " + snap.error().message();
-      } else if (!s->saved || !(snap->faces == s->saved->faces && snap->header == s->saved->header)) {
+      } else if (!s->saved || !same_content(*snap, *s->saved)) {
         s->current = std::move(snap).value();
         s->recovered = true;
       }
+      s->recovery_on_disk = true;   // taken or not, removed once the session is clean
     }
   }
   s->repose();
@@ -195,7 +209,7 @@ const schema::AnnotatedFace& EditSession::posed(int k) const {
   return state_->posed[k];
 }
 
-void EditSession::begin_edit() { state_->push_undo(); }
+void EditSession::begin_edit() { state_->pending = state_->current; }
 
 Status EditSession::set_face(int k, const FaceEdit& e) {
   State& s = *state_;
@@ -204,10 +218,17 @@ Status EditSession::set_face(int k, const FaceEdit& e) {
     return Error(ErrorKind::kInvalid, s.annotation.string(), field, "no such face: the annotation has " + std::to_string(face_count()));
   }
   FaceEdit edit = e;
-  edit.origin = schema::AnnotationOrigin::kHuman;
   edit.edit_seconds = s.current.faces[k].edit_seconds;
+  FaceEdit unchanged = edit;
+  unchanged.origin = s.current.faces[k].origin;
+  if (unchanged == s.current.faces[k]) return Ok{};   // nothing changes: no undo step, not dirty
+  edit.origin = schema::AnnotationOrigin::kHuman;
   auto posed = to_annotated_face(*s.t, edit);
   if (!posed) return Error(posed.error().kind(), s.annotation.string(), field + "." + posed.error().field(), posed.error().what());
+  if (s.pending) {
+    s.push_undo(*s.pending);
+    s.pending.reset();
+  }
   s.current.faces[k] = std::move(edit);
   s.posed[k] = std::move(posed).value();
   s.last_edited = k;
@@ -219,7 +240,12 @@ Status EditSession::set_annotation(const schema::Annotation& a) {
   State& s = *state_;
   auto snap = snapshot_of(*s.t, a, "annotation given for " + s.image.string());
   if (!snap) return snap.error();
-  s.push_undo();
+  s.pending.reset();
+  s.push_undo(s.current);
+  // The faces keep their edit time by index (a re-fit does not undo the time spent).
+  for (std::size_t k = 0; k < std::min(snap->faces.size(), s.current.faces.size()); ++k) {
+    snap->faces[k].edit_seconds = std::max(snap->faces[k].edit_seconds, s.current.faces[k].edit_seconds);
+  }
   s.current = std::move(snap).value();
   s.repose();
   s.last_edited = 0;
@@ -236,6 +262,7 @@ bool EditSession::can_redo() const { return !state_->redo.empty(); }
 
 bool EditSession::undo() {
   State& s = *state_;
+  s.pending.reset();
   while (!s.undo.empty() && same_content(s.undo.back(), s.current)) s.undo.pop_back();   // empty steps
   if (s.undo.empty()) return false;
   s.redo.push_back(s.current);
@@ -247,6 +274,7 @@ bool EditSession::undo() {
 
 bool EditSession::redo() {
   State& s = *state_;
+  s.pending.reset();
   if (s.redo.empty()) return false;
   s.undo.push_back(s.current);
   Snapshot next = std::move(s.redo.back());
@@ -256,6 +284,7 @@ bool EditSession::redo() {
 }
 
 bool EditSession::dirty() const { return state_->dirty(); }
+bool EditSession::edit_time_unsaved() const { return state_->time_unsaved(); }
 bool EditSession::recovered() const { return state_->recovered; }
 const std::string& EditSession::recovery_note() const { return state_->recovery_note; }
 
@@ -269,6 +298,7 @@ Status EditSession::save() {
   s.last_save = s.last_tick;   // nullopt before the first tick: autosave then counts from it
   std::error_code ec;
   fs::remove(s.recovery, ec);
+  s.recovery_on_disk = false;
   if (ec) return Error(ErrorKind::kIo, s.recovery.string(), "", "saved, but the old recovery file cannot be removed: " + ec.message());
   return Ok{};
 }
@@ -288,7 +318,17 @@ Status EditSession::tick(double now, bool user_active) {
     }
   }
   s.last_tick = now;
-  if (!s.dirty()) return Ok{};
+  if (!s.dirty()) {
+    if (s.recovery_on_disk) {   // undone back to the saved state: the recovery file would bring edits back
+      std::error_code ec;
+      fs::remove(s.recovery, ec);
+      s.recovery_on_disk = false;
+      s.recovery_stale = true;
+    }
+    if (!s.time_unsaved() || now - *s.last_save < s.options.autosave_seconds) return Ok{};
+    s.last_save = now;
+    return save();
+  }
   if (now - *s.last_save >= s.options.autosave_seconds) {
     s.last_save = now;   // also when the save fails: retried after another autosave_seconds
     return save();
@@ -297,6 +337,7 @@ Status EditSession::tick(double now, bool user_active) {
     s.last_recovery = now;
     if (Status w = schema::write_annotation(s.recovery, s.annotation_now()); !w) return w;
     s.recovery_stale = false;
+    s.recovery_on_disk = true;
   }
   return Ok{};
 }

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <chrono>
 #include <opencv2/imgcodecs.hpp>
 #include <unordered_set>
@@ -16,6 +17,7 @@
 #include "avateer/annotator/photo_folder.h"
 #include "avateer/data_schema/dataset.h"
 #include "avateer/data_schema/files.h"
+#include "avateer/data_schema/names.h"
 
 namespace avateer::annotator {
 namespace fs = std::filesystem;
@@ -74,6 +76,7 @@ App::App(const face::FaceTemplate& t, const AppOptions& o, render::Device d)
 }
 
 void App::say(const std::string& message) {
+  if (message == status) return;  // a failure repeated every frame is said once
   status = message;
   report.log.push_back(message);
 }
@@ -115,7 +118,13 @@ void App::save_now() {
 
 void App::open_photo(int index) {
   if (index < 0 || index >= static_cast<int>(photos.size())) return;
-  if (session && session->dirty()) save_now();  // autosave on every switch
+  if (session && (session->dirty() || session->edit_time_unsaved())) {  // autosave on every switch
+    if (Status s = session->save(); !s) {
+      say("not switching: this photo cannot be saved (" + s.error().message() + ")");
+      return;
+    }
+    refresh_status(current);
+  }
   drag = {};
   selection.clear();
   hover = -1;
@@ -125,6 +134,8 @@ void App::open_photo(int index) {
   cv::Mat bgr = cv::imread(image.string(), cv::IMREAD_COLOR);
   if (bgr.empty()) {
     session.reset();
+    photo_bgr.release();
+    overlay.clear_photo();
     say(image.string() + ": not a readable image");
     return;
   }
@@ -138,6 +149,16 @@ void App::open_photo(int index) {
     return;
   }
   session.emplace(std::move(*opened));
+  // One-sided shapes start linked unless the two sides differ (an auto-fit may set them apart).
+  unlinked.clear();
+  for (int k = 0; k < session->face_count(); ++k) {
+    const auto& w = session->face(k).state.weights;
+    for (const auto& [name, value] : w) {
+      if (schema::blendshape_side(name) != schema::Side::kLeft) continue;
+      const auto r = w.find(schema::mirror_blendshape_name(name));
+      if (std::abs(value - (r == w.end() ? 0.0 : r->second)) > 1e-9) unlinked.insert(name);
+    }
+  }
   if (session->recovered()) {
     say(image.filename().string() + ": recovered unsaved edits from " + session->recovery_path().filename().string());
   } else if (!session->recovery_note().empty()) {
@@ -180,6 +201,16 @@ void App::add_face() {
   if (!session || photo_bgr.empty()) return;
   // The template upright in the middle of the photo, 40% of its height, weak perspective.
   schema::Annotation a = session->header();
+  if (a.image.width == 0 || a.image.sha256.empty()) {  // a photo with no annotation yet
+    auto hash = schema::sha256_file(photos[static_cast<std::size_t>(current)].image);
+    if (!hash) {
+      say(hash.error().message());
+      return;
+    }
+    a.image.width = photo_bgr.cols;
+    a.image.height = photo_bgr.rows;
+    a.image.sha256 = *hash;
+  }
   for (int k = 0; k < session->face_count(); ++k) {
     auto f = to_annotated_face(tmpl, session->face(k));
     if (f) a.faces.push_back(*f);
@@ -225,6 +256,7 @@ void App::flip_current() {
   if (std::none_of(photos.begin(), photos.end(), [&](const Photo& p) { return p.image == mirrored; })) {
     photos.insert(photos.begin() + current + 1, Photo{mirrored});
     refresh_status(current + 1);
+    report.photos = static_cast<int>(photos.size());
   }
   refresh_status(current);
   say("flipped: wrote " + mirrored.filename().string() + " and its annotation");
@@ -271,12 +303,13 @@ Result<AppReport> run_app(const face::FaceTemplate& t, const AppOptions& options
   const auto t0 = std::chrono::steady_clock::now();
   double last = 0;
   while (!app.device.should_close() && !app.quit) {
-    if (app.script.empty()) {
+    if (app.script.empty() && app.input.empty()) {
       app.device.wait_events(0.25);  // idle without spinning; wakes for autosave
     } else {
       app.device.poll_events();
     }
     const double now = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    app.clock = now;
     if (!app.script.empty()) app.script_frame(now);
     int ww = 0, wh = 0;
     glfwGetWindowSize(window, &ww, &wh);
@@ -322,10 +355,12 @@ Result<AppReport> run_app(const face::FaceTemplate& t, const AppOptions& options
     (void)app.device.swap_buffers();
     ++app.report.frames;
     if (app.session) {
+      const bool was_dirty = app.session->dirty();
       if (Status s = app.session->tick(now, active); !s) app.say("autosave failed: " + s.error().message());
+      if (was_dirty && !app.session->dirty()) app.refresh_status(app.current);  // autosaved
     }
   }
-  if (app.session && app.session->dirty()) app.save_now();  // save on quit
+  if (app.session && (app.session->dirty() || app.session->edit_time_unsaved())) app.save_now();  // save on quit
   app.report.view_zoom = app.view.zoom;
   ImGui_ImplOpenGL3_Shutdown();
   ImGui::DestroyContext(context);

@@ -95,6 +95,9 @@ struct App {
   bool quit = false;
   std::map<std::string, std::pair<Eigen::Vector2d, Eigen::Vector2d>> items;  // label -> window box
 
+  double last_key_edit_time = -1;       // coalesces held keys / wheel notches into one undo step
+  int last_key_edit = -1;
+
   // gui_app.cpp
   void say(const std::string& message);
   void open_photo(int index);

@@ -47,7 +47,10 @@ void App::handle_canvas() {
     if (io.KeyCtrl && editable) {
       FaceEdit e = session->face(active_face);
       e.state.pose = scale_about(e.state.pose, std::pow(1.05, io.MouseWheel), pivot);
-      session->begin_edit();
+      // Wheel notches in quick succession are one undo step.
+      if (clock - last_key_edit_time > 0.5 || last_key_edit != -2) session->begin_edit();
+      last_key_edit = -2;
+      last_key_edit_time = clock;
       set_active(e);
     } else {
       view.zoom_at(m, std::pow(1.15, io.MouseWheel));
@@ -127,6 +130,7 @@ void App::handle_keys() {
   if (io.WantTextInput) return;
   auto pressed = [](int key) { return ImGui::IsKeyPressed(key, true); };
   if (pressed(GLFW_KEY_F1)) show_help = !show_help;
+  if (drag.kind != Drag::Kind::kNone) return;  // no undo, re-fit or photo switch in mid-drag
   if (io.KeyCtrl) {
     if (pressed(GLFW_KEY_Z) && session) {
       if (io.KeyShift ? session->redo() : session->undo()) {
@@ -137,8 +141,10 @@ void App::handle_keys() {
     if (pressed(GLFW_KEY_S)) save_now();
     return;
   }
-  if (pressed(GLFW_KEY_PAGE_DOWN) || pressed(GLFW_KEY_N)) open_photo(std::min(current + 1, static_cast<int>(photos.size()) - 1));
-  if (pressed(GLFW_KEY_PAGE_UP) || pressed(GLFW_KEY_P)) open_photo(std::max(current - 1, 0));
+  int target = current;
+  if (pressed(GLFW_KEY_PAGE_DOWN) || pressed(GLFW_KEY_N)) target = std::min(current + 1, static_cast<int>(photos.size()) - 1);
+  if (pressed(GLFW_KEY_PAGE_UP) || pressed(GLFW_KEY_P)) target = std::max(current - 1, 0);
+  if (target != current) open_photo(target);
   if (pressed(GLFW_KEY_TAB)) style.mode = static_cast<OverlayMode>((static_cast<int>(style.mode) + 1) % 3);
   if (pressed(GLFW_KEY_1)) style.mode = OverlayMode::kPoints;
   if (pressed(GLFW_KEY_2)) style.mode = OverlayMode::kWireframe;
@@ -195,7 +201,15 @@ void App::handle_keys() {
     }
   }
   if (edit) {
-    session->begin_edit();
+    // A held key (or quick presses of one key) is one undo step.
+    int key = -1;
+    for (int k : {GLFW_KEY_LEFT, GLFW_KEY_RIGHT, GLFW_KEY_UP, GLFW_KEY_DOWN, GLFW_KEY_Q, GLFW_KEY_E, GLFW_KEY_EQUAL,
+                  GLFW_KEY_MINUS, GLFW_KEY_KP_ADD, GLFW_KEY_KP_SUBTRACT}) {
+      if (ImGui::IsKeyDown(k)) key = k;
+    }
+    if (key < 0 || key != last_key_edit || clock - last_key_edit_time > 0.5) session->begin_edit();
+    last_key_edit = key;
+    last_key_edit_time = clock;
     set_active(e);
   }
 }

@@ -23,9 +23,23 @@ void on_button(GLFWwindow* w, int button, int action, int) {
 void on_scroll(GLFWwindow* w, double dx, double dy) {
   queue_of(w)->push({.kind = InputEvent::Kind::kScroll, .x = dx, .y = dy});
 }
+// Keys whose action repeats while held (turning, moving, scaling, paging); the others (flip,
+// auto-fit, help, ...) act once per press.
+bool repeats(int key) {
+  switch (key) {
+    case GLFW_KEY_LEFT: case GLFW_KEY_RIGHT: case GLFW_KEY_UP: case GLFW_KEY_DOWN:
+    case GLFW_KEY_Q: case GLFW_KEY_E: case GLFW_KEY_EQUAL: case GLFW_KEY_MINUS:
+    case GLFW_KEY_KP_ADD: case GLFW_KEY_KP_SUBTRACT: case GLFW_KEY_PAGE_UP: case GLFW_KEY_PAGE_DOWN:
+    case GLFW_KEY_BACKSPACE: case GLFW_KEY_DELETE:
+      return true;
+    default:
+      return false;
+  }
+}
+
 void on_key(GLFWwindow* w, int key, int, int action, int mods) {
   if (key < 0 || key >= 512 || action == GLFW_REPEAT) {
-    if (action == GLFW_REPEAT && key >= 0 && key < 512) {  // a held key repeats: release + press
+    if (action == GLFW_REPEAT && key >= 0 && key < 512 && repeats(key)) {  // held: release + press
       queue_of(w)->push({.kind = InputEvent::Kind::kKey, .code = key, .down = false, .mods = mods});
       queue_of(w)->push({.kind = InputEvent::Kind::kKey, .code = key, .down = true, .mods = mods});
     }

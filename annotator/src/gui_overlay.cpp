@@ -77,6 +77,12 @@ Status Overlay::set_photo(const cv::Mat& bgr) {
   return Ok{};
 }
 
+void Overlay::clear_photo() {
+  if (photo_.valid()) (void)device_->destroy(photo_);
+  photo_ = {};
+  photo_w_ = photo_h_ = 0;
+}
+
 Status Overlay::ensure_mesh(std::size_t k, int vertices, const Eigen::MatrixX3i& triangles) {
   while (surfaces_.size() <= k) {
     surfaces_.emplace_back();

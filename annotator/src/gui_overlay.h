@@ -59,6 +59,7 @@ class Overlay {
  public:
   explicit Overlay(render::Device* device) : device_(device) {}
   Status set_photo(const cv::Mat& bgr);
+  void clear_photo();  // no photo under the faces (e.g. after one failed to load)
   // Draws the photo and every face into the canvas's viewport. `selected` vertices (of the active
   // face) are drawn large and yellow, `hover` (if >= 0) white.
   Status draw(const View& view, const std::vector<OverlayFace>& faces, const OverlayStyle& style,

@@ -67,6 +67,8 @@ void App::draw_panels() {
   const float body = std::max(display.y - kStatusHeight, 1.0f);
   view.origin = Eigen::Vector2d(kListWidth, 0);
   view.size = Eigen::Vector2d(std::max(display.x - kListWidth - kControlsWidth, 1.0f), body);
+  // Undo, redo and re-fits change the number of faces: keep the active one in range.
+  if (session) active_face = std::clamp(active_face, 0, std::max(0, session->face_count() - 1));
   if (fit_pending && !photo_bgr.empty()) {
     view.fit(photo_bgr.cols, photo_bgr.rows);
     fit_pending = false;
@@ -108,7 +110,8 @@ void App::draw_panels() {
   ImGui::Begin("Template", nullptr, kPanel);
   const bool editable = session && active_face < session->face_count();
   if (session && session->face_count() > 1) {
-    ImGui::SliderInt("face", &active_face, 0, session->face_count() - 1);
+    ImGui::SliderInt("face", &active_face, 0, session->face_count() - 1, "%d", ImGuiSliderFlags_AlwaysClamp);
+    active_face = std::clamp(active_face, 0, session->face_count() - 1);
     remember_item("face", true);
   }
   int mode = static_cast<int>(style.mode);
@@ -133,16 +136,18 @@ void App::draw_panels() {
     const char* names[7] = {"yaw", "pitch", "roll", "x", "y", "z", "scale"};
     const double t_step = template_width * 0.002, s_step = std::max(e.state.pose.scale * 0.002, 1e-9);
     const double steps[7] = {0.2, 0.2, 0.2, t_step, t_step, t_step, s_step};
-    bool changed = false;
+    bool changed = false, turned = false;
     for (int i = 0; i < 7; ++i) {
       const bool c = ImGui::DragScalar(names[i], ImGuiDataType_Double, &values[i], static_cast<float>(steps[i]), nullptr,
                                        nullptr, i < 3 ? "%.2f deg" : "%.5g");
       remember_item(names[i], true);
       if (ImGui::IsItemActivated()) session->begin_edit();
       changed = changed || c;
+      turned = turned || (c && i < 3);
     }
     if (changed && values[6] > 0) {
-      e.state.pose.rotation = rotation_of({values[0], values[1], values[2]});
+      // Only an angle field rebuilds the rotation (Euler angles are ambiguous near pitch +-90).
+      if (turned) e.state.pose.rotation = rotation_of({values[0], values[1], values[2]});
       e.state.pose.translation = Eigen::Vector3d(values[3], values[4], values[5]);
       e.state.pose.scale = values[6];
       set_active(e);

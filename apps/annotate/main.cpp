@@ -12,6 +12,7 @@
 //   avateer-annotate flip DIR [--template T] [--force]  mirrored photos and their annotations
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <iostream>
 
 #include "../common/progress.h"
@@ -232,10 +233,15 @@ int open_window(const WindowArgs& w) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  // `avateer-annotate DIR` is `avateer-annotate open DIR`.
+  // `avateer-annotate [options] DIR` is `avateer-annotate open [options] DIR`: when no argument
+  // names a command, or the only argument is a folder that happens to be called like one.
   std::vector<std::string> args(argv, argv + argc);
   const std::vector<std::string> commands = {"open", "import", "export", "list", "auto", "flip"};
-  if (args.size() > 1 && !args[1].starts_with("-") && std::find(commands.begin(), commands.end(), args[1]) == commands.end()) {
+  auto is_command = [&](const std::string& a) { return std::find(commands.begin(), commands.end(), a) != commands.end(); };
+  const bool any_command = std::any_of(args.begin() + 1, args.end(), is_command);
+  const bool help = std::any_of(args.begin() + 1, args.end(), [](const std::string& a) { return a == "-h" || a == "--help"; });
+  std::error_code ec;
+  if ((args.size() > 1 && !any_command && !help) || (args.size() == 2 && is_command(args[1]) && fs::is_directory(args[1], ec))) {
     args.insert(args.begin() + 1, "open");
   }
   std::vector<char*> argv2;

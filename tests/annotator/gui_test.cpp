@@ -127,7 +127,7 @@ TEST_F(AnnotatorWindow, OpensAFolderAutoFitsAndTakesAScreenshot) {
   }
 }
 
-// A pose drag, a slider, a vertex drag, undo and redo, a visibility mark, save and flip, each
+// A pose drag, sliders (one side, then linked), a vertex drag, undo and redo, a visibility mark, save and flip, each
 // checked in the saved annotation.
 TEST_F(AnnotatorWindow, ScriptedInputEditsTheSavedAnnotation) {
   AVATEER_REQUIRE_DATA(lfpw, "faces68/lfpw");
@@ -149,15 +149,25 @@ TEST_F(AnnotatorWindow, ScriptedInputEditsTheSavedAnnotation) {
   EXPECT_EQ(posed.origin, schema::AnnotationOrigin::kHuman);
   EXPECT_GT(posed.edit_seconds, 0.0);
 
-  // A slider: AU12 (linked, so both sides) near the top of its range.
+  // A slider. The auto-fit set AU12's sides apart, so they start unlinked: the slider moves the
+  // left side only. Ticking the link box ties them, and the slider then moves both.
+  const double fit_l = fitted.weights.contains("AU12_L") ? fitted.weights.at("AU12_L") : 0.0;
+  const double fit_r = fitted.weights.contains("AU12_R") ? fitted.weights.at("AU12_R") : 0.0;
+  ASSERT_GT(std::abs(fit_l - fit_r), 1e-6) << "this photo's auto-fit was expected to smile unevenly";
   w = run_window(photos, "frames 3\nclick_item AU12_L 0.9\nframes 2\n", dir.path());
+  REQUIRE_WINDOW(w);
+  const schema::AnnotatedFace one_side = saved_face(image);
+  EXPECT_GT(one_side.weights.at("AU12_L"), 0.8);
+  EXPECT_EQ(one_side.weights.contains("AU12_R") ? one_side.weights.at("AU12_R") : 0.0, fit_r);
+  EXPECT_EQ(one_side.pose, posed.pose);
+  EXPECT_GT(one_side.edit_seconds, posed.edit_seconds);
+  w = run_window(photos, "frames 3\nclick_item \"link AU12_L\"\nframes 2\nclick_item AU12_L 0.75\nframes 2\n", dir.path());
   REQUIRE_WINDOW(w);
   const schema::AnnotatedFace smiled = saved_face(image);
   ASSERT_TRUE(smiled.weights.contains("AU12_L") && smiled.weights.contains("AU12_R"));
-  EXPECT_GT(smiled.weights.at("AU12_L"), 0.8);
+  EXPECT_NEAR(smiled.weights.at("AU12_L"), 0.75, 0.05);
   EXPECT_EQ(smiled.weights.at("AU12_L"), smiled.weights.at("AU12_R"));
   EXPECT_EQ(smiled.pose, posed.pose);
-  EXPECT_GT(smiled.edit_seconds, posed.edit_seconds);
 
   // A vertex drag: the vertex follows the mouse, its neighbours less, far vertices not at all.
   const int v = default_tmpl().manifest.ibug68[48];  // the left mouth corner

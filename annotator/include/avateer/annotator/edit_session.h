@@ -20,9 +20,11 @@
 //   <stem>.avateer.json            the annotation; written by save(), atomically (temporary + rename)
 //   <stem>.avateer.json.recovery   the unsaved state, an annotation of the same format, written
 //                                  atomically by tick() at most every recovery_seconds while there
-//                                  are unsaved edits; removed by save(). open() prefers it when it
-//                                  is valid and differs from the annotation (recovered() is then
-//                                  true): after a crash, at most recovery_seconds of edits are lost.
+//                                  are unsaved edits; removed by save(), and by tick() once the
+//                                  session is clean again (e.g. undone to the saved state). open()
+//                                  prefers it when it is valid and its edits differ from the
+//                                  annotation's (recovered() is then true): after a crash, at most
+//                                  recovery_seconds of edits are lost.
 //
 // Conventions: image pixels x right, y down, 0-based (as the annotation); times in seconds on any
 // monotonic clock the caller chooses (tick's `now`).
@@ -157,7 +159,9 @@ class EditSession {
   const schema::AnnotatedFace& posed(int k) const;
 
   // Starts one undoable step: the state now is what undo() returns to. Call it once when a drag,
-  // slider move or key edit begins, then set_face() as often as the edit changes.
+  // slider move or key edit begins, then set_face() as often as the edit changes. The step is
+  // taken (and redo cleared) only when set_face() first changes something; set_face() with an
+  // unchanged face does nothing at all.
   void begin_edit();
   // Replaces face k (origin becomes kHuman; edit_seconds stays the session's: tick() owns edit
   // time, and undo/redo keep it). Fails when k is out of range or the edit does not fit the template.
@@ -169,7 +173,8 @@ class EditSession {
   bool undo();   // false when there is nothing to undo
   bool redo();
 
-  bool dirty() const;       // edits not yet in the annotation file
+  bool dirty() const;       // edits not yet in the annotation file (edit time aside)
+  bool edit_time_unsaved() const;  // the file's edit time lags the session's (save() on leaving)
   bool recovered() const;   // open() took the recovery file
   const std::string& recovery_note() const;   // why a recovery file was ignored, or empty
 
@@ -177,9 +182,10 @@ class EditSession {
   Status save();
   // Call every frame. Adds the time since the previous tick to the edit time of the face last
   // edited when the user was active within idle_seconds (user_active marks activity now); saves
-  // when dirty and autosave_seconds have passed since the last save (or since open); writes the
-  // recovery file when dirty and recovery_seconds have passed since it was last written. Returns
-  // the error of a failed write (the session stays dirty and tries again next time).
+  // when dirty (or only the edit time is unsaved) and autosave_seconds have passed since the last
+  // save (or since open); writes the recovery file when dirty and recovery_seconds have passed
+  // since it was last written, and removes it when the session is clean. Returns the error of a
+  // failed write (the session stays dirty and tries again next time).
   Status tick(double now_seconds, bool user_active);
 
   EditSession(EditSession&&) noexcept;
