@@ -31,6 +31,7 @@ avateer_module(data_schema
     src/wire_skeleton.cpp
     src/wire_face.cpp
     src/wire_announce.cpp
+    src/recording.cpp
     ${gen_headers}
   PUBLIC_DEPS Eigen3::Eigen
   PRIVATE_DEPS nlohmann_json::nlohmann_json pugixml::pugixml flatbuffers::flatbuffers ZLIB::ZLIB OpenSSL::Crypto)

@@ -3,7 +3,7 @@
 add_library(avateer_fuzz_replay STATIC replay_main.cpp)
 
 foreach(target pts dlib_xml annotation template_manifest dataset model_container
-               skeleton_frame face_frame texture_frame channel_announce)
+               skeleton_frame face_frame texture_frame channel_announce recording)
   avateer_fuzzer(${target} SOURCES data_schema_fuzzers.cpp LIBS avateer::data_schema)
   target_compile_definitions(fuzz_${target} PRIVATE AVATEER_FUZZ_TARGET="${target}")
 endforeach()

@@ -13,6 +13,7 @@
 #include "avateer/data_schema/dlib_xml.h"
 #include "avateer/data_schema/ibug_pts.h"
 #include "avateer/data_schema/model_container.h"
+#include "avateer/data_schema/recording.h"
 #include "avateer/data_schema/template_manifest.h"
 #include "avateer/data_schema/wire.h"
 
@@ -80,6 +81,18 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   } else if (target == "channel_announce") {
     auto f = decode_channel_announce(bytes, "fuzz");
     if (f && !decode_channel_announce(encode_channel_announce(*f).value(), "again")) writer_reader_disagree();
+  } else if (target == "recording") {
+    // Strict, then salvaging: whatever either accepts re-encodes (as a complete file) and reads
+    // back equal, and a strict success is also a salvage success with the same messages.
+    auto strict = decode_recording(bytes, "fuzz");
+    auto salvaged = decode_recording(bytes, "fuzz", {.allow_truncated_tail = true});
+    if (strict && (!salvaged || salvaged->messages != strict->messages || salvaged->truncation)) writer_reader_disagree();
+    if (salvaged) {
+      auto again = encode_recording(*salvaged);
+      if (!again) writer_reader_disagree();
+      auto back = decode_recording(*again, "fuzz-again");
+      if (!back || back->header != salvaged->header || back->messages != salvaged->messages) writer_reader_disagree();
+    }
   }
   return 0;
 }

@@ -9,5 +9,10 @@ avateer_module(net
     src/subscription.cpp
     src/client.cpp
     src/client_typed.cpp
+    src/recording.cpp
+    src/presence.cpp
+    src/assets.cpp
+    src/stream_stats.cpp
+    src/shared_server.cpp
   PUBLIC_DEPS avateer::data_schema
   PRIVATE_DEPS PkgConfig::NATS)

@@ -245,6 +245,20 @@ Result<std::vector<std::uint8_t>> Client::request(std::string_view subject, std:
   return std::vector<std::uint8_t>(bytes, bytes + (len > 0 ? len : 0));
 }
 
+Status Client::publish_request(std::string_view subject, std::string_view reply, std::span<const std::uint8_t> data) {
+  if (!is_valid_subject(subject, SubjectUse::kPublish)) {
+    return Error(ErrorKind::kInvalid, printable_subject(subject), "", "not a valid subject to send a request to");
+  }
+  if (!is_valid_subject(reply, SubjectUse::kPublish)) {
+    return Error(ErrorKind::kInvalid, printable_subject(subject), "reply", "\"" + printable_subject(reply) + "\" is not a valid reply subject");
+  }
+  if (data.size() > static_cast<std::size_t>(INT_MAX)) return Error(ErrorKind::kTooLarge, std::string(subject), "", "request too large");
+  const std::string subj(subject), rep(reply);
+  const natsStatus s = natsConnection_PublishRequest(impl_->nc, subj.c_str(), rep.c_str(), data.data(), static_cast<int>(data.size()));
+  if (s != NATS_OK) return detail::nats_error(s, subj, "publish request " + std::to_string(data.size()) + " bytes");
+  return Ok{};
+}
+
 Result<Subscription> Client::serve(std::string_view subject, Responder responder, const SubscribeOptions& options) {
   if (!responder) return Error(ErrorKind::kInvalid, "serve", "responder", "empty callback");
   DeliveryHandler deliver = [cb = std::move(responder), max = options.max_message_bytes, on_bad = options.on_malformed](

@@ -382,6 +382,14 @@ void LocalServer::kill() {
   if (impl_) impl_->kill_now();
 }
 
+int LocalServer::release() {
+  if (!impl_ || !running()) return -1;
+  const int pid = impl_->pid;
+  impl_->pid = -1;
+  impl_->owns_work_dir = false;
+  return pid;
+}
+
 Status LocalServer::restart() {
   if (!impl_) return Error(ErrorKind::kInvalid, "LocalServer", "", "restart() on a moved-from LocalServer");
   if (running()) return Error(ErrorKind::kInvalid, impl_->url, "", "restart() while the server is still running (stop() or kill() it first)");

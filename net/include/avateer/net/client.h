@@ -165,6 +165,10 @@ class Client {
   // Fails (kIo) when no responder is subscribed (reported by the server at once), or after
   // `timeout` without a reply.
   Result<std::vector<std::uint8_t>> request(std::string_view subject, std::span<const std::uint8_t> data, std::chrono::milliseconds timeout);
+  // Publishes `data` on `subject` with `reply` as its reply subject (both literal subjects) and
+  // returns at once: every responder answers on `reply`, so a caller subscribed there collects
+  // all the replies, not just the first (presence.h's who()). Fails like publish().
+  Status publish_request(std::string_view subject, std::string_view reply, std::span<const std::uint8_t> data);
   // Answers requests on `subject` (a pattern is allowed) with `responder`, on the delivery
   // thread. A message without a reply subject, or above options.max_message_bytes, is counted
   // malformed and not answered.

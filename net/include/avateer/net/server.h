@@ -98,6 +98,11 @@ class LocalServer {
   // Starts the server again on the same port with the same options (after stop() or kill(),
   // e.g. to test reconnection). Fails like start(), e.g. when another process took the port.
   Status restart();
+  // Lets go of the server: it keeps running after this LocalServer is destroyed, with its work
+  // folder (config and log), and someone else must stop it by its pid (shared_server.h does).
+  // Start it with stop_with_parent = false, or it still dies with the starting thread. Returns the
+  // pid (-1 when not running); the LocalServer then owns nothing.
+  int release();
 
  private:
   struct Impl;
