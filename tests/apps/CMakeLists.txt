@@ -31,3 +31,11 @@ if(TARGET test_app_asm_data)
     AVATEER_FIT_BIN="$<TARGET_FILE:avateer-fit>" AVATEER_EVAL_BIN="$<TARGET_FILE:avateer-eval>")
   add_dependencies(test_app_asm_data avateer-train avateer-fit avateer-eval)
 endif()
+
+# avateer-net against a real nats-server (net): the shared local server, who, record, replay, stats.
+avateer_test(app_net LABELS net SOURCES net_cli_test.cpp LIBS avateer_test_run_program avateer::data_schema)
+if(TARGET test_app_net)
+  target_compile_definitions(test_app_net PRIVATE AVATEER_NET_BIN="$<TARGET_FILE:avateer-net>"
+    AVATEER_TEST_PUBLISHER="$<TARGET_FILE:test_net_publisher>")
+  add_dependencies(test_app_net avateer-net test_net_publisher)
+endif()
