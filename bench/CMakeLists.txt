@@ -28,3 +28,7 @@ target_compile_definitions(bench_dlib_peer PRIVATE AVATEER_DEFAULT_SHARED_DATA="
 avateer_bench(asm SOURCES asm_bench.cpp
   LIBS avateer_dlib_peer avateer::asm_core avateer::blendshapes)
 target_compile_definitions(bench_asm PRIVATE AVATEER_DEFAULT_SHARED_DATA="${AVATEER_SHARED_DATA}")
+
+# Our NATS channels against raw libnats on a private nats-server (bench_net): latency, fan-out,
+# bytes per FaceFrame.
+avateer_bench(net SOURCES net_bench.cpp net_bench_fanout.cpp LIBS avateer::net avateer::blendshapes PkgConfig::NATS)
