@@ -14,5 +14,6 @@ avateer_module(net
     src/assets.cpp
     src/stream_stats.cpp
     src/shared_server.cpp
+    src/security.cpp
   PUBLIC_DEPS avateer::data_schema
   PRIVATE_DEPS PkgConfig::NATS)

@@ -75,6 +75,11 @@ Result<std::vector<std::uint8_t>> encode_face_frame(const FaceFrame& f, const Fa
   lb.add_extent_y(packed->extent_y);
   lb.add_bits_x(packed->bits_x);
   lb.add_bits_y(packed->bits_y);
+  if (packed->coding != LandmarkCoding::kFixed) {
+    lb.add_coding(static_cast<std::uint8_t>(packed->coding));
+    lb.add_rice_k_x(packed->rice_k_x);
+    lb.add_rice_k_y(packed->rice_k_y);
+  }
   lb.add_data(data);
   if (!all_visible) lb.add_visible(vis);
   const auto landmarks = lb.Finish();
@@ -135,6 +140,9 @@ Result<FaceFrame> decode_face_frame(std::span<const std::uint8_t> input, const s
   p.extent_y = pl->extent_y();
   p.bits_x = pl->bits_x();
   p.bits_y = pl->bits_y();
+  p.coding = static_cast<LandmarkCoding>(pl->coding());  // unpack_landmarks() refuses unknown codings
+  p.rice_k_x = pl->rice_k_x();
+  p.rice_k_y = pl->rice_k_y();
   if (pl->data()) p.data.assign(pl->data()->begin(), pl->data()->end());
   auto points = unpack_landmarks(p);
   if (!points) return points.error().with_source(source);

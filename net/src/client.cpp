@@ -6,6 +6,7 @@
 #include <condition_variable>
 #include <random>
 
+#include "avateer/net/security.h"
 #include "client_impl.h"
 
 namespace avateer::net {
@@ -14,6 +15,33 @@ namespace {
 constexpr auto kCloseEventWait = std::chrono::seconds(5);
 
 Error invalid_option(const std::string& field, const std::string& what) { return Error(ErrorKind::kInvalid, "ClientOptions", field, what); }
+
+// Credentials and TLS. Passwords are never quoted in errors.
+Status check_credentials(const ClientOptions& o) {
+  const std::string safe = "1-" + std::to_string(kMaxCredentialBytes) + " printable ASCII characters other than '\"' and '\\'";
+  if (!o.user.empty() && !is_safe_nats_credential(o.user)) return invalid_option("user", "expected " + safe);
+  if (!o.password.empty() && o.user.empty()) return invalid_option("user", "a password needs a user");
+  if (!o.password.empty() && !is_safe_nats_credential(o.password)) {
+    return invalid_option("password", "expected " + safe + " (libnats sends it unescaped)");
+  }
+  if (o.nkey_public.empty() != o.nkey_seed_file.empty()) {
+    return invalid_option(o.nkey_public.empty() ? "nkey_public" : "nkey_seed_file", "an nkey needs both nkey_public and nkey_seed_file");
+  }
+  if (!o.nkey_public.empty()) {
+    if (!o.user.empty()) return invalid_option("nkey_public", "expected either user/password or an nkey, not both");
+    if (!is_valid_user_nkey(o.nkey_public)) {
+      return invalid_option("nkey_public", "\"" + printable_subject(o.nkey_public) + "\" is not a user nkey (56 base32 characters starting with 'U')");
+    }
+  }
+  const ClientTlsOptions& t = o.tls;
+  if (!t.enabled && (!t.ca_file.empty() || !t.cert_file.empty() || !t.key_file.empty() || !t.hostname.empty())) {
+    return invalid_option("tls.enabled", "TLS files or a hostname are given but tls.enabled is false");
+  }
+  if (t.cert_file.empty() != t.key_file.empty()) {
+    return invalid_option(t.cert_file.empty() ? "tls.cert_file" : "tls.key_file", "a client certificate needs both cert_file and key_file");
+  }
+  return Ok{};
+}
 
 Status check_options(const ClientOptions& o) {
   const ReconnectOptions& r = o.reconnect;
@@ -28,6 +56,22 @@ Status check_options(const ClientOptions& o) {
   if (r.jitter.count() < 0) return invalid_option("reconnect.jitter", "expected >= 0 ms");
   if (r.buffer_bytes == 0 || r.buffer_bytes > static_cast<std::size_t>(INT_MAX)) {
     return invalid_option("reconnect.buffer_bytes", "expected 1.." + std::to_string(INT_MAX));
+  }
+  return check_credentials(o);
+}
+
+Status set_tls(natsOptions* raw, const ClientTlsOptions& t) {
+  if (!t.enabled) return Ok{};
+  natsStatus s = natsOptions_SetSecure(raw, true);
+  if (s != NATS_OK) return detail::nats_error(s, "ClientOptions", "tls.enabled: set up TLS");
+  if (!t.ca_file.empty() && (s = natsOptions_LoadCATrustedCertificates(raw, t.ca_file.c_str())) != NATS_OK) {
+    return detail::nats_error(s, t.ca_file.string(), "tls.ca_file: load the CA certificates");
+  }
+  if (!t.cert_file.empty() && (s = natsOptions_LoadCertificatesChain(raw, t.cert_file.c_str(), t.key_file.c_str())) != NATS_OK) {
+    return detail::nats_error(s, t.cert_file.string(), "tls.cert_file: load the client certificate and key (" + t.key_file.string() + ")");
+  }
+  if (!t.hostname.empty() && (s = natsOptions_SetExpectedHostname(raw, t.hostname.c_str())) != NATS_OK) {
+    return detail::nats_error(s, "ClientOptions", "tls.hostname: set the expected host name");
   }
   return Ok{};
 }
@@ -46,7 +90,8 @@ extern "C" void on_disconnected(natsConnection* nc, void* closure) noexcept {
   const char* text = nullptr;
   const natsStatus last = natsConnection_GetLastError(nc, &text);
   std::string what = "connection lost";
-  if (last != NATS_OK) what += std::string(": ") + (text && *text ? text : natsStatus_GetText(last));
+  // A permissions violation (NATS_NOT_PERMITTED) never drops the connection: it is not the reason.
+  if (last != NATS_OK && last != NATS_NOT_PERMITTED) what += std::string(": ") + (text && *text ? text : natsStatus_GetText(last));
   ev->emit({ConnectionEventKind::kDisconnected, ev->url, what});
 }
 
@@ -72,10 +117,17 @@ extern "C" void on_closed(natsConnection* /*nc*/, void* closure) noexcept {
 // reference to the subscription, so by the time this runs the subscription may have been
 // destroyed (seen as a crash in natsSubscription_GetSubject). SubscriptionStats::dropped says
 // which subscription dropped messages.
-extern "C" void on_async_error(natsConnection* /*nc*/, natsSubscription* sub, natsStatus err, void* closure) noexcept {
+// A server -ERR (e.g. 'Permissions Violation for Publish to "..."', NATS_NOT_PERMITTED) comes with
+// sub = NULL; its text is only in the connection's last error, which the next error overwrites.
+extern "C" void on_async_error(natsConnection* nc, natsSubscription* sub, natsStatus err, void* closure) noexcept {
   auto* ev = static_cast<detail::ConnectionEvents*>(closure);
   std::string what = natsStatus_GetText(err);
-  if (sub != nullptr && err == NATS_SLOW_CONSUMER) what += ": a subscription reached its pending limits and dropped messages";
+  if (err == NATS_SLOW_CONSUMER) {
+    if (sub != nullptr) what += ": a subscription reached its pending limits and dropped messages";
+  } else {
+    const char* text = nullptr;
+    if (natsConnection_GetLastError(nc, &text) == err && text != nullptr && *text != '\0' && what != text) what += std::string(": ") + text;
+  }
   ev->emit({ConnectionEventKind::kError, ev->url, what});
 }
 
@@ -169,10 +221,21 @@ Result<Client> Client::connect(std::string_view url, const ClientOptions& option
   if (s == NATS_OK) s = natsOptions_SetReconnectedCB(raw, on_reconnected, closure);
   if (s == NATS_OK) s = natsOptions_SetClosedCB(raw, on_closed, closure);
   if (s == NATS_OK) s = natsOptions_SetErrorHandler(raw, on_async_error, closure);
+  if (s == NATS_OK && !options.user.empty()) {
+    s = natsOptions_SetUserInfo(raw, options.user.c_str(), options.password.empty() ? nullptr : options.password.c_str());
+  }
+  if (s == NATS_OK && !options.nkey_public.empty()) {
+    s = natsOptions_SetNKeyFromSeed(raw, options.nkey_public.c_str(), options.nkey_seed_file.c_str());
+  }
   if (s != NATS_OK) return detail::nats_error(s, url_s, "set connection options");
+  if (Status t = set_tls(raw, options.tls); !t) return t.error();
 
   natsConnection* nc = nullptr;
   s = natsConnection_Connect(&nc, raw);
+  if (s == NATS_CONNECTION_AUTH_FAILED) {
+    const std::string who = !options.user.empty() ? "user \"" + options.user + "\"" : !options.nkey_public.empty() ? "nkey " + options.nkey_public : "no credentials given";
+    return detail::nats_error(s, url_s, "connect: the server refused the credentials (" + who + ")");
+  }
   if (s != NATS_OK) {
     // A failed first connect posts no callbacks (libnats 3.4), so `events` may go now.
     Error e = detail::nats_error(s, url_s, "connect (timeout " + std::to_string(options.connect_timeout.count()) + " ms)");

@@ -54,13 +54,19 @@ std::string read_file_text(const fs::path& p) {
 
 std::string tail(const std::string& s, std::size_t n) { return s.size() <= n ? s : "..." + s.substr(s.size() - n); }
 
-// The port in a ports file: {"nats":["nats://127.0.0.1:46797"]}.
+// The port in a ports file: {"nats":["nats://127.0.0.1:46797"]}, or "tls://..." when the config
+// has a tls block.
 int port_from_ports_file(const std::string& text) {
-  const std::size_t at = text.find("nats://");
+  std::size_t at = text.find("nats://");
+  std::size_t scheme = 7;
+  if (at == std::string::npos) {
+    at = text.find("tls://");
+    scheme = 6;
+  }
   if (at == std::string::npos) return 0;
   const std::size_t end = text.find('"', at);
   const std::size_t colon = text.rfind(':', end);
-  if (end == std::string::npos || colon == std::string::npos || colon < at + 7) return 0;
+  if (end == std::string::npos || colon == std::string::npos || colon < at + scheme) return 0;
   int port = 0;
   for (std::size_t i = colon + 1; i < end; ++i) {
     if (text[i] < '0' || text[i] > '9') return 0;
@@ -119,11 +125,20 @@ struct LocalServer::Impl {
   }
 
   Status write_config() {
+    {  // owner-only before anything is written: extra_config may hold passwords
+      std::ofstream touch(config_path, std::ios::app);
+    }
+    std::error_code perms_ec;
+    fs::permissions(config_path, fs::perms::owner_read | fs::perms::owner_write, perms_ec);
     std::ofstream out(config_path, std::ios::trunc);
     out << "# Written by avateer::net::LocalServer; rewritten at every start.\n"
         << "host: \"127.0.0.1\"\n"
         << "port: " << (port > 0 ? port : -1) << "\n";
     if (options.max_payload_bytes > 0) out << "max_payload: " << options.max_payload_bytes << "\n";
+    if (!options.extra_config.empty()) {
+      out << options.extra_config;
+      if (options.extra_config.back() != '\n') out << "\n";
+    }
     out.close();
     if (!out) return io_error(config_path.string(), "cannot write the server config");
     return Ok{};

@@ -10,7 +10,7 @@ target_link_libraries(test_net_publisher PRIVATE avateer::net)
 set_target_properties(test_net_publisher PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 
 avateer_test(net LABELS net
-  SOURCES server_test.cpp client_test.cpp typed_test.cpp cross_process_test.cpp presence_test.cpp assets_test.cpp recording_test.cpp
+  SOURCES server_test.cpp client_test.cpp typed_test.cpp cross_process_test.cpp presence_test.cpp assets_test.cpp recording_test.cpp security_test.cpp
   LIBS avateer::net)
 if(TARGET test_net)  # not registered in the sanitizer build (net tests are not unit tests)
   target_compile_definitions(test_net PRIVATE
@@ -30,4 +30,22 @@ avateer_fuzzer(shared_state SOURCES fuzz_shared_state.cpp LIBS avateer::net)
 avateer_test(net_reconnect LABELS net SOURCES reconnect_stream_test.cpp LIBS avateer::net)
 if(TARGET test_net_reconnect)
   target_compile_definitions(test_net_reconnect PRIVATE AVATEER_NATS_SERVER="${NATS_SERVER}")
+endif()
+
+# Topologies (net/configs): a hub and two leaf sites in network namespaces, and the cluster example.
+# Needs root for `ip netns` (skips otherwise). The site helpers publish / render inside a namespace.
+add_executable(test_net_site_capturer site_capturer_main.cpp)
+target_link_libraries(test_net_site_capturer PRIVATE avateer::net)
+add_executable(test_net_site_renderer site_renderer_main.cpp)
+target_link_libraries(test_net_site_renderer PRIVATE avateer::net)
+set_target_properties(test_net_site_capturer test_net_site_renderer PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+avateer_test(net_multihost LABELS net SOURCES multihost_test.cpp multihost_support.cpp LIBS avateer::net avateer::data_schema)
+if(TARGET test_net_multihost)
+  target_compile_definitions(test_net_multihost PRIVATE
+    AVATEER_NATS_SERVER="${NATS_SERVER}"
+    AVATEER_NET_CONFIGS="${PROJECT_SOURCE_DIR}/net/configs"
+    AVATEER_TEST_PUBLISHER="$<TARGET_FILE:test_net_publisher>"
+    AVATEER_SITE_CAPTURER="$<TARGET_FILE:test_net_site_capturer>"
+    AVATEER_SITE_RENDERER="$<TARGET_FILE:test_net_site_renderer>")
+  add_dependencies(test_net_multihost test_net_publisher test_net_site_capturer test_net_site_renderer)
 endif()

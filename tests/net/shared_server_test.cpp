@@ -129,7 +129,9 @@ TEST(SharedState, ParsesAndRefuses) {
                                 "avateer-shared-nats 1\nurl nats://h:1\npid 2\ncolour blue\n"}) {
     auto r = net::parse_shared_state(bad, "state");
     EXPECT_FALSE(r) << bad;
-    if (!r) EXPECT_NE(r.error().message().find("state"), std::string::npos);
+    if (!r) {
+      EXPECT_NE(r.error().message().find("state"), std::string::npos);
+    }
   }
 }
 

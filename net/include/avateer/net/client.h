@@ -26,7 +26,7 @@
 //
 // Failures are returned, never thrown or printed:
 //   kIo        no server, connection refused, connect/flush/request timeout, connection closed,
-//              no responder, reconnect buffer full;
+//              no responder, reconnect buffer full, credentials refused, a TLS failure;
 //   kInvalid   a bad URL, subject or option, or a message that fails encoding/validation;
 //   kTooLarge  a payload above the server's max_payload.
 // Each Error's source is the URL (connect) or the subject, and its what quotes libnats's reason.
@@ -35,6 +35,7 @@
 #include <chrono>
 #include <cstddef>
 #include <cstdint>
+#include <filesystem>
 #include <functional>
 #include <memory>
 #include <span>
@@ -85,9 +86,36 @@ struct ConnectionEvent {
                      // which subscription, so look for SubscriptionStats::dropped)
 };
 
+// TLS to the server (libnats over OpenSSL). A server with a `tls` block (security.h) accepts
+// only TLS clients; libnats 3.4 also switches to TLS by itself when a server requires it, but then
+// verifies the server against OpenSSL's default trust store only.
+struct ClientTlsOptions {
+  // Use TLS. The fields below need it set (kInvalid otherwise).
+  bool enabled = false;
+  // PEM CAs the server's certificate must chain to. Empty: OpenSSL's default trust store.
+  std::filesystem::path ca_file;
+  // This client's certificate chain and private key (PEM), for servers that verify clients
+  // (TlsFiles::verify_clients). Both or neither.
+  std::filesystem::path cert_file;
+  std::filesystem::path key_file;
+  // A DNS name the server's certificate must carry (e.g. "localhost"). Empty: the chain is
+  // verified but not the name — libnats 3.4 does not check the URL's host by itself.
+  std::string hostname;
+};
+
 struct ClientOptions {
   // The connection's name in the server's monitoring (e.g. "avateer-view"); empty: none.
   std::string name;
+  // Credentials, for a server with an `authorization` block (security.h): either user and
+  // password (is_safe_nats_credential(): libnats sends both unescaped), or an nkey — the public
+  // key "U..." and a file holding its seed "SU..." (libnats reads it at each connect and signs the
+  // server's nonce; keep it owner-only). Empty: no credentials. A refused login fails connect()
+  // (kIo, "the server refused the credentials").
+  std::string user;
+  std::string password;
+  std::string nkey_public;
+  std::filesystem::path nkey_seed_file;
+  ClientTlsOptions tls;
   // Per server and attempt: TCP connect plus the NATS handshake.
   std::chrono::milliseconds connect_timeout{2000};
   ReconnectOptions reconnect;
@@ -98,7 +126,11 @@ struct ClientOptions {
   // Whether this client receives its own publishes on subjects it subscribes to.
   bool echo = true;
   // Connection events, on libnats's process-wide event thread; must not throw and should be
-  // quick. May be empty.
+  // quick. May be empty. A publish or subscription the server's permissions refuse arrives here
+  // as kError with what = "Not Permitted: Permissions Violation for Publish to \"<subject>\""
+  // (or "... for Subscription to ..."); the connection stays up, a refused Subscription stays
+  // active but receives nothing. libnats keeps only the connection's last error text, so two
+  // violations in quick succession may both be reported with the second's subject.
   std::function<void(const ConnectionEvent&)> on_event;
 };
 

@@ -62,6 +62,12 @@ struct LocalServerOptions {
   bool stop_with_parent = true;
   // Pass -D (debug logging) to the server.
   bool debug_log = false;
+  // nats-server config text appended verbatim to the generated nats-server.conf (after host,
+  // port and max_payload), e.g. the authorization and tls blocks of format_nats_auth_config()
+  // (security.h). Not checked here: a config the server refuses makes start() fail, quoting the
+  // log. With a tls block, url() stays "nats://..." and clients set ClientOptions::tls. The
+  // config file is made owner-only (0600) before it is written, as it may hold passwords.
+  std::string extra_config;
 };
 
 class LocalServer {
