@@ -90,7 +90,7 @@ Result<std::vector<std::uint8_t>> encode_face_frame(const FaceFrame& f, const Fa
     weights = fbb.CreateVector(ws);
   }
   wire::FaceFrameBuilder b(fbb);
-  b.add_schema_version(kWireVersion);
+  b.add_schema_version(packed->coding == LandmarkCoding::kFixed ? kWireVersion : kFaceFrameCodedVersion);
   b.add_user(user);
   b.add_sequence(f.sequence);
   b.add_capture_time_ns(f.capture_time_ns);
@@ -117,9 +117,15 @@ Result<FaceFrame> decode_face_frame(std::span<const std::uint8_t> input, const s
   auto root = verify_message<wire::FaceFrame>(bytes, source, wire::FaceFrameIdentifier(), "FaceFrame");
   if (!root) return root.error();
   const wire::FaceFrame* m = *root;
-  if (Status s = check_version(m->schema_version(), source); !s) return s.error();
+  const std::uint16_t version = m->schema_version();
+  if (version != kFaceFrameCodedVersion) {
+    if (Status s = check_version(version, source); !s) return s.error();
+  }
   if (Status s = check_user(m->user(), source); !s) return s.error();
   if (!m->template_id()) return wire_invalid(source, "template_id", "missing");
+  if (m->landmarks() && m->landmarks()->coding() != 0 && version != kFaceFrameCodedVersion) {
+    return wire_invalid(source, "landmarks.coding", "a delta-Rice coding needs schema_version 2, found " + std::to_string(version));
+  }
   if (!m->landmarks()) return wire_invalid(source, "landmarks", "missing");
   FaceFrame f;
   f.user = m->user()->str();

@@ -31,6 +31,9 @@
 namespace avateer::schema {
 
 inline constexpr std::uint16_t kWireVersion = 1;
+// A FaceFrame whose landmarks use a delta-Rice coding (landmark_packing.h) says schema_version 2,
+// so that a version-1 reader, which would take the code for fixed-width q's, refuses it.
+inline constexpr std::uint16_t kFaceFrameCodedVersion = 2;
 inline constexpr std::size_t kMaxMessageBytes = std::size_t{8} << 20;  // below NATS's largest max_payload
 inline constexpr int kSkeletonJointCount = 17;
 
