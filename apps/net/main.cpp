@@ -138,14 +138,15 @@ void print_stats(const net::StreamStats& stats) {
 int stats(const std::string& url, const std::string& room, double seconds) {
   auto c = connect(url, "avateer-net stats");
   if (!c) return fail(c.error());
-  net::StreamStats stats;
-  // Capture times are on each capturer's monotonic clock; the announce says how to make them
-  // wall-clock times (same machine: the offsets agree, so latency is exact).
+  // Capture times are on each capturer's monotonic clock; its announce says how to make them
+  // wall-clock times (for capturers on this machine the offsets agree).
   std::mutex mu;
   std::map<std::string, std::int64_t> offsets;
-  auto offset_of = [&](const std::string& user) {
+  net::SubscribeOptions o;
+  o.channel_stats = std::make_shared<net::StreamStats>();
+  o.capture_clock_offset = [&](const net::Channel& ch) {
     std::lock_guard<std::mutex> lock(mu);
-    auto it = offsets.find(user);
+    auto it = offsets.find(ch.user);
     return it == offsets.end() ? net::wall_clock_offset_ns() : it->second;
   };
   auto announces = c->client->subscribe_announce({room}, [&](const net::Channel& ch, schema::ChannelAnnounce a) {
@@ -153,14 +154,11 @@ int stats(const std::string& url, const std::string& room, double seconds) {
     offsets[ch.user] = a.wall_clock_offset_ns;
   });
   if (!announces) return fail(announces.error());
-  auto bodies = c->client->subscribe_body({room}, [&](const net::Channel& ch, schema::SkeletonFrame f) {
-    stats.on_frame(ch, f.sequence, f.capture_time_ns + offset_of(ch.user), net::wall_clock_ns(), 0);
-  });
+  auto bodies = c->client->subscribe_body({room}, [](const net::Channel&, schema::SkeletonFrame) {}, o);
   if (!bodies) return fail(bodies.error());
-  auto faces = c->client->subscribe_face({room}, [&](const net::Channel& ch, schema::FaceFrame f) {
-    stats.on_frame(ch, f.sequence, f.capture_time_ns + offset_of(ch.user), net::wall_clock_ns(), 0);
-  });
+  auto faces = c->client->subscribe_face({room}, [](const net::Channel&, schema::FaceFrame) {}, o);
   if (!faces) return fail(faces.error());
+  const net::StreamStats& stats = *o.channel_stats;
   wait_for(seconds, [&] { print_stats(stats); });
   print_stats(stats);
   const auto sb = bodies->stats(), sf = faces->stats();

@@ -76,10 +76,17 @@ Status check_same(const std::string& subject, const char* field, const std::stri
 // A DeliveryHandler that checks, decodes and validates one message type, then calls `cb`.
 // Decode: Result<T>(span, source). Check: Status(const Channel&, const T&, subject).
 // Sequence: optional<uint64_t>(const T&) for gap counting.
+// Frames with a capture time: the time (monotonic ns on the capturer), for StreamStats.
+std::optional<std::int64_t> capture_time_of(const schema::SkeletonFrame& f) { return f.capture_time_ns; }
+std::optional<std::int64_t> capture_time_of(const schema::FaceFrame& f) { return f.capture_time_ns; }
+template <class T>
+std::optional<std::int64_t> capture_time_of(const T&) { return std::nullopt; }
+
 template <class T, class Decode, class Check, class Sequence>
 DeliveryHandler typed_handler(std::function<void(const Channel&, T)> cb, Stream stream, const SubscribeOptions& options, Decode decode,
                               Check check, Sequence sequence) {
   return [cb = std::move(cb), stream, max = options.max_message_bytes, on_bad = options.on_malformed, decode, check, sequence,
+          stats = options.channel_stats, offset_of = options.capture_clock_offset, local_offset = wall_clock_offset_ns(),
           tracker = SequenceTracker{}, scratch = std::vector<std::max_align_t>{}](natsConnection*, const MessageView& m,
                                                                                   SubscriptionCounters& c) mutable {
     Result<Channel> ch = check_envelope(m, stream, max);
@@ -88,7 +95,14 @@ DeliveryHandler typed_handler(std::function<void(const Channel&, T)> cb, Stream 
     Result<T> value = decode(aligned(m.data, scratch), subject);
     if (!value) return reject(c, on_bad, value.error());
     if (Status s = check(*ch, *value, subject); !s) return reject(c, on_bad, s.error());
-    if (const std::optional<std::uint64_t> seq = sequence(*value)) tracker.observe(m.subject, *seq, c);
+    const std::optional<std::uint64_t> seq = sequence(*value);
+    if (seq) tracker.observe(m.subject, *seq, c);
+    if (stats && seq) {
+      if (const std::optional<std::int64_t> captured = capture_time_of(*value)) {
+        const std::int64_t offset = offset_of ? offset_of(*ch) : local_offset;
+        stats->on_frame(*ch, *seq, *captured + offset, wall_clock_ns(), m.data.size());
+      }
+    }
     c.delivered.fetch_add(1, std::memory_order_relaxed);
     cb(*ch, std::move(value).value());
   };

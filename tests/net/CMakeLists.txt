@@ -26,8 +26,8 @@ avateer_fuzzer(asset_request SOURCES fuzz_asset_request.cpp LIBS avateer::net)
 avateer_test(net_shared LABELS net SOURCES shared_server_test.cpp LIBS avateer::net avateer::data_schema)
 avateer_fuzzer(shared_state SOURCES fuzz_shared_state.cpp LIBS avateer::net)
 
-# kill -9 of the server mid-stream, default reconnect options (net).
-avateer_test(net_reconnect LABELS net SOURCES reconnect_stream_test.cpp LIBS avateer::net)
+# kill -9 of the server mid-stream, default reconnect options; per-channel statistics (net).
+avateer_test(net_reconnect LABELS net SOURCES reconnect_stream_test.cpp channel_stats_test.cpp LIBS avateer::net)
 if(TARGET test_net_reconnect)
   target_compile_definitions(test_net_reconnect PRIVATE AVATEER_NATS_SERVER="${NATS_SERVER}")
 endif()

@@ -43,6 +43,7 @@
 
 #include "avateer/data_schema/result.h"
 #include "avateer/data_schema/wire.h"
+#include "avateer/net/stream_stats.h"
 
 namespace avateer::net {
 
@@ -91,6 +92,14 @@ struct SubscribeOptions {
   // Typed subscriptions and serve(): told why each malformed message was refused (source = the
   // subject). Runs on the delivery thread, serialised with the callback; must not throw.
   std::function<void(const Error&)> on_malformed;
+  // Typed body and face subscriptions: every delivered frame is also counted here, per channel
+  // (rate, loss, reordering, end-to-end latency percentiles: stream_stats.h; skips are the
+  // renderer's to count, LatestWins::put says when). The capture wall-clock time is the frame's
+  // capture_time_ns plus capture_clock_offset(channel): by default this machine's own offset,
+  // right for capturers on this machine; give the offset from the user's ChannelAnnounce
+  // (wall_clock_offset_ns) for remote ones. May be empty (no per-channel statistics).
+  std::shared_ptr<StreamStats> channel_stats;
+  std::function<std::int64_t(const Channel&)> capture_clock_offset;
 };
 
 class Subscription {
