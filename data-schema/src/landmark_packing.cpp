@@ -107,7 +107,7 @@ std::int64_t unzigzag(std::uint64_t z) { return (z & 1u) ? -static_cast<std::int
 // Bits of one zigzagged difference in the Rice code of parameter k (escape included).
 std::uint64_t rice_cost(std::uint64_t z, int k, int bits) {
   const std::uint64_t quotient = z >> k;
-  if (quotient >= static_cast<std::uint64_t>(kRiceEscape)) return static_cast<std::uint64_t>(kRiceEscape + bits + 1);
+  if (quotient >= static_cast<std::uint64_t>(kRiceEscape)) return static_cast<std::uint64_t>(kRiceEscape + bits + 2);
   return quotient + 1 + static_cast<std::uint64_t>(k);
 }
 
@@ -115,7 +115,7 @@ void put_rice(BitWriter& w, std::uint64_t z, int k, int bits) {
   const std::uint64_t quotient = z >> k;
   if (quotient >= static_cast<std::uint64_t>(kRiceEscape)) {
     for (int i = 0; i < kRiceEscape; ++i) w.put(1, 1);
-    w.put(z, bits + 1);
+    w.put(z, bits + 2);
     return;
   }
   for (std::uint64_t i = 0; i < quotient; ++i) w.put(1, 1);
@@ -130,8 +130,8 @@ Result<std::uint64_t> get_rice(BitReader& r, int k, int bits) {
     if (r.left() < 1) return invalid("landmarks.data", "the delta-Rice code ends inside a value");
     if (r.get(1) == 0) break;
     if (++quotient == static_cast<std::uint64_t>(kRiceEscape)) {
-      if (r.left() < static_cast<std::uint64_t>(bits + 1)) return invalid("landmarks.data", "the delta-Rice code ends inside an escaped value");
-      return r.get(bits + 1);
+      if (r.left() < static_cast<std::uint64_t>(bits + 2)) return invalid("landmarks.data", "the delta-Rice code ends inside an escaped value");
+      return r.get(bits + 2);
     }
   }
   if (r.left() < static_cast<std::uint64_t>(k)) return invalid("landmarks.data", "the delta-Rice code ends inside a value");
@@ -247,7 +247,8 @@ Result<PackedLandmarks> pack_landmarks(const Eigen::MatrixX2d& points, double ma
     auto back = unpack_landmarks(p);
     report->rms_x = rms[0];
     report->rms_y = rms[1];
-    report->max_error = back ? (back.value() - points).cwiseAbs().maxCoeff() : 0;
+    if (!back) return back.error();  // a packing its own reader refuses is a bug: say so, never send it
+    report->max_error = (back.value() - points).cwiseAbs().maxCoeff();
   }
   return p;
 }

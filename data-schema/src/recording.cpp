@@ -125,7 +125,9 @@ Status check_message(std::string_view subject, std::int64_t offset_ns, std::size
     }
   }
   if (!matched) return Error(ErrorKind::kInvalid, std::string(source), field(".subject"), "\"" + printable(subject) + "\" matches none of the recording's patterns");
-  if (offset_ns < 0) return Error(ErrorKind::kInvalid, std::string(source), field(".time_offset_ns"), std::to_string(offset_ns) + ", expected >= 0");
+  if (offset_ns < 0 || offset_ns > kMaxRecordingOffsetNs) {
+    return Error(ErrorKind::kInvalid, std::string(source), field(".time_offset_ns"), std::to_string(offset_ns) + ", expected 0 .. 1e15 (11.6 days)");
+  }
   if (offset_ns < previous_offset_ns) {
     return Error(ErrorKind::kInvalid, std::string(source), field(".time_offset_ns"),
                  std::to_string(offset_ns) + " is before the previous message's " + std::to_string(previous_offset_ns) + " (offsets never decrease)");

@@ -326,10 +326,16 @@ Result<Subscription> Client::serve(std::string_view subject, Responder responder
   if (!responder) return Error(ErrorKind::kInvalid, "serve", "responder", "empty callback");
   DeliveryHandler deliver = [cb = std::move(responder), max = options.max_message_bytes, on_bad = options.on_malformed](
                                 natsConnection* nc, const MessageView& m, SubscriptionCounters& c) {
-    const char* problem = m.reply.empty() ? "a request without a reply subject" : m.data.size() > max ? "a request above max_message_bytes" : nullptr;
+    // Replies go only to inboxes: nats-server does not check a requester's right to the reply
+    // subject it names, so an answer to `avateer.<room>.<user>.face` would let any requester
+    // publish (amplified) on someone else's channel.
+    const char* problem = m.reply.empty()                    ? "a request without a reply subject"
+                          : !m.reply.starts_with("_INBOX.") ? "a reply subject outside _INBOX."
+                          : m.data.size() > max              ? "a request above max_message_bytes"
+                                                             : nullptr;
     if (problem != nullptr) {
       c.malformed.fetch_add(1, std::memory_order_relaxed);
-      if (on_bad) on_bad(Error(m.reply.empty() ? ErrorKind::kInvalid : ErrorKind::kTooLarge, printable_subject(m.subject), "", problem));
+      if (on_bad) on_bad(Error(m.data.size() > max ? ErrorKind::kTooLarge : ErrorKind::kInvalid, printable_subject(m.subject), "", problem));
       return;
     }
     c.delivered.fetch_add(1, std::memory_order_relaxed);

@@ -100,7 +100,10 @@ DeliveryHandler typed_handler(std::function<void(const Channel&, T)> cb, Stream 
     if (stats && seq) {
       if (const std::optional<std::int64_t> captured = capture_time_of(*value)) {
         const std::int64_t offset = offset_of ? offset_of(*ch) : local_offset;
-        stats->on_frame(*ch, *seq, *captured + offset, wall_clock_ns(), m.data.size());
+        std::int64_t captured_wall = 0;  // a hostile capture time or offset may not overflow
+        if (!__builtin_add_overflow(*captured, offset, &captured_wall)) {
+          stats->on_frame(*ch, *seq, captured_wall, wall_clock_ns(), m.data.size());
+        }
       }
     }
     c.delivered.fetch_add(1, std::memory_order_relaxed);

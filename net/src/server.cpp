@@ -178,6 +178,8 @@ struct LocalServer::Impl {
       if (die_with_parent) {
         ::prctl(PR_SET_PDEATHSIG, SIGKILL);
         if (::getppid() != parent) ::_exit(127);
+      } else {
+        ::setsid();  // its own session: Ctrl+C in the starter's terminal does not reach it
       }
       ::dup2(null_fd, 0);
       ::dup2(log_fd, 1);

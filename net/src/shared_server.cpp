@@ -4,6 +4,7 @@
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/file.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -217,6 +218,12 @@ Result<SharedServer> SharedServer::join(const SharedServerOptions& options) {
   fs::create_directories(st->dir, ec);
   if (ec) return io_error(st->dir.string(), "cannot make the runtime folder: " + ec.message());
   fs::permissions(st->dir, fs::perms::owner_all, fs::perm_options::replace, ec);
+  // The folder must be ours alone (a /tmp fallback could have been made by another user first:
+  // then its state file would choose our server URL and the pids we signal).
+  struct stat info {};
+  if (::lstat(st->dir.c_str(), &info) != 0 || !S_ISDIR(info.st_mode) || info.st_uid != ::getuid() || (info.st_mode & 077) != 0) {
+    return io_error(st->dir.string(), "the runtime folder is not a private folder of this user (owner and mode 0700 expected)");
+  }
   auto lock = FileLock::take(st->lock_path);
   if (!lock) return lock.error();
   auto existing = read_state(st->state_path);
@@ -264,7 +271,7 @@ Status SharedServer::leave() {
   stop_pid(s.pid, state_->stop_timeout);
   std::error_code ec;
   fs::remove(state_->state_path, ec);
-  if (!s.work_dir.empty() && s.work_dir.parent_path() == state_->dir) fs::remove_all(s.work_dir, ec);
+  if (s.work_dir == state_->dir / "nats") fs::remove_all(s.work_dir, ec);  // only the folder join() made
   return Ok{};
 }
 

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <numeric>
 
 namespace avateer::net {
@@ -41,7 +42,13 @@ StreamStats::StreamStats(const StreamStatsOptions& options) : options_(options) 
 void StreamStats::on_frame(const Channel& channel, std::uint64_t sequence, std::int64_t capture_wall_ns,
                            std::int64_t receive_wall_ns, std::size_t bytes) {
   std::lock_guard<std::mutex> lock(mu_);
-  PerChannel& p = channels_[{channel.room, channel.user, static_cast<int>(channel.stream)}];
+  const auto key = std::make_tuple(channel.room, channel.user, static_cast<int>(channel.stream));
+  auto found = channels_.find(key);
+  if (found == channels_.end()) {
+    if (channels_.size() >= kMaxStatsChannels) return;  // a publisher inventing names cannot grow this
+    found = channels_.try_emplace(key).first;
+  }
+  PerChannel& p = found->second;
   p.stats.channel = channel;
   ++p.stats.frames;
   p.stats.bytes += bytes;
@@ -58,7 +65,9 @@ void StreamStats::on_frame(const Channel& channel, std::uint64_t sequence, std::
     ++p.stats.resets;
     p.last_sequence = sequence;
   }
-  const double latency_ms = static_cast<double>(receive_wall_ns - capture_wall_ns) * 1e-6;
+  std::int64_t latency_ns = 0;
+  if (__builtin_sub_overflow(receive_wall_ns, capture_wall_ns, &latency_ns)) latency_ns = INT64_MAX;
+  const double latency_ms = static_cast<double>(latency_ns) * 1e-6;
   if (p.latencies.size() < options_.latency_window) {
     p.latencies.push_back(latency_ms);
   } else {
@@ -67,13 +76,14 @@ void StreamStats::on_frame(const Channel& channel, std::uint64_t sequence, std::
   }
   p.arrivals.push_back(receive_wall_ns);
   const std::int64_t oldest = receive_wall_ns - ns_of(options_.rate_window);
-  const auto keep = std::find_if(p.arrivals.begin(), p.arrivals.end(), [&](std::int64_t t) { return t >= oldest; });
-  p.arrivals.erase(p.arrivals.begin(), keep);
+  while (!p.arrivals.empty() && p.arrivals.front() < oldest) p.arrivals.pop_front();
 }
 
 void StreamStats::on_skip(const Channel& channel, std::uint64_t count) {
   std::lock_guard<std::mutex> lock(mu_);
-  PerChannel& p = channels_[{channel.room, channel.user, static_cast<int>(channel.stream)}];
+  const auto key = std::make_tuple(channel.room, channel.user, static_cast<int>(channel.stream));
+  if (!channels_.contains(key) && channels_.size() >= kMaxStatsChannels) return;
+  PerChannel& p = channels_[key];
   p.stats.channel = channel;
   p.stats.skipped += count;
 }

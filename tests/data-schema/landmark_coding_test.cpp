@@ -114,3 +114,23 @@ TEST(LandmarkCoding, DamagedCodesAreRefusedWithTheField) {
 }
 
 }  // namespace
+
+namespace {
+
+// A smooth row (second-order coding wins) with one point thrown across the box and back: its
+// second-order residuals reach about twice the axis's range and must survive the escape.
+TEST(LandmarkCoding, AJumpAcrossTheBoxSurvivesTheSecondOrderEscape) {
+  Eigen::MatrixX2d p = grid(20, 25, 300);
+  p.row(200) << p.col(0).minCoeff(), p.col(1).maxCoeff();
+  p.row(201) << p.col(0).maxCoeff(), p.col(1).minCoeff();
+  PackingReport rep;
+  auto packed = pack_landmarks(p, 0.05, &rep);
+  ASSERT_TRUE(packed) << packed.error().message();
+  EXPECT_NE(packed->coding, LandmarkCoding::kFixed);
+  auto back = unpack_landmarks(*packed);
+  ASSERT_TRUE(back) << back.error().message();
+  EXPECT_LE(rms(*back, p), 0.05);
+  EXPECT_LT((*back - p).cwiseAbs().maxCoeff(), 0.5);
+}
+
+}  // namespace

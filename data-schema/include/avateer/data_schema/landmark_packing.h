@@ -10,7 +10,8 @@
 //   kDeltaRice  every q as d = q_i - q_(i-1) (q_(-1) = 0), zigzagged (z = 2d or -2d - 1), in a
 //               Rice code of parameter k_a: z >> k_a ones, a zero, then the low k_a bits of z. A
 //               quotient of kRiceEscape or more is written as kRiceEscape ones followed by z in
-//               bits_a + 1 bits, so no value costs more than kRiceEscape + 33 bits to read.
+//               bits_a + 2 bits (a second-order residual reaches +-2 (2^bits - 1)), so no value
+//               costs more than kRiceEscape + 34 bits to read.
 //   kDelta2Rice the same, with d = q_i - (2 q_(i-1) - q_(i-2)): the line through the two previous
 //               values predicts q_i (q_1 is predicted by q_0, q_0 by 0).
 //               Neighbouring template vertices lie close together and evenly spaced along the

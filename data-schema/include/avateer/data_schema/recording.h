@@ -57,6 +57,9 @@ inline constexpr std::size_t kMaxRecordedSubjectBytes = 1024;
 // The most subscription patterns one recording names.
 inline constexpr std::size_t kMaxRecordingPatterns = 256;
 // The largest file read_recording() reads by default (it reads the whole file into memory).
+// The latest a message may come after the start, in ns (11.6 days): replay's clock arithmetic
+// stays far from overflow at any speed it accepts.
+inline constexpr std::int64_t kMaxRecordingOffsetNs = 1'000'000'000'000'000;
 inline constexpr std::uint64_t kDefaultMaxRecordingFileBytes = std::uint64_t{2} << 30;  // 2 GiB
 
 struct RecordingHeader {

@@ -28,6 +28,7 @@
 #include <chrono>
 #include <cstddef>
 #include <cstdint>
+#include <deque>
 #include <map>
 #include <mutex>
 #include <string>
@@ -62,6 +63,10 @@ struct ChannelStatistics {
   LatencySummary latency;       // over the last latency_window frames
 };
 
+// Channels StreamStats keeps at most (frames of further channels are not counted), so that a
+// publisher inventing user names cannot make it grow without bound.
+inline constexpr std::size_t kMaxStatsChannels = 4096;
+
 struct StreamStatsOptions {
   std::chrono::milliseconds rate_window{2000};
   std::size_t latency_window = 8192;   // latency samples kept per channel (a ring)
@@ -88,7 +93,7 @@ class StreamStats {
     std::uint64_t last_sequence = 0;
     std::vector<double> latencies;   // ring of latency_window
     std::size_t next = 0;
-    std::vector<std::int64_t> arrivals;  // receive times within the rate window
+    std::deque<std::int64_t> arrivals;   // receive times within the rate window
   };
   static ChannelStatistics finish(const PerChannel& p, std::chrono::milliseconds window);
   StreamStatsOptions options_;
