@@ -566,7 +566,18 @@ TEST(Recording, SeedCorpus) {
       continue;
     }
     ASSERT_TRUE(r) << r.error().message() << " (regenerate: AVATEER_WRITE_SEED_CORPUS=1)";
-    EXPECT_EQ(encoded(*r), expected) << "regenerate: AVATEER_WRITE_SEED_CORPUS=1";
+    // The file's own bytes, not `expected`: the FaceFrame payloads inside were encoded by whichever
+    // compiler wrote the seeds, and their float rounding may differ between g++ and clang builds.
+    auto bytes = read_file(dir / name, 1 << 20);
+    ASSERT_TRUE(bytes) << bytes.error().message();
+    EXPECT_EQ(encoded(*r), std::vector<std::uint8_t>(bytes->begin(), bytes->end())) << "a decode and re-encode changed the file";
+    // And it still holds what the test writes (subjects and times; payload bytes may differ).
+    const Recording want = decode_recording(expected, "expected").value();
+    ASSERT_EQ(r->messages.size(), want.messages.size()) << "regenerate: AVATEER_WRITE_SEED_CORPUS=1";
+    for (std::size_t i = 0; i < want.messages.size(); ++i) {
+      EXPECT_EQ(r->messages[i].subject, want.messages[i].subject);
+      EXPECT_EQ(r->messages[i].time_offset_ns, want.messages[i].time_offset_ns);
+    }
     EXPECT_LT(expected.size(), 8000u) << "seed files stay small";
   }
 }
