@@ -72,6 +72,7 @@ const char* to_string(PhotoStatus s) {
 App::App(const face::FaceTemplate& t, const AppOptions& o, render::Device d)
     : tmpl(t), options(o), device(std::move(d)), overlay(&device) {
   pivot = t.neutral.colwise().mean().transpose();
+  shape_groups = shape_controls(t);
   template_width = std::max(t.neutral.col(0).maxCoeff() - t.neutral.col(0).minCoeff(), 1e-9);
 }
 
@@ -99,6 +100,24 @@ void App::refresh_status(int index) {
   for (const schema::AnnotatedFace& f : a->faces) {
     if (f.origin == schema::AnnotationOrigin::kHuman || f.edit_seconds > 0) p.status = PhotoStatus::kEdited;
   }
+}
+
+const face::PosedFace* App::posed_geometry(int k) {
+  if (!session || k < 0 || k >= session->face_count()) return nullptr;
+  posed_cache.resize(static_cast<std::size_t>(session->face_count()));
+  std::optional<PosedCache>& c = posed_cache[static_cast<std::size_t>(k)];
+  const face::FaceState& s = session->face(k).state;
+  const bool same = c && c->state.pose == s.pose && c->state.camera == s.camera && c->state.weights == s.weights &&
+                    c->state.offsets == s.offsets;
+  if (!same) {
+    auto posed = face::pose_face(tmpl, s);
+    if (!posed) {
+      c.reset();
+      return nullptr;
+    }
+    c = PosedCache{s, std::move(*posed)};
+  }
+  return &c->posed;
 }
 
 void App::set_active(const FaceEdit& e) {
@@ -330,9 +349,9 @@ Result<AppReport> run_app(const face::FaceTemplate& t, const AppOptions& options
     if (fb.width > 0 && fb.height > 0 && app.session && app.session->has_faces()) {
       std::vector<gui::OverlayFace> faces;
       for (int k = 0; k < app.session->face_count(); ++k) {
-        auto posed = face::pose_face(t, app.session->face(k).state);
+        const face::PosedFace* posed = app.posed_geometry(k);
         if (!posed) continue;
-        faces.push_back({&app.session->posed(k), posed->camera_points, posed->camera_normals, k == app.active_face});
+        faces.push_back({&app.session->posed(k), &posed->camera_points, &posed->camera_normals, k == app.active_face});
       }
       app.view.pixel_scale = scale;
       if (Status s = app.overlay.draw(app.view, faces, app.style, app.selection, app.hover, t.triangles); !s) {

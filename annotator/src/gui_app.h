@@ -82,6 +82,14 @@ struct App {
   bool show_help = false;
   std::string status;
   Eigen::Vector3d pivot = Eigen::Vector3d::Zero();  // the template's centre (neutral centroid)
+  std::vector<ShapeGroupControls> shape_groups;      // the sliders, from the template once
+  // The posed geometry the overlay draws, per face: posed again only when the face's state
+  // (pose, camera, weights, offsets) changes, not every frame.
+  struct PosedCache {
+    face::FaceState state;
+    face::PosedFace posed;
+  };
+  std::vector<std::optional<PosedCache>> posed_cache;
   double template_width = 1;
 
   // Scripts.
@@ -110,6 +118,7 @@ struct App {
   void expand(const ScriptCommand& c);
   void check_expectation(const ScriptCommand& c);
   void set_active(const FaceEdit& e);   // session->set_face(active_face, e), errors to the status bar
+  const face::PosedFace* posed_geometry(int k);  // face k's camera-space geometry (cached), or null
 
   // gui_panels.cpp
   void draw_panels();

@@ -20,12 +20,13 @@ Eigen::Matrix4f window_projection(const View& v) {
 render::VertexPositions face_positions(const View& view, const OverlayFace& f) {
   const Eigen::MatrixX2d& lm = f.face->landmarks;
   const Eigen::Index n = lm.rows();
-  double zmin = f.camera_points.col(2).minCoeff(), zmax = f.camera_points.col(2).maxCoeff();
+  const Eigen::MatrixX3d& cam = *f.camera_points;
+  const double zmin = cam.col(2).minCoeff(), zmax = cam.col(2).maxCoeff();
   const double span = std::max(zmax - zmin, 1e-12);
   render::VertexPositions p(n, 3);
   for (Eigen::Index i = 0; i < n; ++i) {
     const Eigen::Vector2d w = view.to_window(lm.row(i).transpose());
-    const double depth = 0.1 + 0.8 * (zmax - f.camera_points(i, 2)) / span;  // 0.1 nearest
+    const double depth = 0.1 + 0.8 * (zmax - cam(i, 2)) / span;  // 0.1 nearest
     p.row(i) << static_cast<float>(w.x()), static_cast<float>(w.y()), static_cast<float>(-depth);
   }
   return p;
@@ -143,7 +144,7 @@ Status Overlay::draw(const View& view, const std::vector<OverlayFace>& faces, co
     const int n = static_cast<int>(f.face->landmarks.rows());
     if (Status s = ensure_mesh(k, n, triangles); !s) return s;
     const render::VertexPositions pos = face_positions(view, f);
-    render::VertexNormals normals = f.camera_normals.cast<float>();
+    const render::VertexNormals normals = f.camera_normals->cast<float>();
     if (Status s = device_->update_positions(surfaces_[k], pos); !s) return s;
     if (Status s = device_->update_normals(surfaces_[k], normals); !s) return s;
     const float alpha = style.opacity * (f.active ? 1.0f : 0.5f);
@@ -186,8 +187,9 @@ Status Overlay::draw(const View& view, const std::vector<OverlayFace>& faces, co
     std::vector<int> marks = selected;
     if (hover >= 0 && hover < n) marks.push_back(hover);
     render::MeshData m;
-    m.positions.resize(static_cast<Eigen::Index>(marks.size()), 3);
-    m.colors.resize(static_cast<Eigen::Index>(marks.size()), 4);
+    const auto count = static_cast<Eigen::Index>(marks.size());
+    m.positions.resize(count, 3);
+    m.colors.resize(count, 4);
     m.primitive = render::Primitive::kPoints;
     for (std::size_t j = 0; j < marks.size(); ++j) {
       const int v = std::clamp(marks[j], 0, n - 1);
@@ -196,10 +198,16 @@ Status Overlay::draw(const View& view, const std::vector<OverlayFace>& faces, co
       const bool is_hover = j + 1 == marks.size() && hover >= 0;
       m.colors.row(static_cast<Eigen::Index>(j)) << 1.0f, 1.0f, is_hover ? 1.0f : 0.1f, 1.0f;
     }
-    if (marks_.valid()) (void)device_->destroy(marks_);
-    auto mesh = device_->create_mesh(m);
-    if (!mesh) return mesh.error();
-    marks_ = *mesh;
+    if (marks_.valid() && marks_count_ == count) {
+      if (Status s = device_->update_positions(marks_, m.positions); !s) return s;
+      if (Status s = device_->update_colors(marks_, m.colors); !s) return s;
+    } else {
+      if (marks_.valid()) (void)device_->destroy(marks_);
+      auto mesh = device_->create_mesh(m);
+      if (!mesh) return mesh.error();
+      marks_ = *mesh;
+      marks_count_ = count;
+    }
     if (Status s = device_->draw(marks_, unlit, {.mvp = proj, .point_size = std::max(5.0f, style.point_size + 3.0f), .depth_test = false, .depth_write = false});
         !s) {
       return s;

@@ -46,12 +46,13 @@ struct OverlayStyle {
   bool show_hidden = false;   // draw vertices the pose hides (in points mode)
 };
 
-// One face to draw: its posed landmarks and camera-space points (for depth and shading).
+// One face to draw: its posed landmarks and camera-space points (for depth and shading), all
+// owned by the caller and valid through draw().
 struct OverlayFace {
   const schema::AnnotatedFace* face = nullptr;
-  Eigen::MatrixX3d camera_points;   // N x 3
-  Eigen::MatrixX3d camera_normals;  // N x 3
-  bool active = true;               // the face being edited (others are drawn dimmed)
+  const Eigen::MatrixX3d* camera_points = nullptr;   // N x 3
+  const Eigen::MatrixX3d* camera_normals = nullptr;  // N x 3
+  bool active = true;                                // the face being edited (others are drawn dimmed)
 };
 
 // Owns the GPU resources of the canvas: the photo's texture and a mesh per face.
@@ -74,6 +75,7 @@ class Overlay {
   std::vector<render::MeshHandle> surfaces_;  // per face: triangles
   std::vector<render::MeshHandle> points_;    // per face: points
   render::MeshHandle marks_;                  // selected / hovered vertices
+  std::int64_t marks_count_ = 0;              // its vertices (remade only when the count changes)
 };
 
 }  // namespace avateer::annotator::gui

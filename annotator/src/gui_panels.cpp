@@ -180,7 +180,7 @@ void App::draw_panels() {
   drag_options.radius = falloff_fraction * template_width;
 
   if (editable) {
-    for (const ShapeGroupControls& g : shape_controls(tmpl)) {
+    for (const ShapeGroupControls& g : shape_groups) {
       ImGui::PushID(g.label.c_str());
       const bool open = ImGui::CollapsingHeader(g.label.c_str(), g.group == schema::BlendshapeGroup::kExpression ? ImGuiTreeNodeFlags_DefaultOpen : 0);
       if (open) {

@@ -48,4 +48,24 @@ std::string mirror_blendshape_name(std::string_view name) {
   return out;
 }
 
+bool is_valid_nats_subject(std::string_view s, bool wildcards) {
+  if (s.empty() || s.size() > kMaxNatsSubjectBytes) return false;
+  std::size_t start = 0;
+  for (std::size_t i = 0; i <= s.size(); ++i) {
+    if (i < s.size() && s[i] != '.') {
+      const auto c = static_cast<unsigned char>(s[i]);
+      if (c <= 0x20 || c == 0x7f) return false;
+      continue;
+    }
+    const std::string_view token = s.substr(start, i - start);
+    if (token.empty()) return false;
+    if (token.find_first_of("*>") != std::string_view::npos) {
+      if (!wildcards || token.size() != 1) return false;
+      if (token == ">" && i != s.size()) return false;
+    }
+    start = i + 1;
+  }
+  return true;
+}
+
 }  // namespace avateer::schema

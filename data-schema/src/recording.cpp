@@ -53,26 +53,6 @@ std::string indexed(const char* name, std::size_t i) { return std::string(name) 
 
 // --- subjects ------------------------------------------------------------------------------------
 
-bool is_valid_nats_subject(std::string_view s, bool wildcards) {
-  if (s.empty() || s.size() > kMaxRecordedSubjectBytes) return false;
-  std::size_t start = 0;
-  for (std::size_t i = 0; i <= s.size(); ++i) {
-    if (i < s.size() && s[i] != '.') {
-      const auto c = static_cast<unsigned char>(s[i]);
-      if (c <= 0x20 || c == 0x7f) return false;
-      continue;
-    }
-    const std::string_view token = s.substr(start, i - start);
-    if (token.empty()) return false;
-    if (token.find_first_of("*>") != std::string_view::npos) {
-      if (!wildcards || token.size() != 1) return false;
-      if (token == ">" && i != s.size()) return false;
-    }
-    start = i + 1;
-  }
-  return true;
-}
-
 // The next '.'-separated token of s from pos (pos moves past it and its dot).
 std::string_view next_token(std::string_view s, std::size_t& pos) {
   const std::size_t dot = s.find('.', pos);

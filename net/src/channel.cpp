@@ -115,25 +115,7 @@ Result<std::vector<std::string>> filter_subjects(const ChannelFilter& filter, st
 }
 
 bool is_valid_subject(std::string_view subject, SubjectUse use) {
-  if (subject.empty() || subject.size() > kMaxSubjectBytes) return false;
-  std::size_t start = 0;
-  for (std::size_t i = 0; i <= subject.size(); ++i) {
-    if (i < subject.size() && subject[i] != '.') {
-      const auto c = static_cast<unsigned char>(subject[i]);
-      if (c <= 0x20 || c == 0x7f) return false;  // white space and control bytes end a NATS token
-      continue;
-    }
-    const std::string_view token = subject.substr(start, i - start);
-    if (token.empty()) return false;
-    const bool has_wild = token.find_first_of("*>") != std::string_view::npos;
-    if (has_wild) {
-      if (use == SubjectUse::kPublish) return false;
-      if (token.size() != 1) return false;                    // "a*" is not a wildcard
-      if (token == ">" && i != subject.size()) return false;  // '>' only as the last token
-    }
-    start = i + 1;
-  }
-  return true;
+  return schema::is_valid_nats_subject(subject, use == SubjectUse::kSubscribe);
 }
 
 std::string printable_subject(std::string_view subject) {

@@ -46,6 +46,7 @@
 #include <string_view>
 #include <vector>
 
+#include "avateer/data_schema/names.h"
 #include "avateer/data_schema/result.h"
 
 namespace avateer::schema {
@@ -53,7 +54,7 @@ namespace avateer::schema {
 inline constexpr std::string_view kRecordingFormat = "avateer.recording";
 inline constexpr std::uint32_t kRecordingVersion = 1;
 // The longest subject or pattern stored (the same limit as net::kMaxSubjectBytes).
-inline constexpr std::size_t kMaxRecordedSubjectBytes = 1024;
+inline constexpr std::size_t kMaxRecordedSubjectBytes = kMaxNatsSubjectBytes;
 // The most subscription patterns one recording names.
 inline constexpr std::size_t kMaxRecordingPatterns = 256;
 // The largest file read_recording() reads by default (it reads the whole file into memory).
@@ -103,8 +104,8 @@ struct ReadOptions {
 
 // Whether `subject` is a literal NATS subject as stored here: 1..kMaxRecordedSubjectBytes bytes,
 // non-empty '.'-separated tokens, no white space, control bytes (<= 0x20, 0x7f) or wildcards.
-// Every channel subject (avateer.<room>.<user>.<stream>) is one. Same rule as
-// net::is_valid_subject(s, kPublish), which data-schema cannot call.
+// Every channel subject (avateer.<room>.<user>.<stream>) is one. The rule is names.h's
+// is_valid_nats_subject(s, false), which net/ uses too.
 bool is_valid_recorded_subject(std::string_view subject);
 // Whether `pattern` is a NATS subscription pattern: as above, but a token may be '*', and the
 // last token may be '>'.

@@ -26,6 +26,7 @@
 #include <string_view>
 #include <vector>
 
+#include "avateer/data_schema/names.h"
 #include "avateer/data_schema/result.h"
 
 namespace avateer::net {
@@ -36,7 +37,7 @@ inline constexpr std::string_view kSubjectPrefix = "avateer";
 // Anything longer is rejected before it is split, so a hostile subject costs O(1).
 inline constexpr std::size_t kMaxChannelSubjectBytes = 7 + 1 + 64 + 1 + 64 + 1 + 8;
 // The longest subject Client accepts for publish or subscribe (NATS itself has no fixed limit).
-inline constexpr std::size_t kMaxSubjectBytes = 1024;
+inline constexpr std::size_t kMaxSubjectBytes = schema::kMaxNatsSubjectBytes;
 
 // The last token of a channel subject.
 enum class Stream { kBody, kFace, kTexture, kAnnounce };
