@@ -32,3 +32,8 @@ target_compile_definitions(bench_asm PRIVATE AVATEER_DEFAULT_SHARED_DATA="${AVAT
 # Our NATS channels against raw libnats on a private nats-server (bench_net): latency, fan-out,
 # bytes per FaceFrame.
 avateer_bench(net SOURCES net_bench.cpp net_bench_fanout.cpp LIBS avateer::net avateer::blendshapes PkgConfig::NATS)
+
+# Live facial tracking on the real face video (bench_track): our dense model and the embedded
+# default against dlib's detector + predictor per frame, in one pass.
+avateer_bench(track SOURCES track_bench.cpp LIBS avateer_dlib_peer avateer::tracker avateer::trainer avateer::blendshapes)
+target_compile_definitions(bench_track PRIVATE AVATEER_DEFAULT_SHARED_DATA="${AVATEER_SHARED_DATA}")

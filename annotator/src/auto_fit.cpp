@@ -1,10 +1,8 @@
-// auto_fit_image and the avateer-model sparse source (auto_fit.h); dlib's is in dlib_source.cpp.
+// auto_fit_image (auto_fit.h); the sparse sources are the tracker's.
 #include "avateer/annotator/auto_fit.h"
 
 #include <opencv2/imgcodecs.hpp>
 
-#include "avateer/asm_core/landmarker.h"
-#include "avateer/asm_core/model_io.h"
 #include "avateer/blendshapes/fit_annotation.h"
 #include "avateer/blendshapes/fit_sparse.h"
 #include "avateer/data_schema/files.h"
@@ -12,35 +10,8 @@
 namespace fs = std::filesystem;
 
 namespace avateer::annotator {
-namespace {
-
-class AsmSource final : public SparseSource {
- public:
-  AsmSource(asm_core::Landmarker lm, std::string name) : lm_(std::move(lm)), name_(std::move(name)) {}
-  Result<std::vector<Eigen::MatrixX2d>> find_faces(const cv::Mat& bgr) override {
-    auto faces = lm_.find_faces(bgr);
-    if (!faces) return faces.error();
-    std::vector<Eigen::MatrixX2d> out;
-    for (const auto& f : *faces) out.push_back(f.points68);
-    return out;
-  }
-  std::string name() const override { return name_; }
-
- private:
-  asm_core::Landmarker lm_;
-  std::string name_;
-};
-
-}  // namespace
-
-Result<std::unique_ptr<SparseSource>> asm_sparse_source(const fs::path& model) {
-  auto m = asm_core::read_model(model);
-  if (!m) return m.error();
-  if (m->ibug68.size() != 68) return Error(ErrorKind::kInvalid, model.string(), "ibug68", "the model has no 68-point correspondence");
-  auto lm = asm_core::Landmarker::create(std::move(m).value());
-  if (!lm) return lm.error();
-  return std::unique_ptr<SparseSource>(new AsmSource(std::move(lm).value(), "avateer model " + model.filename().string()));
-}
+Result<std::unique_ptr<SparseSource>> dlib_sparse_source(const fs::path& predictor) { return tracker::dlib_landmark_source(predictor); }
+Result<std::unique_ptr<SparseSource>> asm_sparse_source(const fs::path& model) { return tracker::asm_landmark_source(model); }
 
 Result<AutoFitResult> auto_fit_image(const fs::path& image, const face::FaceTemplate& t, SparseSource& source) {
   auto bytes = schema::read_file(image, std::size_t{256} << 20);

@@ -64,6 +64,9 @@ Result<Spline> fit_spline(const Eigen::MatrixX2d& centres_px, const Eigen::Matri
 FitOptions stage_options(const FitAnnotationOptions& o) {
   FitOptions f;
   f.prior.strength_px = o.prior_strength_px;
+  f.initial_pose = o.initial_pose;
+  f.initial_weights = o.initial_weights;
+  f.max_iterations = o.max_iterations;
   return f;
 }
 
@@ -92,10 +95,13 @@ Result<FittedAnnotation> fit_annotation(const FaceTemplate& t, const std::vector
   // Step 2: the staged fit.
   FittedAnnotation out;
   FitOptions o = stage_options(options);
-  std::vector<std::vector<schema::BlendshapeGroup>> stages = {{}};
+  if (!options.pose_stage && !options.initial_pose) return invalid("options.pose_stage", "skipping the pose stage needs options.initial_pose");
+  if (options.max_iterations < 0) return invalid("options.max_iterations", "expected >= 0");
+  std::vector<std::vector<schema::BlendshapeGroup>> stages;
+  if (options.pose_stage || (!options.expressions && !options.anthropometric)) stages.push_back({});
   if (options.expressions) stages.push_back({schema::BlendshapeGroup::kExpression});
   if (options.anthropometric) {
-    auto last = stages.back();
+    auto last = stages.empty() ? std::vector<schema::BlendshapeGroup>{} : stages.back();
     last.push_back(schema::BlendshapeGroup::kAnthropometric);
     stages.push_back(last);
   }

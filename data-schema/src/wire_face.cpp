@@ -46,6 +46,26 @@ std::vector<std::uint8_t> pack_bits(const std::vector<bool>& v) {
   return out;
 }
 
+// A frame without a face (wire.h): no landmarks table, no pose, no weights, fit_quality 0.
+Result<std::vector<std::uint8_t>> encode_faceless(const FaceFrame& f) {
+  if (f.head_pose || !f.weights.empty()) return wire_invalid("", "landmarks", "a frame without landmarks (no face) carries no head pose or weights");
+  if (f.fit_quality && *f.fit_quality != 0.0f) return wire_invalid("", "fit_quality", "a frame without landmarks (no face) must have fit quality 0");
+  flatbuffers::FlatBufferBuilder fbb(128);
+  const auto user = fbb.CreateString(f.user);
+  const auto tid = fbb.CreateString(f.template_id);
+  wire::FaceFrameBuilder b(fbb);
+  b.add_schema_version(kWireVersion);
+  b.add_user(user);
+  b.add_sequence(f.sequence);
+  b.add_capture_time_ns(f.capture_time_ns);
+  b.add_image_width(static_cast<std::uint32_t>(f.image_width));
+  b.add_image_height(static_cast<std::uint32_t>(f.image_height));
+  b.add_template_id(tid);
+  b.add_fit_quality(0.0f);
+  fbb.Finish(b.Finish(), wire::FaceFrameIdentifier());
+  return release(fbb);
+}
+
 }  // namespace
 
 bool FaceFrame::operator==(const FaceFrame& o) const {
@@ -57,6 +77,7 @@ bool FaceFrame::operator==(const FaceFrame& o) const {
 
 Result<std::vector<std::uint8_t>> encode_face_frame(const FaceFrame& f, const FaceEncodeOptions& options) {
   if (Status s = check_face(f, ""); !s) return s.error();
+  if (f.landmarks.rows() == 0) return encode_faceless(f);
   auto packed = pack_landmarks(f.landmarks, options.max_rms_px);
   if (!packed) return packed.error();
   flatbuffers::FlatBufferBuilder fbb(256 + packed->data.size());
@@ -126,8 +147,25 @@ Result<FaceFrame> decode_face_frame(std::span<const std::uint8_t> input, const s
   if (m->landmarks() && m->landmarks()->coding() != 0 && version != kFaceFrameCodedVersion) {
     return wire_invalid(source, "landmarks.coding", "a delta-Rice coding needs schema_version 2, found " + std::to_string(version));
   }
-  if (!m->landmarks()) return wire_invalid(source, "landmarks", "missing");
   FaceFrame f;
+  if (!m->landmarks()) {
+    // A frame in which the capturer found no face: nothing but the header and fit_quality 0.
+    if (m->head_pose() || m->weights()) return wire_invalid(source, "landmarks", "missing, but the frame has a head pose or weights");
+    if (m->fit_quality() && *m->fit_quality() != 0.0f) return wire_invalid(source, "fit_quality", "a frame without landmarks (no face) must have fit quality 0");
+    if (m->image_width() > static_cast<std::uint32_t>(kMaxImageSide) || m->image_height() > static_cast<std::uint32_t>(kMaxImageSide)) {
+      return wire_invalid(source, "image_width/image_height", "beyond 1048576");
+    }
+    f.user = m->user()->str();
+    f.sequence = m->sequence();
+    f.capture_time_ns = m->capture_time_ns();
+    f.image_width = static_cast<int>(m->image_width());
+    f.image_height = static_cast<int>(m->image_height());
+    f.template_id = m->template_id()->str();
+    f.landmarks.resize(0, 2);
+    f.fit_quality = 0.0f;
+    if (Status s = check_face(f, source); !s) return s.error();
+    return f;
+  }
   f.user = m->user()->str();
   f.sequence = m->sequence();
   f.capture_time_ns = m->capture_time_ns();

@@ -39,3 +39,19 @@ if(TARGET test_app_net)
     AVATEER_TEST_PUBLISHER="$<TARGET_FILE:test_net_publisher>")
   add_dependencies(test_app_net avateer-net test_net_publisher)
 endif()
+
+# avateer-track's preview window (apps/track/preview.h), offscreen on EGL (gl); its one window test
+# skips without a display.
+avateer_test(track_preview LABELS gl
+  SOURCES track_preview_test.cpp
+  LIBS avateer_track_preview avateer::blendshapes opencv_core)
+
+# avateer-track end to end on the real video (data): sources, dump, filter, bad input; one run
+# publishes through the private nats-server the program starts.
+avateer_test(app_track_data LABELS data
+  SOURCES track_cli_test.cpp
+  LIBS avateer_test_run_program avateer::data_schema opencv_core opencv_imgcodecs opencv_videoio)
+if(TARGET test_app_track_data)
+  target_compile_definitions(test_app_track_data PRIVATE AVATEER_TRACK_BIN="$<TARGET_FILE:avateer-track>")
+  add_dependencies(test_app_track_data avateer-track)
+endif()

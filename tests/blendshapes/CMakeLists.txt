@@ -6,3 +6,7 @@ file(GLOB parts CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cmake)
 foreach(part ${parts})
   include(${part})
 endforeach()
+# Expression weights by bounded least squares (expression_weights.h).
+avateer_test(blendshapes_expression_weights LABELS unit
+  SOURCES expression_weights_test.cpp
+  LIBS avateer::blendshapes)

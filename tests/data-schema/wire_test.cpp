@@ -121,6 +121,35 @@ TEST(FaceFrame, OptionalFieldsAndVisibility) {
   EXPECT_EQ(back->visible, f.visible);
 }
 
+// A frame in which the capturer found no face: no landmarks, no pose, no weights, quality 0.
+TEST(FaceFrame, AFrameWithoutAFace) {
+  FaceFrame f = fixtures::face_frame(68, 120);
+  f.landmarks.resize(0, 2);
+  f.visible.clear();
+  f.head_pose.reset();
+  f.weights.clear();
+  f.fit_quality.reset();
+  auto bytes = encode_face_frame(f);
+  ASSERT_TRUE(bytes) << bytes.error().message();
+  auto back = decode_face_frame(*bytes, "s");
+  ASSERT_TRUE(back) << back.error().message();
+  EXPECT_EQ(back->landmarks.rows(), 0);
+  ASSERT_TRUE(back->fit_quality);
+  EXPECT_EQ(*back->fit_quality, 0.0f);
+  EXPECT_EQ(back->sequence, f.sequence);
+  EXPECT_EQ(back->user, f.user);
+  // Without landmarks there is nothing to pose or weigh: refused when sending.
+  FaceFrame posed = f;
+  posed.head_pose = HeadPose{};
+  EXPECT_EQ(encode_face_frame(posed).error().field(), "landmarks");
+  FaceFrame weighed = f;
+  weighed.weights = {{"AU12_L", 0.5f}};
+  EXPECT_EQ(encode_face_frame(weighed).error().field(), "landmarks");
+  FaceFrame sure = f;
+  sure.fit_quality = 0.5f;
+  EXPECT_EQ(encode_face_frame(sure).error().field(), "fit_quality");
+}
+
 TEST(FaceFrame, Malformed) {
   auto bytes = encode_face_frame(fixtures::face_frame(68, 100)).value();
   expect_every_truncation_rejected(bytes, decode_face_frame);

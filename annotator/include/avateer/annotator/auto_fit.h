@@ -28,18 +28,14 @@
 #include "avateer/blendshapes/face_template.h"
 #include "avateer/data_schema/annotation.h"
 #include "avateer/data_schema/result.h"
+#include "avateer/tracker/landmark_source.h"
 
 namespace avateer::annotator {
 
-inline constexpr std::string_view kDlibPredictorPath = "/usr/share/dlib/shape_predictor_68_face_landmarks.dat";
-
-// 68 iBUG points (0-based pixels) of each face in an image, largest face first.
-class SparseSource {
- public:
-  virtual ~SparseSource() = default;
-  virtual Result<std::vector<Eigen::MatrixX2d>> find_faces(const cv::Mat& bgr) = 0;
-  virtual std::string name() const = 0;   // e.g. "dlib 68-point predictor"
-};
+// The sparse sources are the tracker's (tracker/landmark_source.h): dlib's 68-point predictor, or
+// a trained avateer model's 68 correspondence points.
+using SparseSource = tracker::LandmarkSource;
+using tracker::kDlibPredictorPath;
 
 // Fails (kIo) naming the predictor file when it cannot be loaded.
 Result<std::unique_ptr<SparseSource>> dlib_sparse_source(const std::filesystem::path& predictor = std::filesystem::path(kDlibPredictorPath));

@@ -47,6 +47,14 @@ struct FitAnnotationOptions {
   double spline_smoothing = 0.0;
   // Where the landing fades out, as a fraction of the points' box diagonal (> 0).
   double falloff = 0.15;
+  // Warm start (a tracker's next frame): step 2 starts at initial_pose instead of the closed-form
+  // estimate, with the solved shapes at their initial_weights; shapes of initial_weights that no
+  // stage solves (e.g. anthropometric ones with anthropometric = false) are held fixed.
+  // pose_stage = false skips the pose-only stage (it needs initial_pose).
+  std::optional<schema::Pose> initial_pose;
+  Weights initial_weights;
+  bool pose_stage = true;
+  int max_iterations = 100;               // per stage, FitOptions::max_iterations
 };
 
 struct FittedAnnotation {

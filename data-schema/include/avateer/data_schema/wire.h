@@ -87,7 +87,9 @@ struct FaceFrame {
   std::int64_t capture_time_ns = 0;
   int image_width = 0, image_height = 0;
   std::string template_id;
-  Eigen::MatrixX2d landmarks;        // N x 2 pixels; after decoding, the quantised values
+  Eigen::MatrixX2d landmarks;        // N x 2 pixels; after decoding, the quantised values. 0 rows:
+                                     // the capturer found no face in this frame (then no head
+                                     // pose, no weights, fit_quality 0; see wire.md)
   std::vector<bool> visible;         // empty (all visible) or N entries
   std::optional<HeadPose> head_pose;
   std::vector<NamedWeight> weights;

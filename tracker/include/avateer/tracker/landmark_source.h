@@ -1,0 +1,81 @@
+// avateer/tracker/landmark_source.h — where a frame's face landmarks come from: detection, a fit
+// from a face box, and tracking from the previous frame's shape.
+//
+// Two sources:
+// - asm_landmark_source(model): a trained avateer model (avateer-train; asm_core/landmarker.h),
+//   the primary path. Its own Haar detector finds the face; the search fits the model from the box
+//   or, when tracking, from the previous shape. A dense model of the template (avateer-train
+//   --template) gives one landmark per template vertex (SourceFit::dense, N x 2), and its 68
+//   correspondence points (points68). Quality: the search's own score (asm_core/search.h).
+// - dlib_landmark_source(): the embedded default, for a fresh clone with no trained model: dlib's
+//   HOG frontal face detector (on the frame, and on a 2x copy when it finds nothing there) and
+//   its 68-point predictor from libdlib-data (/usr/share/dlib/shape_predictor_68_face_landmarks.dat,
+//   trained on 300-W). Tracking runs the predictor in the box that the last detection had relative
+//   to its shape, moved onto the previous shape. dlib gives neither dense points nor a quality:
+//   `dense` is empty and `quality` NaN (the tracker densifies through the template, sparse_to_dense.h,
+//   and scores the fit there).
+//
+//   auto src = dlib_landmark_source();                      // or asm_landmark_source("face.avtm")
+//   auto boxes = (*src)->detect(frame);                     // largest first
+//   Result<SourceFit> f = (*src)->fit(frame, (*boxes)[0]);
+//   Result<SourceFit> g = (*src)->track(next_frame, *f);   // from the previous shape
+//
+// Conventions: image pixels, x right, y down, 0-based pixel centres; points68 in 300-W order.
+// Images are 8-bit BGR.
+// Failure: the factories fail (kIo) naming the model or predictor file when it cannot be read,
+// (kInvalid) when a model has no 68-point map. detect/fit/track fail (kInvalid) on an image that
+// is not 8-bit BGR. No face is not a failure: an empty list.
+// Thread safety: a source is one thread's. Nothing is printed.
+// Tests: tests/tracker/landmark_source_data_test.cpp.
+#pragma once
+
+#include <Eigen/Core>
+#include <filesystem>
+#include <memory>
+#include <opencv2/core/mat.hpp>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "avateer/asm_core/detect.h"
+#include "avateer/data_schema/result.h"
+
+namespace avateer::tracker {
+
+inline constexpr std::string_view kDlibPredictorPath = "/usr/share/dlib/shape_predictor_68_face_landmarks.dat";
+
+using asm_core::FaceBox;
+
+// One face's landmarks in one frame.
+struct SourceFit {
+  FaceBox box;                 // the box it was fitted in (detected, or derived from the previous shape)
+  Eigen::MatrixX2d points68;   // 68 x 2
+  Eigen::MatrixX2d dense;      // N x 2, one per landmark of a dense model; empty for a sparse source
+  double quality = 0;          // 0..1 from the source's own score; NaN when the source has none
+};
+
+class LandmarkSource {
+ public:
+  virtual ~LandmarkSource() = default;
+
+  virtual Result<std::vector<FaceBox>> detect(const cv::Mat& bgr) = 0;
+  virtual Result<SourceFit> fit(const cv::Mat& bgr, const FaceBox& box) = 0;
+  virtual Result<SourceFit> track(const cv::Mat& bgr, const SourceFit& previous) = 0;
+
+  // "dlib 68-point predictor", "avateer model face.avtm (1386 landmarks)".
+  virtual std::string name() const = 0;
+  // N of SourceFit::dense (0: a sparse source, 68 points only).
+  virtual int dense_count() const = 0;
+
+  // detect, then fit every box: the 68 points of each face, largest first.
+  Result<std::vector<Eigen::MatrixX2d>> find_faces(const cv::Mat& bgr);
+};
+
+// The embedded default. Fails (kIo) naming the predictor file when it cannot be loaded.
+Result<std::unique_ptr<LandmarkSource>> dlib_landmark_source(
+    const std::filesystem::path& predictor = std::filesystem::path(kDlibPredictorPath));
+// A trained avateer model. Fails as read_model / Landmarker::create do; (kInvalid) when the model
+// has no 68-point map.
+Result<std::unique_ptr<LandmarkSource>> asm_landmark_source(const std::filesystem::path& model);
+
+}  // namespace avateer::tracker
