@@ -10,8 +10,8 @@ avateer_program(eval SOURCES eval/main.cpp common/progress.cpp common/training.c
   LIBS avateer::trainer avateer::asm_core avateer::blendshapes opencv_imgcodecs)
 avateer_program(net SOURCES net/main.cpp LIBS avateer::net avateer::data_schema)
 
-# avateer-track's preview window (track/preview.h), a library until the track program exists so
-# that it is testable now (tests/apps/track_preview_test.cpp). GLFW only for its Esc / Q keys.
+# avateer-track's preview window (track/preview.h), a library of its own so that it is tested
+# apart (tests/apps/track_preview_test.cpp). GLFW only for its Esc / Q keys.
 add_library(avateer_track_preview STATIC track/preview.cpp)
 target_link_libraries(avateer_track_preview PUBLIC avateer::blendshapes avateer::render opencv_core PRIVATE opencv_imgproc glfw)
 target_include_directories(avateer_track_preview PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

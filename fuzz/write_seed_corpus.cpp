@@ -73,6 +73,11 @@ int main(int argc, char** argv) {
   small.weights.clear();
   small.head_pose.reset();
   put(root / "face_frame", "68_partly_visible.bin", encode_face_frame(small).value());
+  FaceFrame faceless = small;   // a frame in which the capturer found no face
+  faceless.landmarks.resize(0, 2);
+  faceless.visible.clear();
+  faceless.fit_quality.reset();
+  put(root / "face_frame", "no_face.bin", encode_face_frame(faceless).value());
   put(root / "texture_frame", "tiny.bin", encode_texture_frame({"bob", 3, {0xFF, 0xD8, 0xFF, 0xE0, 0, 0, 0xFF, 0xD9}}).value());
   put(root / "channel_announce", "announce.bin", encode_channel_announce(fixtures::announce()).value());
 

@@ -2,7 +2,7 @@
 // recording's textures), landmarks, head pose and expression weights out on the user's channel.
 //   avateer-track (--camera N|PATH | --video FILE | --images DIR | --replay FILE)
 //                 [--model MODEL] [--template T] --user U --room R
-//                 [--nats URL | --offline] [--preview] [--record FILE]
+//                 [--nats URL | --offline] [--preview] [--screenshot PNG] [--record FILE]
 //                 [--dump-landmarks FILE] [--no-filter] [--min-cutoff HZ] [--beta B]
 //                 [--texture-hz HZ] [--weight NAME=VALUE ...] [--max-frames N]
 // Without --model the embedded default runs: dlib's 68-point predictor, densified by the
@@ -11,6 +11,8 @@
 // the losses and re-detections.
 #include <CLI/CLI.hpp>
 #include <signal.h>
+
+#include <opencv2/imgcodecs.hpp>
 
 #include <atomic>
 #include <chrono>
@@ -63,7 +65,7 @@ Result<schema::NamedWeight> parse_weight(const std::string& text) {
 
 int main(int argc, char** argv) {
   CLI::App app{"avateer-track: live face capture: landmarks, head pose and expression weights on the user's channel"};
-  std::string camera, video, images, replay, model, template_arg = "default", user, room, nats_url, record, dump;
+  std::string camera, video, images, replay, model, template_arg = "default", user, room, nats_url, record, dump, screenshot;
   bool offline = false, preview = false, no_filter = false, quiet = false;
   tracker::TrackerOptions topt;
   tracker::PublisherOptions popt;
@@ -82,6 +84,7 @@ int main(int argc, char** argv) {
   app.add_option("--nats", nats_url, "A NATS server URL; default: a private nats-server for this run");
   app.add_flag("--offline", offline, "Publish nothing (still records and dumps)");
   app.add_flag("--preview", preview, "A preview window: the frame with the landmarks, and the face rebuilt by Algorithm 2");
+  app.add_option("--screenshot", screenshot, "Save the preview of the last frame as an image (drawn offscreen without --preview)");
   app.add_option("--record", record, "Write everything published to this recording (net format)");
   app.add_option("--dump-landmarks", dump, "Write one line per frame: frame found x0 y0 ... x67 y67 (published, 0-based px)");
   app.add_flag("--no-filter", no_filter, "Turn the One Euro filter off");
@@ -160,8 +163,10 @@ int main(int argc, char** argv) {
     dumper.emplace(std::move(d).value());
   }
   std::optional<apps::TrackPreview> window;
-  if (preview) {
-    auto w = apps::TrackPreview::open(*tmpl, {});
+  if (preview || !screenshot.empty()) {
+    apps::TrackPreviewOptions wo;
+    wo.offscreen = !preview;
+    auto w = apps::TrackPreview::open(*tmpl, wo);
     if (!w) return fail(w.error());
     window.emplace(std::move(w).value());
   }
@@ -213,6 +218,16 @@ int main(int argc, char** argv) {
     }
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (window && !screenshot.empty()) {
+    auto pixels = window->read_pixels();
+    if (!pixels) return fail(pixels.error());
+    bool written = false;
+    try {
+      written = cv::imwrite(screenshot, *pixels);
+    } catch (const cv::Exception&) {
+    }
+    if (!written) return fail(Error(ErrorKind::kIo, screenshot, "", "cannot write the screenshot"));
+  }
   if (dumper) {
     if (Status s = dumper->finish(); !s) return fail(s.error());
   }
