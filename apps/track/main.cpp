@@ -3,7 +3,7 @@
 //   avateer-track (--camera N|PATH | --video FILE | --images DIR | --replay FILE)
 //                 [--model MODEL] [--template T] --user U --room R
 //                 [--nats URL | --offline] [--preview] [--screenshot PNG] [--record FILE]
-//                 [--dump-landmarks FILE] [--no-filter] [--min-cutoff HZ] [--beta B]
+//                 [--dump-landmarks FILE] [--no-filter] [--min-cutoff HZ] [--beta B] [--no-stabilise]
 //                 [--texture-hz HZ] [--weight NAME=VALUE ...] [--max-frames N]
 // Without --model the embedded default runs: dlib's 68-point predictor, densified by the
 // template's fit. Without --nats a private nats-server is started (and stopped at the end);
@@ -88,9 +88,13 @@ int main(int argc, char** argv) {
   app.add_option("--record", record, "Write everything published to this recording (net format)");
   app.add_option("--dump-landmarks", dump, "Write one line per frame: frame found x0 y0 ... x67 y67 (published, 0-based px)");
   app.add_flag("--no-filter", no_filter, "Turn the One Euro filter off");
-  app.add_option("--min-cutoff", topt.filter.min_cutoff_hz, "One Euro: the cutoff of a still face, Hz")->capture_default_str();
-  app.add_option("--beta", topt.filter.beta, "One Euro: cutoff increase per IOD/s of speed")->capture_default_str();
+  app.add_option("--min-cutoff", topt.filter.min_cutoff_hz, "One Euro per landmark: the cutoff of a still face, Hz")->capture_default_str();
+  app.add_option("--beta", topt.filter.beta, "One Euro per landmark: cutoff increase per IOD/s of speed")->capture_default_str();
   app.add_option("--d-cutoff", topt.filter.derivative_cutoff_hz, "One Euro: the speed estimate's cutoff, Hz")->capture_default_str();
+  app.add_option("--head-min-cutoff", topt.head_filter.min_cutoff_hz, "One Euro on the head's 2D similarity: still cutoff, Hz")->capture_default_str();
+  app.add_option("--head-beta", topt.head_filter.beta, "One Euro on the head's 2D similarity: cutoff increase per IOD/s")->capture_default_str();
+  bool no_stabilise = false;
+  app.add_flag("--no-stabilise", no_stabilise, "Filter each landmark as it is (no separate head filter)");
   app.add_option("--texture-hz", popt.texture_hz, "TextureFrames (JPEG) per second of capture time; 0: none")->capture_default_str();
   app.add_option("--jpeg-quality", popt.jpeg_quality, "JPEG quality of the TextureFrames")->check(CLI::Range(1, 100))->capture_default_str();
   app.add_option("--weight", weights, "A runtime morph weight carried in every FaceFrame (caricature), NAME=VALUE; repeatable");
@@ -102,6 +106,7 @@ int main(int argc, char** argv) {
   if (user.empty()) user = "me";
   if (room.empty()) room = "local";
   topt.filter_enabled = !no_filter;
+  topt.stabilise = !no_stabilise;
   for (const std::string& w : weights) {
     auto parsed = parse_weight(w);
     if (!parsed) return fail(parsed.error());

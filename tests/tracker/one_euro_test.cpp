@@ -4,6 +4,7 @@
 #include <cmath>
 #include <random>
 
+#include "avateer/blendshapes/reconstruct_face.h"
 #include "avateer/tracker/face_tracker.h"
 #include "avateer/tracker/one_euro.h"
 #include "avateer/tracker/track_metrics.h"
@@ -78,6 +79,48 @@ TEST(OneEuro, StillNoiseIsRemovedAndBetaCutsTheLagOfMotion) {
     return std::abs((base.array() + 4.0 * 49).matrix()(0, 0) - out(0, 0));
   };
   EXPECT_LT(lag_after(4.0), 0.5 * lag_after(0.0));
+}
+
+// The head's similarity and the face's own motion filtered apart: the first sample passes, a face
+// held still (even turned and scaled) is reproduced, noise is removed, and a face that only moves
+// rigidly keeps its shape exactly while it is followed.
+TEST(StabilisedFilter, PassesHoldsDenoisesAndKeepsTheShapeUnderRigidMotion) {
+  Eigen::MatrixX2d base(68, 2);
+  for (int i = 0; i < 68; ++i) base.row(i) << 100 + 3 * std::cos(i * 0.37) * (10 + i % 5), 120 + 40 * std::sin(i * 0.61);
+  base.row(36) << 80, 100;
+  base.row(45) << 160, 100;
+  StabilisedLandmarkFilter f({.min_cutoff_hz = 2.0, .beta = 1.0}, {.min_cutoff_hz = 0.5, .beta = 1.0});
+  EXPECT_TRUE(f.filter(base, 0, 80).isApprox(base, 1e-12));
+  Eigen::MatrixX2d out;
+  for (int t = 1; t < 200; ++t) out = f.filter(base, t * kFrameNs, 80);
+  EXPECT_LT((out - base).cwiseAbs().maxCoeff(), 1e-9);
+
+  std::mt19937 rng(11);
+  std::normal_distribution<double> noise(0.0, 0.5);
+  StabilisedLandmarkFilter g({.min_cutoff_hz = 2.0, .beta = 1.0}, {.min_cutoff_hz = 0.5, .beta = 1.0});
+  JitterMeter raw_j, filtered_j;
+  for (int t = 0; t < 300; ++t) {
+    Eigen::MatrixX2d p = base;
+    for (Eigen::Index k = 0; k < p.size(); ++k) p.data()[k] += noise(rng);
+    raw_j.add(p);
+    filtered_j.add(g.filter(p, t * kFrameNs, 80));
+  }
+  EXPECT_LT(filtered_j.jitter_percent(), 0.4 * raw_j.jitter_percent());
+
+  // Rigid motion only: turning 10 degrees per second while drifting right.
+  StabilisedLandmarkFilter h({.min_cutoff_hz = 2.0, .beta = 1.0}, {.min_cutoff_hz = 0.5, .beta = 1.0});
+  const Eigen::RowVector2d c = base.colwise().mean();
+  for (int t = 0; t < 50; ++t) {
+    const double angle = 10.0 * M_PI / 180 * t * 0.04;
+    Eigen::Matrix2d r;
+    r << std::cos(angle), -std::sin(angle), std::sin(angle), std::cos(angle);
+    const Eigen::MatrixX2d p = (((base.rowwise() - c) * r.transpose()).rowwise() + c).rowwise() + Eigen::RowVector2d(2.0 * t, 0);
+    out = h.filter(p, t * kFrameNs, 80);
+    // The output is a similarity of the input shape (no distortion), whatever its lag.
+    auto back = face::fit_similarity_2d(base, out);
+    ASSERT_TRUE(back);
+    EXPECT_LT((back->apply(base) - out).cwiseAbs().maxCoeff(), 1e-6) << t;
+  }
 }
 
 TEST(Jitter, ConstantVelocityHasNoneAndNoiseHasItsShare) {

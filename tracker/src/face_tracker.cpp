@@ -40,6 +40,7 @@ struct FaceTracker::Impl {
   TrackerOptions options;
   std::optional<SparseToDense> densify;   // sparse sources only
   LandmarkFilter filter;
+  StabilisedLandmarkFilter stabilised{OneEuroParams{}, OneEuroParams{}};
   PoseTarget target;
   face::ExpressionBasis basis;
   std::vector<int> ibug68;
@@ -92,6 +93,7 @@ Result<FaceTracker> FaceTracker::create(std::unique_ptr<LandmarkSource> source, 
   auto bad = [](const std::string& field, const std::string& what) { return Error(ErrorKind::kInvalid, "face tracker", field, what); };
   if (!source) return bad("source", "no landmark source");
   if (Status s = validate(options.filter); !s) return bad("options.filter." + s.error().field(), s.error().what());
+  if (Status s = validate(options.head_filter); !s) return bad("options.head_filter." + s.error().field(), s.error().what());
   if (!(options.min_quality >= 0 && options.min_quality <= 1)) return bad("options.min_quality", "expected 0..1");
   if (!(options.max_size_change > 0) || !std::isfinite(options.max_size_change)) return bad("options.max_size_change", "expected a finite value > 0");
   if (!(options.min_contrast >= 0) || !std::isfinite(options.min_contrast)) return bad("options.min_contrast", "expected a finite value >= 0");
@@ -109,6 +111,7 @@ Result<FaceTracker> FaceTracker::create(std::unique_ptr<LandmarkSource> source, 
   impl->t = &t;
   impl->options = options;
   impl->filter = LandmarkFilter(options.filter);
+  impl->stabilised = StabilisedLandmarkFilter(options.head_filter, options.filter);
   impl->ibug68.assign(t.manifest.ibug68.begin(), t.manifest.ibug68.end());
   auto appearance = detail::AppearanceCheck::create(t);
   if (!appearance) return appearance.error();
@@ -185,6 +188,7 @@ Result<TrackedFace> FaceTracker::step(const Frame& frame) {
     s.previous.reset();
     s.previous_pose.reset();
     s.filter.reset();
+    s.stabilised.reset();
     if (s.densify) s.densify->reset();
     return out;
   }
@@ -198,7 +202,9 @@ Result<TrackedFace> FaceTracker::step(const Frame& frame) {
   out.raw = kept->dense;
 
   // Step 4.
-  out.landmarks = s.options.filter_enabled ? s.filter.filter(out.raw, frame.capture_time_ns, kept->iod) : out.raw;
+  if (!s.options.filter_enabled) out.landmarks = out.raw;
+  else if (s.options.stabilise) out.landmarks = s.stabilised.filter(out.raw, frame.capture_time_ns, kept->iod);
+  else out.landmarks = s.filter.filter(out.raw, frame.capture_time_ns, kept->iod);
   out.points68.resize(68, 2);
   for (int k = 0; k < 68; ++k) out.points68.row(k) = out.landmarks.row(s.ibug68[static_cast<std::size_t>(k)]);
   s.previous = std::move(kept);

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <numbers>
 
+#include "avateer/blendshapes/reconstruct_face.h"
+
 namespace avateer::tracker {
 
 Status validate(const OneEuroParams& p) {
@@ -57,6 +59,32 @@ Eigen::MatrixX2d LandmarkFilter::filter(const Eigen::MatrixX2d& points, std::int
     x_.row(i) += one_euro_alpha(cutoff, period) * (points.row(i) - x_.row(i));
   }
   return x_;
+}
+
+Eigen::MatrixX2d StabilisedLandmarkFilter::filter(const Eigen::MatrixX2d& points, std::int64_t time_ns, double scale_px) {
+  if (!started_ || points.rows() != reference_.rows()) {
+    started_ = true;
+    reference_ = points;
+    const Eigen::RowVector2d c = points.colwise().mean();
+    radius_ = std::max(1e-9, std::sqrt((points.rowwise() - c).rowwise().squaredNorm().mean()));
+    rigid_.reset();
+    local_.reset();
+  }
+  auto sim = face::fit_similarity_2d(reference_, points);
+  if (!sim) return points;   // degenerate input: nothing to stabilise
+  // The local shape: the sample with the similarity undone (reference frame, pixels).
+  const Eigen::Matrix2d inv = sim->linear().inverse();
+  const Eigen::MatrixX2d local = ((points.rowwise() - sim->t.transpose()) * inv.transpose());
+  Eigen::MatrixX2d rigid(2, 2);
+  rigid << sim->t.x(), sim->t.y(), sim->a * radius_, sim->b * radius_;
+  const Eigen::MatrixX2d r = rigid_.filter(rigid, time_ns, scale_px);
+  const double ref_scale = scale_px / std::max(sim->scale(), 1e-9);
+  const Eigen::MatrixX2d l = local_.filter(local, time_ns, ref_scale);
+  face::Similarity2d out;
+  out.t = r.row(0).transpose();
+  out.a = r(1, 0) / radius_;
+  out.b = r(1, 1) / radius_;
+  return out.apply(l);
 }
 
 }  // namespace avateer::tracker

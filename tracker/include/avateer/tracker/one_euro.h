@@ -73,4 +73,24 @@ class LandmarkFilter {
   Eigen::MatrixX2d x_, dx_;
 };
 
+// The same filters applied to a face in two parts (an option of the tracker): the head's 2D
+// similarity (translation, rotation and scale, fitted from a reference shape, the first sample
+// after a reset, onto each sample) and the face's own motion in the reference frame (each
+// landmark's position once the similarity is undone). The similarity is filtered as two points
+// (translation; and the linear part a, b times the reference's RMS radius, in pixels) with
+// `rigid`, the landmarks with `local`; the output is the filtered similarity applied to the
+// filtered local shape. Head motion then need not be smoothed as hard as the per-point noise.
+class StabilisedLandmarkFilter {
+ public:
+  StabilisedLandmarkFilter(const OneEuroParams& rigid, const OneEuroParams& local) : rigid_(rigid), local_(local) {}
+  Eigen::MatrixX2d filter(const Eigen::MatrixX2d& points, std::int64_t time_ns, double scale_px);
+  void reset() { started_ = false; }
+
+ private:
+  LandmarkFilter rigid_, local_;
+  bool started_ = false;
+  Eigen::MatrixX2d reference_;
+  double radius_ = 1;
+};
+
 }  // namespace avateer::tracker
