@@ -77,6 +77,8 @@ int main(int argc, char** argv) {
   inputs->add_option("--images", images, "A folder of images, in file-name order");
   inputs->add_option("--replay", replay, "A recording (avateer-net record, --record): its texture frames");
   inputs->require_option(1);
+  std::string replay_user;
+  app.add_option("--replay-user", replay_user, "With --replay: whose textures (needed when the recording holds several users')");
   app.add_option("--model", model, "A trained avateer model (avateer-train); default: dlib's 68 points + the template fit");
   app.add_option("--template", template_arg, "The face template (manifest or mesh, or \"default\")");
   app.add_option("--user", user, "Your user name (the channel avateer.<room>.<user>.face)");
@@ -128,6 +130,7 @@ int main(int argc, char** argv) {
   } else {
     spec.kind = tracker::SourceSpec::Kind::kReplay;
     spec.path = replay;
+    spec.user = replay_user;
   }
   auto frames = tracker::FrameSource::open(spec);
   if (!frames) return fail(frames.error());
@@ -185,7 +188,7 @@ int main(int argc, char** argv) {
   signal(SIGTERM, on_signal);
 
   const auto start = std::chrono::steady_clock::now();
-  std::optional<Error> source_error;
+  std::optional<Error> source_error, run_error;   // the source broke; something else broke
   std::int64_t processed = 0;
   auto last_report = start;
   while (!stop_requested().load() && (max_frames <= 0 || processed < max_frames)) {
@@ -197,10 +200,19 @@ int main(int argc, char** argv) {
     if (!*next) break;
     const tracker::Frame& frame = **next;
     auto face = tracker_->step(frame);
-    if (!face) return fail(face.error());
-    if (Status s = publisher->publish(*face, frame.image); !s && !client) return fail(s.error());
+    if (!face) {
+      run_error = face.error();
+      break;
+    }
+    if (Status s = publisher->publish(*face, frame.image); !s) {
+      run_error = s.error();
+      break;
+    }
     if (dumper) {
-      if (Status s = dumper->write(*face); !s) return fail(s.error());
+      if (Status s = dumper->write(*face); !s) {
+        run_error = s.error();
+        break;
+      }
     }
     if (window) {
       std::optional<face::ReconstructedFace> rebuilt;
@@ -213,7 +225,10 @@ int main(int argc, char** argv) {
       std::snprintf(status, sizeof status, "frame %lld  %s  quality %.2f  %.1f fps", static_cast<long long>(frame.index),
                     face->found ? "found" : "no face", face->quality, secs > 0 ? (processed + 1) / secs : 0.0);
       auto open = window->show({&frame.image, face->found, face->landmarks, rebuilt ? &*rebuilt : nullptr, status});
-      if (!open) return fail(open.error());
+      if (!open) {
+        run_error = open.error();
+        break;
+      }
       if (!*open) break;
     }
     ++processed;
@@ -223,7 +238,9 @@ int main(int argc, char** argv) {
     }
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  if (window && !screenshot.empty()) {
+  // Whatever ended the run, the outputs are finished (the dump renamed into place, the recording
+  // closed), then the summary is printed, then the error.
+  if (window && !screenshot.empty() && !run_error) {
     auto pixels = window->read_pixels();
     if (!pixels) return fail(pixels.error());
     bool written = false;
@@ -234,20 +251,23 @@ int main(int argc, char** argv) {
     if (!written) return fail(Error(ErrorKind::kIo, screenshot, "", "cannot write the screenshot"));
   }
   if (dumper) {
-    if (Status s = dumper->finish(); !s) return fail(s.error());
+    if (Status s = dumper->finish(); !s && !run_error) run_error = s.error();
   }
   auto done = publisher->finish();
-  if (!done) return fail(done.error());
+  if (!done && !run_error) run_error = done.error();
 
   const tracker::TrackerStats& st = tracker_->stats();
   const tracker::TimeSummary fit = tracker::summarize_times(st.fit_ms);
   std::printf("frames %lld  found %lld  fps %.1f  fit %.2f ms mean  %.2f ms p99  losses %lld  re-detections %lld  no-face %lld\n",
               static_cast<long long>(st.frames), static_cast<long long>(st.found), seconds > 0 ? st.frames / seconds : 0.0, fit.mean_ms,
               fit.p99_ms, static_cast<long long>(st.losses), static_cast<long long>(st.redetections), static_cast<long long>(st.not_found));
-  if (!quiet) {
-    std::printf("published %llu face frames, %llu texture frames, %llu bytes%s\n", static_cast<unsigned long long>(done->face_frames),
-                static_cast<unsigned long long>(done->texture_frames), static_cast<unsigned long long>(done->bytes), offline ? " (offline: not sent)" : "");
+  if (!quiet && done) {
+    std::printf("published %llu face frames, %llu texture frames, %llu bytes%s; %llu refused by the connection\n",
+                static_cast<unsigned long long>(done->face_frames), static_cast<unsigned long long>(done->texture_frames),
+                static_cast<unsigned long long>(done->bytes), offline ? " (offline: not sent)" : "", static_cast<unsigned long long>(done->publish_failed));
   }
+  std::fflush(stdout);
+  if (run_error) return fail(*run_error);
   if (source_error) {
     std::cerr << "avateer-track: the source ended with an error after " << processed << " frames: " << source_error->message() << "\n";
     return 2;

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "avateer/data_schema/recording.h"
+#include "avateer/data_schema/wire.h"
 #include "run_program.h"
 #include "testing.h"
 
@@ -139,7 +140,7 @@ TEST(TrackCli, ImagesDumpAndTheFilter) {
     EXPECT_EQ(on[i].frame, static_cast<long long>(i));
     EXPECT_EQ(on[i].found, 1);
     ASSERT_EQ(on[i].xy.size(), 136u);
-    for (double v : on[i].xy) EXPECT_TRUE(v >= 0 && v < 360);
+    for (std::size_t k = 0; k < 136; ++k) EXPECT_TRUE(on[i].xy[k] >= 0 && on[i].xy[k] < (k % 2 == 0 ? 360 : 288)) << k;
   }
   EXPECT_EQ(on[0].xy, off[0].xy);   // the first sample passes through the filter
   EXPECT_LT(dump_jitter(on), 0.5 * dump_jitter(off));
@@ -156,9 +157,17 @@ TEST(TrackCli, PublishesThroughItsOwnServerRecordsAndReplays) {
   auto rec = schema::read_recording(dir / "alice.avrec");
   ASSERT_TRUE(rec) << rec.error().message();
   int faces = 0, textures = 0;
+  ASSERT_FALSE(rec->messages.empty());
+  EXPECT_EQ(rec->messages.front().subject, "avateer.lab.alice.announce");   // a replay announces too
   for (const auto& m : rec->messages) {
     faces += m.subject == "avateer.lab.alice.face";
     textures += m.subject == "avateer.lab.alice.texture";
+    if (m.subject != "avateer.lab.alice.face") continue;
+    auto f = schema::decode_face_frame(m.payload, m.subject);
+    ASSERT_TRUE(f) << f.error().message();
+    EXPECT_EQ(f->sequence, static_cast<std::uint64_t>(faces - 1));
+    ASSERT_FALSE(f->weights.empty());
+    EXPECT_EQ(f->weights.back(), (schema::NamedWeight{"caricature", 0.5f}));   // --weight, carried
   }
   EXPECT_EQ(faces, 30);
   EXPECT_GE(textures, 6);
@@ -168,6 +177,15 @@ TEST(TrackCli, PublishesThroughItsOwnServerRecordsAndReplays) {
   const auto lines = read_dump(dir / "replay.txt");
   EXPECT_EQ(lines.size(), static_cast<std::size_t>(textures));
   for (const auto& l : lines) EXPECT_EQ(l.found, 1);
+}
+
+TEST(TrackCli, ABadWeightIsRefusedBeforeAnythingRuns) {
+  AVATEER_REQUIRE_DATA(video, "video/fgnet_talking_face/franck.mp4");
+  ScratchDir dir;
+  const auto r = run_program(kTrack, {"--video", video.string(), "--max-frames", "3", "--user", "alice", "--room", "lab", "--weight", "bad-name=0.5"},
+                             dir.path());
+  EXPECT_EQ(r.status, 1) << r.err;
+  EXPECT_NE(r.err.find("extra_weights[0].name"), std::string::npos) << r.err;
 }
 
 TEST(TrackCli, NeedsAUserAndRoomToPublish) {

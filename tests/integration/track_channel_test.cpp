@@ -76,6 +76,7 @@ TEST(TrackChannel, EveryFrameArrivesDecodesAndRebuilds) {
   for (int i = 0; i < kFrames; ++i) {
     auto f = frames->next();
     ASSERT_TRUE(f && *f);
+    if (i >= 20 && i < 24) (**f).image.setTo(cv::Scalar(128, 128, 128));   // four frames without a face
     auto face = tr->step(**f);
     ASSERT_TRUE(face) << face.error().message();
     ASSERT_TRUE(pub->publish(*face, (**f).image));
@@ -98,7 +99,13 @@ TEST(TrackChannel, EveryFrameArrivesDecodesAndRebuilds) {
     EXPECT_EQ(f.sequence, static_cast<std::uint64_t>(i));   // one per frame, in order, no gaps
     EXPECT_EQ(f.capture_time_ns, s.capture_time_ns);
     EXPECT_EQ(f.template_id, tmpl.manifest.id);
-    ASSERT_TRUE(s.found);
+    EXPECT_EQ(s.found, i < 20 || i >= 24) << i;
+    if (!s.found) {   // sent all the same: no landmarks, no pose, quality 0
+      EXPECT_EQ(f.landmarks.rows(), 0);
+      EXPECT_FALSE(f.head_pose);
+      EXPECT_EQ(f.fit_quality, std::optional<float>(0.0f));
+      continue;
+    }
     ASSERT_EQ(f.landmarks.rows(), tmpl.vertex_count());
     // Quantisation: at most 0.05 px RMS per axis (FaceEncodeOptions), and never a whole step off.
     const Eigen::MatrixX2d err = f.landmarks - s.landmarks;

@@ -4,6 +4,7 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <opencv2/imgproc.hpp>
 #include <set>
 
 #include "avateer/asm_core/model_io.h"
@@ -95,6 +96,7 @@ Tracked run(std::unique_ptr<LandmarkSource> source, const std::vector<Frame>& fr
     if (face) out.faces.push_back(std::move(face).value());
   }
   out.stats = tr->stats();
+  EXPECT_EQ(out.faces.size(), frames.size());   // every step succeeded (callers index by frame)
   return out;
 }
 
@@ -156,10 +158,27 @@ TEST(FaceTrackerData, ALostFaceIsReDetectedWhenItReturns) {
   for (int i = 20; i < 30; ++i) EXPECT_FALSE(t.faces[static_cast<std::size_t>(i)].found) << i;
   EXPECT_TRUE(t.faces[30].found);
   EXPECT_TRUE(t.faces[30].detected);
+  EXPECT_EQ(t.faces[30].landmarks, t.faces[30].raw);   // after a detection the filter starts afresh
   for (int i = 31; i < 40; ++i) EXPECT_TRUE(t.faces[static_cast<std::size_t>(i)].found && !t.faces[static_cast<std::size_t>(i)].detected) << i;
   EXPECT_EQ(t.stats.losses, 1);
   EXPECT_EQ(t.stats.not_found, 10);
-  EXPECT_GE(t.stats.redetections, 10);      // frames 20-30 each ran the detector
+  EXPECT_EQ(t.stats.detections, 12);         // frame 0, then frames 20-30 each ran the detector
+  EXPECT_EQ(t.stats.redetections, 1);        // frame 30 found the face again
+  EXPECT_EQ(t.stats.fit_ms.size(), 31u);     // frames 0-19 and 30-39, and frame 20's failed track
+}
+
+TEST(FaceTrackerData, AChangeOfFrameSizeStartsAgain) {
+  AVATEER_REQUIRE_DATA(video, "video/fgnet_talking_face/franck.mp4");
+  auto frames = read_frames(video, 12);
+  // From frame 6 on, the frames are twice the size: the old shape means nothing there.
+  for (std::size_t i = 6; i < frames.size(); ++i) cv::resize(frames[i].image, frames[i].image, cv::Size(), 2.0, 2.0);
+  const Tracked t = run(std::move(dlib_landmark_source()).value(), frames);
+  EXPECT_TRUE(t.faces[6].detected);
+  EXPECT_EQ(t.faces[6].landmarks, t.faces[6].raw);
+  EXPECT_EQ(t.stats.found, 12);
+  EXPECT_EQ(t.stats.detections, 2);
+  // The face is twice as large (the IOD doubles, within the trackers' noise).
+  EXPECT_NEAR(inter_ocular_px(t.faces[6].points68) / inter_ocular_px(t.faces[5].points68), 2.0, 0.1);
 }
 
 TEST(FaceTrackerData, RuntimeWeightsAreCarriedAndBadFramesRefused) {
@@ -172,7 +191,9 @@ TEST(FaceTrackerData, RuntimeWeightsAreCarriedAndBadFramesRefused) {
   auto f = tr->step(frames[0]);
   ASSERT_TRUE(f && f->found);
   EXPECT_EQ(f->weights.back(), (schema::NamedWeight{"caricature", 0.7f}));
-  tr->set_extra_weights({{"caricature", 0.2f}});
+  ASSERT_TRUE(tr->set_extra_weights({{"caricature", 0.2f}}));
+  EXPECT_EQ(tr->set_extra_weights({{"not a name", 0.2f}}).error().field(), "extra_weights[0].name");
+  EXPECT_EQ(tr->set_extra_weights({{"caricature", 1e9f}}).error().field(), "extra_weights[0].value");
   f = tr->step(frames[1]);
   ASSERT_TRUE(f);
   EXPECT_EQ(f->weights.back(), (schema::NamedWeight{"caricature", 0.2f}));

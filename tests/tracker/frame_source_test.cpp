@@ -210,9 +210,9 @@ std::vector<std::uint8_t> texture_message(const std::string& user, const std::ve
   return schema::encode_texture_frame(t).value();
 }
 
-// alice's face at 0 ms, then textures: alice 40x30 red at 10 ms, bob 20x20 green at 25 ms,
-// alice 48x36 blue at 50 ms.
-std::filesystem::path write_test_recording(const testing::ScratchDir& dir) {
+// alice's face at 0 ms, then textures: alice 40x30 red at 10 ms, `second` (bob) 20x20 green at
+// 25 ms, alice 48x36 blue at 50 ms.
+std::filesystem::path write_test_recording(const testing::ScratchDir& dir, const std::string& second = "bob") {
   const auto path = dir / "session.avrec";
   schema::RecordingHeader header;
   header.patterns = {"avateer.lab.*.*"};
@@ -220,7 +220,7 @@ std::filesystem::path write_test_recording(const testing::ScratchDir& dir) {
   EXPECT_TRUE(w) << w.error().message();
   EXPECT_TRUE(w->append("avateer.lab.alice.face", 0, schema::encode_face_frame(face_message("alice")).value()));
   EXPECT_TRUE(w->append("avateer.lab.alice.texture", 10'000'000, texture_message("alice", jpeg_of(solid(40, 30, {0, 0, 255})))));
-  EXPECT_TRUE(w->append("avateer.lab.bob.texture", 25'000'000, texture_message("bob", jpeg_of(solid(20, 20, {0, 255, 0})))));
+  EXPECT_TRUE(w->append("avateer.lab." + second + ".texture", 25'000'000, texture_message(second, jpeg_of(solid(20, 20, {0, 255, 0})))));
   EXPECT_TRUE(w->append("avateer.lab.alice.texture", 50'000'000, texture_message("alice", jpeg_of(solid(48, 36, {255, 0, 0})))));
   Status done = w->finish();
   EXPECT_TRUE(done) << done.error().message();
@@ -229,7 +229,7 @@ std::filesystem::path write_test_recording(const testing::ScratchDir& dir) {
 
 TEST(FrameSourceReplay, TexturesComeOutAsFramesAtTheirOffsets) {
   testing::ScratchDir dir;
-  const auto path = write_test_recording(dir);
+  const auto path = write_test_recording(dir, "alice");
   Result<FrameSource> src = FrameSource::open(replay_spec(path));
   ASSERT_TRUE(src) << src.error().message();
   EXPECT_EQ(src->info().kind, Kind::kReplay);
@@ -250,6 +250,16 @@ TEST(FrameSourceReplay, TexturesComeOutAsFramesAtTheirOffsets) {
     const cv::Vec3b px = frames[i].image.at<cv::Vec3b>(frames[i].image.rows / 2, frames[i].image.cols / 2);
     for (int c = 0; c < 3; ++c) EXPECT_NEAR(px[c], colours[i][c], 8) << "channel " << c;
   }
+}
+
+TEST(FrameSourceReplay, SeveralUsersNeedAChoice) {
+  testing::ScratchDir dir;
+  Result<FrameSource> src = FrameSource::open(replay_spec(write_test_recording(dir)));
+  ASSERT_FALSE(src);
+  EXPECT_EQ(src.error().kind(), ErrorKind::kInvalid);
+  EXPECT_EQ(src.error().field(), "user");
+  EXPECT_TRUE(contains(src.error().message(), "alice (2)")) << src.error().message();
+  EXPECT_TRUE(contains(src.error().message(), "bob (1)")) << src.error().message();
 }
 
 TEST(FrameSourceReplay, OnlyTheGivenUser) {

@@ -33,11 +33,12 @@ Appearance AppearanceCheck::measure(const cv::Mat& bgr, const Eigen::MatrixX2d& 
     a.similarity = -1;
     return a;
   }
-  cv::cvtColor(bgr, grey_, cv::COLOR_BGR2GRAY);
+  // Warp the colour frame into the small patch first, then make it grey (a whole frame's
+  // conversion would cost more than the rest of the test).
   const cv::Matx23d m(sim->a, -sim->b, sim->t.x(), sim->b, sim->a, sim->t.y());
-  cv::Mat patch8;
-  cv::warpAffine(grey_, patch8, m, cv::Size(kPatchSide, kPatchSide), cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(0));
-  patch8.convertTo(patch_, CV_32F);
+  cv::warpAffine(bgr, colour_, m, cv::Size(kPatchSide, kPatchSide), cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(0, 0, 0));
+  cv::cvtColor(colour_, grey_, cv::COLOR_BGR2GRAY);
+  grey_.convertTo(patch_, CV_32F);
   cv::Scalar mean, stddev;
   cv::meanStdDev(patch_, mean, stddev);
   a.contrast = stddev[0];

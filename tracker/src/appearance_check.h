@@ -40,7 +40,7 @@ class AppearanceCheck {
 
  private:
   Eigen::MatrixX2d canonical_;   // 68 x 2, patch pixels
-  cv::Mat grey_, patch_, reference_;   // CV_8U image, CV_32F patches
+  cv::Mat colour_, grey_, patch_, reference_;   // 8-bit patches, then CV_32F
   bool has_reference_ = false;
 };
 

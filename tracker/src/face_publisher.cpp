@@ -92,21 +92,18 @@ struct FacePublisher::Impl {
   std::optional<schema::RecordingWriter> recording;
   std::int64_t start_ns = 0;
   std::uint64_t sequence = 0;
-  std::optional<std::int64_t> last_texture_ns;
+  std::optional<std::int64_t> next_texture_ns;   // capture time the next texture is due
   PublisherStats stats;
 
+  // Records, then publishes. A recording's error is returned (the run cannot keep its promise);
+  // a publish the connection refuses is counted, not returned (a live stream goes on).
   Status send(const std::string& subject, const std::vector<std::uint8_t>& bytes) {
-    stats.bytes += bytes.size();
     if (recording) {
       if (Status s = recording->append(subject, std::max<std::int64_t>(0, net::monotonic_ns() - start_ns), bytes); !s) return s;
       ++stats.recorded;
     }
-    if (client) {
-      if (Status s = client->publish(subject, bytes); !s) {
-        ++stats.publish_failed;
-        return s;
-      }
-    }
+    stats.bytes += bytes.size();
+    if (client && !client->publish(subject, bytes)) ++stats.publish_failed;
     return Ok{};
   }
 };
@@ -141,18 +138,18 @@ Result<FacePublisher> FacePublisher::start(net::Client* client, const face::Face
     if (!w) return w.error();
     impl->recording.emplace(std::move(w).value());
   }
+  schema::ChannelAnnounce a;
+  a.user = options.user;
+  a.room = options.room;
+  a.streams = {schema::StreamKind::kFace};
+  if (options.texture_hz > 0) a.streams.push_back(schema::StreamKind::kTexture);
+  a.template_id = t.manifest.id;
+  a.wall_clock_offset_ns = net::wall_clock_offset_ns();
   if (client && options.announce) {
     auto bytes = template_bytes(t);
     if (!bytes) return bytes.error();
     auto assets = net::AssetServer::start(*client, options.room, options.user);
     if (!assets) return assets.error();
-    schema::ChannelAnnounce a;
-    a.user = options.user;
-    a.room = options.room;
-    a.streams = {schema::StreamKind::kFace};
-    if (options.texture_hz > 0) a.streams.push_back(schema::StreamKind::kTexture);
-    a.template_id = t.manifest.id;
-    a.wall_clock_offset_ns = net::wall_clock_offset_ns();
     auto glb = assets->add(t.manifest.id + ".glb", "template", std::move(bytes->first));
     if (!glb) return glb.error();
     auto manifest = assets->add(t.manifest.id + ".manifest.json", "template-manifest", std::move(bytes->second));
@@ -163,29 +160,41 @@ Result<FacePublisher> FacePublisher::start(net::Client* client, const face::Face
     if (!announcer) return announcer.error();
     impl->announcer.emplace(std::move(announcer).value());
   }
+  if (impl->recording) {   // the recording opens with the announce, so a replay announces too
+    auto subject = net::channel_subject(options.room, options.user, net::Stream::kAnnounce);
+    if (!subject) return subject.error();
+    auto bytes = schema::encode_channel_announce(a);
+    if (!bytes) return bytes.error();
+    if (Status s = impl->recording->append(*subject, 0, *bytes); !s) return s.error();
+    ++impl->stats.recorded;
+  }
   return FacePublisher(std::move(impl));
 }
 
 Status FacePublisher::publish(const TrackedFace& face, const cv::Mat& image) {
   Impl& s = *impl_;
-  const std::uint64_t sequence = s.sequence++;
-  auto bytes = schema::encode_face_frame(to_face_frame(face, s.options.user, s.template_id, sequence), s.options.encode);
+  auto bytes = schema::encode_face_frame(to_face_frame(face, s.options.user, s.template_id, s.sequence), s.options.encode);
   if (!bytes) return bytes.error();
-  Status sent = s.send(s.face_subject, *bytes);
-  if (sent) ++s.stats.face_frames;
+  const std::uint64_t sequence = s.sequence++;   // used only once the frame is encoded: no gap
+  if (Status sent = s.send(s.face_subject, *bytes); !sent) return sent;
+  ++s.stats.face_frames;
   if (s.options.texture_hz > 0) {
+    // A schedule on capture time (due every period; re-anchored when a period or more behind, or
+    // when time runs backwards), so the rate is the one asked for, not one period plus a frame.
     const auto period_ns = static_cast<std::int64_t>(1e9 / s.options.texture_hz);
-    if (!s.last_texture_ns || face.capture_time_ns - *s.last_texture_ns >= period_ns || face.capture_time_ns < *s.last_texture_ns) {
+    const std::int64_t t = face.capture_time_ns;
+    if (!s.next_texture_ns || t >= *s.next_texture_ns || t < *s.next_texture_ns - 2 * period_ns) {
+      s.next_texture_ns = (s.next_texture_ns && t >= *s.next_texture_ns && t - *s.next_texture_ns < period_ns) ? *s.next_texture_ns + period_ns
+                                                                                                           : t + period_ns;
       auto jpeg = encode_jpeg(image, s.options.jpeg_quality, s.options.texture_max_side);
       if (!jpeg) return jpeg.error();
-      auto t = schema::encode_texture_frame({s.options.user, sequence, std::move(jpeg).value()});
-      if (!t) return t.error();
-      s.last_texture_ns = face.capture_time_ns;
-      if (Status ts = s.send(s.texture_subject, *t); ts) ++s.stats.texture_frames;
-      else if (sent) sent = ts;
+      auto tf = schema::encode_texture_frame({s.options.user, sequence, std::move(jpeg).value()});
+      if (!tf) return tf.error();
+      if (Status sent = s.send(s.texture_subject, *tf); !sent) return sent;
+      ++s.stats.texture_frames;
     }
   }
-  return sent;
+  return Ok{};
 }
 
 Result<PublisherStats> FacePublisher::finish() {

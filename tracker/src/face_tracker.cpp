@@ -7,6 +7,7 @@
 #include <utility>
 
 #include "avateer/blendshapes/expression_weights.h"
+#include "avateer/data_schema/names.h"
 #include "avateer/tracker/head_pose.h"
 #include "avateer/tracker/sparse_to_dense.h"
 #include "appearance_check.h"
@@ -50,7 +51,19 @@ struct FaceTracker::Impl {
   std::optional<schema::Pose> previous_pose;
   Eigen::VectorXd previous_weights;
   bool ever_found = false;
+  bool searching = false;                   // the last frame had no face, after one had been found
+  int width = 0, height = 0;                // the last frame's size
   TrackerStats stats;
+
+  // Forget the face: after a frame without one, or when the frame size changes.
+  void forget() {
+    previous.reset();
+    previous_pose.reset();
+    previous_weights.resize(0);
+    filter.reset();
+    stabilised.reset();
+    if (densify) densify->reset();
+  }
 
   Result<Candidate> evaluate(const cv::Mat& image, SourceFit fit) {
     Candidate c;
@@ -99,6 +112,7 @@ Result<FaceTracker> FaceTracker::create(std::unique_ptr<LandmarkSource> source, 
   if (!(options.min_contrast >= 0) || !std::isfinite(options.min_contrast)) return bad("options.min_contrast", "expected a finite value >= 0");
   if (!(options.min_similarity >= -1 && options.min_similarity <= 1)) return bad("options.min_similarity", "expected -1..1");
   if (options.expressions && !options.head_pose) return bad("options.expressions", "the expression weights need the head pose");
+  if (Status s = validate_extra_weights(options.extra_weights); !s) return s.error();
   if (t.manifest.ibug68.size() != 68) return bad("template.ibug68", "the template has no 68-point correspondence");
   auto impl = std::make_unique<Impl>();
   const int n = t.vertex_count();
@@ -141,6 +155,11 @@ Result<TrackedFace> FaceTracker::step(const Frame& frame) {
   out.width = image.cols;
   out.height = image.rows;
   ++s.stats.frames;
+  if (image.cols != s.width || image.rows != s.height) {
+    s.forget();
+    s.width = image.cols;
+    s.height = image.rows;
+  }
 
   // Steps 1-3.
   std::optional<Candidate> kept;
@@ -151,6 +170,7 @@ Result<TrackedFace> FaceTracker::step(const Frame& frame) {
     auto c = s.evaluate(image, std::move(f).value());
     if (!c) return c.error();
     out.fit_ms = ms_since(t0);
+    out.fitted = true;
     if (s.acceptable(*c, image, true)) {
       kept = std::move(c).value();
     } else {
@@ -167,7 +187,7 @@ Result<TrackedFace> FaceTracker::step(const Frame& frame) {
     if (!boxes) return boxes.error();
     out.detect_ms = ms_since(t0);
     ++s.stats.detections;
-    if (s.ever_found) ++s.stats.redetections;
+    const bool after_loss = out.lost || s.searching;
     s.previous.reset();   // the size test does not apply to a new detection
     if (!boxes->empty()) {
       const auto t1 = std::chrono::steady_clock::now();
@@ -177,20 +197,28 @@ Result<TrackedFace> FaceTracker::step(const Frame& frame) {
       auto c = s.evaluate(image, std::move(f).value());
       if (!c) return c.error();
       out.fit_ms += ms_since(t1);
+      out.fitted = true;
       out.detected = true;
-      if (s.acceptable(*c, image, false)) kept = std::move(c).value();
-      else out.quality = c->quality;
+      if (s.acceptable(*c, image, false)) {
+        kept = std::move(c).value();
+        if (after_loss) ++s.stats.redetections;
+      } else {
+        out.quality = c->quality;
+      }
     }
   }
-  if (kept) s.stats.fit_ms.push_back(out.fit_ms);
+  if (out.fitted) s.stats.fit_ms.push_back(out.fit_ms);
   if (!kept) {
     ++s.stats.not_found;
-    s.previous.reset();
-    s.previous_pose.reset();
+    s.searching = s.ever_found;
+    s.forget();
+    return out;
+  }
+  s.searching = false;
+  if (out.detected) {   // a new start: the old trajectory says nothing about this face
     s.filter.reset();
     s.stabilised.reset();
-    if (s.densify) s.densify->reset();
-    return out;
+    s.previous_pose.reset();
   }
   out.found = true;
   ++s.stats.found;
@@ -215,19 +243,29 @@ Result<TrackedFace> FaceTracker::step(const Frame& frame) {
     const schema::Camera camera = default_camera(out.width, out.height);
     HeadPoseOptions po;
     po.initial_pose = s.previous_pose;
+    // A pose the solver cannot give (or one that puts the face behind the camera) leaves this
+    // frame without a pose and weights; it is not an error of the run.
     auto pose = estimate_head_pose(s.target, out.landmarks, camera, po);
-    if (!pose) return pose.error();
-    out.pose = pose->pose;
-    out.head_pose = pose->head_pose;
-    out.pose_rms_px = pose->rms_px;
-    s.previous_pose = pose->pose;
-    if (s.options.expressions) {
-      face::ExpressionOptions eo;
-      if (s.previous_weights.size() == s.basis.shape_count()) eo.initial = s.previous_weights;
-      auto w = face::solve_expression_weights(s.basis, out.landmarks, pose->pose, camera, eo);
-      if (!w) return w.error();
-      s.previous_weights = w->values;
-      out.weights = w->named_weights();
+    if (pose && pose->behind_camera == 0) {
+      out.pose = pose->pose;
+      out.head_pose = pose->head_pose;
+      out.pose_rms_px = pose->rms_px;
+      s.previous_pose = pose->pose;
+      if (s.options.expressions) {
+        face::ExpressionOptions eo;
+        if (s.previous_weights.size() == s.basis.shape_count()) eo.initial = s.previous_weights;
+        auto w = face::solve_expression_weights(s.basis, out.landmarks, pose->pose, camera, eo);
+        if (w) {
+          s.previous_weights = w->values;
+          out.weights = w->named_weights();
+        } else {
+          s.previous_weights.resize(0);
+        }
+      }
+    } else {
+      s.previous_pose.reset();
+      s.previous_weights.resize(0);
+      ++s.stats.pose_failures;
     }
     out.solve_ms = ms_since(t0);
   }
@@ -235,7 +273,20 @@ Result<TrackedFace> FaceTracker::step(const Frame& frame) {
   return out;
 }
 
-void FaceTracker::set_extra_weights(std::vector<schema::NamedWeight> weights) { impl_->options.extra_weights = std::move(weights); }
+Status validate_extra_weights(const std::vector<schema::NamedWeight>& weights) {
+  for (std::size_t i = 0; i < weights.size(); ++i) {
+    const std::string field = "extra_weights[" + std::to_string(i) + "]";
+    if (!schema::is_valid_blendshape_name(weights[i].name)) return Error(ErrorKind::kInvalid, "face tracker", field + ".name", "\"" + weights[i].name + "\" is not a valid blendshape name");
+    if (!std::isfinite(weights[i].value) || std::abs(weights[i].value) > 100) return Error(ErrorKind::kInvalid, "face tracker", field + ".value", "expected a finite weight within [-100, 100]");
+  }
+  return Ok{};
+}
+
+Status FaceTracker::set_extra_weights(std::vector<schema::NamedWeight> weights) {
+  if (Status s = validate_extra_weights(weights); !s) return s;
+  impl_->options.extra_weights = std::move(weights);
+  return Ok{};
+}
 const TrackerStats& FaceTracker::stats() const { return impl_->stats; }
 const LandmarkSource& FaceTracker::source() const { return *impl_->source; }
 const TrackerOptions& FaceTracker::options() const { return impl_->options; }

@@ -185,6 +185,7 @@ Status validate(const SourceSpec& spec) {
 struct FrameSource::Impl {
   std::unique_ptr<FrameReader> reader;
   bool finished = false;
+  std::optional<std::int64_t> last_time_ns;
 };
 
 FrameSource::FrameSource(std::unique_ptr<Impl> impl, SourceInfo info) : impl_(std::move(impl)), info_(std::move(info)) {}
@@ -230,7 +231,11 @@ Result<std::optional<Frame>> FrameSource::next() {
   }
   Frame f;
   f.index = frames_read_;
+  // Times only increase (the header's promise; a container's timestamps or a replay's offsets can
+  // repeat): a time at or before the last one becomes the last one + 1 ns.
   f.capture_time_ns = (*raw)->capture_time_ns;
+  if (s.last_time_ns && f.capture_time_ns <= *s.last_time_ns) f.capture_time_ns = *s.last_time_ns + 1;
+  s.last_time_ns = f.capture_time_ns;
   cv::Mat bgr;
   try {
     bgr = frame_source_detail::to_bgr8((*raw)->image);

@@ -161,6 +161,12 @@ Result<OpenedReader> open_replay(const SourceSpec& spec) {
     textures.push_back(std::move(messages[i]));
     message_index.push_back(i);
   }
+  if (spec.user.empty() && users.size() > 1) {
+    // Several people's textures interleaved would make one stream that jumps between faces.
+    std::string what = "holds textures from " + std::to_string(users.size()) + " users; choose one (--user):";
+    for (const auto& [u, n] : users) what += " " + u + " (" + std::to_string(n) + ")";
+    return Error(ErrorKind::kInvalid, path, "user", what);
+  }
   if (textures.empty()) {
     std::string what = "no texture messages (subjects avateer.<room>.<user>.texture) among its " + std::to_string(messages.size()) +
                        " messages";

@@ -66,6 +66,7 @@ Eigen::MatrixX2d StabilisedLandmarkFilter::filter(const Eigen::MatrixX2d& points
     started_ = true;
     reference_ = points;
     const Eigen::RowVector2d c = points.colwise().mean();
+    centre_ = c.transpose();
     radius_ = std::max(1e-9, std::sqrt((points.rowwise() - c).rowwise().squaredNorm().mean()));
     rigid_.reset();
     local_.reset();
@@ -75,15 +76,19 @@ Eigen::MatrixX2d StabilisedLandmarkFilter::filter(const Eigen::MatrixX2d& points
   // The local shape: the sample with the similarity undone (reference frame, pixels).
   const Eigen::Matrix2d inv = sim->linear().inverse();
   const Eigen::MatrixX2d local = ((points.rowwise() - sim->t.transpose()) * inv.transpose());
+  // The similarity as two points: where the reference's centroid is in the image (so that a turn
+  // or a change of scale does not move it, as it would move the translation about the image
+  // origin), and the linear part times the reference's radius.
+  const Eigen::Vector2d centre = sim->linear() * centre_ + sim->t;
   Eigen::MatrixX2d rigid(2, 2);
-  rigid << sim->t.x(), sim->t.y(), sim->a * radius_, sim->b * radius_;
+  rigid << centre.x(), centre.y(), sim->a * radius_, sim->b * radius_;
   const Eigen::MatrixX2d r = rigid_.filter(rigid, time_ns, scale_px);
   const double ref_scale = scale_px / std::max(sim->scale(), 1e-9);
   const Eigen::MatrixX2d l = local_.filter(local, time_ns, ref_scale);
   face::Similarity2d out;
-  out.t = r.row(0).transpose();
   out.a = r(1, 0) / radius_;
   out.b = r(1, 1) / radius_;
+  out.t = r.row(0).transpose() - out.linear() * centre_;
   return out.apply(l);
 }
 

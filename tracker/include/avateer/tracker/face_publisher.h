@@ -8,15 +8,18 @@
 //                                   pose and fit_quality 0 (so a renderer can tell a loss from a
 //                                   dropped message).
 //   avateer.<room>.<user>.texture   the frame as JPEG, face_sequence = that FaceFrame's sequence,
-//                                   at most texture_hz per second of capture time (0: never).
+//                                   texture_hz per second of capture time on a schedule (0: never;
+//                                   at most one per frame).
 //   avateer.<room>.<user>.announce  a ChannelAnnounce (presence.h's Announcer, every second)
 //                                   listing the streams, template_id, and the template as two
 //                                   assets: "<id>.glb" (kind "template") and "<id>.manifest.json"
 //                                   (kind "template-manifest"), fetched with net::fetch_asset.
 // Offline (no client) nothing is sent; a recording still gets every message.
-// Recording: the exact bytes sent, with their subjects, at their send times (offsets on the
-// monotonic clock from the start), through schema::RecordingWriter (atomic: a temporary file
-// renamed by finish()); net::replay plays it back, and FrameSource replays its textures.
+// Recording: the announce first (offset 0; with the assets listed when they are served), then the
+// exact bytes of every FaceFrame and TextureFrame, with their subjects, at their send times
+// (offsets on the monotonic clock from the start), through schema::RecordingWriter (atomic: a
+// temporary file renamed by finish()); net::replay plays it back (the assets are not in it: a
+// renderer of a replay uses a template it has), and FrameSource replays its textures.
 // Times: a FaceFrame's capture_time_ns is the Frame's (the camera's monotonic clock; a video's
 // stream time).
 //
@@ -25,9 +28,10 @@
 //   Result<PublisherStats> done = pub->finish();      // flushes, closes the recording
 //
 // Failure: start() fails (kInvalid) on bad names or options, (kIo) when the template cannot be
-// serialised or the recording cannot be created; publish() returns the connection's or the
-// recording's error (a failed publish is counted, not fatal: see PublisherStats). Thread safety:
-// one thread's. Nothing is printed.
+// serialised or the recording cannot be created; publish() returns an encoding error (a frame
+// the wire format refuses; its sequence number is not used) or the recording's error. A publish
+// the connection refuses (e.g. while reconnecting) is counted in PublisherStats::publish_failed,
+// not returned: the stream goes on. Thread safety: one thread's. Nothing is printed.
 // Tests: tests/integration/track_channel_test.cpp.
 #pragma once
 

@@ -25,7 +25,10 @@
 //      franck.mp4 it lowers both the jitter and the lag against one filter per landmark alone.
 //   5. Head pose: cv::solvePnP of the filtered landmarks against the template neutral (head_pose.h),
 //      refined from the previous frame's; and expression weights, non-negative least squares over
-//      the template's expression set at that pose (blendshapes/expression_weights.h).
+//      the template's expression set at that pose (blendshapes/expression_weights.h). A frame whose
+//      pose the solver refuses (or puts behind the camera) has a face but no pose and no weights.
+// A change of frame size (an image folder, a replay) forgets the face: the next frame detects.
+// After a detection the filter starts again from the new face.
 //
 // Conventions: landmarks in image pixels (x right, y down, 0-based), landmark i = template vertex
 // i; times from Frame::capture_time_ns (video_source.h); head pose as FaceFrame's (template space,
@@ -86,6 +89,7 @@ struct TrackedFace {
   bool found = false;
   bool detected = false;         // this frame's fit started from a detection
   bool lost = false;             // tracking from the previous shape failed step 3 this frame
+  bool fitted = false;           // a fit ran this frame (fit_ms counts it)
   double quality = 0;            // step 3, of the fit kept (or, when lost and not found, of the one refused)
   double contrast = 0;           // step 3's appearance, likewise
   double similarity = 0;
@@ -107,8 +111,10 @@ struct TrackerStats {
   std::int64_t not_found = 0;     // frames with no face
   std::int64_t losses = 0;        // tracked fits that failed step 3
   std::int64_t detections = 0;    // detector runs
-  std::int64_t redetections = 0;  // detector runs after a loss or a frame without a face
-  std::vector<double> fit_ms;     // per frame with a fit
+  std::int64_t redetections = 0;  // detections after a loss, or after frames without a face that
+                                  // followed a found one, that gave a face again
+  std::int64_t pose_failures = 0; // frames with a face but no head pose (solver refused, or behind the camera)
+  std::vector<double> fit_ms;     // per frame in which a fit ran (kept or not), detection apart
 };
 
 class FaceTracker {
@@ -119,8 +125,9 @@ class FaceTracker {
 
   Result<TrackedFace> step(const Frame& frame);
 
-  // Replaces the runtime weights carried from the next frame on (caricature).
-  void set_extra_weights(std::vector<schema::NamedWeight> weights);
+  // Replaces the runtime weights carried from the next frame on (caricature). Fails as
+  // validate_extra_weights does (and keeps the old ones).
+  Status set_extra_weights(std::vector<schema::NamedWeight> weights);
   const TrackerStats& stats() const;
   const LandmarkSource& source() const;
   const TrackerOptions& options() const;
@@ -134,6 +141,10 @@ class FaceTracker {
   explicit FaceTracker(std::unique_ptr<Impl> impl);
   std::unique_ptr<Impl> impl_;
 };
+
+// Runtime weights must be valid blendshape names (data_schema/names.h) with finite values within
+// [-100, 100], as a FaceFrame carries them. Fails (kInvalid) naming extra_weights[i].
+Status validate_extra_weights(const std::vector<schema::NamedWeight>& weights);
 
 // The inter-ocular distance of 68 points (outer eye corners 36 and 45), pixels.
 double inter_ocular_px(const Eigen::MatrixX2d& points68);

@@ -28,15 +28,17 @@
 //   - Frames may differ in size (images in a folder, textures of a recording): each Frame carries
 //     its own size (image.cols x image.rows, pixels). SourceInfo::width/height say the size when
 //     the source promises one (camera, video), else 0.
-//   - capture_time_ns never decreases from one frame to the next (the steady clock is monotonic,
-//     stream timestamps rise, folder times are index-based, recording offsets never fall). Every
-//     source but a camera gives the same times on every run, starting near 0.
+//   - capture_time_ns rises strictly from one frame to the next: a time at or before the last
+//     frame's (a container's repeated timestamp, two textures recorded in the same nanosecond)
+//     is given as the last one + 1 ns. Every source but a camera gives the same times on every
+//     run, starting near 0.
 //   - A folder holds images with the extensions .jpg .jpeg .png .bmp .ppm .pgm .tif .tiff .webp,
 //     in any case (is_frame_image_path()); other files and sub-folders are skipped. Names are
 //     sorted bytewise ("frame_10" before "frame_9"): number frames with leading zeros.
 //   - A replay takes the messages whose subject is avateer.<room>.<user>.texture (and, when
 //     spec.user is set, only that user's), in recorded order; every other message (faces, bodies,
-//     announcements) is skipped. The JPEG of each is decoded with OpenCV.
+//     announcements) is skipped. The JPEG of each is decoded with OpenCV. A recording with
+//     textures of several users needs spec.user (kInvalid, field "user", listing them).
 //
 // Failures (all returned, never thrown or printed; Error::source names the device or file, or
 // is "frame source spec" for a bad spec)

@@ -77,7 +77,8 @@ class LandmarkFilter {
 // similarity (translation, rotation and scale, fitted from a reference shape, the first sample
 // after a reset, onto each sample) and the face's own motion in the reference frame (each
 // landmark's position once the similarity is undone). The similarity is filtered as two points
-// (translation; and the linear part a, b times the reference's RMS radius, in pixels) with
+// (where it puts the reference's centroid; and its linear part a, b times the reference's RMS
+// radius, in pixels) with
 // `rigid`, the landmarks with `local`; the output is the filtered similarity applied to the
 // filtered local shape. Head motion then need not be smoothed as hard as the per-point noise.
 class StabilisedLandmarkFilter {
@@ -90,6 +91,7 @@ class StabilisedLandmarkFilter {
   LandmarkFilter rigid_, local_;
   bool started_ = false;
   Eigen::MatrixX2d reference_;
+  Eigen::Vector2d centre_ = Eigen::Vector2d::Zero();
   double radius_ = 1;
 };
 
