@@ -26,6 +26,7 @@ struct Candidate {
   double quality = 0;
   double iod = 0;
   detail::Appearance appearance;
+  face::Weights identity;   // a cold template fit's anthropometric weights (sparse sources)
 };
 
 }  // namespace
@@ -55,6 +56,21 @@ struct FaceTracker::Impl {
   int width = 0, height = 0;                // the last frame's size
   TrackerStats stats;
 
+  // The pose target and the expression basis of the template shaped by `identity`.
+  Status use_identity(const face::Weights& identity) {
+    if (options.head_pose) {
+      auto target_ = pose_target(*t, identity);
+      if (!target_) return target_.error();
+      target = std::move(target_).value();
+    }
+    if (options.expressions) {
+      auto basis_ = face::make_expression_basis(*t, identity);
+      if (!basis_) return basis_.error();
+      basis = std::move(basis_).value();
+    }
+    return Ok{};
+  }
+
   // Forget the face: after a frame without one, or when the frame size changes.
   void forget() {
     previous.reset();
@@ -70,6 +86,12 @@ struct FaceTracker::Impl {
     if (densify) {
       auto d = densify->fit(fit.points68, image.cols, image.rows);
       if (!d) return d.error();
+      if (d->cold) {
+        for (const auto& b : t->manifest.blendshapes) {
+          if (b.group != schema::BlendshapeGroup::kAnthropometric) continue;
+          if (auto w = d->weights.find(b.name); w != d->weights.end()) c.identity[w->first] = w->second;
+        }
+      }
       c.dense = std::move(d->landmarks);
       c.iod = inter_ocular_px(fit.points68);
       const double r = d->fit_rms_px / (kFitRmsScale * std::max(c.iod, 1.0));
@@ -219,6 +241,11 @@ Result<TrackedFace> FaceTracker::step(const Frame& frame) {
     s.filter.reset();
     s.stabilised.reset();
     s.previous_pose.reset();
+    // A sparse source's cold fit found this person's proportions: pose and weigh against that
+    // face, not the template's mean one, so that identity does not read as expression.
+    if (s.densify && (s.options.head_pose || s.options.expressions)) {
+      if (Status st = s.use_identity(kept->identity); !st) return st.error();
+    }
   }
   out.found = true;
   ++s.stats.found;

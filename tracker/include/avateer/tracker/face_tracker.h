@@ -25,7 +25,9 @@
 //      franck.mp4 it lowers both the jitter and the lag against one filter per landmark alone.
 //   5. Head pose: cv::solvePnP of the filtered landmarks against the template neutral (head_pose.h),
 //      refined from the previous frame's; and expression weights, non-negative least squares over
-//      the template's expression set at that pose (blendshapes/expression_weights.h). A frame whose
+//      the template's expression set at that pose (blendshapes/expression_weights.h). With a sparse
+//      source, both use the template shaped by the anthropometric weights of the last detection's
+//      cold fit (the person's proportions), so that identity does not read as expression. A frame whose
 //      pose the solver refuses (or puts behind the camera) has a face but no pose and no weights.
 // A change of frame size (an image folder, a replay) forgets the face: the next frame detects.
 // After a detection the filter starts again from the new face.
