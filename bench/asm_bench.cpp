@@ -2,9 +2,11 @@
 // Active Shape Models against dlib's 300-W predictor, on the same faces68 photos in the same run,
 // one core, reported as ratios.
 //
-//   bench_asm [benchmark flags]
+//   bench_asm [--stride K] [benchmark flags]
 //     asm68_fit/all, asm_dense_fit/all      Searcher::fit from the face box (region, pyramid, search)
 //     asm68_track/all, asm_dense_track/all  Searcher::fit_from the previous shape (tracking mode)
+//     asm_dense_track_sK/all, ..._sK_full0  the same with SearchOptions::search_stride = K (default
+//                                           3), and with full_level0 too (search.h)
 //     dlib_300w_predict/all                 dlib's predict given its box (predict only)
 //   each over the faces that both detectors found; per_face = CPU seconds per face.
 // Then a table of medians over 5 passes and the ratios to dlib (this machine's noise is large;
@@ -17,7 +19,9 @@
 //
 // The models are trained at start-up on all 21 photos with their mirrors (speed, not accuracy:
 // accuracy is measured by cross-validation, avateer-eval --folds). The tracking start is the
-// photo's own full-search result, as the previous frame's shape would be.
+// photo's own full-search result, as the previous frame's shape would be. After the table: for each
+// dense tracking variant, the mean iterations per level and the mean distance of its 68 points
+// to the truth and to the stride-1 tracking result, % IOD (in-sample: a consistency check).
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -55,6 +59,7 @@ struct Case {
   cv::Rect dlib_box;          // dlib's HOG box
   Eigen::MatrixX2d previous;  // tracking start (per model)
   Eigen::MatrixX2d previous_dense;
+  Eigen::MatrixX2d truth68;
 };
 
 struct Models {
@@ -141,6 +146,12 @@ int main(int argc, char** argv) {
   if (argc >= 2 && std::string(argv[1]) == "--train-synthetic") {
     return train_synthetic(argc >= 3 ? std::atoi(argv[2]) : 1000, argc >= 4 ? std::atoi(argv[3]) : 500);
   }
+  int stride = 3;
+  if (argc >= 3 && std::string(argv[1]) == "--stride") {
+    stride = std::atoi(argv[2]);
+    for (int i = 3; i < argc; ++i) argv[i - 2] = argv[i];
+    argc -= 2;
+  }
   const fs::path root = shared_data_root() / "faces68";
   if (!fs::is_directory(root)) {
     std::cout << "bench_asm: skipped, shared data missing: " << root.string() << "\n";
@@ -163,7 +174,13 @@ int main(int argc, char** argv) {
     return 1;
   }
   auto lm68 = asm_core::Landmarker::create(std::move(model68).value());
+  auto lm_sub = asm_core::Landmarker::create(*model_dense, {}, {.search_stride = stride});
+  auto lm_sub0 = asm_core::Landmarker::create(*model_dense, {}, {.search_stride = stride, .full_level0 = true});
   auto lm_dense = asm_core::Landmarker::create(std::move(model_dense).value());
+  if (!lm_sub || !lm_sub0) {
+    std::cerr << "bench_asm: " << (!lm_sub ? lm_sub.error() : lm_sub0.error()).message() << "\n";
+    return 1;
+  }
   auto sp = bench::DlibShapePredictor::load("/usr/share/dlib/shape_predictor_68_face_landmarks.dat");
   if (!lm68 || !lm_dense || !sp) {
     std::cerr << "bench_asm: " << (!lm68 ? lm68.error() : !lm_dense ? lm_dense.error() : sp.error()).message() << "\n";
@@ -179,7 +196,7 @@ int main(int argc, char** argv) {
     if (!boxes || !df.box) continue;
     const auto match = asm_core::match_box(*boxes, f.truth68);
     if (!match) continue;
-    Case c{df.bgr, (*boxes)[*match], *df.box, {}, {}};
+    Case c{df.bgr, (*boxes)[*match], *df.box, {}, {}, f.truth68};
     auto full = lm68->fit(c.image, c.box);
     auto full_dense = lm_dense->fit(c.image, c.box);
     if (!full || !full_dense) continue;
@@ -203,10 +220,15 @@ int main(int argc, char** argv) {
   const auto fit_dense = [d](const Case& c) { benchmark::DoNotOptimize(d->fit(c.image, c.box)); };
   const auto track68 = [a](const Case& c) { benchmark::DoNotOptimize(a->track(c.image, c.previous)); };
   const auto track_dense = [d](const Case& c) { benchmark::DoNotOptimize(d->track(c.image, c.previous_dense)); };
+  asm_core::Landmarker* ds = &*lm_sub;
+  asm_core::Landmarker* ds0 = &*lm_sub0;
+  const auto track_sub = [ds](const Case& c) { benchmark::DoNotOptimize(ds->track(c.image, c.previous_dense)); };
+  const auto track_sub0 = [ds0](const Case& c) { benchmark::DoNotOptimize(ds0->track(c.image, c.previous_dense)); };
+  const std::string sk = "asm_dense_track_s" + std::to_string(stride);
   const auto dlib = [p](const Case& c) { benchmark::DoNotOptimize(p->predict(c.image, c.dlib_box)); };
   const std::vector<std::pair<std::string, std::function<void(const Case&)>>> runs = {
       {"dlib_300w_predict/all", dlib}, {"asm68_fit/all", fit68}, {"asm68_track/all", track68},
-      {"asm_dense_fit/all", fit_dense}, {"asm_dense_track/all", track_dense}};
+      {"asm_dense_fit/all", fit_dense}, {"asm_dense_track/all", track_dense}, {sk + "/all", track_sub}, {sk + "_full0/all", track_sub0}};
   for (const auto& [name, f] : runs) {
     benchmark::RegisterBenchmark(name.c_str(), [all, f, per_face](benchmark::State& state) {
       for (auto _ : state) {
@@ -228,6 +250,24 @@ int main(int argc, char** argv) {
     const double ms = ms_of[k];
     std::cout << "  " << std::left << std::setw(24) << name << std::right << std::fixed << std::setprecision(2) << std::setw(8) << ms << " ms   x"
               << std::setprecision(2) << ms / base << "\n";
+  }
+  std::cout << "\ndense tracking: mean iterations (level 1, level 0); mean distance of the 68 points to the truth and to stride 1, % IOD\n";
+  const std::vector<std::pair<std::string, asm_core::Landmarker*>> variants = {{"asm_dense_track", d}, {sk, ds}, {sk + "_full0", ds0}};
+  for (const auto& [name, lm] : variants) {
+    double it1 = 0, it0 = 0, to_truth = 0, to_full = 0;
+    for (const Case& c : cases) {
+      auto full = d->track(c.image, c.previous_dense);
+      auto f = lm->track(c.image, c.previous_dense);
+      if (!f || !full) return 1;
+      const double iod = (c.truth68.middleRows(36, 6).colwise().mean() - c.truth68.middleRows(42, 6).colwise().mean()).norm();
+      it1 += f->fit.iterations.size() > 1 ? f->fit.iterations[1] : 0;
+      it0 += f->fit.iterations[0];
+      to_truth += 100 * (f->points68 - c.truth68).rowwise().norm().mean() / iod;
+      to_full += 100 * (f->points68 - full->points68).rowwise().norm().mean() / iod;
+    }
+    const double k = static_cast<double>(cases.size());
+    std::cout << "  " << std::left << std::setw(24) << name << std::right << std::setprecision(2) << std::setw(6) << it1 / k << std::setw(6)
+              << it0 / k << std::setw(8) << to_truth / k << "%" << std::setw(8) << to_full / k << "%\n";
   }
   return 0;
 }

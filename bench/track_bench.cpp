@@ -1,6 +1,7 @@
 // bench_track: live facial tracking on the real face video, side by side with dlib, in one pass.
 //
-//   bench_track [--video FILE] [--frames N] [--model MODEL] [--sweep]
+//   bench_track [--video FILE] [--frames N] [--model MODEL] [--sweep] [--stride K] [--full-level0]
+//               [--iterations N]
 //
 // Every frame of the video (default ../shared/data/video/fgnet_talking_face/franck.mp4, 4800
 // frames) goes, in the same pass, through
@@ -15,7 +16,11 @@
 // filter (track_metrics.h: RMS second difference, % of the inter-ocular distance), with the lag
 // the filter costs: the mean and p99 over frames of the mean distance between the filtered and the
 // raw points, % IOD. For 3: frames found, jitter, detect and predict times. Then ratios against
-// dlib's predict time. --sweep also replays case 1's and 2's raw trajectories through other filter
+// dlib's predict time, and the mean distance of each tracker's raw 68 points to dlib's on the frames
+// where both have a face (% IOD of dlib's points). Case 1 searches as avateer-track does
+// (tracker::live_search_options(): stride 4, 3 iterations per level); --stride K and
+// --full-level0 set its SearchOptions::search_stride and full_level0, --iterations N its
+// max_iterations (asm_core/search.h; --stride 1 --iterations 8 is the library's default search). --sweep also replays case 1's and 2's raw trajectories through other filter
 // settings (jitter and lag per setting).
 // Times are CPU-bound and noisy on a shared machine: compare the ratios of the same run.
 #include <Eigen/Core>
@@ -82,6 +87,8 @@ struct Run {
   std::vector<double> solve_ms;
   std::vector<Eigen::MatrixX2d> raw68;   // for --sweep (empty: no face)
   std::vector<std::int64_t> times;
+  double to_dlib_sum = 0;   // sum over frames of the mean |raw - dlib| / IOD, %
+  long long to_dlib_frames = 0;
 };
 
 Eigen::MatrixX2d at68(const Eigen::MatrixX2d& dense, const std::vector<int>& map) {
@@ -110,6 +117,13 @@ Status step(Run& r, const tracker::Frame& f, const std::vector<int>& map) {
   return Ok{};
 }
 
+// Adds the mean distance of r's last raw 68 points to dlib's (% of dlib's IOD).
+void compare_to_dlib(Run& r, const Eigen::MatrixX2d& dlib68) {
+  if (r.raw68.empty() || r.raw68.back().rows() != 68 || dlib68.rows() != 68) return;
+  r.to_dlib_sum += 100.0 * (r.raw68.back() - dlib68).rowwise().norm().mean() / tracker::inter_ocular_px(dlib68);
+  ++r.to_dlib_frames;
+}
+
 void report(const Run& r, double predict_ms) {
   const tracker::TrackerStats& s = r.tracker->stats();
   const tracker::TimeSummary fit = tracker::summarize_times(s.fit_ms);
@@ -122,6 +136,8 @@ void report(const Run& r, double predict_ms) {
               fit.mean_ms / predict_ms, solve.mean_ms);
   std::printf("%-26s jitter %.3f%% raw, %.3f%% filtered; filter lag %.3f%% mean, %.3f%% p99 of IOD\n", "", r.raw.jitter_percent(),
               r.filtered.jitter_percent(), lag.mean_ms, lag.p99_ms);
+  std::printf("%-26s mean distance of the raw 68 points to dlib's %.3f%% of IOD (%lld frames)\n", "",
+              r.to_dlib_frames > 0 ? r.to_dlib_sum / static_cast<double>(r.to_dlib_frames) : 0.0, r.to_dlib_frames);
 }
 
 void sweep(const Run& r) {
@@ -155,14 +171,18 @@ int main(int argc, char** argv) {
   fs::path model;
   long long max_frames = 0;
   bool do_sweep = false;
+  asm_core::SearchOptions search = tracker::live_search_options();   // what avateer-track uses
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--video" && i + 1 < argc) video = argv[++i];
     else if (a == "--frames" && i + 1 < argc) max_frames = std::atoll(argv[++i]);
     else if (a == "--model" && i + 1 < argc) model = argv[++i];
     else if (a == "--sweep") do_sweep = true;
+    else if (a == "--stride" && i + 1 < argc) search.search_stride = std::atoi(argv[++i]);
+    else if (a == "--full-level0") search.full_level0 = true;
+    else if (a == "--iterations" && i + 1 < argc) search.max_iterations = std::atoi(argv[++i]);
     else {
-      std::cerr << "usage: bench_track [--video FILE] [--frames N] [--model MODEL] [--sweep]\n";
+      std::cerr << "usage: bench_track [--video FILE] [--frames N] [--model MODEL] [--sweep] [--stride K] [--full-level0] [--iterations N]\n";
       return 2;
     }
   }
@@ -175,14 +195,15 @@ int main(int argc, char** argv) {
     std::cerr << "bench_track: " << e.message() << "\n";
     return 1;
   };
-  if (model.empty()) {
+  const bool trained_here = model.empty();
+  if (trained_here) {
     const auto t0 = std::chrono::steady_clock::now();
     auto trained = train_dense_model(tmpl, shared_data_root() / "faces68", fs::temp_directory_path() / ("bench_track_" + std::to_string(::getpid()) + ".avtm"));
     if (!trained) return fail(trained.error());
     model = *trained;
     std::printf("bench_track: dense model trained on faces68 (+ mirrors) in %.1f s\n", ms_since(t0) / 1000);
   }
-  auto asm_source = tracker::asm_landmark_source(model);
+  auto asm_source = tracker::asm_landmark_source(model, search);
   auto dlib_source = tracker::dlib_landmark_source();
   if (!asm_source) return fail(asm_source.error());
   if (!dlib_source) return fail(dlib_source.error());
@@ -194,7 +215,7 @@ int main(int argc, char** argv) {
   if (!t2) return fail(t2.error());
   dense.tracker.emplace(std::move(t1).value());
   embedded.tracker.emplace(std::move(t2).value());
-  if (model.parent_path() == fs::temp_directory_path()) fs::remove(model);
+  if (trained_here) fs::remove(model);   // only the model this run trained
 
   bench::DlibDetector detector;
   auto predictor = bench::DlibShapePredictor::load("/usr/share/dlib/shape_predictor_68_face_landmarks.dat");
@@ -225,8 +246,11 @@ int main(int argc, char** argv) {
       dlib_jitter.add({});
     } else {
       t0 = std::chrono::steady_clock::now();
-      dlib_jitter.add(predictor->predict(f.image, boxes.front()));
+      const Eigen::MatrixX2d dlib68 = predictor->predict(f.image, boxes.front());
       predict_ms.push_back(ms_since(t0));
+      dlib_jitter.add(dlib68);
+      compare_to_dlib(dense, dlib68);
+      compare_to_dlib(embedded, dlib68);
       ++dlib_found;
     }
     if (++n % 500 == 0) std::fprintf(stderr, "bench_track: %lld frames\n", n);

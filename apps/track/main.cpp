@@ -102,6 +102,11 @@ int main(int argc, char** argv) {
   app.add_option("--weight", weights, "A runtime morph weight carried in every FaceFrame (caricature), NAME=VALUE; repeatable");
   app.add_option("--max-frames", max_frames, "Stop after this many frames (0: the whole source)");
   app.add_flag("--quiet", quiet, "Only the summary");
+  asm_core::SearchOptions search = tracker::live_search_options();
+  app.add_option("--search-stride", search.search_stride, "With --model: search every k-th landmark (plus the 68), the shape model places the rest")
+      ->check(CLI::Range(1, 1000))->capture_default_str();
+  app.add_option("--search-iterations", search.max_iterations, "With --model: search iterations per pyramid level")
+      ->check(CLI::Range(1, 100))->capture_default_str();
   CLI11_PARSE(app, argc, argv);
 
   if (!offline && (user.empty() || room.empty())) return fail(Error(ErrorKind::kInvalid, "avateer-track", "--user/--room", "both are needed to publish (or --offline)"));
@@ -137,7 +142,7 @@ int main(int argc, char** argv) {
 
   auto tmpl = apps::load_template_arg(template_arg);
   if (!tmpl) return fail(tmpl.error());
-  auto source = model.empty() ? tracker::dlib_landmark_source() : tracker::asm_landmark_source(model);
+  auto source = model.empty() ? tracker::dlib_landmark_source() : tracker::asm_landmark_source(model, search);
   if (!source) return fail(source.error());
   const std::string source_name = (*source)->name();
   auto tracker_ = tracker::FaceTracker::create(std::move(source).value(), *tmpl, topt);

@@ -198,5 +198,99 @@ TEST(AsmSearch, AWarmSearcherDoesNotAllocate) {
 #endif
 }
 
+// The ring model with profiles learned from the ring image itself (each mean = the descriptor at
+// the true point, identity covariance), and that image's pyramid and true shape (a circle of
+// radius 50 about (160, 120), level-0 pixels): a search that works lands on the circle.
+struct TrainedRing {
+  AsmModel model = ring_model();
+  Pyramid pyramid;
+  Eigen::MatrixX2d truth;
+};
+
+TrainedRing trained_ring() {
+  TrainedRing r;
+  r.pyramid = build_pyramid(ring_image(), 2).value();
+  const Similarity pose{50, 0, Eigen::Vector2d(160, 120)};
+  r.truth = pose.apply(model_shape(r.model.shape, Eigen::VectorXd::Zero(1)));
+  for (int l = 0; l < 2; ++l) {
+    ProfileLevel& pl = r.model.levels[static_cast<std::size_t>(l)];
+    Eigen::MatrixX2d dirs;
+    landmark_directions(r.model.landmarks, pl.kinds, r.truth, pose, dirs);
+    for (int i = 0; i < kN; ++i) {
+      const Eigen::Vector2d p = r.truth.row(i).transpose() * level_scale(l);
+      pl.profiles[static_cast<std::size_t>(i)].mean =
+          sample_descriptor(r.pyramid.levels[static_cast<std::size_t>(l)], pl.kinds[static_cast<std::size_t>(i)], pl, p, dirs.row(i).transpose());
+    }
+  }
+  return r;
+}
+
+TEST(AsmSearch, StrideOneIsTheClassicSearchExactly) {
+  const AsmModel model = ring_model();
+  const cv::Mat img = ring_image();
+  const FaceBox box{110, 70, 100, 100};
+  Result<FitResult> a = fit(model, img, box);
+  Result<FitResult> b = fit(model, img, box, {.search_stride = 1});
+  Result<FitResult> c = fit(model, img, box, {.search_stride = 1, .full_level0 = true});
+  ASSERT_TRUE(a && b && c);
+  EXPECT_EQ(a->shape, b->shape);
+  EXPECT_EQ(a->shape, c->shape);
+  EXPECT_EQ(a->quality, b->quality);
+  EXPECT_EQ(a->iterations, b->iterations);
+  Result<FitResult> ta = fit_from(model, img, a->shape);
+  Result<FitResult> tb = fit_from(model, img, a->shape, {.search_stride = 1});
+  ASSERT_TRUE(ta && tb);
+  EXPECT_EQ(ta->shape, tb->shape);
+}
+
+TEST(AsmSearch, ASubsetStillConvergesOnTheTruth) {
+  const TrainedRing r = trained_ring();
+  const Eigen::MatrixX2d start = r.truth.rowwise() + Eigen::RowVector2d(5, -4);
+  for (const SearchOptions& o : {SearchOptions{}, SearchOptions{.search_stride = 3}, SearchOptions{.search_stride = 3, .full_level0 = true},
+                                 SearchOptions{.search_stride = 4}}) {
+    Result<Searcher> s = Searcher::create(r.model, o);
+    ASSERT_TRUE(s) << s.error().message();
+    ASSERT_TRUE(s->fit_pyramid(r.pyramid, start, 1));
+    // Every landmark, searched or placed by the shape model, ends within a pixel RMS (from 6.4).
+    EXPECT_LT(rms_distance(s->result().shape, r.truth), 1.0) << "stride " << o.search_stride << " full_level0 " << o.full_level0;
+    EXPECT_GT(s->result().quality, 0.5);
+  }
+}
+
+TEST(AsmSearch, RefusesABadSearchStride) {
+  const AsmModel model = ring_model();
+  for (int k : {0, -1}) {
+    Result<Searcher> s = Searcher::create(model, {.search_stride = k});
+    ASSERT_FALSE(s);
+    EXPECT_NE(s.error().message().find("options.search_stride"), std::string::npos) << s.error().message();
+  }
+  // 16 landmarks, stride 16: only landmark 0 would be searched, too few for a pose.
+  Result<Searcher> s = Searcher::create(model, {.search_stride = 16});
+  ASSERT_FALSE(s);
+  EXPECT_NE(s.error().message().find("too few"), std::string::npos) << s.error().message();
+  AsmModel bad = ring_model();
+  bad.ibug68 = {0, kN};
+  EXPECT_FALSE(Searcher::create(bad, {.search_stride = 3}));
+}
+
+TEST(AsmSearch, AWarmSubsetSearcherDoesNotAllocate) {
+#ifndef AVATEER_COUNT_ALLOCATIONS
+  GTEST_SKIP() << "allocation counting needs glibc without AddressSanitizer";
+#else
+  const TrainedRing r = trained_ring();
+  const Eigen::MatrixX2d start = r.truth.rowwise() + Eigen::RowVector2d(3, 2);
+  Result<Searcher> s = Searcher::create(r.model, {.search_stride = 3, .full_level0 = true});
+  ASSERT_TRUE(s);
+  ASSERT_TRUE(s->fit_pyramid(r.pyramid, start, 1));   // warm-up
+  g_allocations = 0;
+  g_counting = true;
+  for (int k = 0; k < 5; ++k) {
+    if (!s->fit_pyramid(r.pyramid, start, 1)) break;
+  }
+  g_counting = false;
+  EXPECT_EQ(g_allocations.load(), 0) << "fit_pyramid allocated";
+#endif
+}
+
 }  // namespace
 }  // namespace avateer::asm_core

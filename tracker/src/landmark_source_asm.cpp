@@ -68,12 +68,19 @@ Result<std::vector<Eigen::MatrixX2d>> LandmarkSource::find_faces(const cv::Mat& 
   return out;
 }
 
-Result<std::unique_ptr<LandmarkSource>> asm_landmark_source(const std::filesystem::path& model) {
+asm_core::SearchOptions live_search_options() {
+  asm_core::SearchOptions o;
+  o.search_stride = 4;
+  o.max_iterations = 3;
+  return o;
+}
+
+Result<std::unique_ptr<LandmarkSource>> asm_landmark_source(const std::filesystem::path& model, const asm_core::SearchOptions& search) {
   auto m = asm_core::read_model(model);
   if (!m) return m.error();
   if (m->ibug68.size() != 68) return Error(ErrorKind::kInvalid, model.string(), "ibug68", "the model has no 68-point correspondence");
   const int n = m->shape.landmark_count();
-  auto lm = asm_core::Landmarker::create(std::move(m).value());
+  auto lm = asm_core::Landmarker::create(std::move(m).value(), {}, search);
   if (!lm) return lm.error();
   return std::unique_ptr<LandmarkSource>(
       new AsmSource(std::move(lm).value(), "avateer model " + model.filename().string() + " (" + std::to_string(n) + " landmarks)"));

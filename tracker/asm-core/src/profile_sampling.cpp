@@ -22,6 +22,29 @@ void grow(std::vector<double>& v, std::size_t n) {
   if (v.size() < n) v.resize(n);
 }
 
+// sample_bilinear (profile_pyramid.cpp) with the same arithmetic, so the same values, but inlined
+// into the sampling loops and without cv::Mat::ptr per sample.
+struct LevelView {
+  explicit LevelView(const cv::Mat& m) : data(m.ptr<float>(0)), step(m.step1()), w(m.cols), h(m.rows) {}
+  double at(double x, double y) const {
+    if (x < 0) x = 0;
+    if (y < 0) y = 0;
+    if (x > w - 1) x = w - 1;
+    if (y > h - 1) y = h - 1;
+    const int x0 = static_cast<int>(x), y0 = static_cast<int>(y);
+    const int x1 = x0 + 1 < w ? x0 + 1 : x0, y1 = y0 + 1 < h ? y0 + 1 : y0;
+    const double fx = x - x0, fy = y - y0;
+    const float* r0 = data + step * static_cast<std::size_t>(y0);
+    const float* r1 = data + step * static_cast<std::size_t>(y1);
+    const double top = r0[x0] + fx * (r0[x1] - r0[x0]);
+    const double bottom = r1[x0] + fx * (r1[x1] - r1[x0]);
+    return top + fy * (bottom - top);
+  }
+  const float* data;
+  std::size_t step;
+  int w, h;
+};
+
 }  // namespace
 
 void landmark_directions(const LandmarkInfo& landmarks, const std::vector<ProfileKind>& kinds,
@@ -88,6 +111,7 @@ void ProfileSampler::sample(const cv::Mat& img, ProfileKind kind, const ProfileL
   range_ = range;
   u_ = dir;
   const double ux = dir.x(), uy = dir.y();
+  const LevelView view(img);
   if (kind == ProfileKind::kNormal1d) {
     const int k = level.half_length, span = k + range;
     half_ = k;
@@ -97,7 +121,7 @@ void ProfileSampler::sample(const cv::Mat& img, ProfileKind kind, const ProfileL
     grow(gradient_, static_cast<std::size_t>(2 * span + 1));
     grow(descriptors_, static_cast<std::size_t>(candidate_count_ * size_));
     for (int t = -(span + 1); t <= span + 1; ++t) {
-      grey_[static_cast<std::size_t>(t + span + 1)] = sample_bilinear(img, p.x() + t * ux, p.y() + t * uy);
+      grey_[static_cast<std::size_t>(t + span + 1)] = view.at(p.x() + t * ux, p.y() + t * uy);
     }
     for (int t = -span; t <= span; ++t) {
       const std::size_t g = static_cast<std::size_t>(t + span + 1);
@@ -123,7 +147,7 @@ void ProfileSampler::sample(const cv::Mat& img, ProfileKind kind, const ProfileL
   for (int j = -outer; j <= outer; ++j) {
     for (int i = -outer; i <= outer; ++i) {
       grey_[static_cast<std::size_t>((j + outer) * gside + (i + outer))] =
-          sample_bilinear(img, p.x() + i * ux + j * vx, p.y() + i * uy + j * vy);
+          view.at(p.x() + i * ux + j * vx, p.y() + i * uy + j * vy);
     }
   }
   for (int j = -span; j <= span; ++j) {
@@ -181,11 +205,20 @@ double mahalanobis(const ProfileModel& model, const Eigen::Ref<const Eigen::Vect
                  static_cast<long>(n), static_cast<long>(model.mean.size()));
     std::abort();
   }
-  if (scratch.size() < n) scratch.resize(n);
-  Eigen::Map<Eigen::VectorXd> d(scratch.data(), n);
-  d = g - model.mean;
+  if (scratch.size() < 2 * n) scratch.resize(2 * n);
+  // d = g - mean, y = A d (column by column: contiguous, vectorisable), cost = d . y. Plain loops:
+  // for D of a few dozen, Eigen's dynamic-size dot per column cost more than the arithmetic.
+  double* d = scratch.data();
+  double* y = d + n;
+  const double* m = model.mean.data();
+  for (Eigen::Index k = 0; k < n; ++k) d[k] = g[k] - m[k], y[k] = 0;
+  const double* a = model.inv_covariance.data();
+  for (Eigen::Index j = 0; j < n; ++j, a += n) {
+    const double dj = d[j];
+    for (Eigen::Index k = 0; k < n; ++k) y[k] += a[k] * dj;
+  }
   double cost = 0;
-  for (Eigen::Index j = 0; j < n; ++j) cost += d[j] * model.inv_covariance.col(j).dot(d);
+  for (Eigen::Index k = 0; k < n; ++k) cost += d[k] * y[k];
   return cost;
 }
 

@@ -26,12 +26,23 @@ struct Searcher::State {
   Eigen::VectorXd suggested, cost_scratch;
   detail::ConformBuffers conform;
   FitResult result;
+  // The searched subset (search_stride > 1; empty: every landmark), ascending, and the conform's
+  // weights for it (the landmark weights there, 0 elsewhere) with their normal matrix.
+  std::vector<Eigen::Index> subset;
+  Eigen::VectorXd subset_weights;
+  Eigen::LLT<Eigen::MatrixXd> subset_llt;
 
-  detail::ConformInputs conform_inputs() const { return {&model->shape, &weights, &limit, &llt, uniform}; }
+  bool uses_subset(int level) const { return !subset.empty() && !(options.full_level0 && level == 0); }
+  Eigen::Index searched_count(bool sub) const { return sub ? static_cast<Eigen::Index>(subset.size()) : n; }
+  Eigen::Index searched(bool sub, Eigen::Index k) const { return sub ? subset[static_cast<std::size_t>(k)] : k; }
+  detail::ConformInputs conform_inputs(bool sub = false) const {
+    if (sub) return {&model->shape, &subset_weights, &limit, &subset_llt, false};
+    return {&model->shape, &weights, &limit, &llt, uniform};
+  }
   void xy_to_shape() {
     for (Eigen::Index i = 0; i < n; ++i) shape(i, 0) = conform.xy[2 * i], shape(i, 1) = conform.xy[2 * i + 1];
   }
-  int suggest_shape(const Pyramid& pyramid, int level);
+  int suggest_shape(const Pyramid& pyramid, int level, bool sub);
   double level0_cost(const Pyramid& pyramid);
   bool begin(const Eigen::MatrixX2d& start);   // conform the start (b from 0)
   void run_level(const Pyramid& pyramid, int level);
@@ -46,6 +57,20 @@ Error invalid_model(const std::string& field, const std::string& what) {
 }
 
 std::string num(long long v) { return std::to_string(v); }
+
+// The landmarks search_stride k searches: i % k == 0 or i in ibug68, ascending; empty when that is
+// every landmark (k = 1, or a 68-point model whose every point is in ibug68).
+std::vector<Eigen::Index> searched_subset(Eigen::Index n, int k, const std::vector<int>& ibug68) {
+  std::vector<bool> on(static_cast<std::size_t>(n), false);
+  for (Eigen::Index i = 0; i < n; i += k) on[static_cast<std::size_t>(i)] = true;
+  for (int i : ibug68) on[static_cast<std::size_t>(i)] = true;
+  std::vector<Eigen::Index> out;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    if (on[static_cast<std::size_t>(i)]) out.push_back(i);
+  }
+  if (static_cast<Eigen::Index>(out.size()) == n) out.clear();
+  return out;
+}
 
 }  // namespace
 
@@ -90,6 +115,12 @@ Result<Searcher> Searcher::create(const AsmModel& model, const SearchOptions& op
     return Error(ErrorKind::kInvalid, "Searcher::create", "options.converged_share", "expected 0..1");
   }
   if (options.conform_rounds < 1) return Error(ErrorKind::kInvalid, "Searcher::create", "options.conform_rounds", "expected >= 1");
+  if (options.search_stride < 1) {
+    return Error(ErrorKind::kInvalid, "Searcher::create", "options.search_stride", "expected >= 1, found " + num(options.search_stride));
+  }
+  for (int i : model.ibug68) {
+    if (i < 0 || i >= n) return invalid_model("ibug68", "index " + num(i) + " out of range 0.." + num(n - 1));
+  }
 
   auto st = std::make_unique<State>();
   st->model = &model;
@@ -99,6 +130,19 @@ Result<Searcher> Searcher::create(const AsmModel& model, const SearchOptions& op
   st->weights = li.weights;
   detail::prepare(sm, st->weights, st->clamp_sigmas, st->limit, st->llt, st->uniform);
   detail::resize_buffers(n, sm.mode_count(), st->conform);
+  if (options.search_stride > 1) {
+    st->subset = searched_subset(n, options.search_stride, model.ibug68);
+    st->subset_weights = Eigen::VectorXd::Zero(n);
+    for (Eigen::Index i : st->subset) st->subset_weights[i] = st->weights[i];
+    Eigen::VectorXd w2(2 * n);
+    for (Eigen::Index i = 0; i < n; ++i) w2[2 * i] = w2[2 * i + 1] = st->subset_weights[i];
+    st->subset_llt.compute(sm.eigenvectors.transpose() * w2.asDiagonal() * sm.eigenvectors);
+    if (!st->subset.empty() && (st->subset.size() < 2 || st->subset_llt.info() != Eigen::Success)) {
+      return Error(ErrorKind::kInvalid, "Searcher::create", "options.search_stride",
+                   num(options.search_stride) + " leaves " + num(static_cast<long long>(st->subset.size())) + " of " + num(n) +
+                       " landmarks: too few to determine the shape parameters");
+    }
+  }
   st->sampler.reserve(model.levels);
   st->shape.resize(n, 2);
   st->directions.resize(n, 2);
@@ -107,7 +151,7 @@ Result<Searcher> Searcher::create(const AsmModel& model, const SearchOptions& op
   for (const ProfileLevel& pl : model.levels) {
     max_d = std::max({max_d, descriptor_size(ProfileKind::kNormal1d, pl), descriptor_size(ProfileKind::kPatch2d, pl)});
   }
-  st->cost_scratch.resize(max_d);
+  st->cost_scratch.resize(2 * max_d);   // mahalanobis() needs 2D
   st->result.shape.resize(n, 2);
   st->result.b.resize(sm.mode_count());
   st->result.iterations.assign(model.levels.size(), 0);
@@ -123,13 +167,20 @@ const FitResult& Searcher::result() const { return state_->result; }
 const SearchOptions& Searcher::options() const { return state_->options; }
 const Pyramid& Searcher::pyramid() const { return state_->pyramid; }
 
-int Searcher::State::suggest_shape(const Pyramid& pyr, int level) {
+// Suggests a position for every searched landmark; the others keep their current one (weight 0 in
+// the conform when `sub`). Returns how many searched landmarks moved less than half the range.
+int Searcher::State::suggest_shape(const Pyramid& pyr, int level, bool sub) {
   const ProfileLevel& pl = model->levels[static_cast<std::size_t>(level)];
   const double scale = level_scale(level);
   const cv::Mat& img = pyr.levels[static_cast<std::size_t>(level)];
   landmark_directions(model->landmarks, pl.kinds, shape, conform.pose, directions);
+  if (sub) {
+    for (Eigen::Index i = 0; i < n; ++i) suggested[2 * i] = shape(i, 0), suggested[2 * i + 1] = shape(i, 1);
+  }
   int near = 0;
-  for (Eigen::Index i = 0; i < n; ++i) {
+  const Eigen::Index count = searched_count(sub);
+  for (Eigen::Index k = 0; k < count; ++k) {
+    const Eigen::Index i = searched(sub, k);
     const ProfileKind kind = pl.kinds[static_cast<std::size_t>(i)];
     const int range = kind == ProfileKind::kPatch2d ? pl.patch_search_half_range : pl.search_half_range;
     const Eigen::Vector2d p(shape(i, 0) * scale, shape(i, 1) * scale);
@@ -157,14 +208,17 @@ int Searcher::State::suggest_shape(const Pyramid& pyr, int level) {
 double Searcher::State::level0_cost(const Pyramid& pyr) {
   const ProfileLevel& pl = model->levels[0];
   landmark_directions(model->landmarks, pl.kinds, shape, conform.pose, directions);
+  const bool sub = uses_subset(0);
+  const Eigen::Index count = searched_count(sub);
   double sum = 0;
-  for (Eigen::Index i = 0; i < n; ++i) {
+  for (Eigen::Index k = 0; k < count; ++k) {
+    const Eigen::Index i = searched(sub, k);
     const ProfileKind kind = pl.kinds[static_cast<std::size_t>(i)];
     sampler.sample(pyr.levels[0], kind, pl, Eigen::Vector2d(shape(i, 0), shape(i, 1)),
                    Eigen::Vector2d(directions(i, 0), directions(i, 1)), 0);
     sum += mahalanobis(pl.profiles[static_cast<std::size_t>(i)], sampler.descriptor(0), cost_scratch);
   }
-  return sum / static_cast<double>(n);
+  return sum / static_cast<double>(count);
 }
 
 bool Searcher::State::begin(const Eigen::MatrixX2d& start) {
@@ -178,11 +232,12 @@ bool Searcher::State::begin(const Eigen::MatrixX2d& start) {
 }
 
 void Searcher::State::run_level(const Pyramid& pyr, int level) {
-  const detail::ConformInputs in = conform_inputs();
-  const int needed = static_cast<int>(std::ceil(options.converged_share * static_cast<double>(n)));
+  const bool sub = uses_subset(level);
+  const detail::ConformInputs in = conform_inputs(sub);
+  const int needed = static_cast<int>(std::ceil(options.converged_share * static_cast<double>(searched_count(sub))));
   bool level_converged = false;
   for (int it = 0; it < options.max_iterations; ++it) {
-    const int near = suggest_shape(pyr, level);
+    const int near = suggest_shape(pyr, level, sub);
     detail::conform(in, suggested, options.conform_rounds, conform);   // keeps the last good pose if degenerate
     xy_to_shape();
     result.iterations[static_cast<std::size_t>(level)] = it + 1;

@@ -38,6 +38,7 @@
 #include <vector>
 
 #include "avateer/asm_core/detect.h"
+#include "avateer/asm_core/search.h"
 #include "avateer/data_schema/result.h"
 
 namespace avateer::tracker {
@@ -74,8 +75,17 @@ class LandmarkSource {
 // The embedded default. Fails (kIo) naming the predictor file when it cannot be loaded.
 Result<std::unique_ptr<LandmarkSource>> dlib_landmark_source(
     const std::filesystem::path& predictor = std::filesystem::path(kDlibPredictorPath));
+// The search a live tracker runs with an avateer model (avateer-track's default): every 4th
+// landmark (plus the 68 correspondence points) searched, the shape model placing the rest, and at
+// most 3 iterations per level. On 600 frames of franck.mp4 a dense model's tracking fit took
+// 0.89x dlib's predict time in the same run (the library's full search: 3.9x), with less jitter
+// (1.23% vs 1.38% of the IOD raw) and as close to dlib's points (7.3% vs 7.5%): a dense level
+// never met the convergence test, so iterations past the first few only added noise.
+asm_core::SearchOptions live_search_options();
+
 // A trained avateer model. Fails as read_model / Landmarker::create do; (kInvalid) when the model
-// has no 68-point map.
-Result<std::unique_ptr<LandmarkSource>> asm_landmark_source(const std::filesystem::path& model);
+// has no 68-point map. `search` configures its Searcher (asm_core/search.h; e.g. search_stride).
+Result<std::unique_ptr<LandmarkSource>> asm_landmark_source(const std::filesystem::path& model,
+                                                            const asm_core::SearchOptions& search = {});
 
 }  // namespace avateer::tracker

@@ -163,7 +163,7 @@ class ProfileSampler {
 Eigen::VectorXd sample_descriptor(const cv::Mat& level_image, ProfileKind kind, const ProfileLevel& level,
                                   const Eigen::Vector2d& point, const Eigen::Vector2d& direction);
 
-// (g - mean)^T inv_covariance (g - mean). `scratch` grows to D values when shorter (never shrinks).
+// (g - mean)^T inv_covariance (g - mean). `scratch` grows to 2D values when shorter (never shrinks).
 double mahalanobis(const ProfileModel& model, const Eigen::Ref<const Eigen::VectorXd>& g, Eigen::VectorXd& scratch);
 
 // ---- The iBUG 68-point scheme (300-W order, 0-based) -------------------------------------------

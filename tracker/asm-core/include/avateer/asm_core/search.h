@@ -13,12 +13,21 @@
 //      b_k clamped to +-clamp_sigmas sqrt(lambda_k); the new shape is T(mean + P b);
 //   3. repeat until converged_share of the landmarks' best candidates lay within half the search
 //      range of their current position (Cootes' test), or max_iterations; then go to level l-1.
+// Searched subset (SearchOptions::search_stride = k > 1, for dense models). Steps 1 and 3 then see
+// only the landmarks i with i % k == 0 or i in model.ibug68 (fixed per model, evenly spread over
+// the template's vertex order); step 2 gives the others weight 0, so T and b come from the
+// searched landmarks alone (a weighted least squares with the factorised normal matrix
+// P^T W_s P of the subset) and T(mean + P b) places the rest. With full_level0 the subset is used
+// only at levels >= 1 and level 0 searches every landmark. k = 1 searches every landmark (the
+// classic search, bit for bit). The cost of a level is about proportional to the landmarks
+// searched; the shape model has only a few dozen modes, so a third of 1,386 landmarks still
+// determines b well.
 // The search runs in the face's region (profile.h): the image resampled around the start shape so
 // that the face has the model's face_radius; shapes are kept in the region's level-0 pixels, scaled
 // by 2^-l to sample, and mapped back to image pixels (x right, y down, 0-based) at the end.
 //
-// Quality. After level 0, the cost of every landmark at its final position is averaged (the fit's
-// mean cost c); quality = min(1, levels[0].train_cost_mean / c), in (0, 1]: 1 means the image
+// Quality. After level 0, the cost of every landmark (every searched one, with a subset at level 0)
+// at its final position is averaged (the fit's mean cost c); quality = min(1, levels[0].train_cost_mean / c), in (0, 1]: 1 means the image
 // around the landmarks looks as typical as the training images did at their true landmarks
 // (in-sample, so held-out faces score lower even when well fitted: see the tests for typical
 // values). 0 when the model does not record train_cost_mean.
@@ -37,7 +46,8 @@
 // buffers (the test counts them too).
 //
 // Failure: create() fails (kInvalid, field named) when the model's parts disagree in size (N, D,
-// levels) or a level has no profiles; fit() fails (kInvalid) on an empty or unsupported image, a
+// levels) or a level has no profiles, or an option is out of range (search_stride < 1, a subset
+// too small to determine the pose and b: its normal matrix not positive definite); fit() fails (kInvalid) on an empty or unsupported image, a
 // box of non-positive size, or a start shape of the wrong size or non-finite. A search that hits
 // max_iterations is not a failure (converged = false).
 // Thread safety: a Searcher is one thread's; the free functions are independent.
@@ -69,6 +79,11 @@ struct SearchOptions {
   // default: it did not help on faces68 (11.3% vs 11.1% NME, within noise) and costs a region
   // and a pyramid per level.
   bool refit_region = false;
+  // >= 1: search every k-th landmark plus those of model.ibug68, and let the shape model place the
+  // rest (see the header comment); 1 = every landmark. For dense models (1,386 landmarks).
+  int search_stride = 1;
+  // With search_stride > 1: search every landmark at level 0 (the subset only at coarser levels).
+  bool full_level0 = false;
 };
 
 struct FitResult {
