@@ -1,5 +1,6 @@
 // Expression weights by bounded least squares on the linearised projection (expression_weights.h):
 // Gauss-Newton outside, an exact active-set solve of the bounded K x K quadratic inside. Eigen only.
+#include "avateer/blendshapes/vertex_selection.h"
 #include "avateer/blendshapes/expression_weights.h"
 
 #include <Eigen/Cholesky>
@@ -119,27 +120,9 @@ BoxQpSolution solve_box_qp(const Eigen::MatrixXd& a, const Eigen::VectorXd& g, d
 // ---------------------------------------------------------------------------------------------
 // The chosen landmarks, or the error naming the option that is wrong.
 Result<std::vector<int>> chosen_vertices(int n, const ExpressionOptions& o) {
-  if (!o.visible.empty() && static_cast<int>(o.visible.size()) != n) {
-    return invalid("options.visible", "expected empty or " + std::to_string(n) + " entries, found " + std::to_string(o.visible.size()));
-  }
-  std::vector<int> out;
-  if (o.vertices.empty()) {
-    out.reserve(static_cast<std::size_t>(n));
-    for (int i = 0; i < n; ++i) {
-      if (o.visible.empty() || o.visible[static_cast<std::size_t>(i)]) out.push_back(i);
-    }
-  } else {
-    std::vector<bool> seen(static_cast<std::size_t>(n), false);
-    for (std::size_t k = 0; k < o.vertices.size(); ++k) {
-      const int v = o.vertices[k];
-      const std::string field = "options.vertices[" + std::to_string(k) + "]";
-      if (v < 0 || v >= n) return invalid(field, "vertex " + std::to_string(v) + " out of range 0.." + std::to_string(n - 1));
-      if (seen[static_cast<std::size_t>(v)]) return invalid(field, "vertex " + std::to_string(v) + " listed twice");
-      seen[static_cast<std::size_t>(v)] = true;
-      if (o.visible.empty() || o.visible[static_cast<std::size_t>(v)]) out.push_back(v);
-    }
-  }
-  if (out.empty()) return invalid(!o.vertices.empty() ? "options.vertices" : "options.visible", "no landmark chosen");
+  auto out = select_vertices(n, o.vertices, o.visible, kSource);
+  if (!out) return out;
+  if (out->empty()) return invalid(!o.vertices.empty() ? "options.vertices" : "options.visible", "no landmark chosen");
   return out;
 }
 

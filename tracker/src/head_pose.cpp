@@ -11,6 +11,7 @@
 #include <utility>
 
 #include "avateer/blendshapes/projection.h"
+#include "avateer/blendshapes/vertex_selection.h"
 // OpenCV's Eigen bridge needs Eigen first.
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
@@ -32,26 +33,8 @@ bool finite_pose(const schema::Pose& p) {
 
 // The indices of the landmarks to use, or the error naming the option that is wrong.
 Result<std::vector<int>> chosen_vertices(int n, const HeadPoseOptions& o) {
-  if (!o.visible.empty() && static_cast<int>(o.visible.size()) != n) {
-    return invalid("options.visible", "expected empty or " + std::to_string(n) + " entries, found " + std::to_string(o.visible.size()));
-  }
-  std::vector<int> out;
-  if (o.vertices.empty()) {
-    out.reserve(static_cast<std::size_t>(n));
-    for (int i = 0; i < n; ++i) {
-      if (o.visible.empty() || o.visible[static_cast<std::size_t>(i)]) out.push_back(i);
-    }
-    return out;
-  }
-  std::vector<bool> seen(static_cast<std::size_t>(n), false);
-  for (std::size_t k = 0; k < o.vertices.size(); ++k) {
-    const int v = o.vertices[k];
-    const std::string field = "options.vertices[" + std::to_string(k) + "]";
-    if (v < 0 || v >= n) return invalid(field, "vertex " + std::to_string(v) + " out of range 0.." + std::to_string(n - 1));
-    if (seen[static_cast<std::size_t>(v)]) return invalid(field, "vertex " + std::to_string(v) + " listed twice");
-    seen[static_cast<std::size_t>(v)] = true;
-    if (o.visible.empty() || o.visible[static_cast<std::size_t>(v)]) out.push_back(v);
-  }
+  auto out = face::select_vertices(n, o.vertices, o.visible, kSource);
+  if (!out) return out;
   return out;
 }
 
