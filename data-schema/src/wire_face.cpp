@@ -35,6 +35,10 @@ Status check_face(const FaceFrame& f, const std::string& source) {
   if (f.fit_quality && (!std::isfinite(*f.fit_quality) || *f.fit_quality < 0 || *f.fit_quality > 1)) {
     return wire_invalid(source, "fit_quality", "expected 0..1");
   }
+  if (f.landmarks.rows() == 0) {   // a frame without a face (wire.h)
+    if (f.head_pose || !f.weights.empty()) return wire_invalid(source, "landmarks", "a frame without landmarks (no face) carries no head pose or weights");
+    if (f.fit_quality && *f.fit_quality != 0.0f) return wire_invalid(source, "fit_quality", "a frame without landmarks (no face) must have fit quality 0");
+  }
   return Ok{};
 }
 
@@ -44,26 +48,6 @@ std::vector<std::uint8_t> pack_bits(const std::vector<bool>& v) {
     if (v[i]) out[i / 8] |= static_cast<std::uint8_t>(1u << (i % 8));
   }
   return out;
-}
-
-// A frame without a face (wire.h): no landmarks table, no pose, no weights, fit_quality 0.
-Result<std::vector<std::uint8_t>> encode_faceless(const FaceFrame& f) {
-  if (f.head_pose || !f.weights.empty()) return wire_invalid("", "landmarks", "a frame without landmarks (no face) carries no head pose or weights");
-  if (f.fit_quality && *f.fit_quality != 0.0f) return wire_invalid("", "fit_quality", "a frame without landmarks (no face) must have fit quality 0");
-  flatbuffers::FlatBufferBuilder fbb(128);
-  const auto user = fbb.CreateString(f.user);
-  const auto tid = fbb.CreateString(f.template_id);
-  wire::FaceFrameBuilder b(fbb);
-  b.add_schema_version(kWireVersion);
-  b.add_user(user);
-  b.add_sequence(f.sequence);
-  b.add_capture_time_ns(f.capture_time_ns);
-  b.add_image_width(static_cast<std::uint32_t>(f.image_width));
-  b.add_image_height(static_cast<std::uint32_t>(f.image_height));
-  b.add_template_id(tid);
-  b.add_fit_quality(0.0f);
-  fbb.Finish(b.Finish(), wire::FaceFrameIdentifier());
-  return release(fbb);
 }
 
 }  // namespace
@@ -77,33 +61,40 @@ bool FaceFrame::operator==(const FaceFrame& o) const {
 
 Result<std::vector<std::uint8_t>> encode_face_frame(const FaceFrame& f, const FaceEncodeOptions& options) {
   if (Status s = check_face(f, ""); !s) return s.error();
-  if (f.landmarks.rows() == 0) return encode_faceless(f);
-  auto packed = pack_landmarks(f.landmarks, options.max_rms_px);
-  if (!packed) return packed.error();
-  flatbuffers::FlatBufferBuilder fbb(256 + packed->data.size());
+  // A frame without a face has no landmarks table (wire.md); every other field is as usual.
+  std::optional<PackedLandmarks> packed;
+  if (f.landmarks.rows() > 0) {
+    auto p = pack_landmarks(f.landmarks, options.max_rms_px);
+    if (!p) return p.error();
+    packed = std::move(p).value();
+  }
+  flatbuffers::FlatBufferBuilder fbb(256 + (packed ? packed->data.size() : 0));
   const auto user = fbb.CreateString(f.user);
   const auto tid = fbb.CreateString(f.template_id);
-  const auto data = fbb.CreateVector(packed->data);
-  flatbuffers::Offset<flatbuffers::Vector<std::uint8_t>> vis;
-  bool all_visible = true;
-  for (bool b : f.visible) all_visible = all_visible && b;
-  if (!all_visible) vis = fbb.CreateVector(pack_bits(f.visible));
-  wire::PackedLandmarksBuilder lb(fbb);
-  lb.add_count(packed->count);
-  lb.add_origin_x(packed->origin_x);
-  lb.add_origin_y(packed->origin_y);
-  lb.add_extent_x(packed->extent_x);
-  lb.add_extent_y(packed->extent_y);
-  lb.add_bits_x(packed->bits_x);
-  lb.add_bits_y(packed->bits_y);
-  if (packed->coding != LandmarkCoding::kFixed) {
-    lb.add_coding(static_cast<std::uint8_t>(packed->coding));
-    lb.add_rice_k_x(packed->rice_k_x);
-    lb.add_rice_k_y(packed->rice_k_y);
+  flatbuffers::Offset<wire::PackedLandmarks> landmarks;
+  if (packed) {
+    const auto data = fbb.CreateVector(packed->data);
+    flatbuffers::Offset<flatbuffers::Vector<std::uint8_t>> vis;
+    bool all_visible = true;
+    for (bool b : f.visible) all_visible = all_visible && b;
+    if (!all_visible) vis = fbb.CreateVector(pack_bits(f.visible));
+    wire::PackedLandmarksBuilder lb(fbb);
+    lb.add_count(packed->count);
+    lb.add_origin_x(packed->origin_x);
+    lb.add_origin_y(packed->origin_y);
+    lb.add_extent_x(packed->extent_x);
+    lb.add_extent_y(packed->extent_y);
+    lb.add_bits_x(packed->bits_x);
+    lb.add_bits_y(packed->bits_y);
+    if (packed->coding != LandmarkCoding::kFixed) {
+      lb.add_coding(static_cast<std::uint8_t>(packed->coding));
+      lb.add_rice_k_x(packed->rice_k_x);
+      lb.add_rice_k_y(packed->rice_k_y);
+    }
+    lb.add_data(data);
+    if (!all_visible) lb.add_visible(vis);
+    landmarks = lb.Finish();
   }
-  lb.add_data(data);
-  if (!all_visible) lb.add_visible(vis);
-  const auto landmarks = lb.Finish();
   flatbuffers::Offset<flatbuffers::Vector<flatbuffers::Offset<wire::Weight>>> weights;
   if (!f.weights.empty()) {
     std::vector<flatbuffers::Offset<wire::Weight>> ws;
@@ -111,14 +102,14 @@ Result<std::vector<std::uint8_t>> encode_face_frame(const FaceFrame& f, const Fa
     weights = fbb.CreateVector(ws);
   }
   wire::FaceFrameBuilder b(fbb);
-  b.add_schema_version(packed->coding == LandmarkCoding::kFixed ? kWireVersion : kFaceFrameCodedVersion);
+  b.add_schema_version(!packed || packed->coding == LandmarkCoding::kFixed ? kWireVersion : kFaceFrameCodedVersion);
   b.add_user(user);
   b.add_sequence(f.sequence);
   b.add_capture_time_ns(f.capture_time_ns);
   b.add_image_width(static_cast<std::uint32_t>(f.image_width));
   b.add_image_height(static_cast<std::uint32_t>(f.image_height));
   b.add_template_id(tid);
-  b.add_landmarks(landmarks);
+  if (packed) b.add_landmarks(landmarks);
   wire::HeadPose pose;
   if (f.head_pose) {
     const auto& q = f.head_pose->rotation;
@@ -127,7 +118,7 @@ Result<std::vector<std::uint8_t>> encode_face_frame(const FaceFrame& f, const Fa
     b.add_head_pose(&pose);
   }
   if (!f.weights.empty()) b.add_weights(weights);
-  if (f.fit_quality) b.add_fit_quality(*f.fit_quality);
+  if (f.fit_quality || !packed) b.add_fit_quality(f.fit_quality.value_or(0.0f));
   fbb.Finish(b.Finish(), wire::FaceFrameIdentifier());
   return release(fbb);
 }
@@ -148,24 +139,6 @@ Result<FaceFrame> decode_face_frame(std::span<const std::uint8_t> input, const s
     return wire_invalid(source, "landmarks.coding", "a delta-Rice coding needs schema_version 2, found " + std::to_string(version));
   }
   FaceFrame f;
-  if (!m->landmarks()) {
-    // A frame in which the capturer found no face: nothing but the header and fit_quality 0.
-    if (m->head_pose() || m->weights()) return wire_invalid(source, "landmarks", "missing, but the frame has a head pose or weights");
-    if (m->fit_quality() && *m->fit_quality() != 0.0f) return wire_invalid(source, "fit_quality", "a frame without landmarks (no face) must have fit quality 0");
-    if (m->image_width() > static_cast<std::uint32_t>(kMaxImageSide) || m->image_height() > static_cast<std::uint32_t>(kMaxImageSide)) {
-      return wire_invalid(source, "image_width/image_height", "beyond 1048576");
-    }
-    f.user = m->user()->str();
-    f.sequence = m->sequence();
-    f.capture_time_ns = m->capture_time_ns();
-    f.image_width = static_cast<int>(m->image_width());
-    f.image_height = static_cast<int>(m->image_height());
-    f.template_id = m->template_id()->str();
-    f.landmarks.resize(0, 2);
-    f.fit_quality = 0.0f;
-    if (Status s = check_face(f, source); !s) return s.error();
-    return f;
-  }
   f.user = m->user()->str();
   f.sequence = m->sequence();
   f.capture_time_ns = m->capture_time_ns();
@@ -175,28 +148,31 @@ Result<FaceFrame> decode_face_frame(std::span<const std::uint8_t> input, const s
   f.image_width = static_cast<int>(m->image_width());
   f.image_height = static_cast<int>(m->image_height());
   f.template_id = m->template_id()->str();
-  const wire::PackedLandmarks* pl = m->landmarks();
-  PackedLandmarks p;
-  p.count = pl->count();
-  p.origin_x = pl->origin_x();
-  p.origin_y = pl->origin_y();
-  p.extent_x = pl->extent_x();
-  p.extent_y = pl->extent_y();
-  p.bits_x = pl->bits_x();
-  p.bits_y = pl->bits_y();
-  p.coding = static_cast<LandmarkCoding>(pl->coding());  // unpack_landmarks() refuses unknown codings
-  p.rice_k_x = pl->rice_k_x();
-  p.rice_k_y = pl->rice_k_y();
-  if (pl->data()) p.data.assign(pl->data()->begin(), pl->data()->end());
-  auto points = unpack_landmarks(p);
-  if (!points) return points.error().with_source(source);
-  f.landmarks = std::move(points).value();
-  if (const auto* vis = pl->visible()) {
-    if (vis->size() != (p.count + 7) / 8) {
-      return wire_invalid(source, "landmarks.visible", "expected " + std::to_string((p.count + 7) / 8) + " bytes, found " + std::to_string(vis->size()));
+  if (const wire::PackedLandmarks* pl = m->landmarks()) {
+    PackedLandmarks p;
+    p.count = pl->count();
+    p.origin_x = pl->origin_x();
+    p.origin_y = pl->origin_y();
+    p.extent_x = pl->extent_x();
+    p.extent_y = pl->extent_y();
+    p.bits_x = pl->bits_x();
+    p.bits_y = pl->bits_y();
+    p.coding = static_cast<LandmarkCoding>(pl->coding());  // unpack_landmarks() refuses unknown codings
+    p.rice_k_x = pl->rice_k_x();
+    p.rice_k_y = pl->rice_k_y();
+    if (pl->data()) p.data.assign(pl->data()->begin(), pl->data()->end());
+    auto points = unpack_landmarks(p);
+    if (!points) return points.error().with_source(source);
+    f.landmarks = std::move(points).value();
+    if (const auto* vis = pl->visible()) {
+      if (vis->size() != (p.count + 7) / 8) {
+        return wire_invalid(source, "landmarks.visible", "expected " + std::to_string((p.count + 7) / 8) + " bytes, found " + std::to_string(vis->size()));
+      }
+      f.visible.resize(p.count);
+      for (std::uint32_t i = 0; i < p.count; ++i) f.visible[i] = (vis->Get(i / 8) >> (i % 8)) & 1u;
     }
-    f.visible.resize(p.count);
-    for (std::uint32_t i = 0; i < p.count; ++i) f.visible[i] = (vis->Get(i / 8) >> (i % 8)) & 1u;
+  } else {   // a frame without a face (wire.md): check_face below holds it to its rule
+    f.landmarks.resize(0, 2);
   }
   if (const wire::HeadPose* hp = m->head_pose()) {
     HeadPose pose;
@@ -213,6 +189,7 @@ Result<FaceFrame> decode_face_frame(std::span<const std::uint8_t> input, const s
     }
   }
   if (m->fit_quality()) f.fit_quality = *m->fit_quality();
+  else if (!m->landmarks()) f.fit_quality = 0.0f;   // no face: quality 0, absent or not
   if (Status s = check_face(f, source); !s) return s.error();
   return f;
 }

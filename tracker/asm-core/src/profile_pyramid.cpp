@@ -4,6 +4,7 @@
 #include <string>
 
 #include "avateer/asm_core/profile.h"
+#include "bilinear.h"
 
 namespace avateer::asm_core {
 
@@ -50,19 +51,7 @@ Result<Pyramid> build_pyramid(const cv::Mat& image, int level_count) {
 }
 
 double sample_bilinear(const cv::Mat& m, double x, double y) {
-  const int w = m.cols, h = m.rows;
-  if (x < 0) x = 0;
-  if (y < 0) y = 0;
-  if (x > w - 1) x = w - 1;
-  if (y > h - 1) y = h - 1;
-  const int x0 = static_cast<int>(x), y0 = static_cast<int>(y);
-  const int x1 = x0 + 1 < w ? x0 + 1 : x0, y1 = y0 + 1 < h ? y0 + 1 : y0;
-  const double fx = x - x0, fy = y - y0;
-  const float* r0 = m.ptr<float>(y0);
-  const float* r1 = m.ptr<float>(y1);
-  const double top = r0[x0] + fx * (r0[x1] - r0[x0]);
-  const double bottom = r1[x0] + fx * (r1[x1] - r1[x0]);
-  return top + fy * (bottom - top);
+  return detail::bilinear_at(m.ptr<float>(0), m.step1(), m.cols, m.rows, x, y);
 }
 
 }  // namespace avateer::asm_core

@@ -6,6 +6,7 @@
 #include <cstdlib>
 
 #include "avateer/asm_core/profile.h"
+#include "bilinear.h"
 
 namespace avateer::asm_core {
 namespace {
@@ -22,24 +23,11 @@ void grow(std::vector<double>& v, std::size_t n) {
   if (v.size() < n) v.resize(n);
 }
 
-// sample_bilinear (profile_pyramid.cpp) with the same arithmetic, so the same values, but inlined
-// into the sampling loops and without cv::Mat::ptr per sample.
+// sample_bilinear's arithmetic (bilinear.h), inlined into the sampling loops and without
+// cv::Mat::ptr per sample.
 struct LevelView {
   explicit LevelView(const cv::Mat& m) : data(m.ptr<float>(0)), step(m.step1()), w(m.cols), h(m.rows) {}
-  double at(double x, double y) const {
-    if (x < 0) x = 0;
-    if (y < 0) y = 0;
-    if (x > w - 1) x = w - 1;
-    if (y > h - 1) y = h - 1;
-    const int x0 = static_cast<int>(x), y0 = static_cast<int>(y);
-    const int x1 = x0 + 1 < w ? x0 + 1 : x0, y1 = y0 + 1 < h ? y0 + 1 : y0;
-    const double fx = x - x0, fy = y - y0;
-    const float* r0 = data + step * static_cast<std::size_t>(y0);
-    const float* r1 = data + step * static_cast<std::size_t>(y1);
-    const double top = r0[x0] + fx * (r0[x1] - r0[x0]);
-    const double bottom = r1[x0] + fx * (r1[x1] - r1[x0]);
-    return top + fy * (bottom - top);
-  }
+  double at(double x, double y) const { return detail::bilinear_at(data, step, w, h, x, y); }
   const float* data;
   std::size_t step;
   int w, h;
