@@ -7,9 +7,11 @@ avateer_module(render
     src/program.cpp
     src/device.cpp
     src/device_draw.cpp
+    src/device_skinning.cpp
     src/null_backend.cpp
     src/gl_backend.cpp
     src/gl_program.cpp
+    src/gl_skinning.cpp
     src/egl_context.cpp
     src/glfw_context.cpp
   PUBLIC_DEPS avateer::data_schema Eigen3::Eigen opencv_core

@@ -9,6 +9,7 @@
 #include <memory>
 #include <opencv2/core/mat.hpp>
 #include <string>
+#include <vector>
 
 #include "avateer/data_schema/result.h"
 #include "avateer/render/device.h"
@@ -21,9 +22,12 @@ struct ProgramInfo {
   bool uses_uvs = false;
   bool uses_colors = false;
   bool uses_texture = false;
+  bool uses_joints = false;   // a_joints
+  bool uses_weights = false;  // a_weights
+  bool uses_bones = false;    // the Bones uniform block
 };
 
-enum class VertexAttribute { kPosition = 0, kNormal = 1, kUv = 2, kColor = 3 };
+enum class VertexAttribute { kPosition = 0, kNormal = 1, kUv = 2, kColor = 3, kJoints = 4, kWeights = 5 };
 
 // A checked draw: slots resolved, the viewport resolved to pixels inside the framebuffer (y from
 // the top, as in the public API), the element range to draw.
@@ -47,7 +51,8 @@ class BackendImpl {
   virtual Status resize(int width, int height) = 0;
 
   virtual Status create_mesh(std::uint32_t slot, const MeshData& data) = 0;
-  // `floats` holds rows x components floats, row-major (the Eigen types of mesh.h).
+  // `floats` holds rows x components floats, row-major (the Eigen types of mesh.h); `which` is
+  // kPosition, kNormal or kColor.
   virtual Status update_attribute(std::uint32_t slot, VertexAttribute which, const float* floats,
                                   std::size_t count) = 0;
   virtual void destroy_mesh(std::uint32_t slot) = 0;
@@ -64,6 +69,9 @@ class BackendImpl {
   virtual Status clear(const ClearParams& params) = 0;
   virtual Status draw(const DrawCommand& command, const MeshInfo& mesh) = 0;
   virtual Result<cv::Mat> read_pixels(PixelFormat format) = 0;
+  // The mesh has a skin; `bones` holds 1 to kMaxBones finite matrices, more than mesh.max_joint.
+  virtual Result<VertexPositions> skin_positions(std::uint32_t mesh_slot, const MeshInfo& mesh,
+                                                 const std::vector<Eigen::Matrix4f>& bones) = 0;
 
   virtual Status swap_buffers() = 0;
   virtual void poll_events(double wait_seconds) = 0;  // <= 0: handle pending events, do not wait

@@ -33,6 +33,7 @@ const char* to_string(CallKind k) {
     case CallKind::kReadPixels: return "read_pixels";
     case CallKind::kSwapBuffers: return "swap_buffers";
     case CallKind::kResize: return "resize";
+    case CallKind::kSkinPositions: return "skin_positions";
   }
   return "unknown";
 }
@@ -188,6 +189,8 @@ Result<MeshHandle> Device::create_mesh(const MeshData& data) {
   record.info.has_normals = data.normals.rows() > 0;
   record.info.has_uvs = data.uvs.rows() > 0;
   record.info.has_colors = data.colors.rows() > 0;
+  record.info.has_skin = data.joints.rows() > 0;
+  if (record.info.has_skin) record.info.max_joint = data.joints.maxCoeff();
   const MeshHandle h = st.meshes.allocate(record);
   if (Status s = st.backend->create_mesh(h.id - 1, data); !s) {
     st.meshes.release(h);

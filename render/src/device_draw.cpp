@@ -93,6 +93,18 @@ Status Device::draw(MeshHandle mesh, ProgramHandle program, const DrawParams& pa
     return Error(ErrorKind::kInvalid, kSource, "params.texture",
                  "program '" + p.name + "' samples u_texture but no texture was given");
   }
+  const bool reads_skin = p.info.uses_joints || p.info.uses_weights;
+  if (reads_skin && !m.has_skin) {
+    return Error(ErrorKind::kInvalid, kSource, "mesh.joints",
+                 "program '" + p.name + "' reads a_joints and a_weights but mesh " + render::to_string(mesh) +
+                     " has no joints and weights");
+  }
+  if (p.info.uses_bones) {
+    const std::size_t required = p.info.uses_joints ? std::size_t{m.max_joint} + 1 : 1;
+    if (Status s = check_bones(params.bones, required, mesh, kSource, "params.bones"); !s) {
+      return Error(ErrorKind::kInvalid, kSource, s.error().field(), "program '" + p.name + "': " + s.error().what());
+    }
+  }
   if (!(params.point_size >= kMinPointSize && params.point_size <= kMaxPointSize)) {
     return Error(ErrorKind::kInvalid, kSource, "params.point_size",
                  "expected [1, 64] pixels, found " + std::to_string(params.point_size));
@@ -124,6 +136,7 @@ Status Device::draw(MeshHandle mesh, ProgramHandle program, const DrawParams& pa
     c.size = {cmd.viewport.width, cmd.viewport.height};
     c.program = program;
     c.draw = params;
+    c.bones = params.bones.size();
     st.record(c);
   }
   return Ok{};

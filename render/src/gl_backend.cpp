@@ -9,13 +9,16 @@
 #include "gl.h"
 #include "gl_context.h"
 #include "gl_program.h"
+#include "gl_skinning.h"
 
 namespace avateer::render::detail {
 namespace {
 
 constexpr const char* kSource = "render::Device";
-constexpr int kAttributeCount = 4;
-constexpr std::array<int, kAttributeCount> kComponents = {3, 3, 2, 4};  // position, normal, uv, color
+constexpr int kAttributeCount = 6;
+// position, normal, uv, color, joints, weights (joints are unsigned shorts, the others floats)
+constexpr std::array<int, kAttributeCount> kComponents = {3, 3, 2, 4, 4, 4};
+constexpr int kJoints = static_cast<int>(VertexAttribute::kJoints);
 
 struct GlMesh {
   GLuint vao = 0;
@@ -82,6 +85,7 @@ class GlBackend final : public BackendImpl {
     for (std::size_t i = 0; i < meshes_.size(); ++i) destroy_mesh(static_cast<std::uint32_t>(i));
     for (std::size_t i = 0; i < textures_.size(); ++i) destroy_texture(static_cast<std::uint32_t>(i));
     for (std::size_t i = 0; i < programs_.size(); ++i) destroy_program(static_cast<std::uint32_t>(i));
+    skinning_.release();
   }
 
   std::string description() const override { return description_; }
@@ -99,19 +103,26 @@ class GlBackend final : public BackendImpl {
     m.mode = gl_mode(data.primitive);
     glGenVertexArrays(1, &m.vao);
     glBindVertexArray(m.vao);
-    const std::array<const float*, kAttributeCount> sources = {
+    const bool skin = data.joints.rows() > 0;
+    const std::array<const void*, kAttributeCount> sources = {
         data.positions.data(), data.normals.rows() ? data.normals.data() : nullptr,
-        data.uvs.rows() ? data.uvs.data() : nullptr, data.colors.rows() ? data.colors.data() : nullptr};
+        data.uvs.rows() ? data.uvs.data() : nullptr, data.colors.rows() ? data.colors.data() : nullptr,
+        skin ? data.joints.data() : nullptr, skin ? data.weights.data() : nullptr};
     for (int a = 0; a < kAttributeCount; ++a) {
       if (!sources[a]) {
         glDisableVertexAttribArray(a);
         continue;
       }
+      const std::size_t scalar = a == kJoints ? sizeof(std::uint16_t) : sizeof(float);
       glGenBuffers(1, &m.vbo[a]);
       glBindBuffer(GL_ARRAY_BUFFER, m.vbo[a]);
-      const auto bytes = static_cast<GLsizeiptr>(sizeof(float) * kComponents[a] * m.vertices);
-      glBufferData(GL_ARRAY_BUFFER, bytes, sources[a], GL_DYNAMIC_DRAW);
-      glVertexAttribPointer(a, kComponents[a], GL_FLOAT, GL_FALSE, 0, nullptr);
+      const auto bytes = static_cast<GLsizeiptr>(scalar * kComponents[a] * static_cast<std::size_t>(m.vertices));
+      glBufferData(GL_ARRAY_BUFFER, bytes, sources[a], a == kJoints ? GL_STATIC_DRAW : GL_DYNAMIC_DRAW);
+      if (a == kJoints) {
+        glVertexAttribIPointer(a, kComponents[a], GL_UNSIGNED_SHORT, 0, nullptr);  // integers in the shader
+      } else {
+        glVertexAttribPointer(a, kComponents[a], GL_FLOAT, GL_FALSE, 0, nullptr);
+      }
       glEnableVertexAttribArray(a);
     }
     if (m.indices > 0) {
@@ -210,6 +221,7 @@ class GlBackend final : public BackendImpl {
     if (Status s = context_->make_current(); !s) return s;
     glBindFramebuffer(GL_FRAMEBUFFER, context_->framebuffer());
     glDisable(GL_SCISSOR_TEST);
+    glDisable(GL_RASTERIZER_DISCARD);  // it would discard the clear too
     GLbitfield mask = 0;
     if (params.clear_color) {
       glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
@@ -237,6 +249,7 @@ class GlBackend final : public BackendImpl {
     glViewport(cmd.viewport.x, fb.height - cmd.viewport.y - cmd.viewport.height, cmd.viewport.width,
                cmd.viewport.height);
     glDisable(GL_SCISSOR_TEST);
+    glDisable(GL_RASTERIZER_DISCARD);  // skin_positions() turns it on and off again
     glDisable(GL_DITHER);
     glDisable(GL_FRAMEBUFFER_SRGB);
     glDisable(GL_STENCIL_TEST);
@@ -278,6 +291,7 @@ class GlBackend final : public BackendImpl {
     if (prog.u_color >= 0) glUniform4fv(prog.u_color, 1, p.color.data());
     glActiveTexture(GL_TEXTURE0);
     glBindTexture(GL_TEXTURE_2D, cmd.has_texture ? textures_[cmd.texture_slot].texture : 0);
+    if (prog.info.uses_bones) skinning_.bind_bones(p.bones);
 
     glBindVertexArray(m.vao);
     // The generic value a_color reads when the mesh has no colours (not part of the vertex array).
@@ -314,6 +328,15 @@ class GlBackend final : public BackendImpl {
     return image;
   }
 
+  Result<VertexPositions> skin_positions(std::uint32_t mesh_slot, const MeshInfo&,
+                                         const std::vector<Eigen::Matrix4f>& bones) override {
+    if (Status s = context_->make_current(); !s) return s.error();
+    const GlMesh& m = meshes_[mesh_slot];
+    auto positions = skinning_.skin_positions(m.vao, m.vertices, bones);
+    if (Status s = gl_status("skin_positions"); !s) return s.error();
+    return positions;
+  }
+
   Status swap_buffers() override { return context_->swap_buffers(); }
   void poll_events(double wait_seconds) override { context_->poll_events(wait_seconds); }
   bool should_close() const override { return context_->should_close(); }
@@ -325,6 +348,7 @@ class GlBackend final : public BackendImpl {
   std::vector<GlMesh> meshes_;
   std::vector<GlTexture> textures_;
   std::vector<GlProgram> programs_;
+  GlSkinning skinning_;
   GLint max_texture_size_ = 0;
   std::string description_;
 };

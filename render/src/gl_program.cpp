@@ -41,9 +41,26 @@ Result<GLuint> compile(GLenum stage, const std::string& text, const std::string&
   return shader;
 }
 
+// a_joints must be an integer vector (uvec4 or ivec4).
+Status check_joints_type(GLuint program, const std::string& label) {
+  GLint count = 0;
+  glGetProgramiv(program, GL_ACTIVE_ATTRIBUTES, &count);
+  for (GLint i = 0; i < count; ++i) {
+    char name[64] = {};
+    GLint size = 0;
+    GLenum type = 0;
+    glGetActiveAttrib(program, static_cast<GLuint>(i), sizeof name, nullptr, &size, &type, name);
+    if (std::string(name) != "a_joints") continue;
+    if (type == GL_UNSIGNED_INT_VEC4 || type == GL_INT_VEC4) return Ok{};
+    return Error(ErrorKind::kInvalid, label, "a_joints",
+                 "expected `in uvec4 a_joints` (or ivec4: the joints are integers), found GL type " + std::to_string(type));
+  }
+  return Ok{};
+}
+
 }  // namespace
 
-Result<GlProgram> compile_gl_program(const ProgramSource& source) {
+Result<GlProgram> compile_gl_program(const ProgramSource& source, const char* feedback_varying) {
   const std::string label = "render program '" + source.name + "'";
   auto vs = compile(GL_VERTEX_SHADER, source.vertex, label, "vertex shader");
   if (!vs) return vs.error();
@@ -60,6 +77,9 @@ Result<GlProgram> compile_gl_program(const ProgramSource& source) {
   glBindAttribLocation(p.program, static_cast<GLuint>(VertexAttribute::kNormal), "a_normal");
   glBindAttribLocation(p.program, static_cast<GLuint>(VertexAttribute::kUv), "a_uv");
   glBindAttribLocation(p.program, static_cast<GLuint>(VertexAttribute::kColor), "a_color");
+  glBindAttribLocation(p.program, static_cast<GLuint>(VertexAttribute::kJoints), "a_joints");
+  glBindAttribLocation(p.program, static_cast<GLuint>(VertexAttribute::kWeights), "a_weights");
+  if (feedback_varying) glTransformFeedbackVaryings(p.program, 1, &feedback_varying, GL_INTERLEAVED_ATTRIBS);
   glLinkProgram(p.program);
   glDetachShader(p.program, *vs);
   glDetachShader(p.program, *fs);
@@ -80,7 +100,9 @@ Result<GlProgram> compile_gl_program(const ProgramSource& source) {
   } inputs[] = {{"a_position", VertexAttribute::kPosition},
                 {"a_normal", VertexAttribute::kNormal},
                 {"a_uv", VertexAttribute::kUv},
-                {"a_color", VertexAttribute::kColor}};
+                {"a_color", VertexAttribute::kColor},
+                {"a_joints", VertexAttribute::kJoints},
+                {"a_weights", VertexAttribute::kWeights}};
   for (const auto& in : inputs) {
     const GLint location = glGetAttribLocation(p.program, in.name);
     if (location >= 0 && location != static_cast<GLint>(in.where)) {
@@ -92,6 +114,29 @@ Result<GlProgram> compile_gl_program(const ProgramSource& source) {
   p.info.uses_normals = glGetAttribLocation(p.program, "a_normal") >= 0;
   p.info.uses_uvs = glGetAttribLocation(p.program, "a_uv") >= 0;
   p.info.uses_colors = glGetAttribLocation(p.program, "a_color") >= 0;
+  p.info.uses_joints = glGetAttribLocation(p.program, "a_joints") >= 0;
+  p.info.uses_weights = glGetAttribLocation(p.program, "a_weights") >= 0;
+  if (p.info.uses_joints) {
+    // The joints are uploaded as integers (glVertexAttribIPointer): a float input would read garbage.
+    if (Status s = check_joints_type(p.program, label); !s) {
+      glDeleteProgram(p.program);
+      return s.error();
+    }
+  }
+  const GLuint bones = glGetUniformBlockIndex(p.program, "Bones");
+  if (bones != GL_INVALID_INDEX) {
+    GLint bytes = 0;
+    glGetActiveUniformBlockiv(p.program, bones, GL_UNIFORM_BLOCK_DATA_SIZE, &bytes);
+    constexpr GLint kExpected = static_cast<GLint>(kMaxBones * 16 * sizeof(float));
+    if (bytes != kExpected) {
+      glDeleteProgram(p.program);
+      return Error(ErrorKind::kInvalid, label, "Bones",
+                   "expected the block `layout(std140) uniform Bones { mat4 u_bones[" + std::to_string(kMaxBones) +
+                       "]; }` of " + std::to_string(kExpected) + " bytes, found " + std::to_string(bytes) + " bytes");
+    }
+    glUniformBlockBinding(p.program, bones, kBonesBinding);
+    p.info.uses_bones = true;
+  }
   p.u_mvp = glGetUniformLocation(p.program, "u_mvp");
   p.u_model_view = glGetUniformLocation(p.program, "u_model_view");
   p.u_normal_matrix = glGetUniformLocation(p.program, "u_normal_matrix");

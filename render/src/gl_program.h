@@ -18,9 +18,10 @@ struct GlProgram {
   ProgramInfo info;
 };
 
-// Compiles both stages and links them, with the vertex inputs bound to their fixed locations. On
-// failure nothing is left allocated and the Error (kInvalid) names the program, the stage and
-// carries the info log.
-Result<GlProgram> compile_gl_program(const ProgramSource& source);
+// Compiles both stages and links them, with the vertex inputs bound to their fixed locations and
+// the Bones block (if used) bound to kBonesBinding. On failure nothing is left allocated and the
+// Error (kInvalid) names the program, the stage and carries the info log. `feedback_varying`, when
+// given, is the one vertex output captured by transform feedback (set before linking).
+Result<GlProgram> compile_gl_program(const ProgramSource& source, const char* feedback_varying = nullptr);
 
 }  // namespace avateer::render::detail

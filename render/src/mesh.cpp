@@ -48,6 +48,31 @@ Status check_attribute(const M& m, const char* name, const char* shape, Eigen::I
   return Ok{};
 }
 
+// Joints and weights: both N x 4 or both absent; weights finite and >= 0.
+Status check_skin(const VertexJoints& joints, const VertexWeights& weights, Eigen::Index n, const std::string& source) {
+  if (joints.rows() == 0 && weights.rows() == 0) return Ok{};
+  if (joints.rows() != n) {
+    return Error(ErrorKind::kInvalid, source, "joints",
+                 "expected " + std::to_string(n) + " rows (N x 4) to go with the " + std::to_string(weights.rows()) +
+                     " rows of weights (both or neither), found " + std::to_string(joints.rows()));
+  }
+  if (weights.rows() != n) {
+    return Error(ErrorKind::kInvalid, source, "weights",
+                 "expected " + std::to_string(n) + " rows (N x 4) to go with the joints (both or neither), found " +
+                     std::to_string(weights.rows()));
+  }
+  if (Status s = check_attribute(weights, "weights", "N x 4", n, false, source); !s) return s;
+  for (Eigen::Index r = 0; r < n; ++r) {
+    for (Eigen::Index c = 0; c < 4; ++c) {
+      if (weights(r, c) < 0.0f) {
+        return Error(ErrorKind::kInvalid, source, "weights[" + std::to_string(r) + "][" + std::to_string(c) + "]",
+                     "expected a weight >= 0, found " + std::to_string(weights(r, c)));
+      }
+    }
+  }
+  return Ok{};
+}
+
 }  // namespace
 
 Status validate_mesh(const MeshData& mesh, const std::string& source) {
@@ -60,6 +85,7 @@ Status validate_mesh(const MeshData& mesh, const std::string& source) {
   if (Status s = check_attribute(mesh.normals, "normals", "N x 3", n, true, source); !s) return s;
   if (Status s = check_attribute(mesh.uvs, "uvs", "N x 2", n, true, source); !s) return s;
   if (Status s = check_attribute(mesh.colors, "colors", "N x 4", n, true, source); !s) return s;
+  if (Status s = check_skin(mesh.joints, mesh.weights, n, source); !s) return s;
 
   const int per = indices_per_primitive(mesh.primitive);
   const std::size_t count = mesh.indices.empty() ? static_cast<std::size_t>(n) : mesh.indices.size();

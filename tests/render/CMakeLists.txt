@@ -9,3 +9,9 @@ avateer_test(render_gl LABELS gl
 avateer_test(render_gui LABELS gui
   SOURCES glfw_window_test.cpp
   LIBS avateer::render)
+avateer_test(render_skinning_unit LABELS unit
+  SOURCES skinning_unit_test.cpp
+  LIBS avateer::render)
+avateer_test(render_skinning_gl LABELS gl
+  SOURCES skinning_gl_test.cpp
+  LIBS avateer::render)

@@ -25,7 +25,7 @@ TEST_F(EglDeviceTest, MakesAnOpenGl33CoreContext) {
   const std::string d = device().description();
   EXPECT_FALSE(d.empty());
   EXPECT_NE(d.find("Core Profile"), std::string::npos) << d;
-  EXPECT_EQ(device().stats().programs, 3u);  // the built-ins compiled and linked
+  EXPECT_EQ(device().stats().programs, 5u);  // the built-ins compiled and linked
 }
 
 TEST_F(EglDeviceTest, ClearReadsBackExactly) {
@@ -79,7 +79,7 @@ TEST_F(EglDeviceTest, AShaderCompileErrorCarriesTheInfoLog) {
   EXPECT_NE(p.error().source().find("broken"), std::string::npos) << p.error().message();
   // The driver's log names the offending identifier.
   EXPECT_NE(p.error().what().find("undeclared_thing"), std::string::npos) << p.error().message();
-  EXPECT_EQ(device().stats().programs, 3u);
+  EXPECT_EQ(device().stats().programs, 5u);
 
   src.fragment = builtin_program_source(BuiltinProgram::kUnlitColor).fragment;
   src.vertex = "#version 330 core\nvoid main() { gl_Position = vec4(0.0) }\n";  // missing ';'

@@ -35,7 +35,7 @@ TEST(NullDevice, CreatesWithTheRequestedSize) {
   EXPECT_EQ(d.native_window(), nullptr);
   const DeviceStats s = d.stats();
   EXPECT_EQ(s.meshes, 0u);
-  EXPECT_EQ(s.programs, 3u);  // the built-ins
+  EXPECT_EQ(s.programs, 5u);  // the built-ins
   EXPECT_TRUE(d.recorded_calls().empty());  // making the built-ins is not logged
 }
 
@@ -158,7 +158,7 @@ TEST(NullDevice, CustomProgramsLiveUntilDestroyed) {
   ProgramSource src = builtin_program_source(BuiltinProgram::kUnlitColor);
   src.name = "mine";
   const ProgramHandle p = d.create_program(src).value();
-  EXPECT_EQ(d.stats().programs, 4u);
+  EXPECT_EQ(d.stats().programs, 6u);
   ASSERT_TRUE(d.destroy(p));
   EXPECT_FALSE(d.alive(p));
   const MeshHandle m = d.create_mesh(rect(-1, -1, 1, 1)).value();

@@ -8,7 +8,8 @@
 //   kGlfwWindow      a GLFW window (needs an X display, e.g. Xvfb) drawing into its back buffer; an
 //                    app runs its loop with poll_events() / should_close() / swap_buffers().
 //   kNull            no GPU at all: validates and records every call, creates handles, draws
-//                    nothing; read_pixels() returns the last clear colour. Render logic above this
+//                    nothing; read_pixels() returns the last clear colour; skin_positions()
+//                    computes on the CPU. Render logic above this
 //                    layer (overlays, avatars) is testable with it on any machine.
 // All three share one front end, so handle checks and errors are the same everywhere.
 //
@@ -149,6 +150,11 @@ struct DrawParams {
   bool depth_write = true;          // write the depth of kept fragments
   bool blend = false;               // rgb = src * src.a + dst * (1 - src.a), a = src.a + dst.a * (1 - src.a)
   bool cull_back_faces = false;     // drop clockwise (back-facing) triangles
+  // The joint matrices of a skinned draw (u_bones, program.h): model -> model, column vectors, so
+  // that a vertex moves to sum_k w_k * bones[j_k] * (p, 1). Programs that use the Bones block
+  // need 1 to kMaxBones finite matrices, more than the mesh's largest joint index; other programs
+  // ignore them. Typically bones[j] = global_transform(joint j) * inverse_bind_matrix(j) (glTF).
+  std::vector<Eigen::Matrix4f> bones;
 };
 
 enum class TextureFilter { kLinear, kNearest };
@@ -168,6 +174,8 @@ struct MeshInfo {
   bool has_normals = false;
   bool has_uvs = false;
   bool has_colors = false;
+  bool has_skin = false;          // joints and weights
+  std::uint16_t max_joint = 0;    // the largest joint index in MeshData::joints (0 without a skin)
 };
 
 struct TextureInfo {
@@ -192,6 +200,7 @@ enum class CallKind {
   kCreateTexture, kUpdateTexture, kDestroyTexture,
   kCreateProgram, kDestroyProgram,
   kClear, kDraw, kReadPixels, kSwapBuffers, kResize,
+  kSkinPositions,
 };
 
 const char* to_string(CallKind k);
@@ -199,9 +208,11 @@ const char* to_string(CallKind k);
 // One successful call, as recorded when recording is on. Fields not listed for a kind are zero.
 struct RecordedCall {
   CallKind kind = CallKind::kClear;
-  std::uint32_t id = 0;          // the resource's handle (the mesh, for kDraw)
+  std::uint32_t id = 0;          // the resource's handle (the mesh, for kDraw and kSkinPositions)
   std::uint32_t generation = 0;
-  std::int64_t count = 0;        // meshes: vertices; kDraw: elements drawn
+  std::int64_t count = 0;        // meshes, kSkinPositions: vertices; kDraw: elements drawn
+  std::size_t bones = 0;         // kDraw: params.bones.size() (whether the program used them or not);
+                                 // kSkinPositions: bones.size()
   Size size;                     // textures, kReadPixels, kResize: image size; kClear, kDraw: viewport size
   Viewport viewport;             // kClear, kDraw: the viewport resolved to pixels
   ProgramHandle program;         // kDraw
@@ -276,9 +287,23 @@ class Device {
   void set_viewport(const Viewport& viewport);
   Viewport viewport() const;  // as set
   // Draws a mesh with a program. Fails with kInvalid, drawing nothing, on a stale handle, a mesh
-  // without the normals or uvs the program uses, a program that samples u_texture without a
-  // texture, a point_size outside [1, 64], or a viewport outside the framebuffer.
+  // without the normals, uvs or skin the program uses ("mesh.normals", "mesh.uvs",
+  // "mesh.joints"), a program that samples u_texture without a texture, a skinning program given
+  // no bones, more than kMaxBones, non-finite ones, or no more bones than the mesh's largest joint
+  // index ("params.bones", "params.bones[i]"), a point_size outside [1, 64], or a viewport
+  // outside the framebuffer. Uploading the bones allocates nothing (recording a call copies them).
   Status draw(MeshHandle mesh, ProgramHandle program, const DrawParams& params);
+
+  // --- Skinning readback, for tests and verification ---
+  // The mesh's positions after linear-blend skinning with `bones` (program.h; the same conventions
+  // and checks as DrawParams::bones): N x 3, in the mesh's vertex order, model units.
+  //   GL backends: runs the very GLSL skinning function the skinned programs draw with, in a vertex
+  //     shader whose output is captured by transform feedback (rasterizer discarded, the
+  //     framebuffer untouched), and reads it back: slow (a GPU round trip), not for every frame.
+  //   kNull: computes the same formula on the CPU, in float, from the positions as last uploaded.
+  // Fails with kInvalid on a stale handle, a mesh without a skin ("mesh.joints"), or bad bones
+  // ("bones", "bones[i]"). Works while a window is minimised.
+  Result<VertexPositions> skin_positions(MeshHandle mesh, const std::vector<Eigen::Matrix4f>& bones);
 
   // --- Readback ---
   // The framebuffer as a new image (CV_8UC3 BGR or CV_8UC4 BGRA), framebuffer_size() pixels, row 0

@@ -1,8 +1,8 @@
 // avateer/render/mesh.h — the vertex data a Device uploads as a mesh.
 //
 // A MeshData is a plain value on the CPU: N vertices with a position each and, optionally, a
-// normal, a texture coordinate and an RGBA colour each, plus a list of indices that groups them
-// into primitives (triangles, lines or points). Device::create_mesh() copies it to the GPU; the
+// normal, a texture coordinate, an RGBA colour and a skin (4 joints and 4 weights) each, plus a
+// list of indices that groups them into primitives (triangles, lines or points). Device::create_mesh() copies it to the GPU; the
 // MeshData can be dropped afterwards. Animated or morphed meshes keep N fixed and replace the
 // positions (and normals, colours) with Device::update_positions() and friends.
 //
@@ -15,6 +15,13 @@
 //     top-left pixel and (1, 1) the bottom-right corner of its bottom-right pixel, so a texture's
 //     row 0 (cv::Mat's top row) is at v = 0. OBJ files store v up: their reader converts v' = 1 - v.
 //   - colours are linear RGBA in [0, 1] (red first, unlike cv::Mat's BGR).
+//   - a skin follows glTF's JOINTS_0 / WEIGHTS_0: vertex i is moved by up to 4 joints,
+//     joints(i, k) indexing the bone matrices given to a skinned draw (DrawParams::bones) with
+//     weight weights(i, k) >= 0. The skinned position is sum_k weights(i, k) * bones[joints(i, k)]
+//     * (p, 1) (linear-blend skinning; program.h). The weights are used as given, not normalised:
+//     glTF's exporters make each row sum to 1, and a row summing to s scales the vertex by s
+//     toward the model origin. An unused slot has weight 0 (its joint, 0 by glTF's convention,
+//     must still be a valid bone index: a draw checks every joint index, weighted or not).
 //
 //   MeshData quad;
 //   quad.positions.resize(4, 3);
@@ -39,6 +46,8 @@ using VertexPositions = Eigen::Matrix<float, Eigen::Dynamic, 3, Eigen::RowMajor>
 using VertexNormals = Eigen::Matrix<float, Eigen::Dynamic, 3, Eigen::RowMajor>;    // N x 3, unit
 using VertexUvs = Eigen::Matrix<float, Eigen::Dynamic, 2, Eigen::RowMajor>;        // N x 2
 using VertexColors = Eigen::Matrix<float, Eigen::Dynamic, 4, Eigen::RowMajor>;     // N x 4, RGBA
+using VertexJoints = Eigen::Matrix<std::uint16_t, Eigen::Dynamic, 4, Eigen::RowMajor>;  // N x 4, bone indices
+using VertexWeights = Eigen::Matrix<float, Eigen::Dynamic, 4, Eigen::RowMajor>;         // N x 4, >= 0
 
 // How `indices` group vertices.
 enum class Primitive {
@@ -57,6 +66,9 @@ struct MeshData {
   VertexNormals normals;      // N x 3, or 0 rows for none (the Lambert program needs them)
   VertexUvs uvs;              // N x 2, or 0 rows for none (the textured program needs them)
   VertexColors colors;        // N x 4, or 0 rows for none (then every vertex is white)
+  // The skin: both N x 4, or both 0 rows for none (the skinned programs need them; see above).
+  VertexJoints joints;
+  VertexWeights weights;
   // Each < N, a whole number of primitives. Empty means "the vertices in order": 0, 1, ..., N-1
   // (then N itself must be a whole number of primitives).
   std::vector<std::uint32_t> indices;
@@ -64,8 +76,11 @@ struct MeshData {
 };
 
 // Checks the shapes above: N in [1, kMaxMeshVertices]; each optional attribute has 0 or N rows;
-// every value is finite; indices are in range and a whole number of primitives. Fails with
-// kInvalid naming the field ("normals", "indices[17]", ...) and the expected vs found value.
+// joints and weights are both present or both absent; every value is finite and every weight
+// >= 0; indices are in range and a whole number of primitives. Joint indices are not bounded
+// here (any uint16 is valid data): a skinned draw checks them against its bones. Fails with
+// kInvalid naming the field ("normals", "weights[3][1]", "indices[17]", ...) and the expected vs
+// found value.
 // `source` names the mesh in the error ("mesh" by default).
 Status validate_mesh(const MeshData& mesh, const std::string& source = "mesh");
 
