@@ -17,3 +17,11 @@ target_link_libraries(avateer_track_preview PUBLIC avateer::blendshapes avateer:
 target_include_directories(avateer_track_preview PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 avateer_program(track SOURCES track/main.cpp track/dump.cpp common/template_arg.cpp
   LIBS avateer::tracker avateer::net avateer::blendshapes avateer_track_preview)
+# avateer-body: the body capturer (BVH, Kinect files, replays, OpenNI2/NiTE2) on the body channel.
+avateer_program(body SOURCES body/main.cpp LIBS avateer::avatar_runtime avateer::net avateer::data_schema)
+# avateer-view: the renderer (every user's avatar, live or from a clip; docs/avatar/view.md).
+avateer_program(view SOURCES view/main.cpp view/live.cpp view/offline.cpp view/output.cpp common/template_arg.cpp
+  LIBS avateer::avatar_runtime avateer::net avateer::blendshapes avateer::render opencv_imgcodecs opencv_imgproc opencv_videoio)
+target_include_directories(avateer-view PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(avateer-view PRIVATE AVATEER_DEFAULT_SHARED_DATA="${AVATEER_SHARED_DATA}"
+  AVATEER_DEFAULT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

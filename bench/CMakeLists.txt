@@ -37,3 +37,19 @@ avateer_bench(net SOURCES net_bench.cpp net_bench_fanout.cpp LIBS avateer::net a
 # default against dlib's detector + predictor per frame, in one pass.
 avateer_bench(track SOURCES track_bench.cpp LIBS avateer_dlib_peer avateer::tracker avateer::trainer avateer::blendshapes)
 target_compile_definitions(bench_track PRIVATE AVATEER_DEFAULT_SHARED_DATA="${AVATEER_SHARED_DATA}")
+
+# Algorithm 1 (bench_retarget): Retargeter::retarget per skeleton, each option, against the bare
+# paper with Eigen's FromTwoVectors.
+avateer_bench(retarget SOURCES retarget_bench.cpp LIBS avateer::avatar_runtime)
+target_include_directories(bench_retarget PRIVATE ${CMAKE_SOURCE_DIR}/tests/avatar-runtime)
+
+# The renderer offscreen (bench_render): frames per second for 1, 10 and 50 walking avatars, GLSL
+# skinning against CPU skinning in the same run.
+avateer_bench(render SOURCES render_bench.cpp LIBS avateer::avatar_runtime avateer::render)
+target_compile_definitions(bench_render PRIVATE AVATEER_DEFAULT_SHARED_DATA="${AVATEER_SHARED_DATA}")
+
+# The CPU reference skinning (bench_skinning): skinned vertices per second on each shared avatar
+# (positions, normals, morphed positions) and pose_avatar per avatar.
+avateer_bench(skinning SOURCES skinning_bench.cpp LIBS avateer::avatar_runtime)
+target_compile_definitions(bench_skinning PRIVATE AVATEER_DEFAULT_SHARED_DATA="${AVATEER_SHARED_DATA}"
+                                                  AVATEER_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

@@ -91,6 +91,7 @@ Diff diff_primitive(const std::string& p, const Primitive& a, const Primitive& b
   if (Diff d = diff_optional_matrix(p + ".joints0", a.joints0, b.joints0)) return d;
   if (Diff d = diff_optional_matrix(p + ".weights0", a.weights0, b.weights0)) return d;
   if (Diff d = diff_values(p + ".indices", a.indices, b.indices)) return d;
+  if (Diff d = diff_index(p + ".material", a.material, b.material)) return d;
   return diff_each(p + ".targets", a.targets, b.targets, diff_target);
 }
 
@@ -150,6 +151,23 @@ Diff diff_scene(const std::string& p, const Scene& a, const Scene& b) {
   return diff_values(p + ".nodes", a.nodes, b.nodes);
 }
 
+Diff diff_material(const std::string& p, const Material& a, const Material& b) {
+  if (Diff d = diff_string(p + ".name", a.name, b.name)) return d;
+  return diff_matrix(p + ".base_color", a.base_color, b.base_color);
+}
+
+Diff diff_extensions(const std::map<std::string, std::string>& a, const std::map<std::string, std::string>& b) {
+  for (const auto& [name, text] : a) {
+    auto it = b.find(name);
+    if (it == b.end()) return differs("extensions." + name, "present vs absent");
+    if (Diff d = diff_string("extensions." + name, text, it->second)) return d;
+  }
+  for (const auto& [name, text] : b) {
+    if (!a.count(name)) return differs("extensions." + name, "absent vs present");
+  }
+  return std::nullopt;
+}
+
 }  // namespace
 
 std::optional<std::string> first_difference(const Document& a, const Document& b) {
@@ -158,7 +176,9 @@ std::optional<std::string> first_difference(const Document& a, const Document& b
   if (Diff d = diff_each("skins", a.skins, b.skins, diff_skin)) return d;
   if (Diff d = diff_each("animations", a.animations, b.animations, diff_animation)) return d;
   if (Diff d = diff_each("scenes", a.scenes, b.scenes, diff_scene)) return d;
-  return diff_index("scene", a.scene, b.scene);
+  if (Diff d = diff_index("scene", a.scene, b.scene)) return d;
+  if (Diff d = diff_each("materials", a.materials, b.materials, diff_material)) return d;
+  return diff_extensions(a.extensions, b.extensions);
 }
 
 bool operator==(const MorphTarget& a, const MorphTarget& b) { return !diff_target("", a, b); }
@@ -170,6 +190,7 @@ bool operator==(const AnimationSampler& a, const AnimationSampler& b) { return !
 bool operator==(const AnimationChannel& a, const AnimationChannel& b) { return !diff_channel("", a, b); }
 bool operator==(const Animation& a, const Animation& b) { return !diff_animation("", a, b); }
 bool operator==(const Scene& a, const Scene& b) { return !diff_scene("", a, b); }
+bool operator==(const Material& a, const Material& b) { return !diff_material("", a, b); }
 bool operator==(const Document& a, const Document& b) { return !first_difference(a, b); }
 
 Document link_parents(Document doc) {

@@ -65,6 +65,12 @@ class JsonWriter {
     end_array();
   }
 
+  // A value already encoded as JSON text (written verbatim; the caller vouches for it).
+  void raw(std::string_view json) {
+    separate();
+    out_ += json;
+  }
+
   const std::string& text() const { return out_; }
 
  private:

@@ -1,6 +1,7 @@
 // The reader: pre-checks the bytes (container.h), lets tinygltf parse the JSON, then converts the
 // tinygltf::Model into a Document, describing each accessor for the checked decoder
-// (accessors.h) and finally running validate(). The only file that includes tinygltf.
+// (accessors.h) and finally running validate(). With extensions.cpp (the root extensions as JSON
+// text), the only files that include tinygltf.
 //
 // Debian's libtinygltf.so (2.7) holds the implementation, built with its defaults (stb_image,
 // stb_image_write, the file system callbacks), so no TINYGLTF_* macro is defined here. The loader
@@ -16,6 +17,7 @@
 #include "avateer/data_schema/files.h"
 #include "avateer/gltf_io/io.h"
 #include "container.h"
+#include "extensions.h"
 #include "hierarchy.h"
 
 namespace avateer::gltf {
@@ -197,6 +199,19 @@ class Converter {
     auto scene = optional_index(m_.defaultScene, "scene");
     if (!scene) return scene.error();
     doc.scene = *scene;
+    for (std::size_t i = 0; i < m_.materials.size(); ++i) {
+      const tinygltf::Material& tm = m_.materials[i];
+      const std::vector<double>& c = tm.pbrMetallicRoughness.baseColorFactor;
+      if (c.size() != 4) {
+        return invalid(at("materials", i) + ".pbrMetallicRoughness.baseColorFactor",
+                       "has " + std::to_string(c.size()) + " numbers, expected 4");
+      }
+      Material mat;
+      mat.name = tm.name;
+      for (int k = 0; k < 4; ++k) mat.base_color[k] = detail::to_float(c[static_cast<std::size_t>(k)]);
+      doc.materials.push_back(std::move(mat));
+    }
+    doc.extensions = detail::extensions_json(m_.extensions);
     doc = link_parents(std::move(doc));
     if (Status s = validate(doc, source_); !s) return s.error();
     return doc;
@@ -384,6 +399,9 @@ class Converter {
       std::iota(idx.begin(), idx.end(), 0u);
     }
     prim.indices = detail::to_triangle_list(idx, mode);
+    auto material = optional_index(tp.material, p + ".material");
+    if (!material) return material.error();
+    prim.material = *material;
     for (std::size_t t = 0; t < tp.targets.size(); ++t) {
       const std::string tpath = at(p + ".targets", t);
       MorphTarget target;

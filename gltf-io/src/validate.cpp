@@ -54,6 +54,22 @@ class Validator {
     if (doc_.scene) {
       if (Status st = index("scene", *doc_.scene, doc_.scenes.size(), "scenes"); !st) return st;
     }
+    for (std::size_t m = 0; m < doc_.materials.size(); ++m) {
+      const std::string mp = at("materials", m);
+      if (Status st = utf8(mp + ".name", doc_.materials[m].name); !st) return st;
+      if (Status st = finite(mp + ".pbrMetallicRoughness.baseColorFactor", doc_.materials[m].base_color.transpose(), "row");
+          !st) {
+        return st;
+      }
+    }
+    for (const auto& [name, text] : doc_.extensions) {
+      const std::string field = "extensions." + name;
+      if (name.empty()) return fail("extensions", "an extension name is empty");
+      if (Status st = utf8("extensions", name); !st) return st;
+      auto normal = normal_extension_json(text);
+      if (!normal) return fail(field, normal.error().what());
+      if (*normal != text) return fail(field, "is not in the normal form (see normal_extension_json)");
+    }
     return Ok{};
   }
 
@@ -134,6 +150,9 @@ class Validator {
       if (Status s = per_vertex(p + ".attributes.JOINTS_0", *prim.joints0, n); !s) return s;
       if (Status s = per_vertex(p + ".attributes.WEIGHTS_0", *prim.weights0, n); !s) return s;
       if (Status s = finite(p + ".attributes.WEIGHTS_0", *prim.weights0, "vertex"); !s) return s;
+    }
+    if (prim.material) {
+      if (Status s = index(p + ".material", *prim.material, doc_.materials.size(), "materials"); !s) return s;
     }
     if (prim.indices.empty()) return fail(p + ".indices", "a primitive needs at least one triangle");
     if (prim.indices.size() % 3 != 0) {

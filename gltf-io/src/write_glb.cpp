@@ -152,6 +152,7 @@ void write_primitive(JsonWriter& w, Builder& b, const Primitive& p) {
   if (p.weights0) w.member("WEIGHTS_0", b.floats(p.weights0->data(), n, "VEC4", 4, false, kArrayBuffer));
   w.end_object();
   w.member("indices", b.indices(p.indices, n));
+  if (p.material) w.member("material", *p.material);
   w.member("mode", 4);
   if (!p.targets.empty()) {
     w.key("targets");
@@ -309,6 +310,28 @@ Result<std::string> encode_glb(const Document& doc) {
     write_list(w, "meshes", doc.meshes, [&](const Mesh& m) { write_mesh(w, b, m); });
     write_list(w, "skins", doc.skins, [&](const Skin& s) { write_skin(w, b, s); });
     write_list(w, "animations", doc.animations, [&](const Animation& a) { write_animation(w, b, a); });
+    write_list(w, "materials", doc.materials, [&](const Material& m) {
+      w.begin_object();
+      if (!m.name.empty()) w.member("name", m.name);
+      w.key("pbrMetallicRoughness");
+      w.begin_object();
+      w.member_array("baseColorFactor", m.base_color.data(), 4);
+      w.end_object();
+      w.end_object();
+    });
+    if (!doc.extensions.empty()) {
+      w.key("extensionsUsed");
+      w.begin_array();
+      for (const auto& e : doc.extensions) w.value(e.first);
+      w.end_array();
+      w.key("extensions");
+      w.begin_object();
+      for (const auto& [name, text] : doc.extensions) {
+        w.key(name);
+        w.raw(text);  // validate() checked it is a JSON object in the normal form
+      }
+      w.end_object();
+    }
     b.write_accessors_and_views(w);
     w.end_object();
 

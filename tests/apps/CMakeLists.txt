@@ -55,3 +55,37 @@ if(TARGET test_app_track_data)
   target_compile_definitions(test_app_track_data PRIVATE AVATEER_TRACK_BIN="$<TARGET_FILE:avateer-track>")
   add_dependencies(test_app_track_data avateer-track)
 endif()
+
+# avateer-body end to end: --offline on the shared clips and bad input (data); publishing to a
+# private nats-server and through the shared one (net). One source file, built twice.
+avateer_test(app_body LABELS data
+  SOURCES body_cli_test.cpp
+  LIBS avateer_test_run_program avateer::data_schema)
+avateer_test(app_body_net LABELS net
+  SOURCES body_cli_test.cpp
+  LIBS avateer_test_run_program avateer::data_schema avateer::net)
+foreach(t app_body app_body_net)
+  if(TARGET test_${t})
+    target_compile_definitions(test_${t} PRIVATE AVATEER_BODY_BIN="$<TARGET_FILE:avateer-body>")
+    add_dependencies(test_${t} avateer-body)
+  endif()
+endforeach()
+if(TARGET test_app_body_net)
+  target_compile_definitions(test_app_body_net PRIVATE AVATEER_BODY_NET_TESTS=1 AVATEER_NATS_SERVER="${NATS_SERVER}")
+  target_include_directories(test_app_body_net PRIVATE ${CMAKE_SOURCE_DIR}/tests/net)
+endif()
+
+# avateer-view: bad inputs (unit); offline frames from a clip, a face recording, the CMU walk (data)
+# and users joining and leaving a room on a private nats-server (net), all gl.
+avateer_test(app_view LABELS unit SOURCES view_cli_test.cpp LIBS avateer_test_run_program)
+avateer_test(app_view_gl LABELS gl data net SOURCES view_cli_test.cpp
+  LIBS avateer_test_run_program avateer::render avateer::blendshapes avateer::data_schema avateer::net opencv_imgcodecs opencv_imgproc)
+foreach(t app_view app_view_gl)
+  if(TARGET test_${t})
+    target_compile_definitions(test_${t} PRIVATE AVATEER_VIEW_BIN="$<TARGET_FILE:avateer-view>")
+    add_dependencies(test_${t} avateer-view)
+  endif()
+endforeach()
+if(TARGET test_app_view_gl)
+  target_compile_definitions(test_app_view_gl PRIVATE AVATEER_VIEW_GL=1)
+endif()

@@ -4,7 +4,7 @@ add_library(gltf_io_fixtures STATIC gltf_fixtures.cpp)
 target_link_libraries(gltf_io_fixtures PUBLIC avateer::gltf_io nlohmann_json::nlohmann_json)
 
 avateer_test(gltf_io LABELS unit
-  SOURCES roundtrip_test.cpp geometry_test.cpp read_test.cpp malformed_test.cpp
+  SOURCES roundtrip_test.cpp geometry_test.cpp read_test.cpp malformed_test.cpp extensions_test.cpp
   LIBS gltf_io_fixtures)
 avateer_test(gltf_io_data LABELS data
   SOURCES avatars_data_test.cpp

@@ -2,9 +2,11 @@
 // targets, skins, animations and scenes, linked by index.
 //
 // This is the part of glTF that avateer uses (geometry, morph targets, skinning, node hierarchy,
-// keyframes). Materials, textures, images, cameras, lights, extensions and extras other than
-// `mesh.extras.targetNames` are not represented: a Document read from a file drops them, and a
-// written file has none. Everything else survives a round trip exactly (see io.h).
+// keyframes, each material's base colour factor, and the root `extensions` object as raw JSON,
+// e.g. VRM's humanoid). Textures, images, cameras, lights, the rest of a material, extensions
+// below the root and extras other than `mesh.extras.targetNames` are not represented: a Document
+// read from a file drops them, and a written file has none. Everything else survives a round trip
+// exactly (see io.h).
 //
 // Conventions (glTF 2.0, kept as they are; nothing here converts axes or units):
 // - Space: right-handed, +Y up, +Z forward (an asset faces +Z), units in metres.
@@ -19,6 +21,7 @@
 // - Indices are 0-based everywhere; an absent index is std::nullopt, never -1.
 // - Triangle lists only: strips and fans are converted to lists by the reader; points and lines
 //   are refused (kUnsupported).
+// - Extension values compare as text (the reader's normal form makes that exact for what it read).
 //
 //   Result<Document> doc = read_gltf("avatars/CesiumMan.glb");     // io.h
 //   if (!doc) return doc.error();
@@ -33,8 +36,10 @@
 #include <Eigen/Geometry>
 #include <cstddef>
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "avateer/data_schema/result.h"
@@ -64,6 +69,7 @@ struct Primitive {
   std::optional<Vectors4> weights0;        // N x 4 (WEIGHTS_0): present exactly when joints0 is
   std::vector<std::uint32_t> indices;      // 3T, 0-based vertex indices, counter-clockwise front faces
   std::vector<MorphTarget> targets;        // K, the same K for every primitive of the mesh
+  std::optional<std::size_t> material;     // index into Document::materials
 };
 
 struct Mesh {
@@ -118,6 +124,13 @@ struct Animation {
   std::vector<AnimationSampler> samplers;
 };
 
+// A material reduced to its base colour factor (textures are not represented, so a textured
+// material reads as its factor, usually white).
+struct Material {
+  std::string name;
+  Eigen::Vector4f base_color = Eigen::Vector4f::Ones();  // pbrMetallicRoughness.baseColorFactor, linear RGBA
+};
+
 struct Scene {
   std::string name;
   std::vector<std::size_t> nodes;        // root nodes (nodes without a parent)
@@ -130,6 +143,12 @@ struct Document {
   std::vector<Animation> animations;
   std::vector<Scene> scenes;
   std::optional<std::size_t> scene;      // the default scene
+  std::vector<Material> materials;
+  // The root `extensions` object: extension name -> the JSON text of its value (an object), e.g.
+  // extensions["VRMC_vrm"] = "{\"humanoid\":{...},...}". The reader writes it compactly in
+  // tinygltf's normal form (keys sorted; nulls, empty arrays and empty objects dropped; integers
+  // as 32-bit ints). The writer writes each value verbatim and lists the names in extensionsUsed.
+  std::map<std::string, std::string> extensions;
 };
 
 // Exact equality (floats compared with ==; sizes compared first). Node::parent takes part.
@@ -142,11 +161,18 @@ bool operator==(const AnimationSampler& a, const AnimationSampler& b);
 bool operator==(const AnimationChannel& a, const AnimationChannel& b);
 bool operator==(const Animation& a, const Animation& b);
 bool operator==(const Scene& a, const Scene& b);
+bool operator==(const Material& a, const Material& b);
 bool operator==(const Document& a, const Document& b);
 
 // The path of the first difference between a and b (e.g. "meshes[3].primitives[0].targets[1]
 // .position_deltas: row 17 differs"), or nullopt when a == b. For tests and diagnostics.
 std::optional<std::string> first_difference(const Document& a, const Document& b);
+
+// The normal form of an extension value's JSON text (see Document::extensions): what the reader
+// produces and validate() requires. For a Document built in code:
+//   doc.extensions["VRMC_vrm"] = normal_extension_json(json_text).value();
+// Fails (kParse) when `text` is not JSON, (kInvalid) when it is not an object.
+Result<std::string> normal_extension_json(std::string_view text);
 
 // Returns doc with every Node::parent set from the `children` lists (a node listed as a child of
 // two nodes gets the first; validate() reports it).
@@ -170,7 +196,9 @@ Document link_parents(Document doc);
 // - an animation without samplers or channels; a sampler without keyframes or values, with times
 //   not strictly increasing, or with a value count that is not K*C (3*K*C for CUBICSPLINE) for
 //   the path a channel animates; a weights channel on a node whose mesh has no morph targets;
-// - a name (node, mesh, target, skin, animation, scene) that is not valid UTF-8.
+// - a primitive's material index out of range, a material base colour that is not finite;
+// - an extension with an empty name, or whose text is not a JSON object in the normal form;
+// - a name (node, mesh, target, skin, animation, scene, material, extension) that is not valid UTF-8.
 Status validate(const Document& doc, const std::string& source);
 
 }  // namespace avateer::gltf

@@ -13,7 +13,9 @@
 //   rule (c / 255, c / 65535, max(c / 127, -1), max(c / 32767, -1)); integer POSITION, NORMAL and
 //   morph deltas as KHR_mesh_quantization allows (normalized by the same rule, or by value);
 //   required extensions that would change geometry (Draco, meshopt, ...) are refused;
-// - unsigned byte or unsigned short JOINTS_0.
+// - unsigned byte or unsigned short JOINTS_0;
+// - each material's name and base colour factor, each primitive's material index, and the root
+//   `extensions` object as JSON text (document.h; e.g. VRM's "VRM" and "VRMC_vrm").
 // Images are never decoded (the image loader is a no-op), so no image decoder ever sees
 // untrusted bytes. (tinygltf still reads an external image file that lies inside the folder, and
 // the bytes are dropped; a missing image is not an error.)
