@@ -2,10 +2,13 @@
 // to numbered PNG frames without the network; optionally a face recording (FaceFrames and
 // TextureFrames of an avateer recording) drives the avatar's face at the same times.
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <map>
+#include <optional>
 
 #include "avateer/avatar_runtime/body_source.h"
 #include "avateer/avatar_runtime/skeleton.h"
@@ -75,6 +78,27 @@ Result<FaceTrack> read_face_track(const fs::path& path) {
     }
   }
   if (track.items.empty()) return Error(ErrorKind::kInvalid, path.string(), "messages", "the recording holds no FaceFrame or TextureFrame");
+  // Content time, not arrival time: a face at its capture time, a texture at the capture time of
+  // the face it was taken from (face_sequence). A recording made offline holds processing-time
+  // offsets, which would put the first textures behind the faces they belong to. Messages without
+  // such a time (a texture whose face is not in the recording) keep their arrival offsets, moved
+  // onto the capture clock of the first face.
+  std::map<std::uint64_t, double> face_time;
+  std::optional<double> clock_shift;   // capture seconds - arrival seconds, of the first face
+  for (auto& item : track.items) {
+    if (!item.face) continue;
+    const double capture = static_cast<double>(item.face->capture_time_ns) * 1e-9;
+    if (!clock_shift) clock_shift = capture - item.seconds;
+    face_time[item.face->sequence] = capture;
+    item.seconds = capture;
+  }
+  for (auto& item : track.items) {
+    if (!item.texture) continue;
+    auto found = face_time.find(item.texture->face_sequence);
+    item.seconds = found != face_time.end() ? found->second : item.seconds + clock_shift.value_or(0.0);
+  }
+  std::stable_sort(track.items.begin(), track.items.end(),
+                   [](const FaceTrack::Item& a, const FaceTrack::Item& b) { return a.seconds < b.seconds; });
   // Times from the first face message.
   const double first = track.items.front().seconds;
   for (auto& item : track.items) item.seconds -= first;

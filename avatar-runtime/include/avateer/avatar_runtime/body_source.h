@@ -106,7 +106,7 @@ namespace avateer::avatar {
 // pure function of i and the options: two sources with the same options give the same frames.
 // One pass is round(seconds * fps) frames (at least one); with `loop` the walk goes on without
 // end (it is periodic, so nothing jumps), times rising. Fails (kInvalid, source "synthetic walk",
-// the field named, e.g. "fps" "expected 1..240, found 0") on options out of range. next()
+// the field named, e.g. "fps" "expected 1.0..240.0, found 0.000") on options out of range. next()
 // neither allocates nor fails.
 inline constexpr double kSyntheticAnkleHeight = 0.039;   // the ankle joint above the floor, / height
 struct SyntheticWalkOptions {
