@@ -1,6 +1,7 @@
-# avatar-runtime: skeletons and body sources (BVH now; Kinect files, the 17-joint mapping,
-# Algorithm 1 retargeting and skinning to come), avatars and the renderer's body side.
-# Public headers: include/avateer/avatar_runtime/ (bvh.h, bvh_kinematics.h, pose.h).
+# avatar-runtime: the 17-joint skeleton and its body sources (BVH, Kinect recordings, replays, a
+# synthetic walk, OpenNI2/NiTE2 by dlopen), Algorithm 1 retargeting (src/algorithm1_retarget.cpp),
+# glTF / VRM avatars and the CPU reference skinning, and the renderer (scene, face, HUD).
+# Public headers: include/avateer/avatar_runtime/ (see each header's manual).
 avateer_module(avatar_runtime
   SOURCES
     src/bvh.cpp
