@@ -42,6 +42,8 @@ struct Inbox {
   std::map<std::string, std::int64_t> offsets;      // wall_clock_offset_ns per user (announces)
 };
 
+constexpr double kMaxPlausibleLatencyMs = 60'000;
+
 double now_seconds() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
@@ -50,7 +52,10 @@ avatar::StreamStatsView view_of(const net::ChannelStatistics& c) {
   avatar::StreamStatsView v;
   v.frames = c.frames;
   v.rate_hz = c.rate_hz;
-  if (c.latency.samples > 0) v.latency_ms = c.latency.mean_ms;
+  // A mean outside [0, kMaxPlausibleLatencyMs] means the capture times are not on a clock this
+  // machine can relate to its own (e.g. a video file's own times, or no announced offset): the HUD
+  // shows the latency as unknown rather than a meaningless number.
+  if (c.latency.samples > 0 && c.latency.mean_ms >= 0 && c.latency.mean_ms <= kMaxPlausibleLatencyMs) v.latency_ms = c.latency.mean_ms;
   if (c.frames + c.lost > 0) v.loss_percent = 100.0 * static_cast<double>(c.lost) / static_cast<double>(c.frames + c.lost);
   return v;
 }
