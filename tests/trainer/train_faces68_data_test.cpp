@@ -64,8 +64,11 @@ double nme(const Eigen::MatrixX2d& shape, const Eigen::MatrixX2d& truth) {
 //   11.8%; search range 3 12.8%, 6 11.1%; face radius 48 18.1%, 96 11.3%; 2D descriptors for
 //   the 51 interior points at level 0 11.4% / levels 0-1 11.6%; 15 iterations 17.2%; variance
 //   share 0.95 11.7%. Differences under about 0.5% are within the noise of 21 photos.
+// These figures are the classic profile search's (SearchKind::kProfiles); the regression cascade,
+// now the default, is tested in train_cascade_data_test.cpp.
 TrainOptions faces68_options() {
   TrainOptions o;
+  o.search = SearchKind::kProfiles;
   o.levels = 3;
   o.clamp_sigmas = 1.5;
   o.shrinkage = 0.5;

@@ -74,6 +74,9 @@ Status validate(const TrainOptions& o, int n) {
       return invalid("options.landmarks.weights", "expected " + std::to_string(n) + " values > 0 (or none)");
     }
   }
+  if (o.search == SearchKind::kCascade) {
+    if (Status s = validate(o.cascade, n); !s) return s.error().with_source("train");
+  }
   if (!o.ibug68.empty()) {
     if (o.ibug68.size() != 68) return invalid("options.ibug68", "expected 68 entries (or none), found " + std::to_string(o.ibug68.size()));
     for (int v : o.ibug68) {
@@ -97,7 +100,20 @@ std::string to_json(const TrainOptions& o) {
     << ",\"clamp_sigmas\":" << num(o.clamp_sigmas) << ",\"flip\":" << (o.flip ? "true" : "false") << ",\"seed\":" << o.seed
     << ",\"max_profile_samples\":" << o.max_profile_samples << ",\"patch_landmarks\":" << patches
     << ",\"patch_max_level\":" << o.patch_max_level << ",\"shrinkage\":" << num(o.shrinkage) << ",\"ridge\":" << num(o.ridge)
-    << ",\"detector_cascade\":" << json_string(o.detector_cascade) << "}";
+    << ",\"detector_cascade\":" << json_string(o.detector_cascade)
+    << ",\"search\":" << (o.search == SearchKind::kCascade ? "\"cascade\"" : "\"profiles\"");
+  if (o.search == SearchKind::kCascade) {
+    const CascadeTrainOptions& c = o.cascade;
+    j << ",\"cascade\":{\"stages\":[";
+    for (std::size_t k = 0; k < c.stages.size(); ++k) {
+      j << (k ? "," : "") << "{\"frame_radius\":" << num(c.stages[k].frame_radius) << ",\"patch_half\":" << num(c.stages[k].patch_half) << "}";
+    }
+    j << "],\"cells\":" << c.hat.cells << ",\"bins\":" << c.hat.bins << ",\"starts\":" << c.starts << ",\"ridge\":" << num(c.ridge)
+      << ",\"feature_landmarks\":" << c.feature_landmarks.size() << ",\"start_shift\":" << num(c.start_shift)
+      << ",\"start_log_scale\":" << num(c.start_log_scale) << ",\"start_rotation_deg\":" << num(c.start_rotation_deg)
+      << ",\"tracking_share\":" << num(c.tracking_share) << ",\"quality\":" << (c.quality ? "true" : "false") << ",\"seed\":" << c.seed << "}";
+  }
+  j << "}";
   return j.str();
 }
 
@@ -125,8 +141,10 @@ Result<asm_core::AsmModel> train(const std::vector<TrainingSample>& samples, con
     }
   }
   const bool detect = !options.detector_cascade.empty();
-  const int profile_count = options.max_profile_samples > 0 ? std::min(options.max_profile_samples, static_cast<int>(all.size()))
-                                                            : static_cast<int>(all.size());
+  const bool cascade = options.search == SearchKind::kCascade;
+  const int profile_count = cascade ? 0
+                            : options.max_profile_samples > 0 ? std::min(options.max_profile_samples, static_cast<int>(all.size()))
+                                                              : static_cast<int>(all.size());
   const int total = (detect ? static_cast<int>(samples.size()) : 0) + profile_count;
 
   // 2. Shape model.
@@ -145,6 +163,40 @@ Result<asm_core::AsmModel> train(const std::vector<TrainingSample>& samples, con
   if (progress) box_progress = [&](int done, int) { progress(done, total); };
   Result<PlacementResult> placement = learn_box_placement(samples, options.detector_cascade, options.detect, options.flip, box_progress);
   if (!placement) return placement.error();
+
+  asm_core::AsmModel m;
+  m.shape = std::move(shape).value();
+  m.landmarks = std::move(info);
+  m.box = placement->placement;
+  m.face_radius = options.face_radius;
+  if (!options.ibug68.empty()) {
+    m.ibug68 = options.ibug68;
+  } else if (n == 68) {
+    m.ibug68.resize(68);
+    std::iota(m.ibug68.begin(), m.ibug68.end(), 0);
+  }
+  m.template_link = options.template_link;
+  m.training_options_json = to_json(options);
+  if (cascade) {
+    // 3. The regression cascade, from starts around each face's detector box (the flips' boxes
+    // mirrored with their images).
+    std::vector<std::optional<asm_core::FaceBox>> boxes = placement->boxes;
+    boxes.resize(samples.size());
+    if (options.flip) {
+      for (std::size_t k = 0; k < samples.size(); ++k) {
+        std::optional<asm_core::FaceBox> b = boxes[k];
+        if (b) b->x = samples[k].image.cols - 1 - b->x - b->width;
+        boxes.push_back(b);
+      }
+    }
+    const int offset = detect ? static_cast<int>(samples.size()) : 0;
+    Progress cascade_progress;
+    if (progress) cascade_progress = [&](int done, int all_units) { progress(offset + done, offset + all_units); };
+    Result<asm_core::RegressionCascade> c = train_cascade(all, boxes, m, options.cascade, cascade_progress);
+    if (!c) return c.error().with_source("train");
+    m.cascade = std::move(c).value();
+    return m;
+  }
 
   // 3. Profiles.
   ProfileTrainingOptions po;
@@ -178,23 +230,9 @@ Result<asm_core::AsmModel> train(const std::vector<TrainingSample>& samples, con
     profile_progress = [&](int done, int) { progress(offset + done, offset + profile_total); };
   }
   Result<std::vector<asm_core::ProfileLevel>> levels =
-      train_profiles(*profile_samples, info, *shape, options.face_radius, po, profile_progress);
+      train_profiles(*profile_samples, m.landmarks, m.shape, options.face_radius, po, profile_progress);
   if (!levels) return levels.error().with_source("train");
-
-  asm_core::AsmModel m;
-  m.shape = std::move(shape).value();
   m.levels = std::move(levels).value();
-  m.landmarks = std::move(info);
-  m.box = placement->placement;
-  m.face_radius = options.face_radius;
-  if (!options.ibug68.empty()) {
-    m.ibug68 = options.ibug68;
-  } else if (n == 68) {
-    m.ibug68.resize(68);
-    std::iota(m.ibug68.begin(), m.ibug68.end(), 0);
-  }
-  m.template_link = options.template_link;
-  m.training_options_json = to_json(options);
   return m;
 }
 

@@ -28,6 +28,7 @@ Result<PlacementResult> learn_box_placement(const std::vector<TrainingSample>& s
     const double radius = std::sqrt((s.shape.rowwise() - c).rowwise().squaredNorm().mean());
     asm_core::FaceBox box;
     ++out.tried;
+    out.boxes.emplace_back();
     if (detector) {
       Result<std::vector<asm_core::FaceBox>> boxes = detector->detect(s.image);
       if (!boxes) return boxes.error().with_source("learn_box_placement: samples[" + std::to_string(k) + "]");
@@ -39,6 +40,7 @@ Result<PlacementResult> learn_box_placement(const std::vector<TrainingSample>& s
       box = asm_core::shape_bounds(s.shape);
     }
     if (!(box.width > 0)) continue;
+    out.boxes.back() = box;
     ++out.matched;
     sx += (c.x() - box.centre().x()) / box.width;
     sy += (c.y() - box.centre().y()) / box.width;

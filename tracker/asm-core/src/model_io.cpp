@@ -30,6 +30,7 @@ constexpr std::string_view kBox = "box";
 constexpr std::string_view kTemplate = "template";
 constexpr std::string_view kIbug68 = "ibug68";
 constexpr std::string_view kTrainingOptions = "training_options";
+constexpr std::string_view kCascade = "cascade";   // version 2
 
 constexpr std::size_t kMaxTemplateIdBytes = 64;     // names.h id rule
 constexpr std::size_t kSha256HexBytes = 64;
@@ -50,6 +51,7 @@ std::string_view block_of(const std::string& field) {
   if (starts("box")) return kBox;
   if (starts("template_link")) return kTemplate;
   if (starts("ibug68")) return kIbug68;
+  if (starts("cascade")) return kCascade;
   return kTrainingOptions;
 }
 
@@ -138,6 +140,26 @@ std::vector<std::uint8_t> ibug68_block(const std::vector<int>& ibug68) {
   ByteWriter w;
   put_count(w, ibug68.size());
   for (const int v : ibug68) put_i32(w, v);
+  return w.take();
+}
+
+std::vector<std::uint8_t> cascade_block(const RegressionCascade& c) {
+  ByteWriter w;
+  put_count(w, c.feature_landmarks.size());
+  for (const int v : c.feature_landmarks) put_i32(w, v);
+  put_i32(w, c.hat.cells);
+  put_i32(w, c.hat.bins);
+  put_count(w, c.stages.size());
+  for (const CascadeStage& st : c.stages) {
+    w.f64(st.frame_radius);
+    w.f64(st.patch_half);
+    put_count(w, static_cast<std::size_t>(st.regressor.rows()));
+    put_count(w, static_cast<std::size_t>(st.regressor.cols()));
+    for (Eigen::Index i = 0; i < st.regressor.size(); ++i) w.f32(st.regressor.data()[i]);   // column-major
+  }
+  put_count(w, static_cast<std::size_t>(c.quality_weights.size()));
+  for (Eigen::Index i = 0; i < c.quality_weights.size(); ++i) w.f32(c.quality_weights[i]);
+  w.f64(c.quality_threshold);
   return w.take();
 }
 
@@ -349,6 +371,40 @@ Status read_ibug68(BlockIn in, std::vector<int>& ibug68) {
   return in.finish();
 }
 
+Status read_cascade(BlockIn in, std::optional<RegressionCascade>& out) {
+  RegressionCascade c;
+  AVATEER_TRY(k, in.count("cascade.feature_landmark_count", static_cast<std::size_t>(kMaxLandmarks)));
+  AVATEER_TRY(features, in.ints(k, "cascade.feature_landmarks"));
+  c.feature_landmarks = std::move(features);
+  AVATEER_TRY(cells, in.i32("cascade.hat.cells"));
+  AVATEER_TRY(bins, in.i32("cascade.hat.bins"));
+  c.hat = HatLayout{cells, bins};
+  AVATEER_TRY(stages, in.count("cascade.stage_count", static_cast<std::size_t>(kMaxCascadeStages)));
+  for (std::size_t i = 0; i < stages; ++i) {
+    const std::string f = "cascade.stages[" + std::to_string(i) + "]";
+    CascadeStage st;
+    AVATEER_TRY(radius, in.f64(f + ".frame_radius"));
+    AVATEER_TRY(patch, in.f64(f + ".patch_half"));
+    AVATEER_TRY(rows, in.count(f + ".regressor.rows", kMaxRegressorRows));
+    AVATEER_TRY(cols, in.count(f + ".regressor.cols", 4 + 2 * static_cast<std::size_t>(kMaxLandmarks)));
+    const std::uint64_t cells_count = std::uint64_t{rows} * cols;   // < 2^24 * 2^22
+    if (auto st2 = in.need(cells_count, 4, f + ".regressor"); !st2) return st2;
+    st.frame_radius = radius;
+    st.patch_half = patch;
+    st.regressor.resize(static_cast<Eigen::Index>(rows), static_cast<Eigen::Index>(cols));
+    if (auto st2 = in.raw(st.regressor.data(), static_cast<std::size_t>(cells_count), f + ".regressor"); !st2) return st2;
+    c.stages.push_back(std::move(st));
+  }
+  AVATEER_TRY(q, in.count("cascade.quality_weights.size", kMaxRegressorRows));
+  if (auto st2 = in.need(q, 4, "cascade.quality_weights"); !st2) return st2;
+  c.quality_weights.resize(static_cast<Eigen::Index>(q));
+  if (auto st2 = in.raw(c.quality_weights.data(), q, "cascade.quality_weights"); !st2) return st2;
+  AVATEER_TRY(threshold, in.f64("cascade.quality_threshold"));
+  c.quality_threshold = threshold;
+  out = std::move(c);
+  return in.finish();
+}
+
 Status read_training_options(BlockIn in, std::string& json) {
   AVATEER_TRY(text, in.string("training_options_json", kMaxTrainingOptionsBytes));
   json = std::move(text);
@@ -361,7 +417,7 @@ Status read_training_options(BlockIn in, std::string& json) {
 
 Result<std::vector<std::uint8_t>> encode_model(const AsmModel& model) {
   if (auto s = validate(model); !s) return s.error();
-  schema::Container c{std::string(kModelFormat), kModelFormatVersion, {}};
+  schema::Container c{std::string(kModelFormat), model.cascade ? kModelFormatVersion : kProfileModelFormatVersion, {}};
   const auto add = [&c](std::string_view name, std::vector<std::uint8_t> bytes) { c.blocks.push_back({std::string(name), std::move(bytes)}); };
   add(kMeanShape, mean_shape_block(model.shape));
   add(kEigen, eigen_block(model.shape));
@@ -371,6 +427,7 @@ Result<std::vector<std::uint8_t>> encode_model(const AsmModel& model) {
   if (model.template_link) add(kTemplate, template_block(*model.template_link));
   add(kIbug68, ibug68_block(model.ibug68));
   add(kTrainingOptions, training_options_block(model.training_options_json));
+  if (model.cascade) add(kCascade, cascade_block(*model.cascade));
   schema::ContainerLimits limits;
   limits.max_total_bytes = kMaxModelFileBytes;
   return schema::encode_container(c, limits);
@@ -384,9 +441,10 @@ Result<AsmModel> decode_model(std::span<const std::uint8_t> bytes, const std::st
   if (c->format != kModelFormat) {
     return Error(ErrorKind::kVersion, source, "format", "\"" + c->format + "\", expected \"" + std::string(kModelFormat) + "\" (not an ASM model)");
   }
-  if (c->format_version != kModelFormatVersion) {
+  if (c->format_version != kModelFormatVersion && c->format_version != kProfileModelFormatVersion) {
     return Error(ErrorKind::kVersion, source, "format_version",
-                 "this build reads version " + std::to_string(kModelFormatVersion) + ", found " + std::to_string(c->format_version));
+                 "this build reads versions " + std::to_string(kProfileModelFormatVersion) + " and " + std::to_string(kModelFormatVersion) +
+                     ", found " + std::to_string(c->format_version));
   }
   const auto required = [&](std::string_view name) -> Result<BlockIn> {
     const schema::Block* b = c->find(name);
@@ -408,6 +466,16 @@ Result<AsmModel> decode_model(std::span<const std::uint8_t> bytes, const std::st
   }
   if (const schema::Block* t = c->find(kTemplate)) {
     if (auto s = read_template(BlockIn(*t, source), m.template_link); !s) return s.error();
+  }
+  const schema::Block* cascade = c->find(kCascade);
+  if (cascade && c->format_version < kModelFormatVersion) {
+    return Error(ErrorKind::kInvalid, source, block_label(kCascade), "a version-1 file cannot hold a cascade (version 2 does)");
+  }
+  if (!cascade && c->format_version == kModelFormatVersion) {
+    return Error(ErrorKind::kInvalid, source, block_label(kCascade), "missing: every version-2 file has one");
+  }
+  if (cascade) {
+    if (auto s = read_cascade(BlockIn(*cascade, source), m.cascade); !s) return s.error();
   }
   if (auto s = validate(m); !s) {
     const Error& e = s.error();

@@ -9,6 +9,7 @@
 #include <vector>
 #include <nlohmann/json.hpp>
 
+#include "avateer/asm_core/cascade.h"
 #include "avateer/asm_core/model_io.h"
 #include "avateer/data_schema/files.h"
 #include "avateer/data_schema/names.h"
@@ -269,13 +270,63 @@ Status validate_rest(const AsmModel& model, std::size_t n) {
   return Ok{};
 }
 
+Status validate_cascade(const AsmModel& model, std::size_t n) {
+  const RegressionCascade& c = *model.cascade;
+  if (c.feature_landmarks.empty() || c.feature_landmarks.size() > n) {
+    return invalid("cascade.feature_landmarks", std::to_string(c.feature_landmarks.size()) + " entries, expected 1..N = " + std::to_string(n));
+  }
+  std::vector<bool> seen(n, false);
+  for (std::size_t k = 0; k < c.feature_landmarks.size(); ++k) {
+    const int v = c.feature_landmarks[k];
+    if (v < 0 || static_cast<std::size_t>(v) >= n) return invalid("cascade.feature_landmarks" + idx(k), std::to_string(v) + ", expected 0.." + std::to_string(n - 1));
+    if (seen[static_cast<std::size_t>(v)]) return invalid("cascade.feature_landmarks" + idx(k), std::to_string(v) + " appears twice");
+    seen[static_cast<std::size_t>(v)] = true;
+  }
+  if (c.hat.cells < 1 || c.hat.cells > kMaxHatCells) return invalid("cascade.hat.cells", std::to_string(c.hat.cells) + ", expected 1.." + std::to_string(kMaxHatCells));
+  if (c.hat.bins < 2 || c.hat.bins > kMaxHatBins) return invalid("cascade.hat.bins", std::to_string(c.hat.bins) + ", expected 2.." + std::to_string(kMaxHatBins));
+  if (c.stages.empty() || c.stages.size() > kMaxCascadeStages) {
+    return invalid("cascade.stages", std::to_string(c.stages.size()) + " stages, expected 1.." + std::to_string(kMaxCascadeStages));
+  }
+  const auto rows = static_cast<Eigen::Index>(c.feature_landmarks.size()) * c.hat.size() + 1;
+  if (static_cast<std::size_t>(rows) > kMaxRegressorRows) {
+    return Error(ErrorKind::kTooLarge, "", "cascade.feature_landmarks", std::to_string(rows) + " regressor rows, the limit is " + std::to_string(kMaxRegressorRows));
+  }
+  const Eigen::Index cols = update_basis(model.shape).cols();
+  for (std::size_t k = 0; k < c.stages.size(); ++k) {
+    const CascadeStage& st = c.stages[k];
+    const std::string f = "cascade.stages" + idx(k);
+    if (!std::isfinite(st.frame_radius) || st.frame_radius <= 0 || st.frame_radius > kMaxFrameRadius) {
+      return invalid(f + ".frame_radius", num(st.frame_radius) + ", expected a value in (0, " + num(kMaxFrameRadius) + "] pixels");
+    }
+    if (!std::isfinite(st.patch_half) || st.patch_half <= 0 || st.patch_half > kMaxPatchHalf) {
+      return invalid(f + ".patch_half", num(st.patch_half) + ", expected a value in (0, " + num(kMaxPatchHalf) + "] mean radii");
+    }
+    if (frame_half_side(model.shape, st) > kMaxFrameHalfSide) {
+      return Error(ErrorKind::kTooLarge, "", f + ".frame_radius", "a canvas of half side " + std::to_string(frame_half_side(model.shape, st)) +
+                                                                  " pixels, the limit is " + std::to_string(kMaxFrameHalfSide));
+    }
+    if (st.regressor.rows() != rows || st.regressor.cols() != cols) {
+      return invalid(f + ".regressor", std::to_string(st.regressor.rows()) + " x " + std::to_string(st.regressor.cols()) + ", expected (K D + 1) x U = " +
+                                           std::to_string(rows) + " x " + std::to_string(cols));
+    }
+    if (!st.regressor.allFinite()) return invalid(f + ".regressor", "non-finite values");
+  }
+  if (c.quality_weights.size() != 0 && c.quality_weights.size() != rows) {
+    return invalid("cascade.quality_weights", std::to_string(c.quality_weights.size()) + " values, expected 0 or K D + 1 = " + std::to_string(rows));
+  }
+  if (!c.quality_weights.allFinite()) return invalid("cascade.quality_weights", "non-finite values");
+  if (!std::isfinite(c.quality_threshold)) return invalid("cascade.quality_threshold", num(c.quality_threshold) + ", expected a finite value");
+  return Ok{};
+}
+
 }  // namespace
 
 Status validate(const AsmModel& model) {
   if (auto s = validate_shape(model.shape); !s) return s;
   const auto n = static_cast<std::size_t>(model.shape.mean.size() / 2);
-  if (model.levels.empty() || model.levels.size() > static_cast<std::size_t>(kMaxLevels)) {
-    return invalid("levels", std::to_string(model.levels.size()) + " levels, expected 1.." + std::to_string(kMaxLevels));
+  if ((model.levels.empty() && !model.cascade) || model.levels.size() > static_cast<std::size_t>(kMaxLevels)) {
+    return invalid("levels", std::to_string(model.levels.size()) + " levels, expected 1.." + std::to_string(kMaxLevels) +
+                                 (model.cascade ? "" : " (0 only with a cascade)"));
   }
   if (!std::isfinite(model.face_radius) || model.face_radius <= 0) {
     return invalid("face_radius", num(model.face_radius) + ", expected a finite value > 0 (level-0 pixels)");
@@ -284,6 +335,9 @@ Status validate(const AsmModel& model) {
     if (auto s = validate_level(model.levels[l], n, "levels" + idx(l)); !s) return s;
   }
   if (auto s = validate_landmarks(model.landmarks, n); !s) return s;
+  if (model.cascade) {
+    if (auto s = validate_cascade(model, n); !s) return s;
+  }
   return validate_rest(model, n);
 }
 

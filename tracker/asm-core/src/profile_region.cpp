@@ -35,8 +35,11 @@ Result<FaceRegion> extract_face_region(const cv::Mat& image, const Eigen::Vector
     }
     double scale = face_radius / radius;   // region pixels per source pixel
     int octave = 0;
+    // Sized once, before `src` may point into it: growing the vector inside the loop moved the
+    // cv::Mat headers, so a face needing two or more halvings on a first call read freed memory
+    // (OpenCV then said "pyrDown: Unsupported format", or "setSize" with several faces).
+    if (scratch.octaves.size() < static_cast<std::size_t>(kMaxRegionOctaves)) scratch.octaves.resize(kMaxRegionOctaves);
     while (scale < 0.5 && octave < kMaxRegionOctaves && src->cols >= 16 && src->rows >= 16) {
-      if (scratch.octaves.size() <= static_cast<std::size_t>(octave)) scratch.octaves.resize(static_cast<std::size_t>(octave) + 1);
       cv::pyrDown(*src, scratch.octaves[static_cast<std::size_t>(octave)]);
       src = &scratch.octaves[static_cast<std::size_t>(octave)];
       ++octave;

@@ -4,8 +4,10 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <string>
 
+#include "avateer/asm_core/cascade.h"
 #include "search_conform.h"
 
 namespace avateer::asm_core {
@@ -31,6 +33,8 @@ struct Searcher::State {
   std::vector<Eigen::Index> subset;
   Eigen::VectorXd subset_weights;
   Eigen::LLT<Eigen::MatrixXd> subset_llt;
+  // Version-2 models: the regression search (cascade.h) instead of the profile search.
+  std::optional<CascadeFitter> cascade;
 
   bool uses_subset(int level) const { return !subset.empty() && !(options.full_level0 && level == 0); }
   Eigen::Index searched_count(bool sub) const { return sub ? static_cast<Eigen::Index>(subset.size()) : n; }
@@ -74,6 +78,46 @@ std::vector<Eigen::Index> searched_subset(Eigen::Index n, int k, const std::vect
 
 }  // namespace
 
+// A version-2 model: the searcher is a CascadeFitter and the result's bookkeeping.
+Result<Searcher> Searcher::create_cascade(const AsmModel& model, const SearchOptions& options) {
+  if (options.conform_rounds < 1) return Error(ErrorKind::kInvalid, "Searcher::create", "options.conform_rounds", "expected >= 1");
+  if (options.tracking_start_stage < 0) {
+    return Error(ErrorKind::kInvalid, "Searcher::create", "options.tracking_start_stage", "expected >= 0");
+  }
+  auto fitter = CascadeFitter::create(model, options.clamp_sigmas, options.conform_rounds);
+  if (!fitter) return fitter.error().with_source("Searcher::create");
+  auto st = std::make_unique<State>();
+  st->model = &model;
+  st->options = options;
+  st->n = model.landmark_count();
+  st->cascade.emplace(std::move(fitter).value());
+  st->shape.resize(st->n, 2);   // fit() places the mean here
+  st->result.shape.resize(st->n, 2);
+  st->result.b.resize(model.shape.mode_count());
+  st->result.iterations.assign(model.cascade->stages.size(), 0);
+  return Searcher(std::move(st));
+}
+
+// Runs the cascade from `start` (image pixels) from stage `first`, and fills the result.
+Status Searcher::run_cascade(const cv::Mat& image, const Eigen::MatrixX2d& start, int first) {
+  State& s = *state_;
+  CascadeFitter& f = *s.cascade;
+  double cx = start.col(0).mean(), cy = start.col(1).mean();
+  const double radius = std::sqrt(((start.col(0).array() - cx).square() + (start.col(1).array() - cy).square()).mean());
+  if (Status ok = f.set_image(image, Eigen::Vector2d(cx, cy), radius); !ok) return ok.error();
+  if (!f.start(start)) return Error(ErrorKind::kInvalid, "Searcher", "start", "all points coincide (zero size)");
+  f.run(first);
+  FitResult& out = s.result;
+  out.shape = f.shape();
+  out.b = f.b();
+  out.pose = f.pose();
+  out.mean_cost = f.quality_score();
+  out.quality = s.model->cascade->quality_weights.size() ? quality_of_score(out.mean_cost) : 1.0;
+  for (std::size_t k = 0; k < out.iterations.size(); ++k) out.iterations[k] = static_cast<int>(k) >= first ? 1 : 0;
+  out.converged = true;
+  return Ok{};
+}
+
 Result<Searcher> Searcher::create(const AsmModel& model, const SearchOptions& options) {
   const ShapeModel& sm = model.shape;
   const Eigen::Index n = sm.mean.size() / 2;
@@ -83,6 +127,7 @@ Result<Searcher> Searcher::create(const AsmModel& model, const SearchOptions& op
                                                    num(sm.eigenvectors.rows()) + " x " + num(sm.eigenvectors.cols()));
   }
   if (!(sm.eigenvalues.array() > 0).all()) return invalid_model("shape.eigenvalues", "expected values > 0");
+  if (model.cascade) return create_cascade(model, options);
   if (model.levels.empty()) return invalid_model("levels", "no pyramid levels");
   for (std::size_t l = 0; l < model.levels.size(); ++l) {
     const ProfileLevel& pl = model.levels[l];
@@ -271,6 +316,7 @@ void Searcher::State::map_state(double scale, const Eigen::Vector2d& offset) {
 
 Status Searcher::fit_pyramid(const Pyramid& pyr, const Eigen::MatrixX2d& start, int start_level) {
   State& s = *state_;
+  if (s.cascade) return Error(ErrorKind::kInvalid, "Searcher::fit_pyramid", "model", "a regression-cascade model has no pyramid search");
   const int levels = static_cast<int>(s.model->levels.size());
   if (pyr.level_count() < levels) {
     return Error(ErrorKind::kInvalid, "Searcher::fit_pyramid", "pyramid", "expected " + num(levels) + " levels, found " + num(pyr.level_count()));
@@ -349,7 +395,7 @@ Status Searcher::fit(const cv::Mat& image, const FaceBox& box) {
     s.shape(i, 0) = pose.a * mean[2 * i] - pose.b * mean[2 * i + 1] + pose.t.x();
     s.shape(i, 1) = pose.b * mean[2 * i] + pose.a * mean[2 * i + 1] + pose.t.y();
   }
-  Status r = search_region(image, pose.t, pose.scale(), s.options.start_level);
+  Status r = s.cascade ? run_cascade(image, s.shape, 0) : search_region(image, pose.t, pose.scale(), s.options.start_level);
   if (!r) return r.error().with_source("Searcher::fit");
   return Ok{};
 }
@@ -358,6 +404,11 @@ Status Searcher::fit_from(const cv::Mat& image, const Eigen::MatrixX2d& previous
   State& s = *state_;
   if (previous.rows() != s.n || !previous.allFinite()) {
     return Error(ErrorKind::kInvalid, "Searcher::fit_from", "previous", "expected " + num(s.n) + " finite points, found " + num(previous.rows()));
+  }
+  if (s.cascade) {
+    Status r = run_cascade(image, previous, s.options.tracking_start_stage);
+    if (!r) return r.error().with_source("Searcher::fit_from");
+    return Ok{};
   }
   s.shape = previous;   // same size: no allocation; also safe when previous is result().shape
   double cx = 0, cy = 0;

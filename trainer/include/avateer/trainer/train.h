@@ -3,8 +3,12 @@
 // The steps, each in its own header:
 //   1. flip augmentation (flip.h), when options.flip: every sample and its mirror image;
 //   2. the shape model (shape_model.h): weighted GPA, tangent space, PCA keeping variance_share;
-//   3. the profile models (profile_training.h): per level, per landmark, the mean descriptor and
-//      the inverse of its regularised covariance, sampled in each face's region (profile.h);
+//   3. the search: with SearchKind::kCascade (the default) the regression cascade
+//      (cascade_training.h: stages of ridge regressions from HAT descriptors to shape-model
+//      updates, trained on perturbed starts around the step-4 boxes, and the off-face test); with
+//      kProfiles the profile models (profile_training.h): per level, per landmark, the mean
+//      descriptor and the inverse of its regularised covariance, sampled in each face's region
+//      (profile.h);
 //   4. the box placement (asm_core/detect.h's BoxPlacement): the Haar detector is run on every
 //      original (unflipped) training image and its box matched to the true shape (match_box); the
 //      placement is the mean over matched images of (centroid - box centre) / box width and of
@@ -39,12 +43,19 @@
 #include "avateer/asm_core/detect.h"
 #include "avateer/asm_core/model.h"
 #include "avateer/data_schema/result.h"
+#include "avateer/trainer/cascade_training.h"
 #include "avateer/trainer/profile_training.h"
 #include "avateer/trainer/shape_model.h"
 
 namespace avateer::trainer {
 
+// Which search the model is trained for (search.h): the regression cascade of cascade.h (a
+// version-2 model; the default), or the classic profile search (Cootes' 1D / 2D profiles).
+enum class SearchKind { kCascade, kProfiles };
+
 struct TrainOptions {
+  SearchKind search = SearchKind::kCascade;
+  CascadeTrainOptions cascade;              // with kCascade (cascade_training.h)
   int levels = 3;                           // pyramid levels, 1..8 (3: the coarsest sees a 16 px face radius)
   // Per level (levels entries), or empty for LevelSettings{} at every level.
   std::vector<LevelSettings> level_settings;
@@ -83,6 +94,9 @@ Result<asm_core::AsmModel> train(const std::vector<TrainingSample>& samples, con
 // given samples (unflipped), with `symmetric` forcing dx = 0. Also returns how many matched.
 struct PlacementResult {
   asm_core::BoxPlacement placement;
+  // Per sample: the detector box matched to its face (the shape's bounds without a detector), or
+  // none when the detector missed it.
+  std::vector<std::optional<asm_core::FaceBox>> boxes;
   int matched = 0;
   int tried = 0;
 };

@@ -29,7 +29,10 @@
 namespace avateer::asm_core {
 
 inline constexpr std::string_view kModelFormat = "avateer.asm";
-inline constexpr std::uint32_t kModelFormatVersion = 1;
+// Version 1: profile models only. Version 2 adds the regression cascade (an optional block; a
+// model without one is still written as version 1, byte for byte as before).
+inline constexpr std::uint32_t kModelFormatVersion = 2;
+inline constexpr std::uint32_t kProfileModelFormatVersion = 1;
 
 // Eigen's == asserts on matrices of different sizes: compare the sizes first.
 template <class A, class B>
@@ -108,6 +111,48 @@ struct BoxPlacement {
   bool operator==(const BoxPlacement&) const = default;
 };
 
+// ---- The regression cascade (cascade.h) ----------------------------------------------------------
+// The search of version-2 models: a few stages, each reading a gradient-histogram descriptor at
+// K landmarks in a frame normalised by the current shape's similarity and mapping it linearly to an
+// update of the shape model's coefficients (pose and b). cascade.h says exactly how.
+
+// The descriptor of one landmark: cells x cells spatial cells of `bins` gradient orientations
+// (0..2 pi, signed) each; D = cells^2 bins values.
+struct HatLayout {
+  int cells = 4;   // 1..8
+  int bins = 8;    // 2..16
+  int size() const { return cells * cells * bins; }
+  bool operator==(const HatLayout&) const = default;
+};
+
+struct CascadeStage {
+  // The normalised frame: the mean shape's RMS radius in this stage's frame, pixels (> 0).
+  double frame_radius = 32;
+  // Half the side of each descriptor's square patch, in mean-shape RMS radii (> 0).
+  double patch_half = 0.3;
+  // The linear map: update = regressor^T [phi; 1], phi the K D descriptor values. (K D + 1) x U,
+  // U = the update basis' columns (cascade.h update_basis: 4 + M).
+  Eigen::MatrixXf regressor;
+  bool operator==(const CascadeStage& o) const {
+    return frame_radius == o.frame_radius && patch_half == o.patch_half && same_matrix(regressor, o.regressor);
+  }
+};
+
+struct RegressionCascade {
+  std::vector<int> feature_landmarks;   // K >= 1 different landmark indices whose descriptors are read
+  HatLayout hat;
+  std::vector<CascadeStage> stages;     // >= 1, applied in order
+  // The off-face test (cascade.h): score = quality_weights^T [phi; 1] - quality_threshold with phi
+  // read at the fitted shape in the last stage's frame; a fit whose score is below 0 is off the
+  // face. Empty weights: no test (quality reported as 1).
+  Eigen::VectorXf quality_weights;      // empty or K D + 1
+  double quality_threshold = 0;
+  bool operator==(const RegressionCascade& o) const {
+    return feature_landmarks == o.feature_landmarks && hat == o.hat && stages == o.stages &&
+           same_matrix(quality_weights, o.quality_weights) && quality_threshold == o.quality_threshold;
+  }
+};
+
 // A dense model's template.
 struct TemplateLink {
   std::string id;               // manifest id
@@ -117,7 +162,8 @@ struct TemplateLink {
 
 struct AsmModel {
   ShapeModel shape;
-  std::vector<ProfileLevel> levels;    // levels[l] for pyramid level l; levels[0] is full size
+  // levels[l] for pyramid level l; levels[0] is full size. Empty in a model with a cascade only.
+  std::vector<ProfileLevel> levels;
   LandmarkInfo landmarks;
   BoxPlacement box;
   std::optional<TemplateLink> template_link;   // set for dense models
@@ -130,6 +176,9 @@ struct AsmModel {
   // centroid is `face_radius` pixels at level 0, so profiles are learned and searched at one face
   // size whatever the photo's resolution. > 0.
   double face_radius = 64;
+  // Version 2: the regression search. When set, search.h runs it instead of the profile search
+  // (levels may then be empty).
+  std::optional<RegressionCascade> cascade;
 
   int landmark_count() const { return shape.landmark_count(); }
   bool operator==(const AsmModel&) const = default;

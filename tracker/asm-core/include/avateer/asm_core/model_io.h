@@ -16,13 +16,20 @@
 //   template          template id, manifest sha256                             only for dense models
 //   ibug68            0 or 68 landmark indices                                 yes
 //   training_options  the training options, JSON text                          yes
+//   cascade           the regression cascade (cascade.h): feature landmarks,
+//                     HAT layout, per stage its frame and regressor (float32),
+//                     the off-face test's weights and threshold                 version 2 only
+//
+// Versions: a model with a cascade is written as version 2 (kModelFormatVersion), one without as
+// version 1 (kProfileModelFormatVersion), byte for byte what earlier builds wrote. Both are read;
+// a version-1 reader refuses version 2 files (kVersion) instead of misreading them.
 //
 // Reading is decode, then validate: a file is accepted only when the model it holds passes
 // validate(), so a model that read_model() returns is always safe to search with. Writing
 // validates first, and refuses an invalid model. Blocks this build does not know are ignored
 // (forward compatibility: a later writer may add optional blocks without a version bump); a
-// format name other than "avateer.asm", or a format version other than kModelFormatVersion, is
-// refused (kVersion).
+// format name other than "avateer.asm", or a format version other than 1 or 2, is refused
+// (kVersion).
 //
 //   Result<AsmModel> m = read_model("faces68.avtm");
 //   if (!m) { std::cerr << m.error().message() << "\n"; return 1; }
@@ -78,6 +85,17 @@ inline constexpr int kMaxDescriptorSize = 4096;
 inline constexpr std::size_t kMaxDetectorNameBytes = 256;
 // AsmModel::training_options_json: options, not data.
 inline constexpr std::size_t kMaxTrainingOptionsBytes = std::size_t{1} << 20;
+// Regression cascade (version 2): stages, and the rows of one regressor (K D + 1 values: K
+// feature landmarks of D = cells^2 bins descriptor values; 2^24 floats a column).
+inline constexpr std::size_t kMaxCascadeStages = 32;
+inline constexpr std::size_t kMaxRegressorRows = std::size_t{1} << 24;
+// HAT layout, and a stage's frame: its radius (pixels), its patch (mean radii) and its canvas
+// (frame_half_side, pixels: a hostile mean shape cannot make a stage allocate a huge canvas).
+inline constexpr int kMaxHatCells = 8;
+inline constexpr int kMaxHatBins = 16;
+inline constexpr double kMaxFrameRadius = 256;
+inline constexpr double kMaxPatchHalf = 4;
+inline constexpr int kMaxFrameHalfSide = 2048;
 // JSON nesting depth accepted in training_options_json.
 inline constexpr int kMaxTrainingOptionsDepth = 64;
 
@@ -99,7 +117,7 @@ inline constexpr double kUnitNormalTolerance = 1e-6;    // ||model normal| - 1|
 // - eigenvalues: M values, finite, > 0, descending (each >= the next).
 // - clamp_sigmas: finite, > 0.
 // Profile models (`levels[l].*`):
-// - 1 <= levels.size() <= kMaxLevels.
+// - 1 <= levels.size() <= kMaxLevels (0 allowed with a cascade).
 // - 1 <= half_length, patch_half_size <= kMaxProfileHalfLength; 1 <= search_half_range,
 //   patch_search_half_range <= kMaxSearchHalfRange; train_cost_mean finite, >= 0.
 // - face_radius (stored with the profiles, which are learned at that face size): finite, > 0.
@@ -111,6 +129,13 @@ inline constexpr double kUnitNormalTolerance = 1e-6;    // ||model normal| - 1|
 // - D is the same for every landmark of one kind at one level (search samples one descriptor
 //   size per kind), and for kNormal1d it is 2k+1 (the grey-level profile) or 2k (its
 //   derivative), k = half_length. kPatch2d descriptors may have any D.
+// Regression cascade (`cascade.*`, when set; then levels may be empty):
+// - feature_landmarks: 1..N different indices in 0..N-1; hat: 1 <= cells <= kMaxHatCells,
+//   2 <= bins <= kMaxHatBins; 1..kMaxCascadeStages stages.
+// - each stage: frame_radius in (0, kMaxFrameRadius], patch_half in (0, kMaxPatchHalf], its canvas
+//   at most kMaxFrameHalfSide (kTooLarge), regressor (K D + 1) x U (U = update_basis columns),
+//   finite.
+// - quality_weights: empty or K D + 1 finite values; quality_threshold finite.
 // Landmarks (`landmarks.*`):
 // - mirror: N entries in 0..N-1, an involution (mirror[mirror[i]] == i).
 // - neighbours: N pairs, each either (-1, -1) or two different indices in 0..N-1.

@@ -32,6 +32,13 @@
 // (in-sample, so held-out faces score lower even when well fitted: see the tests for typical
 // values). 0 when the model does not record train_cost_mean.
 //
+// The regression search (version-2 models, AsmModel::cascade set). fit() and fit_from() run
+// cascade.h's CascadeFitter instead of steps 1-3: the start shape (the mean placed in the box, or
+// the previous shape) conformed, then every stage (fit_from: from tracking_start_stage on). The
+// result's quality is the off-face test's (cascade.h: 0.5 at the trained threshold, lower off the
+// face; 1 when the model has none), mean_cost its raw score, iterations one entry per stage (1 if
+// it ran). fit_pyramid() is refused for such models (they have no profile pyramid).
+//
 //   Result<Searcher> s = Searcher::create(model);      // model must outlive the searcher
 //   for (const cv::Mat& frame : video) {
 //     Status ok = tracking ? s->fit_from(frame, s->result().shape) : s->fit(frame, box);
@@ -84,6 +91,9 @@ struct SearchOptions {
   int search_stride = 1;
   // With search_stride > 1: search every landmark at level 0 (the subset only at coarser levels).
   bool full_level0 = false;
+  // Regression-cascade models (cascade.h): fit_from() runs the stages from this one (>= 0; past
+  // the last: only the conform of the previous shape). fit() always runs every stage.
+  int tracking_start_stage = 0;
 };
 
 struct FitResult {
@@ -140,6 +150,8 @@ class Searcher {
  private:
   struct State;   // buffers, the conformer, the pyramid (search.cpp)
   explicit Searcher(std::unique_ptr<State> state);
+  static Result<Searcher> create_cascade(const AsmModel& model, const SearchOptions& options);
+  Status run_cascade(const cv::Mat& image, const Eigen::MatrixX2d& start, int first);
   Status search_region(const cv::Mat& image, const Eigen::Vector2d& centre, double radius, int start_level);
   std::unique_ptr<State> state_;
 };

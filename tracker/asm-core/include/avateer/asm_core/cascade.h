@@ -1,0 +1,159 @@
+// avateer/asm_core/cascade.h — the regression search of version-2 models: a cascade of linear
+// regressions from gradient-histogram descriptors to updates of the Active Shape Model's
+// coefficients. The shape model stays the point distribution model of model.h (the "A" in ASM);
+// what replaces the 1D profiles and their Mahalanobis search is this.
+//
+// What it takes from whom (README, "A search that competes"):
+// - stasm 4 (Milborrow & Nicolls 2014): keep the ASM shape model, replace the profiles by HAT
+//   descriptors (SIFT-like gradient histograms on a grid around each landmark), and constrain every
+//   update by the shape model.
+// - SDM (Xiong & De la Torre 2013): a cascade of linear regressions, each trained on the shapes
+//   the previous stages leave on perturbed starts, from the concatenated descriptors of all
+//   landmarks to the shape update (jointly, not one landmark at a time).
+// - dlib's ERT (Kazemi & Sullivan 2014): the features are read in a frame normalised by the
+//   similarity from the mean shape to the current estimate, so the regressors never see the face's
+//   position, size or in-plane rotation; starts are sampled around the detector's placement.
+// No code of any of them is used.
+//
+// The state of a fit is the shape model's pose T (model frame -> image) and coefficients b: the
+// shape is T(mean + P b). One stage (RegressionCascade::stages in order):
+//   1. the stage's normalised frame: f = R Rot(-theta) (x - t) / s + c for T = (s, theta, t),
+//      R = frame_radius pixels, c the centre of a square canvas (frame_half_side). The grey image
+//      is resampled into the canvas (bilinear, border replicated), from a pyrDown octave when the
+//      frame shrinks the image by more than 2 (no aliasing);
+//   2. at each feature landmark k, its position in the frame p_k: a HAT descriptor (below) of the
+//      square patch of half side h = patch_half R around p_k, concatenated into phi (K D values);
+//   3. u = regressor^T [phi; 1] (U values) and the model-frame shape z = mean + P b + B u, B the
+//      update basis (2N x U, update_basis);
+//   4. T(z) conformed to the shape model (search.h conform_to_model: pose and b, every b_k clamped
+//      to +-clamp_sigmas sqrt(lambda_k)) gives the next T and b, so every shape is a plausible face.
+// A fit starts from a shape (the mean placed in a face box, or the previous frame's shape)
+// conformed the same way.
+// Training (trainer/cascade_training.h) regresses, on many perturbed starts of every training face,
+// the coefficients B^T (T^-1(truth) - (mean + P b)) of the true update, and moves every start with
+// the same CascadeFitter the search uses, so training and search cannot disagree.
+//
+// The HAT descriptor (one landmark). Image gradients by central differences on the canvas; at every
+// canvas pixel q of the patch (|q - p| <= h per axis), its magnitude m and direction a (atan2 of
+// (gy, gx) in the canvas, 0..2 pi: y down, so a turns clockwise on screen) are spread trilinearly
+// over the cells x cells grid (bilinear in position; cell centres at p + h ((2 i + 1) / cells - 1))
+// and the bins (linear in angle, wrapping), weighted by exp(-|q - p|^2 / (2 h^2)). The D values
+// (cell row-major, bin fastest) are divided by their Euclidean norm (plus 1e-6), clipped at
+// kHatClip, and divided by their norm again (SIFT's normalisation).
+//
+// Quality (the off-face test). After the last stage, phi is read once more at the fitted shape in
+// the last stage's frame; score = quality_weights^T [phi; 1] - quality_threshold. quality =
+// 1 / (1 + exp(-score)): 0.5 at the threshold, above it on the face (the trainer fixes the
+// threshold on its training folds; a fit with NME above 25% counts as off the face).
+//
+//   Result<CascadeFitter> f = CascadeFitter::create(model);   // model must outlive it
+//   f->set_image(image, centre, radius);                      // the grey region around the face
+//   f->start(place_in_box(model, box));
+//   for (int s = 0; s < f->stage_count(); ++s) f->run_stage(s);
+//   use(f->shape(), f->quality());
+//
+// Thread safety: the free functions are pure; a CascadeFitter is one thread's.
+// Failure: create fails (kInvalid, field named) when the model has no cascade or its parts
+// disagree in size; set_image fails (kInvalid) on an empty image, one that is not 8-bit with 1, 3
+// or 4 channels, or a non-finite centre or a radius that is not > 0; start fails on a shape of the
+// wrong size, non-finite, or of zero size. The rest take valid stages as preconditions.
+// Tests: tests/tracker/asm_cascade_test.cpp; trained cascades in tests/trainer/train_cascade_*.
+#pragma once
+
+#include <Eigen/Core>
+#include <memory>
+#include <opencv2/core/mat.hpp>
+#include <vector>
+
+#include "avateer/asm_core/model.h"
+#include "avateer/asm_core/similarity.h"
+#include "avateer/data_schema/result.h"
+
+namespace avateer::asm_core {
+
+// SIFT's clip of a normalised descriptor value: no single strong edge dominates.
+inline constexpr float kHatClip = 0.2f;
+// Margin of the canvas beyond the mean shape's farthest point and the patch, in mean RMS radii:
+// room for the shapes the model allows (b within its clamp) around the mean.
+inline constexpr double kFrameMargin = 0.4;
+// The region of interest around a face, in the start shape's RMS radii from its centroid: every
+// canvas of a fit is read from it, so the shape may move this far before the image is replicated.
+inline constexpr double kRoiHalfSize = 4.0;
+
+// The update basis of a shape model: 2N x (4 + M), orthonormal columns. Columns 0-3 are the
+// similarity's directions at the mean (scale: the mean; rotation: the mean turned by 90 degrees;
+// x and y translation), then the M eigenvectors, made orthogonal to those (Gram-Schmidt).
+Eigen::MatrixXd update_basis(const ShapeModel& shape);
+
+// Half the side of a stage's square canvas, pixels: ceil((r_max + kFrameMargin + patch_half) R),
+// r_max the largest distance of a mean-shape point from the origin (model units).
+int frame_half_side(const ShapeModel& shape, const CascadeStage& stage);
+
+// The similarity that maps image pixels into a stage's frame for a face at `pose` (model -> image):
+// frame = result(image) (step 1 of the header comment; canvas centre at (half, half)).
+Similarity image_to_frame(const Similarity& pose, const CascadeStage& stage, int half_side);
+
+// The HAT descriptor of one patch from gradient images (CV_32FC1, same size: magnitude and
+// direction in radians 0..2 pi) at `point` (canvas pixels) with half side `half` (pixels). Writes
+// layout.size() values into out. Pixels of the patch outside the images count as zero gradient.
+void hat_descriptor(const cv::Mat& magnitude, const cv::Mat& direction, const HatLayout& layout, const Eigen::Vector2d& point,
+                    double half, float* out);
+
+// Fits a cascade: the state (pose, b, shape), the image's grey region of interest and its octaves,
+// the canvas and its gradients. After the first image of a size, no allocation beyond OpenCV's own.
+class CascadeFitter {
+ public:
+  // `clamp_sigmas` > 0 overrides the model's; `conform_rounds` >= 1 as in search.h.
+  static Result<CascadeFitter> create(const AsmModel& model, double clamp_sigmas = 0, int conform_rounds = 3);
+
+  // The image a fit reads: its grey region of interest around a face centred at `centre` (image
+  // pixels) of RMS radius `radius` (kRoiHalfSize radii each side, clipped to the image; a face
+  // wholly outside the image reads the nearest edge).
+  Status set_image(const cv::Mat& image, const Eigen::Vector2d& centre, double radius);
+
+  // Conforms `shape` (N x 2 image pixels, b from 0) and makes it the state. False when it is the
+  // wrong size, non-finite or of zero size.
+  bool start(const Eigen::MatrixX2d& shape);
+  // Sets the state directly (training; b of M values).
+  void set_state(const Similarity& pose, const Eigen::VectorXd& b);
+
+  // Steps 1-2 for stage `stage` at the current state: writes descriptor_size() values into phi.
+  void describe(int stage, float* phi);
+  // Steps 3-4 with coefficients u (update_count() values).
+  void update(const Eigen::VectorXd& u);
+  // describe, regress_update and update.
+  void run_stage(int stage);
+  // Every stage from `first` on.
+  void run(int first = 0);
+  // The off-face test at the current state (header comment): its score, and the quality.
+  double quality_score();
+  double quality();
+
+  const Similarity& pose() const;
+  const Eigen::VectorXd& b() const;
+  const Eigen::MatrixX2d& shape() const;    // N x 2 image pixels: pose(mean + P b)
+  int stage_count() const;
+  Eigen::Index descriptor_size() const;     // K D
+  Eigen::Index update_count() const;        // U
+  const Eigen::MatrixXd& basis() const;     // B, 2N x U
+  const cv::Mat& canvas() const;            // the last canvas describe() resampled (CV_8UC1)
+
+  CascadeFitter(CascadeFitter&&) noexcept;
+  CascadeFitter& operator=(CascadeFitter&&) noexcept;
+  ~CascadeFitter();
+
+ private:
+  struct State;
+  explicit CascadeFitter(std::unique_ptr<State> s);
+  std::unique_ptr<State> s_;
+};
+
+// The coefficients u of step 3 for descriptors phi: regressor^T [phi; 1]. Writes U values.
+void regress_update(const CascadeStage& stage, const float* phi, Eigen::Index phi_size, Eigen::VectorXd& u);
+
+// The off-face score of descriptors phi (see the header comment); 0 when the cascade has no test.
+double quality_score(const RegressionCascade& cascade, const float* phi, Eigen::Index phi_size);
+// 1 / (1 + exp(-score)).
+double quality_of_score(double score);
+
+}  // namespace avateer::asm_core
