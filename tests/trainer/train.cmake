@@ -1,6 +1,6 @@
 # The ASM trainer: shape model, profiles, flips, train() (trainer/train.h and friends).
 avateer_test(trainer_train LABELS unit
-  SOURCES train_flip_test.cpp train_shape_model_test.cpp train_synthetic_test.cpp train_cascade_test.cpp
+  SOURCES train_flip_test.cpp train_shape_model_test.cpp train_synthetic_test.cpp train_cascade_test.cpp search_extent_test.cpp
   LIBS avateer::trainer opencv_imgproc)
 avateer_test(trainer_train_data LABELS data
   SOURCES train_faces68_data_test.cpp

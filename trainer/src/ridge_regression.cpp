@@ -1,7 +1,16 @@
 // The ridge regression of the cascade training (cascade_training.h, step 2), and the NME it labels
 // the off-face test with.
+//
+// With F descriptor values and S samples, the primal form solves the F x F system
+//   (X_c X_c^T + lambda I) W = X_c Y_c^T                   (S >= F)
+// and the dual form the S x S one, W = X_c (X_c^T X_c + lambda I)^-1 Y_c^T (S < F): the same W.
+// X_c, Y_c are the weighted-centred descriptors and targets (scaled by sqrt(w) when weighted);
+// lambda = ridge trace(X_c X_c^T) / F in both. The big products are accumulated in float, in a
+// fixed number of parts run on up to `threads` threads (so the sums, and W, do not depend on the
+// thread count), then solved in double by Cholesky.
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -10,31 +19,22 @@
 namespace avateer::trainer::detail {
 namespace {
 
-// Fewer samples than descriptor values: the same solution from the S x S system,
-// W = X_c (X_c^T X_c + lambda I)^-1 Y_c^T (with weights: X_c and Y_c scaled by sqrt(w)), where
-// lambda = ridge trace(X_c^T X_c) / F as in the primal form (the two traces are equal).
-Result<Eigen::MatrixXd> dual_ridge(const Eigen::MatrixXf& x, const Eigen::MatrixXf& y, const Eigen::VectorXd& weights,
-                                   const Eigen::VectorXd& mx, const Eigen::VectorXd& my, double ridge) {
-  const Eigen::Index f = x.rows(), s = x.cols();
-  Eigen::MatrixXd xc = x.cast<double>().colwise() - mx;
-  Eigen::MatrixXd yc = y.cast<double>().colwise() - my;
-  if (weights.size() != 0) {
-    const Eigen::RowVectorXd sq = weights.cwiseSqrt().transpose();
-    xc.array().rowwise() *= sq.array();
-    yc.array().rowwise() *= sq.array();
-  }
-  Eigen::MatrixXd k = xc.transpose() * xc;
-  const double lambda = ridge * k.diagonal().sum() / static_cast<double>(f);
-  k.diagonal().array() += std::max(lambda, 1e-12);
-  Eigen::LLT<Eigen::MatrixXd> llt(k);
-  if (llt.info() != Eigen::Success) {
-    return Error(ErrorKind::kInvalid, "ridge_regression", "descriptors", "the regularised kernel matrix is not positive definite");
-  }
-  Eigen::MatrixXd out(f + 1, y.rows());
-  out.topRows(f) = xc * llt.solve(yc.transpose());
-  out.row(f) = (my - out.topRows(f).transpose() * mx).transpose();
-  (void)s;
-  if (!out.allFinite()) return Error(ErrorKind::kInvalid, "ridge_regression", "solution", "non-finite");
+constexpr int kParts = 2;
+
+// sum over kParts of the lower triangle of A_p A_p^T, A_p = the columns [begin_p, end_p) of a
+// (rank-k update per part, Eigen's SYRK), as double.
+Eigen::MatrixXd gram(const Eigen::MatrixXf& a, int threads) {
+  const Eigen::Index rows = a.rows(), cols = a.cols();
+  std::vector<Eigen::MatrixXf> part(kParts);
+  parallel_ranges(kParts, threads, [&](int first, int last, int) {
+    for (int p = first; p < last; ++p) {
+      const Eigen::Index begin = cols * p / kParts, end = cols * (p + 1) / kParts;
+      part[static_cast<std::size_t>(p)].setZero(rows, rows);
+      if (end > begin) part[static_cast<std::size_t>(p)].selfadjointView<Eigen::Lower>().rankUpdate(a.middleCols(begin, end - begin));
+    }
+  });
+  Eigen::MatrixXd out = part[0].cast<double>();
+  for (int p = 1; p < kParts; ++p) out += part[static_cast<std::size_t>(p)].cast<double>();
   return out;
 }
 
@@ -49,8 +49,6 @@ Result<Eigen::MatrixXd> ridge_regression(const Eigen::MatrixXf& x, const Eigen::
   const bool weighted = weights.size() != 0;
   const double sw = weighted ? weights.sum() : static_cast<double>(s);
   if (!(sw > 0)) return Error(ErrorKind::kInvalid, "ridge_regression", "weights", "sum to zero");
-  // Means (double), then the Gram matrix and the cross products in float, one part per thread over
-  // contiguous sample ranges, summed in thread order (deterministic).
   Eigen::VectorXd mx = Eigen::VectorXd::Zero(f), my = Eigen::VectorXd::Zero(u);
   for (Eigen::Index j = 0; j < s; ++j) {
     const double w = weighted ? weights[j] : 1.0;
@@ -59,49 +57,37 @@ Result<Eigen::MatrixXd> ridge_regression(const Eigen::MatrixXf& x, const Eigen::
   }
   mx /= sw;
   my /= sw;
-  if (s < f) return dual_ridge(x, y, weights, mx, my, ridge);
-  // A fixed number of parts (not of threads), so the sums and the result do not depend on threads.
-  constexpr int parts = 2;
-  std::vector<Eigen::MatrixXf> gram(static_cast<std::size_t>(parts)), cross(static_cast<std::size_t>(parts));
-  parallel_ranges(parts, threads, [&](int first_part, int last_part, int) {
-   for (int t = first_part; t < last_part; ++t) {
-    const Eigen::Index begin = s * t / parts, end = s * (t + 1) / parts;
-    Eigen::MatrixXf& g = gram[static_cast<std::size_t>(t)];
-    Eigen::MatrixXf& c = cross[static_cast<std::size_t>(t)];
-    g.setZero(f, f);
-    const Eigen::Index len = end - begin;
-    if (weighted) {
-      Eigen::RowVectorXf sq = weights.segment(begin, len).cwiseSqrt().cast<float>().transpose();
-      Eigen::MatrixXf xs = x.middleCols(begin, len).array().rowwise() * sq.array();
-      g.selfadjointView<Eigen::Lower>().rankUpdate(xs);
-      Eigen::MatrixXf ys = y.middleCols(begin, len).array().rowwise() * sq.array();
-      c.noalias() = xs * ys.transpose();
-    } else {
-      g.selfadjointView<Eigen::Lower>().rankUpdate(x.middleCols(begin, len));
-      c.noalias() = x.middleCols(begin, len) * y.middleCols(begin, len).transpose();
-    }
-   }
-  });
-  Eigen::MatrixXd gd = gram[0].cast<double>();
-  Eigen::MatrixXd cd = cross[0].cast<double>();
-  for (int t = 1; t < parts; ++t) {
-    if (gram[static_cast<std::size_t>(t)].size() == 0) continue;
-    gd += gram[static_cast<std::size_t>(t)].cast<double>();
-    cd += cross[static_cast<std::size_t>(t)].cast<double>();
-  }
-  gram.clear();
-  cross.clear();
-  // Centre: G_c = G - sw mx mx^T (lower triangle), C_c = C - sw mx my^T.
-  for (Eigen::Index c = 0; c < f; ++c) gd.col(c).tail(f - c) -= sw * mx[c] * mx.tail(f - c);
-  cd -= sw * mx * my.transpose();
-  const double lambda = ridge * gd.diagonal().sum() / static_cast<double>(f);
-  gd.diagonal().array() += std::max(lambda, 1e-12);
-  Eigen::LLT<Eigen::MatrixXd, Eigen::Lower> llt(gd);
-  if (llt.info() != Eigen::Success) {
-    return Error(ErrorKind::kInvalid, "ridge_regression", "descriptors", "the regularised Gram matrix is not positive definite");
+  // The centred (and weighted) copies.
+  Eigen::MatrixXf xc = x.colwise() - mx.cast<float>();
+  Eigen::MatrixXf yc = y.colwise() - my.cast<float>();
+  if (weighted) {
+    const Eigen::RowVectorXf sq = weights.cwiseSqrt().cast<float>().transpose();
+    xc.array().rowwise() *= sq.array();
+    yc.array().rowwise() *= sq.array();
   }
   Eigen::MatrixXd out(f + 1, u);
-  out.topRows(f) = llt.solve(cd);
+  if (s >= f) {
+    Eigen::MatrixXd g = gram(xc, threads);
+    const double lambda = ridge * g.diagonal().sum() / static_cast<double>(f);
+    g.diagonal().array() += std::max(lambda, 1e-12);
+    const Eigen::MatrixXd c = (xc * yc.transpose()).cast<double>();
+    Eigen::LLT<Eigen::MatrixXd, Eigen::Lower> llt(g);
+    if (llt.info() != Eigen::Success) {
+      return Error(ErrorKind::kInvalid, "ridge_regression", "descriptors", "the regularised Gram matrix is not positive definite");
+    }
+    out.topRows(f) = llt.solve(c);
+  } else {
+    const Eigen::MatrixXf xt = xc.transpose();
+    Eigen::MatrixXd k = gram(xt, threads);   // X_c^T X_c, S x S
+    const double lambda = ridge * k.diagonal().sum() / static_cast<double>(f);
+    k.diagonal().array() += std::max(lambda, 1e-12);
+    Eigen::LLT<Eigen::MatrixXd, Eigen::Lower> llt(k);
+    if (llt.info() != Eigen::Success) {
+      return Error(ErrorKind::kInvalid, "ridge_regression", "descriptors", "the regularised kernel matrix is not positive definite");
+    }
+    const Eigen::MatrixXf a = llt.solve(yc.transpose().cast<double>()).cast<float>();   // S x U
+    out.topRows(f) = (xc * a).cast<double>();
+  }
   out.row(f) = (my - out.topRows(f).transpose() * mx).transpose();
   if (!out.allFinite()) return Error(ErrorKind::kInvalid, "ridge_regression", "solution", "non-finite");
   return out;
