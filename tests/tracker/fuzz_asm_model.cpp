@@ -4,10 +4,11 @@
 //
 // Two input forms, so that mutations reach the blocks' parsers past the container's checksums:
 // - bytes starting with the container magic (0x89 'A' 'V' 'T'): a model file, decoded as is;
-// - anything else: a list of blocks, each u8 name index (mod 9: mean_shape, eigen, profiles,
-//   landmarks, box, template, ibug68, training_options, or an unknown "extra"), u32 length
-//   (little-endian, cut to the bytes left), payload; a repeated name keeps its first block. The
-//   blocks are wrapped in an "avateer.asm" version-1 container with good checksums and decoded.
+// - anything else: a list of blocks, each u8 name index (mod 10: mean_shape, eigen, profiles,
+//   landmarks, box, template, ibug68, training_options, an unknown "extra", or cascade), u32 length (little-endian, cut
+//   to the bytes left), payload; a repeated name keeps its first block. The blocks are wrapped in
+//   an "avateer.asm" container (version 2 when a cascade block is among them, else version 1)
+//   with good checksums and decoded.
 // Seeds: fuzz/corpus/asm_model/ (*.avtm, *.blocks), written by model_io_test.cpp's SeedCorpus.
 #include <algorithm>
 #include <cstdint>
@@ -25,16 +26,17 @@ namespace {
 using avateer::asm_core::AsmModel;
 
 avateer::schema::Container as_container(std::span<const std::uint8_t> in) {
-  static constexpr const char* kNames[] = {"mean_shape", "eigen", "profiles", "landmarks", "box", "template", "ibug68", "training_options", "extra"};
-  avateer::schema::Container c{std::string(avateer::asm_core::kModelFormat), avateer::asm_core::kModelFormatVersion, {}};
+  static constexpr const char* kNames[] = {"mean_shape", "eigen", "profiles", "landmarks", "box", "template", "ibug68", "training_options", "extra", "cascade"};
+  avateer::schema::Container c{std::string(avateer::asm_core::kModelFormat), avateer::asm_core::kProfileModelFormatVersion, {}};
   std::set<std::string> seen;
   std::size_t pos = 0;
   while (in.size() - pos >= 5) {
-    const std::string name = kNames[in[pos] % 9];
+    const std::string name = kNames[in[pos] % 10];
     std::uint32_t length = 0;
     std::memcpy(&length, in.data() + pos + 1, 4);
     pos += 5;
     const std::size_t n = std::min<std::size_t>(length, in.size() - pos);
+    if (name == "cascade") c.format_version = avateer::asm_core::kModelFormatVersion;
     if (seen.insert(name).second) c.blocks.push_back({name, std::vector<std::uint8_t>(in.begin() + static_cast<std::ptrdiff_t>(pos), in.begin() + static_cast<std::ptrdiff_t>(pos + n))});
     pos += n;
   }

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "avateer/asm_core/cascade.h"
 #include "avateer/asm_core/model.h"
 #include "avateer/asm_core/model_io.h"
 #include "avateer/data_schema/files.h"
@@ -40,6 +41,7 @@ struct ModelSpec {
   int levels = 3;
   bool dense = false;     // sets template_link
   bool patches = true;    // every third landmark kPatch2d; else all kNormal1d
+  bool cascade = false;   // adds a 2-stage regression cascade (version 2) reading 3 landmarks
   std::uint64_t seed = 1;
 };
 
@@ -117,6 +119,21 @@ inline AsmModel make_model(const ModelSpec& spec) {
     const std::vector<int> p = rng.permutation(n);   // 68 landmarks: 0..67 in order
     for (int k = 0; k < 68; ++k) m.ibug68.push_back(n == 68 ? k : p[static_cast<std::size_t>(k)]);
   }
+  if (spec.cascade) {
+    RegressionCascade c;
+    c.feature_landmarks = {0, 1, 2};
+    c.hat = {1, 2};
+    const Eigen::Index rows = 3 * 2 + 1, cols = update_basis(m.shape).cols();
+    for (int s = 0; s < 2; ++s) {
+      CascadeStage st{20.0 + 8 * s, 0.4 - 0.1 * s, Eigen::MatrixXf(rows, cols)};
+      for (Eigen::Index k = 0; k < st.regressor.size(); ++k) st.regressor.data()[k] = static_cast<float>(rng.uniform(-0.5, 0.5));
+      c.stages.push_back(std::move(st));
+    }
+    c.quality_weights.resize(rows);
+    for (Eigen::Index k = 0; k < rows; ++k) c.quality_weights[k] = static_cast<float>(rng.uniform(-1, 1));
+    c.quality_threshold = rng.uniform(-0.5, 0.5);
+    m.cascade = std::move(c);
+  }
   m.training_options_json = R"({"seed": 7, "levels": )" + std::to_string(spec.levels) +
                             R"(, "note": "caf\u00e9 \u2615 naïve", "folds": [1, 2.5e-3, -0, true, null], "nested": {"a": []}})";
   return m;
@@ -151,7 +168,7 @@ inline std::vector<std::uint8_t> doc_eigen(const AsmModel& m) {
 inline std::vector<std::uint8_t> doc_profiles(const AsmModel& m) {
   schema::ByteWriter w;
   w.u32(static_cast<std::uint32_t>(m.levels.size()));
-  w.u32(static_cast<std::uint32_t>(m.levels.empty() ? 0 : m.levels[0].profiles.size()));
+  w.u32(static_cast<std::uint32_t>(m.levels.empty() ? m.shape.mean.size() / 2 : m.levels[0].profiles.size()));
   w.f64(m.face_radius);
   for (const ProfileLevel& level : m.levels) {
     put_i32(w, level.half_length);
@@ -218,9 +235,32 @@ inline std::vector<std::uint8_t> doc_training_options(const AsmModel& m) {
   return w.take();
 }
 
-// Every block of m, in the documented order, in an "avateer.asm" version-1 container.
+inline std::vector<std::uint8_t> doc_cascade(const RegressionCascade& c) {
+  schema::ByteWriter w;
+  w.u32(static_cast<std::uint32_t>(c.feature_landmarks.size()));
+  for (const int v : c.feature_landmarks) put_i32(w, v);
+  put_i32(w, c.hat.cells);
+  put_i32(w, c.hat.bins);
+  w.u32(static_cast<std::uint32_t>(c.stages.size()));
+  for (const CascadeStage& st : c.stages) {
+    w.f64(st.frame_radius);
+    w.f64(st.patch_half);
+    w.u32(static_cast<std::uint32_t>(st.regressor.rows()));
+    w.u32(static_cast<std::uint32_t>(st.regressor.cols()));
+    for (Eigen::Index col = 0; col < st.regressor.cols(); ++col) {
+      for (Eigen::Index row = 0; row < st.regressor.rows(); ++row) w.f32(st.regressor(row, col));
+    }
+  }
+  w.u32(static_cast<std::uint32_t>(c.quality_weights.size()));
+  for (Eigen::Index k = 0; k < c.quality_weights.size(); ++k) w.f32(c.quality_weights[k]);
+  w.f64(c.quality_threshold);
+  return w.take();
+}
+
+// Every block of m, in the documented order, in an "avateer.asm" container: version 2 with a
+// cascade, else version 1.
 inline schema::Container doc_container(const AsmModel& m) {
-  schema::Container c{std::string(kModelFormat), kModelFormatVersion, {}};
+  schema::Container c{std::string(kModelFormat), m.cascade ? kModelFormatVersion : kProfileModelFormatVersion, {}};
   c.blocks.push_back({"mean_shape", doc_mean_shape(m)});
   c.blocks.push_back({"eigen", doc_eigen(m)});
   c.blocks.push_back({"profiles", doc_profiles(m)});
@@ -229,6 +269,7 @@ inline schema::Container doc_container(const AsmModel& m) {
   if (m.template_link) c.blocks.push_back({"template", doc_template(*m.template_link)});
   c.blocks.push_back({"ibug68", doc_ibug68(m)});
   c.blocks.push_back({"training_options", doc_training_options(m)});
+  if (m.cascade) c.blocks.push_back({"cascade", doc_cascade(*m.cascade)});
   return c;
 }
 

@@ -274,7 +274,8 @@ TEST(AsmModelFile, StructuralErrorsNameTheBlockAndField) {
       {"a cut template block", [](schema::Container& c) { block(c, "template").bytes.resize(70); },
        ErrorKind::kParse, "block \"template\": template_link.manifest_sha256", "truncated"},
       {"another format", [](schema::Container& c) { c.format = "avateer.pca"; }, ErrorKind::kVersion, "format", "expected \"avateer.asm\""},
-      {"format version 2", [](schema::Container& c) { c.format_version = 2; }, ErrorKind::kVersion, "format_version", "reads version 1, found 2"},
+      {"format version 3", [](schema::Container& c) { c.format_version = 3; }, ErrorKind::kVersion, "format_version", "reads versions 1 and 2, found 3"},
+      {"version 2 without a cascade", [](schema::Container& c) { c.format_version = 2; }, ErrorKind::kInvalid, "block \"cascade\"", "missing"},
       {"format version 0", [](schema::Container& c) { c.format_version = 0; }, ErrorKind::kVersion, "format_version", "found 0"},
   };
   for (const BadBytes& bad : cases) {
@@ -283,6 +284,52 @@ TEST(AsmModelFile, StructuralErrorsNameTheBlockAndField) {
     bad.change(c);
     expect_error(decode(c), bad.kind, bad.field, bad.what_part);
   }
+}
+
+TEST(AsmModelFile, CascadeBlockIsCheckedAndVersioned) {
+  const AsmModel m = make_model({.landmarks = 6, .modes = 2, .levels = 0, .cascade = true, .seed = 9});
+  // The documented layout decodes to the model, and the encoder writes exactly it.
+  auto good = decode(doc_container(m));
+  ASSERT_TRUE(good) << good.error().message();
+  EXPECT_TRUE(*good == m);
+  EXPECT_EQ(encode_model(m).value(), schema::encode_container(doc_container(m)).value());
+  struct BadCascade {
+    const char* name;
+    std::function<void(schema::Container&)> change;
+    ErrorKind kind;
+    std::string field, what_part;
+  };
+  // Offsets in the cascade block: K (4), 3 indices (12), cells (4), bins (4), then S at 24 and the
+  // first stage's radius at 28, patch at 36, rows at 44, cols at 48.
+  const std::vector<BadCascade> cases = {
+      {"a cascade in a version-1 file", [](schema::Container& c) { c.format_version = 1; }, ErrorKind::kInvalid, "block \"cascade\"", "version-1"},
+      {"33 stages", [](schema::Container& c) { set_u32(block(c, "cascade").bytes, 24, 33); }, ErrorKind::kTooLarge, "block \"cascade\": cascade.stage_count", "limit is 32"},
+      {"a regressor over the bytes left", [](schema::Container& c) { set_u32(block(c, "cascade").bytes, 44, 1000000); },
+       ErrorKind::kParse, "block \"cascade\": cascade.stages[0].regressor", "truncated"},
+      {"feature landmarks over the bytes left", [](schema::Container& c) { set_u32(block(c, "cascade").bytes, 0, 900000); },
+       ErrorKind::kParse, "block \"cascade\": cascade.feature_landmarks", "truncated"},
+      {"a landmark out of range", [](schema::Container& c) { set_u32(block(c, "cascade").bytes, 4, 77); },
+       ErrorKind::kInvalid, "block \"cascade\": cascade.feature_landmarks[0]", "expected 0..5"},
+      {"a byte after the cascade", [](schema::Container& c) { block(c, "cascade").bytes.push_back(0); }, ErrorKind::kInvalid, "block \"cascade\": end", "unexpected"},
+  };
+  for (const BadCascade& bad : cases) {
+    SCOPED_TRACE(bad.name);
+    schema::Container c = doc_container(m);
+    bad.change(c);
+    expect_error(decode(c), bad.kind, bad.field, bad.what_part);
+  }
+  // A stage whose frame is too large for its mean, and a regressor of the wrong shape.
+  AsmModel big = m;
+  big.cascade->stages[0].frame_radius = 256;
+  big.shape.mean *= 1.0;
+  big.cascade->stages[0].patch_half = 4;
+  if (frame_half_side(big.shape, big.cascade->stages[0]) > kMaxFrameHalfSide) {
+    EXPECT_EQ(validate(big).error().kind(), ErrorKind::kTooLarge);
+  }
+  AsmModel wrong = m;
+  wrong.cascade->stages[1].regressor.conservativeResize(Eigen::NoChange, wrong.cascade->stages[1].regressor.cols() + 1);
+  ASSERT_FALSE(validate(wrong).ok());
+  EXPECT_NE(validate(wrong).error().field().find("cascade.stages[1].regressor"), std::string::npos);
 }
 
 TEST(AsmModelFile, EveryRequiredBlockIsRequired) {
@@ -314,7 +361,7 @@ TEST(AsmModelFile, TemplateBlockIsOptionalAndUnknownBlocksAreIgnored) {
 // The fuzzer's second input form (fuzz_asm_model.cpp): blocks without a container, each
 // u8 name index, u32 length, payload; the fuzzer wraps them in a container with good checksums.
 std::vector<std::uint8_t> as_block_list(const schema::Container& c) {
-  const std::vector<std::string> names = {"mean_shape", "eigen", "profiles", "landmarks", "box", "template", "ibug68", "training_options"};
+  const std::vector<std::string> names = {"mean_shape", "eigen", "profiles", "landmarks", "box", "template", "ibug68", "training_options", "extra", "cascade"};
   schema::ByteWriter w;
   for (const schema::Block& b : c.blocks) {
     w.u8(static_cast<std::uint8_t>(std::find(names.begin(), names.end(), b.name) - names.begin()));
@@ -332,6 +379,7 @@ TEST(AsmModelFile, SeedCorpus) {
   const AsmModel tiny = make_model({.landmarks = 4, .modes = 2, .levels = 1, .patches = false, .seed = 31});
   const AsmModel two_levels = make_model({.landmarks = 5, .modes = 4, .levels = 2, .patches = false, .seed = 32});
   const AsmModel mixed = make_model({.landmarks = 6, .modes = 3, .levels = 1, .dense = true, .seed = 33});
+  const AsmModel cascade = make_model({.landmarks = 5, .modes = 2, .levels = 0, .cascade = true, .seed = 34});
   const auto mixed_bytes = encode_model(mixed).value();
   const std::vector<std::pair<std::string, std::vector<std::uint8_t>>> files = {
       {"tiny_1d.avtm", encode_model(tiny).value()},
@@ -340,6 +388,8 @@ TEST(AsmModelFile, SeedCorpus) {
       {"truncated.avtm", std::vector<std::uint8_t>(mixed_bytes.begin(), mixed_bytes.begin() + static_cast<std::ptrdiff_t>(mixed_bytes.size() * 3 / 5))},
       {"tiny_1d.blocks", as_block_list(doc_container(tiny))},
       {"mixed_dense.blocks", as_block_list(doc_container(mixed))},
+      {"cascade.avtm", encode_model(cascade).value()},
+      {"cascade.blocks", as_block_list(doc_container(cascade))},
   };
   if (const char* w = std::getenv("AVATEER_WRITE_SEED_CORPUS"); w && std::string(w) == "1") {
     fs::create_directories(dir);
