@@ -1,6 +1,8 @@
 # The programs a user runs: build/bin/avateer-<name>. Each answers --help (tested).
 avateer_program(schema SOURCES schema/main.cpp LIBS avateer::data_schema)
 avateer_program(annotate SOURCES annotate/main.cpp common/progress.cpp common/template_arg.cpp LIBS avateer::annotator avateer::blendshapes)
+# auto and flip refuse to write into the shared data (read-only in CI).
+target_compile_definitions(avateer-annotate PRIVATE AVATEER_DEFAULT_SHARED_DATA="${AVATEER_SHARED_DATA}")
 avateer_program(train SOURCES train/main.cpp train/train_model.cpp common/progress.cpp common/training.cpp common/template_arg.cpp
   LIBS avateer::trainer avateer::asm_core avateer::blendshapes nlohmann_json::nlohmann_json)
 avateer_program(template SOURCES template/main.cpp template/preview.cpp

@@ -13,13 +13,15 @@ namespace fs = std::filesystem;
 
 namespace avateer::annotator {
 
-Result<FlipOutcome> flip_photo(const fs::path& image, const face::FaceTemplate& t, bool force) {
-  const fs::path annotation = schema::annotation_path_for_image(image);
+Result<FlipOutcome> flip_photo(const fs::path& image, const face::FaceTemplate& t, bool force, const std::optional<fs::path>& out) {
   const std::string stem = image.stem().string();
   if (stem.size() > 5 && stem.compare(stem.size() - 5, 5, "_flip") == 0) return FlipOutcome::kIsFlip;
-  if (!fs::exists(annotation)) return FlipOutcome::kNoAnnotation;
-  const fs::path out_image = schema::flipped_image_path(image);
-  const fs::path out_annotation = schema::flipped_annotation_path(annotation);
+  fs::path annotation = schema::annotation_path_for_image(image, out);
+  std::error_code ec;
+  if (out && !fs::exists(annotation, ec)) annotation = schema::annotation_path_for_image(image);
+  if (!fs::exists(annotation, ec)) return FlipOutcome::kNoAnnotation;
+  const fs::path out_image = out ? *out / schema::flipped_image_path(image).filename() : schema::flipped_image_path(image);
+  const fs::path out_annotation = schema::annotation_path_for_image(out_image);
   if (!force && (fs::exists(out_image) || fs::exists(out_annotation))) return FlipOutcome::kExists;
 
   auto a = schema::read_annotation(annotation);
@@ -52,13 +54,16 @@ Result<FlipOutcome> flip_photo(const fs::path& image, const face::FaceTemplate& 
   return FlipOutcome::kWritten;
 }
 
-Result<FlipFolderReport> flip_folder(const fs::path& folder, const face::FaceTemplate& t, bool force) {
+Result<FlipFolderReport> flip_folder(const fs::path& folder, const face::FaceTemplate& t, bool force, const std::optional<fs::path>& out) {
   auto photos = scan_photo_folder(folder);
   if (!photos) return photos.error();
   FlipFolderReport r;
   for (const PhotoEntry& p : *photos) {
-    auto o = flip_photo(p.image, t, force);
-    if (!o) return o.error();
+    auto o = flip_photo(p.image, t, force, out);
+    if (!o) {
+      r.problems.push_back(o.error());
+      continue;
+    }
     r.written += *o == FlipOutcome::kWritten;
     r.existed += *o == FlipOutcome::kExists;
     r.unannotated += *o == FlipOutcome::kNoAnnotation;

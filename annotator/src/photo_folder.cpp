@@ -1,6 +1,7 @@
 #include "avateer/annotator/photo_folder.h"
 
 #include <algorithm>
+#include <iterator>
 
 #include "avateer/data_schema/annotation.h"
 #include "avateer/data_schema/files.h"
@@ -24,6 +25,42 @@ Result<std::vector<PhotoEntry>> scan_photo_folder(const fs::path& folder, const 
   if (ec) return Error(ErrorKind::kIo, folder.string(), "", "cannot list the folder: " + ec.message());
   std::sort(photos.begin(), photos.end(), [](const PhotoEntry& a, const PhotoEntry& b) { return a.image < b.image; });
   return photos;
+}
+
+namespace {
+
+// Whether `inner` is `outer` or inside it (both already resolved).
+bool is_within(const fs::path& inner, const fs::path& outer) {
+  auto i = inner.begin();
+  for (auto o = outer.begin(); o != outer.end(); ++o, ++i) {
+    if (o->empty() && std::next(o) == outer.end()) break;   // a trailing separator
+    if (i == inner.end() || *i != *o) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+Status check_writable_folder(const fs::path& folder, const std::vector<fs::path>& read_only_roots) {
+  std::error_code ec;
+  fs::path existing = fs::absolute(folder, ec);
+  while (!existing.empty() && !fs::exists(existing, ec) && existing.has_parent_path() && existing.parent_path() != existing) {
+    existing = existing.parent_path();
+  }
+  const fs::path resolved = fs::weakly_canonical(fs::absolute(folder, ec), ec);
+  for (const fs::path& root : read_only_roots) {
+    if (root.empty() || !fs::exists(root, ec)) continue;
+    const fs::path r = fs::weakly_canonical(fs::absolute(root, ec), ec);
+    if (is_within(resolved, r)) {
+      return Error(ErrorKind::kInvalid, folder.string(), "folder",
+                   "lies in the shared data (" + r.string() + "), which is read-only in CI: pass --out DIR to write elsewhere");
+    }
+  }
+  const fs::perms p = fs::status(existing, ec).permissions();
+  if (!ec && (p & (fs::perms::owner_write | fs::perms::group_write | fs::perms::others_write)) == fs::perms::none) {
+    return Error(ErrorKind::kInvalid, folder.string(), "folder", "is read-only (no write permission): pass --out DIR to write elsewhere");
+  }
+  return Ok{};
 }
 
 }  // namespace avateer::annotator

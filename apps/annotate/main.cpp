@@ -6,13 +6,20 @@
 //   avateer-annotate import --dlib FILE.xml --out DIR    a dlib dataset -> .avateer.json per image
 //   avateer-annotate export --dlib OUT.xml DIR           every .avateer.json in DIR -> dlib XML
 //   avateer-annotate list DIR                            photos and whether each is annotated
-//   avateer-annotate auto DIR [--model M] [--template T] [--force]
-//                                 auto-fit every photo (dlib's 68 points, or model M's, then the
-//                                 template fit); annotations already there are kept unless --force
-//   avateer-annotate flip DIR [--template T] [--force]  mirrored photos and their annotations
+//   avateer-annotate auto DIR [--out OUT] [--source pts|dlib|model] [--model M] [--template T] [--force]
+//                                 auto-fit every photo: its 68 points (its own .pts by default where
+//                                 it has one, else dlib's or model M's), then the template fit
+//                                 (blendshapes/densify.h); annotations already there are kept unless
+//                                 --force; a bad photo or .pts is reported and counted, the run goes on
+//   avateer-annotate flip DIR [--out OUT] [--template T] [--force]  mirrored photos and their annotations
+// auto and flip write into OUT when given (image paths relative to OUT), else beside the photos;
+// never into the shared data (../shared/data, read-only in CI) or a read-only folder.
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
 #include <iostream>
 
 #include "../common/progress.h"
@@ -90,42 +97,109 @@ int export_dlib(const fs::path& dir, const fs::path& out) {
 
 Result<face::FaceTemplate> load_template(const std::string& path) { return apps::load_template_arg(path.empty() ? "default" : path); }
 
-int auto_fit(const fs::path& dir, const std::string& model, const std::string& template_path, bool force) {
-  auto t = load_template(template_path);
+// The shared data, which the headless commands never write into: $AVATEER_SHARED_DATA, the
+// build's ../shared/data, and ../shared/data from the working folder (the repository's root).
+std::vector<fs::path> shared_data_roots() {
+  std::vector<fs::path> roots = {AVATEER_DEFAULT_SHARED_DATA, "../shared/data"};
+  if (const char* env = std::getenv("AVATEER_SHARED_DATA"); env && *env) roots.insert(roots.begin(), env);
+  return roots;
+}
+
+// Where auto and flip write: `out` (made if needed) or beside the photos, never in the shared data.
+Result<std::optional<fs::path>> output_folder(const fs::path& dir, const std::string& out) {
+  const fs::path target = out.empty() ? dir : fs::path(out);
+  if (Status s = annotator::check_writable_folder(target, shared_data_roots()); !s) return s.error();
+  if (out.empty()) return std::optional<fs::path>();
+  std::error_code ec;
+  fs::create_directories(target, ec);
+  if (ec) return Error(ErrorKind::kIo, target.string(), "folder", "cannot be made: " + ec.message());
+  return std::optional<fs::path>(target);
+}
+
+struct AutoArgs {
+  std::string dir, out, source, model, template_path;
+  bool force = false;
+};
+
+int auto_fit(const AutoArgs& a) {
+  if (a.source == "model" && a.model.empty()) return fail(Error(ErrorKind::kInvalid, "auto", "--source", "model needs --model FILE"));
+  if (a.source == "dlib" && !a.model.empty()) return fail(Error(ErrorKind::kInvalid, "auto", "--source", "dlib and --model exclude each other"));
+  auto t = load_template(a.template_path);
   if (!t) return fail(t.error());
-  auto source = model.empty() ? annotator::dlib_sparse_source() : annotator::asm_sparse_source(model);
-  if (!source) return fail(source.error());
-  auto photos = annotator::scan_photo_folder(dir);
+  auto out = output_folder(a.dir, a.out);
+  if (!out) return fail(out.error());
+  auto photos = annotator::scan_photo_folder(a.dir, *out);
   if (!photos) return fail(photos.error());
-  apps::ProgressBar bar("auto-fit (" + (*source)->name() + ")");
-  int written = 0, kept = 0, faces = 0, status = 0;
+  // The detector source, loaded when a photo first needs it.
+  std::unique_ptr<annotator::SparseSource> detector;
+  auto detector_source = [&]() -> Result<annotator::SparseSource*> {
+    if (!detector) {
+      auto s = a.model.empty() ? annotator::dlib_sparse_source() : annotator::asm_sparse_source(a.model);
+      if (!s) return s.error();
+      detector = std::move(s).value();
+    }
+    return detector.get();
+  };
+  apps::ProgressBar bar("auto-fit (" + (a.source.empty() ? std::string("pts where a .pts is, else ") + (a.model.empty() ? "dlib" : "model") : a.source) + ")");
+  int written = 0, kept = 0, faces = 0, from_pts = 0, from_detector = 0;
+  std::vector<std::string> problems;
+  double fit_seconds = 0, rms_sum = 0, rms_worst = -1;
+  std::string worst;
   for (std::size_t k = 0; k < photos->size(); ++k) {
     const annotator::PhotoEntry& p = (*photos)[k];
     bar.update(static_cast<int>(k), static_cast<int>(photos->size()));
     if (p.is_flip) continue;
-    if (p.state == annotator::AnnotationState::kPresent && !force) {
+    if (p.state == annotator::AnnotationState::kPresent && !a.force) {
       ++kept;
       continue;
     }
-    auto r = annotator::auto_fit_image(p.image, *t, **source);
-    if (!r) {
-      std::cerr << "\n" << r.error().message() << "\n";
-      status = 1;
-      continue;
+    const fs::path pts = annotator::pts_path_for_image(p.image);
+    std::error_code ec;
+    const bool use_pts = a.source == "pts" || (a.source.empty() && fs::exists(pts, ec));
+    const auto t0 = std::chrono::steady_clock::now();
+    Result<annotator::AutoFitResult> r = Error(ErrorKind::kInvalid, p.image.string(), "", "not fitted");
+    if (use_pts) {
+      auto points = annotator::read_pts68(pts);
+      r = points ? annotator::auto_fit_image_points(p.image, *t, {*points}) : Result<annotator::AutoFitResult>(points.error());
+    } else {
+      auto source = detector_source();
+      if (!source) return fail(source.error());
+      r = annotator::auto_fit_image(p.image, *t, **source);
     }
-    if (Status s = schema::write_annotation(p.annotation, r->annotation); !s) {
-      std::cerr << "\n" << s.error().message() << "\n";
-      status = 1;
+    fit_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (r && *out) r->annotation.image.path = fs::relative(p.image, **out).generic_string();
+    Status s = r ? schema::write_annotation(p.annotation, r->annotation) : Status(r.error());
+    if (!s) {
+      problems.push_back(s.error().message());
+      std::cerr << "\nproblem: " << problems.back() << "\n";
       continue;
     }
     ++written;
-    faces += static_cast<int>(r->annotation.faces.size());
+    (use_pts ? from_pts : from_detector) += 1;
+    for (const annotator::AutoFitFace& f : r->faces) {
+      ++faces;
+      rms_sum += f.fit_rms_px;
+      if (f.fit_rms_px > rms_worst) {
+        rms_worst = f.fit_rms_px;
+        worst = p.image.filename().string();
+      }
+    }
   }
   bar.update(static_cast<int>(photos->size()), static_cast<int>(photos->size()));
   bar.finish();
-  std::cout << "auto-fit: " << written << " annotations written (" << faces << " faces), " << kept
-            << " kept (already annotated; --force refits them)\n";
-  return status;
+  std::cout << "auto-fit: " << written << " annotations written (" << faces << " faces; " << from_pts << " from their .pts, "
+            << from_detector << " from " << (a.model.empty() ? "dlib" : "the model") << ") into " << (*out ? (*out)->string() : a.dir)
+            << ", " << kept << " kept (already annotated; --force refits them), " << problems.size() << " problems\n";
+  if (faces > 0) {
+    std::printf("auto-fit: %.3f s per face (reading, the sparse points and the template fit); densify_rms_px (the fit's RMS at the 68 "
+                "points before the landing): mean %.3f, worst %.3f (%s)\n",
+                fit_seconds / faces, rms_sum / faces, rms_worst, worst.c_str());
+  }
+  if (!problems.empty()) {
+    std::cerr << problems.size() << " problem" << (problems.size() == 1 ? "" : "s") << " (photos left without an annotation):\n";
+    for (const std::string& m : problems) std::cerr << "  " << m << "\n";
+  }
+  return problems.empty() ? 0 : 1;
 }
 
 // export --pts --out OUTDIR DIR [--all-faces] [--force] and export --dlib-xml --out FILE DIR: the
@@ -189,14 +263,18 @@ int export_68(const fs::path& dir, const fs::path& out, bool pts, bool all_faces
   return 0;
 }
 
-int flip_dir(const fs::path& dir, const std::string& template_path, bool force) {
+int flip_dir(const fs::path& dir, const std::string& out_dir, const std::string& template_path, bool force) {
   auto t = load_template(template_path);
   if (!t) return fail(t.error());
-  auto r = annotator::flip_folder(dir, *t, force);
+  auto out = output_folder(dir, out_dir);
+  if (!out) return fail(out.error());
+  auto r = annotator::flip_folder(dir, *t, force, *out);
   if (!r) return fail(r.error());
-  std::cout << "flip: " << r->written << " mirrored photos and annotations written, " << r->existed << " already there (--force rewrites), "
-            << r->unannotated << " photos without an annotation\n";
-  return 0;
+  std::cout << "flip: " << r->written << " mirrored photos and annotations written" << (*out ? " into " + (*out)->string() : std::string())
+            << ", " << r->existed << " already there (--force rewrites), " << r->unannotated << " photos without an annotation, "
+            << r->problems.size() << " problems\n";
+  for (const Error& e : r->problems) std::cerr << "problem: " << e.message() << "\n";
+  return r->problems.empty() ? 0 : 1;
 }
 
 struct WindowArgs {
@@ -269,8 +347,9 @@ int main(int argc, char** argv) {
   auto* o_dlib = imp->add_option("--dlib", dlib_xml, "A dlib imglab XML dataset");
   o_pts->excludes(o_dlib);
   imp->add_option("--out", out_dir, "Folder for the annotations (default: beside the photos; required with --dlib)");
-  std::string auto_dir, model, template_path, flip_dir_path;
+  std::string template_path, flip_dir_path, flip_out;
   bool force = false;
+  AutoArgs auto_args;
   auto* exp = app.add_subcommand("export", "Export annotations to a dlib XML dataset");
   std::string export_out;
   bool export_pts_flag = false, export_dlib68 = false, all_faces = false;
@@ -285,19 +364,24 @@ int main(int argc, char** argv) {
   auto* lst = app.add_subcommand("list", "List the photos of a folder and their annotation state");
   lst->add_option("dir", list_dir, "Folder of photos")->required();
   auto* au = app.add_subcommand("auto", "Auto-fit the template to every photo of a folder, with no window");
-  au->add_option("dir", auto_dir, "The folder of photos")->required();
-  au->add_option("--model", model, "A trained avateer model as the sparse source (default: dlib's 68-point predictor)");
-  au->add_option("--template", template_path, "The face template (manifest or mesh; default: the embedded default)");
-  au->add_flag("--force", force, "Refit photos that already have an annotation");
+  au->add_option("dir", auto_args.dir, "The folder of photos")->required();
+  au->add_option("--out", auto_args.out, "Write the annotations into this folder (made if needed; image paths relative to it), not beside the photos");
+  au->add_option("--source", auto_args.source,
+                 "The 68 sparse points: pts (the photo's own .pts), dlib, or model (--model); default: pts where a photo has a .pts, else dlib or --model")
+      ->check(CLI::IsMember({"pts", "dlib", "model"}));
+  au->add_option("--model", auto_args.model, "A trained avateer model as the sparse source (default: dlib's 68-point predictor)");
+  au->add_option("--template", auto_args.template_path, "The face template (manifest or mesh; default: the embedded default)");
+  au->add_flag("--force", auto_args.force, "Refit photos that already have an annotation");
   auto* fl = app.add_subcommand("flip", "Write the mirrored photo and its index-invariant annotation for every annotated photo");
   fl->add_option("dir", flip_dir_path, "The folder of photos")->required();
+  fl->add_option("--out", flip_out, "Read the annotations from this folder (auto --out's) and write the mirrored photos and annotations there");
   fl->add_option("--template", template_path, "The annotations' template (default: the embedded default)");
   fl->add_flag("--force", force, "Rewrite mirrored files that already exist");
   CLI11_PARSE(app, argc, argv);
 
   if (*op) return open_window(window);
-  if (*au) return auto_fit(auto_dir, model, template_path, force);
-  if (*fl) return flip_dir(flip_dir_path, template_path, force);
+  if (*au) return auto_fit(auto_args);
+  if (*fl) return flip_dir(flip_dir_path, flip_out, template_path, force);
 
   if (*imp) {
     if (!out_dir.empty()) fs::create_directories(out_dir);

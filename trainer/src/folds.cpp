@@ -7,7 +7,8 @@
 namespace avateer::trainer {
 
 std::string fold_group_of(const std::filesystem::path& image) {
-  const std::string stem = image.stem().string();
+  std::string stem = image.stem().string();
+  if (stem.size() > 5 && stem.ends_with("_flip")) stem.resize(stem.size() - 5);   // a mirror joins its original
   const std::filesystem::path folder = image.parent_path();
   const auto us = stem.rfind('_');
   const std::string name = (us == std::string::npos || us == 0) ? stem : stem.substr(0, us);

@@ -3,6 +3,10 @@
 // lands on the face and the user only refines.
 //
 // Sparse sources:
+// - pts: the photo's own 68 ground-truth points, the iBUG `<stem>.pts` beside it (one face). The
+//   fit is face::densify_68 (blendshapes/densify.h), the very function the trainer densifies
+//   68-point ground truth with (trainer/training_data.h), so a photo annotated here and the same
+//   .pts densified for training give the same landmarks.
 // - dlib (the default): dlib's HOG frontal face detector (on the image, and on a 2x copy when it
 //   finds nothing there) and its 68-point predictor from libdlib-data
 //   (/usr/share/dlib/shape_predictor_68_face_landmarks.dat). It was trained on 300-W, which
@@ -12,8 +16,9 @@
 // Images are read with OpenCV (Debian's dlib::load_image decodes these files wrongly).
 //
 //   auto src = dlib_sparse_source();                   // or asm_sparse_source("face.avtm")
-//   Result<schema::Annotation> a = auto_fit_image("p.jpg", tmpl, **src);
-//   write_annotation(annotation_path_for_image("p.jpg"), *a);   // one faces[] entry per face
+//   Result<AutoFitResult> r = auto_fit_image("p.jpg", tmpl, **src);
+//   // or, from the photo's own .pts: auto_fit_image_points("p.jpg", tmpl, {read_pts68("p.pts").value()})
+//   write_annotation(annotation_path_for_image("p.jpg"), r->annotation);   // one faces[] entry per face
 //
 // Thread safety: a SparseSource is one thread's. Nothing is printed.
 #pragma once
@@ -52,8 +57,20 @@ struct AutoFitResult {
   std::vector<AutoFitFace> faces;  // as annotation.faces, what each came from
 };
 
-// Auto-fits every face of `image` (none found: an annotation with no faces). Fails (kIo) naming
-// the image when it cannot be read or decoded, or with the source's or the fit's error.
+// Auto-fits every face of `image` (none found: an annotation with no faces), each face's 68
+// points through face::densify_68. Fails (kIo) naming the image when it cannot be read or
+// decoded, or with the source's or the fit's error (field "faces[k]....").
 Result<AutoFitResult> auto_fit_image(const std::filesystem::path& image, const face::FaceTemplate& t, SparseSource& source);
+
+// The same with the faces' 68 points given (68 x 2 each, 0-based pixels of the image), e.g. its
+// .pts: the "pts" source. Fails as auto_fit_image.
+Result<AutoFitResult> auto_fit_image_points(const std::filesystem::path& image, const face::FaceTemplate& t,
+                                            const std::vector<Eigen::MatrixX2d>& faces68);
+
+// "<stem>.pts" beside the image.
+std::filesystem::path pts_path_for_image(const std::filesystem::path& image);
+// The 68 points of a .pts file. Fails (kIo, kParse) as schema::read_pts does, and (kInvalid, field
+// "n_points") naming the file when it holds another number of points.
+Result<Eigen::MatrixX2d> read_pts68(const std::filesystem::path& pts);
 
 }  // namespace avateer::annotator

@@ -6,6 +6,7 @@
 //
 //   Result<std::vector<PhotoEntry>> photos = scan_photo_folder("photos/");
 //   for (const PhotoEntry& p : *photos) if (p.state == AnnotationState::kMissing) queue(p);
+//   if (Status s = check_writable_folder("photos/", {"../shared/data"}); !s) ...   // before writing
 #pragma once
 
 #include <filesystem>
@@ -32,5 +33,13 @@ struct PhotoEntry {
 // Fails (kIo) when `folder` is not a readable folder.
 Result<std::vector<PhotoEntry>> scan_photo_folder(const std::filesystem::path& folder,
                                                   const std::optional<std::filesystem::path>& out = std::nullopt);
+
+// Whether the headless commands (auto, flip) may write into `folder`: refused (kInvalid, naming
+// the folder and telling the user to pass --out DIR) when it is, or lies inside, one of
+// `read_only_roots` (the shared data, ../shared/data, read-only in CI; compared after resolving
+// symbolic links and "..") or when it has no write permission bit at all (as CI's copy of the
+// shared data: a root user could write there anyway). A folder that does not exist yet is judged
+// by its nearest existing parent.
+Status check_writable_folder(const std::filesystem::path& folder, const std::vector<std::filesystem::path>& read_only_roots);
 
 }  // namespace avateer::annotator
