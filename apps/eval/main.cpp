@@ -1,11 +1,22 @@
 // avateer-eval: how well an ASM finds the 68 points on faces it did not train on.
-//   avateer-eval --model MODEL [--json] [--ced FILE.png] DATA...
-//   avateer-eval --folds K [--template MANIFEST_OR_MESH] [--flip] [--seed N] [--json] [--ced FILE.png] DATA...
-// The second trains and tests within each of K folds (folds.h: whole groups, flips only inside the
-// training folds). Each face is searched from the detector's box that matches its ground truth
-// (asm_core::match_box); a face the detector misses counts as a failure. NME: mean point error
-// over the outer-eye-corner distance (0-based points 36 and 45), in percent. A dense model is
-// scored on its 68 correspondence vertices against the real ground truth (truth68).
+//   avateer-eval --model MODEL [--json] [--ced FILE.png] [--faces-json FILE] DATA...
+//   avateer-eval --folds K [--template MANIFEST_OR_MESH] [--flip] [--seed N] [--json] [--ced FILE.png]
+//                [--faces-json FILE] DATA...
+// DATA (positional, or --data DIR...): folders of images with .pts / .avateer.json, dlib XML
+// files, .dataset.json manifests (trainer/training_data.h). A file that cannot be used (a
+// malformed .pts, an unreadable image, a face without 68 points) is reported by name and counted;
+// the run goes on with the others.
+// The second form trains and tests within each of K folds: the one assignment of the data
+// (trainer/folds.h, assign_dataset_folds: crops of one source photo, by the dataset's crops.csv,
+// or whole file-name groups, never straddle folds), the same as bench_dlib_peer's for the same
+// data, K and seed; flips only inside the training folds.
+// Each face is searched as a user's photo is: Landmarker::find_faces (every detected face,
+// fitted), and the fitted face whose detection matches the ground truth (asm_core::match_box) is
+// scored; when none matches the face is a miss, counted as a failure. NME: mean point error over
+// the outer-eye-corner distance (0-based points 36 and 45), in percent. A dense model is scored on
+// its 68 correspondence vertices against the real ground truth (truth68).
+// --faces-json FILE writes every face's fold, whether it was found, and its NME
+// (trainer/fold_report.h), as bench_dlib_peer --out does for dlib.
 #include <CLI/CLI.hpp>
 
 #include <iostream>
@@ -17,6 +28,7 @@
 #include "avateer/asm_core/model_io.h"
 #include "avateer/trainer/dense.h"
 #include "avateer/trainer/evaluation.h"
+#include "avateer/trainer/fold_report.h"
 #include "avateer/trainer/folds.h"
 #include "avateer/trainer/train.h"
 #include "avateer/trainer/training_data.h"
@@ -31,42 +43,58 @@ int fail(const Error& e) {
   return 1;
 }
 
-// The predictor of one landmarker over the faces: detect, take the box of this face, fit. The
-// image comes from `images` when given (already read), else from its file.
+// The predictor of one landmarker over the faces: every face found and fitted, then the one whose
+// detection matches this face's ground truth. The image comes from `images` when given (already
+// read), else from its file.
 trainer::Predictor predictor(std::shared_ptr<asm_core::Landmarker> lm, const std::vector<trainer::LabelledFace>& faces,
                              const std::vector<trainer::TrainingSample>* images = nullptr) {
   return [lm, &faces, images](int item) -> Result<std::optional<Eigen::MatrixX2d>> {
     const trainer::LabelledFace& f = faces[static_cast<std::size_t>(item)];
     const cv::Mat image = images ? (*images)[static_cast<std::size_t>(item)].image : cv::imread(f.image.string(), cv::IMREAD_COLOR);
     if (image.empty()) return Error(ErrorKind::kIo, f.image.string(), "image", "cannot be read or decoded");
-    auto boxes = lm->detect(image);
-    if (!boxes) return boxes.error();
-    const auto match = asm_core::match_box(*boxes, f.truth68);
+    auto found = lm->find_faces(image);
+    if (!found) return Error(found.error().kind(), f.image.string(), found.error().field(), found.error().what());
+    std::vector<asm_core::FaceBox> boxes;
+    for (const asm_core::LandmarkedFace& lf : *found) boxes.push_back(lf.box);
+    const auto match = asm_core::match_box(boxes, f.truth68);
     if (!match) return std::optional<Eigen::MatrixX2d>();
-    auto fitted = lm->fit(image, (*boxes)[*match]);
-    if (!fitted) return fitted.error();
-    return std::optional<Eigen::MatrixX2d>(fitted->points68);
+    return std::optional<Eigen::MatrixX2d>((*found)[*match].points68);
   };
+}
+
+void print_problems(const std::vector<Error>& problems) {
+  if (problems.empty()) return;
+  std::cerr << "avateer-eval: " << problems.size() << " file" << (problems.size() == 1 ? "" : "s")
+            << " or faces left out (bad input):\n";
+  for (const Error& e : problems) std::cerr << "  " << e.message() << "\n";
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"avateer-eval: NME, failure rates, AUC and a CED curve of an Active Shape Model"};
-  std::string model_path, template_path, mesh, ced = "avateer-eval-ced.png";
+  std::string model_path, template_path, mesh, ced = "avateer-eval-ced.png", faces_json;
   int folds = 0;
   bool json = false;
   apps::TrainingSettings settings;   // avateer-train's defaults
-  std::vector<std::string> data;
+  std::vector<std::string> data, data_opt;
   app.add_option("--model", model_path, "A trained model to evaluate");
-  app.add_option("--folds", folds, "Cross-validate: train and test within K folds")->check(CLI::Range(2, 100));
+  app.add_option("--folds", folds, "Cross-validate: train and test within K folds (the dataset's one assignment, folds.h)")
+      ->check(CLI::Range(2, 100));
   app.add_option("--template", template_path, "With --folds: train dense models of this template (manifest or mesh, or \"default\")");
   app.add_option("--mesh", mesh, "With --template: the manifest's mesh, when it is not where the manifest says");
   apps::add_training_options(app, settings, "With --folds: ");
   app.add_flag("--json", json, "Print the figures as one JSON object on stdout");
   app.add_option("--ced", ced, "The CED curve PNG to write");
-  app.add_option("data", data, "Folders of images with .pts / .avateer.json, dlib XML files, or .dataset.json manifests")->required();
+  app.add_option("--faces-json", faces_json, "Write every face's image, fold, found and NME to this JSON file (trainer/fold_report.h)");
+  app.add_option("--data", data_opt, "The data (as DATA): folders, dlib XML files or .dataset.json manifests");
+  app.add_option("data", data, "Folders of images with .pts / .avateer.json, dlib XML files, or .dataset.json manifests");
   CLI11_PARSE(app, argc, argv);
+  data.insert(data.end(), data_opt.begin(), data_opt.end());
+  if (data.empty()) {
+    std::cerr << "avateer-eval: give the data: DATA... or --data DIR...\n";
+    return 2;
+  }
   if ((folds > 0) == !model_path.empty()) {
     std::cerr << "avateer-eval: give exactly one of --model MODEL and --folds K\n";
     return 2;
@@ -80,30 +108,44 @@ int main(int argc, char** argv) {
   }
   trainer::DataOptions dopt;
   dopt.template_ = tmpl ? &*tmpl : nullptr;
-  auto faces = trainer::load_labelled_faces(std::vector<fs::path>(data.begin(), data.end()), dopt);
-  if (!faces) return fail(faces.error());
+  auto loaded = trainer::load_labelled_data(std::vector<fs::path>(data.begin(), data.end()), dopt);
+  if (!loaded) return fail(loaded.error());
+  print_problems(loaded->problems);
+  const std::vector<trainer::LabelledFace>& faces = loaded->faces;
   std::vector<Eigen::MatrixX2d> truth;
-  for (const auto& f : *faces) truth.push_back(f.truth68);
+  for (const auto& f : faces) truth.push_back(f.truth68);
 
-  trainer::EvaluationSummary summary;
+  trainer::RunReport report;
   std::vector<trainer::FaceOutcome> outcomes;
+  std::vector<int> fold_of(faces.size(), -1);
+  std::vector<std::string> names, groups;
+  for (const auto& f : faces) {
+    names.push_back(f.name);
+    groups.push_back(f.group);
+  }
   if (!model_path.empty()) {
     auto model = asm_core::read_model(model_path);
     if (!model) return fail(model.error());
     auto lm = asm_core::Landmarker::create(std::move(model).value());
     if (!lm) return fail(lm.error());
-    std::vector<int> items(faces->size());
+    std::vector<int> items(faces.size());
     for (std::size_t i = 0; i < items.size(); ++i) items[i] = static_cast<int>(i);
     auto shared = std::make_shared<asm_core::Landmarker>(std::move(lm).value());
-    auto r = trainer::evaluate_items(truth, items, predictor(shared, *faces));
+    auto r = trainer::evaluate_items(truth, items, predictor(shared, faces));
     if (!r) return fail(r.error());
-    summary = r->summary;
+    report.summary = r->summary;
     outcomes = r->faces;
   } else {
-    std::vector<std::string> groups;
-    for (const auto& f : *faces) groups.push_back(f.group);
-    auto fold_of = trainer::assign_folds(groups, folds, settings.seed);
-    if (!fold_of) return fail(fold_of.error());
+    auto plan = trainer::assign_face_folds(faces, folds, settings.seed);
+    if (!plan) return fail(plan.error());
+    fold_of = plan->fold;
+    names = plan->name;
+    groups = plan->group;
+    report.crops_csv = plan->crops_csv;
+    std::cerr << "avateer-eval: " << faces.size() << " faces in " << folds << " folds (seed " << settings.seed << "): " << plan->from_crops
+              << " grouped by source photo";
+    for (const fs::path& c : plan->crops_csv) std::cerr << " (" << c.string() << ")";
+    std::cerr << ", " << faces.size() - static_cast<std::size_t>(plan->from_crops) << " by file name\n";
     std::optional<trainer::DenseTables> tables;
     if (tmpl) {
       auto d = trainer::dense_tables(*tmpl);
@@ -111,9 +153,9 @@ int main(int argc, char** argv) {
       tables = std::move(d).value();
     }
     // Every image read once, not once per fold it trains in or is tested in.
-    auto all_samples = trainer::read_samples(*faces);
+    auto all_samples = trainer::read_samples(faces);
     if (!all_samples) return fail(all_samples.error());
-    const trainer::TrainOptions o = train_options(settings, static_cast<int>(faces->front().shape.rows()), tables ? &*tables : nullptr);
+    const trainer::TrainOptions o = train_options(settings, static_cast<int>(faces.front().shape.rows()), tables ? &*tables : nullptr);
     apps::ProgressBar bar("folds");
     bar.update(0, folds);
     auto train_fold = [&](const std::vector<int>& train_items, int) -> Result<trainer::Predictor> {
@@ -123,22 +165,32 @@ int main(int argc, char** argv) {
       if (!model) return model.error();
       auto lm = asm_core::Landmarker::create(std::move(model).value());
       if (!lm) return lm.error();
-      return predictor(std::make_shared<asm_core::Landmarker>(std::move(lm).value()), *faces, &*all_samples);
+      return predictor(std::make_shared<asm_core::Landmarker>(std::move(lm).value()), faces, &*all_samples);
     };
-    auto cv = trainer::cross_validate(truth, *fold_of, train_fold,
+    auto cv = trainer::cross_validate(truth, plan->fold, train_fold,
                                       [&](int fold, int k, const trainer::EvaluationSummary&) { bar.update(fold + 1, k); });
     bar.finish();
     if (!cv) return fail(cv.error());
-    summary = cv->summary;
+    report.summary = cv->summary;
+    report.fold_summaries = cv->fold_summaries;
     outcomes = cv->faces;
   }
 
   const std::string name = model_path.empty() ? "avateer ASM, " + std::to_string(folds) + "-fold" : fs::path(model_path).stem().string();
   if (Status s = trainer::write_ced_png(ced, {trainer::ced_curve(name, outcomes)}); !s) return fail(s.error());
+  if (!faces_json.empty()) {
+    report.landmarker = name;
+    report.folds = folds;
+    report.seed = settings.seed;
+    for (std::size_t i = 0; i < faces.size(); ++i) report.faces.push_back({names[i], groups[i], fold_of[i], outcomes[i], faces[i].face});
+    if (Status s = trainer::write_run_json(faces_json, report); !s) return fail(s.error());
+  }
   if (json) {
-    std::cout << trainer::format_summary_json(summary) << "\n";
+    std::cout << trainer::format_summary_json(report.summary) << "\n";
   } else {
-    std::cout << summary.report() << "\nCED curve: " << ced << "\n";
+    std::cout << report.summary.report() << "\nCED curve: " << ced << "\n";
+    if (!faces_json.empty()) std::cout << "faces: " << faces_json << "\n";
+    if (!loaded->problems.empty()) std::cout << loaded->problems.size() << " files or faces left out as bad input (listed on stderr)\n";
   }
   return 0;
 }

@@ -1,10 +1,8 @@
 // Source photos from a crops.csv, and one fold assignment per dataset (folds.h).
 #include <algorithm>
-#include <charconv>
 #include <map>
 #include <optional>
 #include <set>
-#include <tuple>
 #include <utility>
 
 #include "avateer/data_schema/files.h"
@@ -42,9 +40,8 @@ std::string source_photo_of(const std::string& folder, const std::string& stem) 
 Result<std::vector<CropRow>> parse_crops_csv(std::string_view text, const std::string& source) {
   std::vector<CropRow> rows;
   std::optional<std::map<std::string, std::size_t>> column;   // header name -> index
-  std::size_t n_columns = 0, c_folder = 0, c_stem = 0, c_w = 0, c_h = 0;
+  std::size_t n_columns = 0, c_folder = 0, c_stem = 0;
   std::set<std::pair<std::string, std::string>> seen;
-  std::map<std::string, std::pair<int, int>> size_of_photo;
   std::size_t line_no = 0, pos = 0;
   while (pos < text.size()) {
     const std::size_t nl = text.find('\n', pos);
@@ -58,7 +55,7 @@ Result<std::vector<CropRow>> parse_crops_csv(std::string_view text, const std::s
       column.emplace();
       for (std::size_t i = 0; i < fields.size(); ++i) (*column)[std::string(trim(fields[i]))] = i;
       n_columns = fields.size();
-      for (auto [name, index] : {std::pair{"folder", &c_folder}, {"stem", &c_stem}, {"src_w", &c_w}, {"src_h", &c_h}}) {
+      for (auto [name, index] : {std::pair{"folder", &c_folder}, {"stem", &c_stem}}) {
         const auto it = column->find(name);
         if (it == column->end()) return Error(ErrorKind::kParse, source, where, std::string("the header has no column \"") + name + "\"");
         *index = it->second;
@@ -74,25 +71,10 @@ Result<std::vector<CropRow>> parse_crops_csv(std::string_view text, const std::s
     r.stem = std::string(trim(fields[c_stem]));
     if (r.folder.empty()) return Error(ErrorKind::kInvalid, source, where + ": folder", "empty");
     if (r.stem.empty()) return Error(ErrorKind::kInvalid, source, where + ": stem", "empty");
-    for (auto [name, index, out] : {std::tuple{"src_w", c_w, &r.source_width}, {"src_h", c_h, &r.source_height}}) {
-      const std::string_view v = trim(fields[index]);
-      const auto [end, ec] = std::from_chars(v.data(), v.data() + v.size(), *out);
-      if (ec != std::errc() || end != v.data() + v.size()) {
-        return Error(ErrorKind::kParse, source, where + ": " + name, "expected a whole number, found \"" + std::string(v) + "\"");
-      }
-      if (*out < 1) return Error(ErrorKind::kInvalid, source, where + ": " + name, "expected a size >= 1, found " + std::to_string(*out));
-    }
     if (!seen.insert({r.folder, r.stem}).second) {
       return Error(ErrorKind::kInvalid, source, where + ": stem", "the crop " + r.folder + "/" + r.stem + " is listed twice");
     }
     r.source_photo = source_photo_of(r.folder, r.stem);
-    const auto [it, inserted] = size_of_photo.try_emplace(r.source_photo, r.source_width, r.source_height);
-    if (!inserted && it->second != std::pair{r.source_width, r.source_height}) {
-      return Error(ErrorKind::kInvalid, source, where + ": src_w",
-                   "the source photo " + r.source_photo + " is " + std::to_string(it->second.first) + " x " +
-                       std::to_string(it->second.second) + " in an earlier row, " + std::to_string(r.source_width) + " x " +
-                       std::to_string(r.source_height) + " here");
-    }
     rows.push_back(std::move(r));
   }
   if (!column) return Error(ErrorKind::kParse, source, "header", "no header line (an empty file)");

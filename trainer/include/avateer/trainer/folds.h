@@ -39,11 +39,13 @@
 //
 // Source photos (crops.csv). A dataset of crops keeps, at its root, a crops.csv: a header line
 // naming the columns, then one row per crop, fields separated by commas (no quoting; CR LF or LF;
-// blank lines ignored). The columns read are `folder` and `stem` (the crop is the image
-// <root>/<folder>/<stem>.<ext>, any image extension) and `src_w`, `src_h` (its source photo's size
-// in pixels, > 0); others (crop_left, scale, ...) are ignored. The crop's source photo is
-// "<folder>/<stem up to its last '_'>" (faces68-large names a crop "<photo id>_<k>"), and every
-// crop of one source photo must give the same src_w x src_h (a check that the naming rule holds).
+// blank lines ignored). The columns read are `folder` and `stem`: the crop is the image
+// <root>/<folder>/<stem>.<ext> (any image extension); others (src_w, crop_left, scale, ...) are
+// ignored. The crop's source photo is "<folder>/<stem up to its last '_'>": faces68-large names a
+// crop "<Flickr photo id>_<k>", and crops of one Flickr photo may share pixels, in AFW (several
+// people in one photo) and in HELEN too (its images 100040721_1 and 100040721_2 are two faces of
+// one Flickr photo, cropped by HELEN to different sizes, so src_w x src_h may differ within a
+// group).
 //
 // One assignment for a dataset (assign_dataset_folds), which every program that cross-validates
 // calls (avateer-eval, bench_dlib_peer), so that two runs on the same data put every face in the
@@ -104,16 +106,13 @@ inline constexpr std::size_t kMaxCropsCsvBytes = std::size_t{64} << 20;
 struct CropRow {
   std::string folder;          // the crop's folder below the crops.csv's own
   std::string stem;            // its file name without the extension
-  int source_width = 0;        // src_w: the source photo's size, pixels (> 0)
-  int source_height = 0;       // src_h
   std::string source_photo;    // "<folder>/<stem up to its last '_'>"
   bool operator==(const CropRow&) const = default;
 };
 
 // The rows of a crops.csv, in file order. `source` names it in errors. Fails (kParse) on a missing
-// header or column, a row with another number of fields than the header, a size that is not a
-// whole number; (kInvalid) on a size < 1, an empty folder or stem, a crop listed twice, or crops of
-// one source photo with different sizes. Messages give the source, "line N" and the column.
+// header or column, a row with another number of fields than the header; (kInvalid) on an empty
+// folder or stem, or a crop listed twice. Messages give the source, "line N" and the column.
 Result<std::vector<CropRow>> parse_crops_csv(std::string_view text, const std::string& source);
 // Reads and parses the file. Fails (kIo) naming it when it cannot be read, (kTooLarge) past
 // kMaxCropsCsvBytes, or as parse_crops_csv.
