@@ -14,8 +14,8 @@ target_include_directories(bench_wire PRIVATE ${CMAKE_SOURCE_DIR}/tests/data-sch
 add_dependencies(bench_wire avateer_wire_headers)
 
 # dlib, the 68-point peer (libdlib-dev's CMake config; dlib is included by dlib_peer.cpp only).
-# bench_dlib_peer times dlib on ../shared/data/faces68; bench_dlib_peer --folds 7 cross-validates
-# dlib's trainer there through trainer/evaluation.h.
+# bench_dlib_peer times dlib on ../shared/data/faces68; bench_dlib_peer [--data DIR...] [--folds 5]
+# cross-validates dlib's trainer on any data in avateer-eval's folds (trainer/folds.h, evaluation.h).
 find_package(dlib REQUIRED)
 add_library(avateer_dlib_peer STATIC dlib_peer.cpp dlib_peer_faces.cpp)   # compiled once for both benches
 target_link_libraries(avateer_dlib_peer PUBLIC avateer::trainer dlib::dlib opencv_imgproc opencv_imgcodecs)

@@ -1,18 +1,22 @@
-// bench_dlib_peer: dlib, the peer our 68-point tracker is measured against, on the real photos of
-// ../shared/data/faces68 (21 photos with iBUG 68-point ground truth).
+// bench_dlib_peer: dlib, the peer our 68-point tracker is measured against, on real photos with
+// iBUG 68-point ground truth (../shared/data/faces68 by default: 21 photos).
 //
-//   bench_dlib_peer [benchmark flags]     times, per face and over all faces:
+//   bench_dlib_peer [benchmark flags]     times, per face and over all faces of faces68:
 //       dlib_hog/<image>          the HOG detector on the image as it is (ms per image)
 //       dlib_hog_2x/<image>       the 2x retry, for the images whose face the first pass missed
 //       dlib_300w_predict/<image> the 300-W predictor given the detector's box (predict only)
 //       dlib_300w_predict/all     every found face once per iteration; per_face = CPU s per face
-//   bench_dlib_peer --folds 7 [--seed 1] [--threads 0] [--out DIR]
-//       no benchmarks: dlib's trainer in 7-fold cross-validation and the 300-W model's reference
-//       figures (dlib_peer_folds.h), printed, and with --out written as JSON and a CED plot.
+//   bench_dlib_peer [--data DIR...] [--folds 5] [--seed 1] [--threads 0] [--out DIR]
+//       no benchmarks: dlib's trainer in k-fold cross-validation (default 5 folds) and the 300-W
+//       model's reference figures (dlib_peer_folds.h), printed, and with --out written as JSON
+//       (summaries and per-face results, as avateer-eval --faces-json) and a CED plot. --data
+//       takes what avateer-eval takes (folders, dlib XML, manifests; e.g.
+//       ../shared/data/faces68-large), default faces68; the folds are avateer-eval's for the same
+//       data, K and seed (trainer::assign_face_folds). Either flag selects this mode.
 //
-// The data folder is $AVATEER_SHARED_DATA/faces68, or the build's AVATEER_SHARED_DATA; without it
-// the program says so and exits 0. The 300-W model is /usr/share/dlib/shape_predictor_68_face_landmarks.dat
-// (libdlib-data), or $AVATEER_DLIB_PREDICTOR.
+// The default data folder is $AVATEER_SHARED_DATA/faces68, or the build's AVATEER_SHARED_DATA;
+// without it the program says so and exits 0. The 300-W model is
+// /usr/share/dlib/shape_predictor_68_face_landmarks.dat (libdlib-data), or $AVATEER_DLIB_PREDICTOR.
 #include <benchmark/benchmark.h>
 
 #include <cstdlib>
@@ -42,6 +46,7 @@ std::filesystem::path predictor_path() {
 struct Args {
   bool folds_mode = false;
   FoldsRun run;
+  std::vector<std::filesystem::path> data;
   bool ok = true;
 };
 
@@ -51,16 +56,27 @@ Args parse_args(int& argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     const std::string flag = argv[i];
     const bool has_value = i + 1 < argc;
-    if (flag == "--folds" && has_value) {
+    if (flag == "--data" && has_value) {
+      a.folds_mode = true;
+      while (i + 1 < argc && std::strncmp(argv[i + 1], "--", 2) != 0) a.data.push_back(argv[++i]);
+      if (a.data.empty()) {
+        std::cerr << "bench_dlib_peer: --data needs at least one folder or file\n";
+        a.ok = false;
+      }
+    } else if (flag == "--folds" && has_value) {
       a.folds_mode = true;
       a.run.folds = std::atoi(argv[++i]);
+      if (a.run.folds < 2) {
+        std::cerr << "bench_dlib_peer: --folds needs a number >= 2, found " << argv[i] << "\n";
+        a.ok = false;
+      }
     } else if (flag == "--seed" && has_value) {
       a.run.seed = std::strtoull(argv[++i], nullptr, 10);
     } else if (flag == "--threads" && has_value) {
       a.run.threads = std::atoi(argv[++i]);
     } else if (flag == "--out" && has_value) {
       a.run.out = argv[++i];
-    } else if (flag == "--folds" || flag == "--seed" || flag == "--threads" || flag == "--out") {
+    } else if (flag == "--data" || flag == "--folds" || flag == "--seed" || flag == "--threads" || flag == "--out") {
       std::cerr << "bench_dlib_peer: " << flag << " needs a value\n";
       a.ok = false;
     } else {
@@ -116,37 +132,45 @@ void register_benchmarks(std::vector<Face>& faces, const DlibShapePredictor& sp)
 int main(int argc, char** argv) {
   Args args = parse_args(argc, argv);
   if (!args.ok) return 2;
-  const std::filesystem::path root = shared_data_root() / "faces68";
-  if (!std::filesystem::is_directory(root)) {
-    std::cout << "bench_dlib_peer: skipped, shared data missing: " << root.string()
-              << " (set AVATEER_SHARED_DATA to the folder that holds faces68/)\n";
-    return 0;
+  if (args.data.empty()) {
+    const std::filesystem::path root = shared_data_root() / "faces68";
+    if (!std::filesystem::is_directory(root)) {
+      std::cout << "bench_dlib_peer: skipped, shared data missing: " << root.string()
+                << " (set AVATEER_SHARED_DATA to the folder that holds faces68/)\n";
+      return 0;
+    }
+    args.data = {root};
+  } else {
+    args.run.data_label.clear();
+    for (const auto& d : args.data) args.run.data_label += (args.run.data_label.empty() ? "" : " + ") + d.filename().string();
   }
-  avateer::Result<std::vector<Face>> faces = load_faces(root);
-  if (!faces) {
-    std::cerr << faces.error().message() << "\n";
+  avateer::Result<LoadedFaces> loaded = load_faces(args.data);
+  if (!loaded) {
+    std::cerr << loaded.error().message() << "\n";
     return 1;
   }
+  for (const avateer::Error& e : loaded->problems) std::cerr << "bad input, left out: " << e.message() << "\n";
+  std::vector<Face>& faces = loaded->faces;
   DlibDetector detector;
   int found = 0, found_2x = 0;
-  for (Face& f : *faces) {
+  for (Face& f : faces) {
     detect_face(detector, f);
     found += f.box.has_value();
     found_2x += f.box_from_2x;
   }
-  std::cout << "faces68: " << faces->size() << " faces, dlib HOG found " << found << " (" << found_2x
-            << " of them only at 2x)\n";
+  std::cout << args.run.data_label << ": " << faces.size() << " faces (" << loaded->problems.size()
+            << " files or faces left out as bad input), dlib HOG found " << found << " (" << found_2x << " of them only at 2x)\n";
 
   if (args.folds_mode) {
     args.run.predictor_300w = predictor_path();
-    return run_folds(*faces, args.run);
+    return run_folds(*loaded, args.run);
   }
   avateer::Result<DlibShapePredictor> sp = DlibShapePredictor::load(predictor_path());
   if (!sp) {
     std::cerr << sp.error().message() << "\n";
     return 1;
   }
-  register_benchmarks(*faces, *sp);
+  register_benchmarks(faces, *sp);
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 2;
   benchmark::RunSpecifiedBenchmarks();

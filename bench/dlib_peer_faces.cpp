@@ -6,35 +6,30 @@
 #include <opencv2/imgproc.hpp>
 
 #include "avateer/asm_core/profile.h"
-#include "avateer/data_schema/ibug_pts.h"
 #include "avateer/trainer/flip.h"
-#include "avateer/trainer/folds.h"
-#include "avateer/trainer/import_ibug.h"
 
 namespace avateer::bench {
 
-Result<std::vector<Face>> load_faces(const std::filesystem::path& root) {
-  Result<schema::DatasetManifest> d = trainer::import_ibug_folder(root, root);
+Result<LoadedFaces> load_faces(const std::vector<std::filesystem::path>& inputs) {
+  Result<trainer::LabelledData> d = trainer::load_labelled_data(inputs);
   if (!d) return d.error();
-  std::vector<Face> faces;
-  for (const schema::DatasetItem& it : d->items) {
+  LoadedFaces out;
+  out.problems = std::move(d->problems);
+  for (trainer::LabelledFace& lf : d->faces) {
     Face f;
-    f.name = it.image;
-    f.group = trainer::fold_group_of(it.image);
-    const std::filesystem::path image = root / it.image;
-    f.bgr = cv::imread(image.string(), cv::IMREAD_COLOR);
-    if (f.bgr.empty()) return Error(ErrorKind::kIo, image.string(), "", "OpenCV cannot read the image");
-    cv::cvtColor(f.bgr, f.gray, cv::COLOR_BGR2GRAY);
-    Result<Eigen::MatrixX2d> pts = schema::read_pts(root / it.annotation);
-    if (!pts) return pts.error();
-    if (pts->rows() != 68) {
-      return Error(ErrorKind::kInvalid, (root / it.annotation).string(), "n_points",
-                   "expected 68, found " + std::to_string(pts->rows()));
+    f.name = lf.name;
+    f.group = lf.group;
+    f.bgr = cv::imread(lf.image.string(), cv::IMREAD_COLOR);
+    if (f.bgr.empty()) {   // decoded once by the loader: only a file changed since
+      out.problems.push_back(Error(ErrorKind::kIo, lf.image.string(), "image", "OpenCV cannot read the image"));
+      continue;
     }
-    f.truth = std::move(*pts);
-    faces.push_back(std::move(f));
+    cv::cvtColor(f.bgr, f.gray, cv::COLOR_BGR2GRAY);
+    f.truth = lf.truth68;
+    out.faces.push_back(std::move(f));
+    out.labelled.push_back(std::move(lf));
   }
-  return faces;
+  return out;
 }
 
 double iou(const cv::Rect& a, const cv::Rect& b) {

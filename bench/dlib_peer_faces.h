@@ -1,5 +1,6 @@
-// bench/dlib_peer_faces.h — the faces68 photos as the dlib peer sees them: images, ground truth,
-// the cross-validation group, and the face box dlib's own detector gives (no dlib types here).
+// bench/dlib_peer_faces.h — the photos of a dataset (faces68, faces68-large, any DATA that
+// avateer-eval reads) as the dlib peer sees them: images, ground truth, the cross-validation
+// group, and the face box dlib's own detector gives (no dlib types here).
 //
 // The detection protocol, the same for every landmarker we compare on faces68:
 //   1. dlib's HOG detector on the image as it is;
@@ -25,6 +26,7 @@
 #include <vector>
 
 #include "avateer/data_schema/result.h"
+#include "avateer/trainer/training_data.h"
 #include "dlib_peer.h"
 
 namespace avateer::bench {
@@ -32,8 +34,8 @@ namespace avateer::bench {
 inline constexpr double kMinMatchIou = 0.25;
 
 struct Face {
-  std::string name;            // relative image path, e.g. "helen/18489332_4.jpg"
-  std::string group;           // trainer::fold_group_of(name)
+  std::string name;            // relative image path, e.g. "helen/18489332_4.jpg" (trainer::LabelledFace::name)
+  std::string group;           // trainer::fold_group_of(name) (the folds' own groups: dlib_peer_folds.h)
   cv::Mat bgr;                 // the photo
   cv::Mat gray;                // the same, cv::COLOR_BGR2GRAY
   Eigen::MatrixX2d truth;      // 68 x 2, 0-based pixels
@@ -41,9 +43,17 @@ struct Face {
   bool box_from_2x = false;    // found only on the 2x copy
 };
 
-// Every image with a .pts below `root` (sorted by path), read with OpenCV. Fails (kIo / kParse)
-// naming the file that cannot be read, (kInvalid) on a .pts without 68 points.
-Result<std::vector<Face>> load_faces(const std::filesystem::path& root);
+// The faces of `inputs` as avateer-eval loads them without a template (trainer::load_labelled_data:
+// folders of .pts / 68-point .avateer.json, dlib XML, manifests), each image read with OpenCV.
+// Bad input (a malformed .pts, an unreadable image, a face without 68 points) is left out and
+// listed in `problems`; `labelled` are the same faces as the trainer sees them (for the folds).
+// Fails as load_labelled_data does (no usable face in an input, ...).
+struct LoadedFaces {
+  std::vector<Face> faces;
+  std::vector<trainer::LabelledFace> labelled;   // faces[i] is labelled[i]
+  std::vector<Error> problems;
+};
+Result<LoadedFaces> load_faces(const std::vector<std::filesystem::path>& inputs);
 
 // The detection protocol of the header comment; sets face.box and face.box_from_2x.
 void detect_face(DlibDetector& detector, Face& face);

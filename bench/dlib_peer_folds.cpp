@@ -5,7 +5,9 @@
 #include <iostream>
 
 #include "avateer/trainer/evaluation.h"
+#include "avateer/trainer/fold_report.h"
 #include "avateer/trainer/folds.h"
+#include "avateer/trainer/training_data.h"
 
 namespace avateer::bench {
 
@@ -43,18 +45,23 @@ std::string nme_text(const trainer::FaceOutcome& f) {
 
 }  // namespace
 
-int run_folds(const std::vector<Face>& faces, const FoldsRun& run) {
-  std::vector<std::string> groups;
-  std::vector<Eigen::MatrixX2d> truth;
-  for (const Face& f : faces) {
-    groups.push_back(f.group);
-    truth.push_back(f.truth);
-  }
-  Result<std::vector<int>> folds = trainer::assign_folds(groups, run.folds, run.seed);
-  if (!folds) {
-    std::cerr << folds.error().message() << "\n";
+int run_folds(LoadedFaces& data, const FoldsRun& run) {
+  std::vector<Face>& faces = data.faces;
+  Result<trainer::FoldPlan> plan = trainer::assign_face_folds(data.labelled, run.folds, run.seed);
+  if (!plan) {
+    std::cerr << plan.error().message() << "\n";
     return 1;
   }
+  std::vector<Eigen::MatrixX2d> truth;
+  for (std::size_t i = 0; i < faces.size(); ++i) {
+    faces[i].name = plan->name[i];
+    faces[i].group = plan->group[i];
+    truth.push_back(faces[i].truth);
+  }
+  const std::vector<int>* folds = &plan->fold;
+  std::printf("folds: %d (seed %llu), %d faces grouped by source photo", run.folds, static_cast<unsigned long long>(run.seed), plan->from_crops);
+  for (const auto& c : plan->crops_csv) std::printf(" (%s)", c.string().c_str());
+  std::printf(", %zu by file name\n", faces.size() - static_cast<std::size_t>(plan->from_crops));
 
   std::vector<double> train_seconds;
   trainer::TrainFold train = [&](const std::vector<int>& items, int fold) -> Result<trainer::Predictor> {
@@ -102,8 +109,8 @@ int run_folds(const std::vector<Face>& faces, const FoldsRun& run) {
     return 1;
   }
 
-  std::printf("\n%-28s %-16s %4s %-5s %8s %8s\n", "face", "group", "fold", "box", "cv_nme", "300w_nme");
-  for (std::size_t i = 0; i < faces.size(); ++i) {
+  if (faces.size() <= kMaxFaceLines) std::printf("\n%-28s %-16s %4s %-5s %8s %8s\n", "face", "group", "fold", "box", "cv_nme", "300w_nme");
+  for (std::size_t i = 0; i < faces.size() && faces.size() <= kMaxFaceLines; ++i) {
     const Face& f = faces[i];
     std::printf("%-28s %-16s %4d %-5s %8s %8s\n", f.name.c_str(), f.group.c_str(), (*folds)[i],
                 !f.box ? "miss" : (f.box_from_2x ? "2x" : "1x"), nme_text(cv->faces[i]).c_str(),
@@ -115,24 +122,36 @@ int run_folds(const std::vector<Face>& faces, const FoldsRun& run) {
               run.folds, static_cast<unsigned long long>(run.seed), cv->summary.report().c_str());
   std::printf("  training %.1f s in all (%.1f s per fold), cross-validation %.1f s\n", total_train,
               total_train / static_cast<double>(train_seconds.size()), cv_seconds);
-  std::printf("dlib 300-W model (trained on 300-W, which holds these HELEN and LFPW photos), all faces, same boxes:\n  %s\n",
+  std::printf("dlib 300-W model (trained on 300-W, which holds the HELEN, LFPW and AFW photos), all faces, same boxes:\n  %s\n",
               ref_eval->summary.report().c_str());
+
+  if (!data.problems.empty()) std::printf("%zu files or faces left out as bad input (listed on stderr)\n", data.problems.size());
 
   if (!run.out.empty()) {
     std::error_code ec;
     std::filesystem::create_directories(run.out, ec);
+    const std::string cv_name = "dlib trainer, " + std::to_string(run.folds) + "-fold CV";
+    trainer::RunReport cv_report{cv_name, run.folds, run.seed, plan->crops_csv, cv->summary, cv->fold_summaries, {}};
+    trainer::RunReport ref_report{"dlib 300-W model (seen)", 0, 0, plan->crops_csv, ref_eval->summary, {}, {}};
+    for (std::size_t i = 0; i < faces.size(); ++i) {
+      const int face = data.labelled[i].face;
+      cv_report.faces.push_back({faces[i].name, faces[i].group, (*folds)[i], cv->faces[i], face});
+      ref_report.faces.push_back({faces[i].name, faces[i].group, -1, ref_eval->faces[i], face});
+    }
     for (Status s : {trainer::write_summary_json(run.out / "dlib_trained_cv.json", cv->summary),
                      trainer::write_summary_json(run.out / "dlib_300w.json", ref_eval->summary),
+                     trainer::write_run_json(run.out / "dlib_trained_cv_faces.json", cv_report),
+                     trainer::write_run_json(run.out / "dlib_300w_faces.json", ref_report),
                      trainer::write_ced_png(run.out / "ced.png",
-                                            {trainer::ced_curve("dlib trainer, " + std::to_string(run.folds) + "-fold CV", cv->faces),
-                                             trainer::ced_curve("dlib 300-W model (seen)", ref_eval->faces)},
-                                            {.title = "faces68, dlib HOG boxes, misses as failures"})}) {
+                                            {trainer::ced_curve(cv_name, cv->faces), trainer::ced_curve("dlib 300-W model (seen)", ref_eval->faces)},
+                                            {.title = run.data_label + ", dlib HOG boxes, misses as failures"})}) {
       if (!s) {
         std::cerr << s.error().message() << "\n";
         return 1;
       }
     }
-    std::printf("wrote %s/{dlib_trained_cv.json,dlib_300w.json,ced.png}\n", run.out.string().c_str());
+    std::printf("wrote %s/{dlib_trained_cv.json,dlib_300w.json,dlib_trained_cv_faces.json,dlib_300w_faces.json,ced.png}\n",
+                run.out.string().c_str());
   }
   return 0;
 }
