@@ -36,9 +36,15 @@ int run_train(const TrainCommand& c) {
   ProgressBar reading(tmpl ? "reading and densifying" : "reading");
   dopt.progress = [&](int done, int total) { reading.update(done, total); };
   std::vector<fs::path> inputs(c.data.begin(), c.data.end());
-  auto faces = trainer::load_labelled_faces(inputs, dopt);
+  auto loaded = trainer::load_labelled_data(inputs, dopt);
   reading.finish();
-  if (!faces) return fail(faces.error());
+  if (!loaded) return fail(loaded.error());
+  // Bad input (a malformed .pts, an unreadable image, a face without 68 points) is left out.
+  if (!loaded->problems.empty()) {
+    std::cerr << "avateer-train: " << loaded->problems.size() << " files or faces left out (bad input):\n";
+    for (const Error& e : loaded->problems) std::cerr << "  " << e.message() << "\n";
+  }
+  const std::vector<trainer::LabelledFace>* faces = &loaded->faces;
   auto samples = trainer::read_samples(*faces);
   if (!samples) return fail(samples.error());
 
@@ -64,11 +70,13 @@ int run_train(const TrainCommand& c) {
   }
   std::cout << "wrote " << c.out << ": " << model->landmark_count() << " landmarks, " << model->shape.mode_count() << " shape modes, "
             << model->levels.size() << " levels, from " << faces->size() << " faces" << (c.settings.flip ? " and their mirrors" : "")
-            << (densified ? " (" + std::to_string(densified) + " densified by the template fit)" : "") << " in " << seconds << " s\n";
+            << (densified ? " (" + std::to_string(densified) + " densified by the template fit)" : "") << " in " << seconds << " s"
+            << (loaded->problems.empty() ? "" : "; " + std::to_string(loaded->problems.size()) + " files or faces left out as bad input") << "\n";
   if (!c.report.empty()) {
     nlohmann::ordered_json j;
     j["model"] = c.out;
     j["faces"] = faces->size();
+    j["left_out"] = loaded->problems.size();   // files or faces of bad input
     j["flip"] = c.settings.flip;
     j["seed"] = c.settings.seed;
     j["landmarks"] = model->landmark_count();
