@@ -1,4 +1,7 @@
 avateer_test(annotator LABELS unit SOURCES annotator_test.cpp export68_test.cpp LIBS avateer::annotator avateer::blendshapes opencv_core opencv_imgcodecs)
+# The "pts" source of the auto-fit against the trainer's densification (the same function).
+avateer_test(annotator_auto_fit LABELS unit SOURCES auto_fit_test.cpp
+  LIBS avateer::annotator avateer::blendshapes avateer::trainer opencv_core opencv_imgcodecs opencv_imgproc)
 avateer_test(annotator_data LABELS data SOURCES annotator_data_test.cpp LIBS avateer::annotator)
 avateer_test(annotator_edit LABELS unit SOURCES edit_session_test.cpp edit_session_undo_test.cpp LIBS avateer::annotator avateer::blendshapes opencv_core)
 avateer_test(annotator_auto_fit_data LABELS data SOURCES auto_fit_data_test.cpp

@@ -22,6 +22,16 @@ foreach(t app_template app_template_data app_template_gl)
   endif()
 endforeach()
 
+# avateer-annotate auto / flip on synthetic photos (unit): --out, bad input, read-only folders and
+# the shared data refused.
+avateer_test(app_annotate LABELS unit
+  SOURCES annotate_cli_test.cpp
+  LIBS avateer_test_run_program avateer::blendshapes avateer::data_schema nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs)
+if(TARGET test_app_annotate)
+  target_compile_definitions(test_app_annotate PRIVATE AVATEER_ANNOTATE_BIN="$<TARGET_FILE:avateer-annotate>")
+  add_dependencies(test_app_annotate avateer-annotate)
+endif()
+
 # avateer-train / avateer-fit / avateer-eval on real photos (data).
 avateer_test(app_asm_data LABELS data
   SOURCES asm_cli_data_test.cpp

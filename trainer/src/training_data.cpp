@@ -121,10 +121,10 @@ class Loader {
     if (image.empty()) image = json.parent_path() / a->image.path;
     const std::string name = name_in(image, root, json);
     if (group.empty()) group = fold_group_of(name);
-    fs::path mirror_of;
+    fs::path mirror_by_name;   // <stem>_flip.avateer.json beside <stem>.avateer.json
     if (const std::string stem = annotation_stem(json); stem.size() > 5 && stem.ends_with("_flip")) {
       const auto original = image_of_annotation_.find(json.parent_path() / (stem.substr(0, stem.size() - 5) + kAnnotationSuffix));
-      if (original != image_of_annotation_.end()) mirror_of = original->second;
+      if (original != image_of_annotation_.end()) mirror_by_name = original->second;
     }
     const face::FaceTemplate* t = options_.template_;
     const bool sparse = a->template_ref.id == "ibug68";
@@ -152,6 +152,11 @@ class Loader {
       if (only && static_cast<int>(k) != *only) continue;
       const schema::AnnotatedFace& af = a->faces[k];
       const int face = static_cast<int>(k);
+      fs::path mirror_of = mirror_by_name;   // the face's own record of its original first
+      if (af.flipped_from) {
+        const auto original = image_of_annotation_.find(json.parent_path() / af.flipped_from->annotation);
+        if (original != image_of_annotation_.end()) mirror_of = original->second;
+      }
       if (sparse) {
         if (af.landmarks.rows() != 68) {
           problems.push_back(invalid(json.string(), "faces[" + std::to_string(k) + "].landmarks",
@@ -271,7 +276,7 @@ Result<LabelledData> load_labelled_data(const std::vector<fs::path>& inputs, con
     if (!s) return s.error();
     if (loader.faces.size() == before) {
       return invalid(in.string(), "faces",
-                     "no usable annotated face found (images need a .pts or .avateer.json beside them)" +
+                     "no annotated face found (images need a .pts or .avateer.json beside them)" +
                          first_problems(loader.problems, problems_before));
     }
   }

@@ -64,7 +64,7 @@ struct LabelledFace {
   bool densified = false;              // shape was made by the template fit from truth68
   double densify_rms_px = 0;           // that fit's RMS before its landing (fit_annotation.h)
   std::string name;                    // the image's path relative to its input (generic '/'), e.g. "afw/1_1.jpg"
-  std::filesystem::path mirror_of;     // a mirrored copy (<stem>_flip.avateer.json beside <stem>.avateer.json): the original's image
+  std::filesystem::path mirror_of;     // a mirrored copy (faces[].flipped_from, or <stem>_flip.avateer.json beside <stem>.avateer.json): the original's image
 };
 
 struct LabelledData {
