@@ -42,6 +42,16 @@ if(TARGET test_app_asm_data)
   add_dependencies(test_app_asm_data avateer-train avateer-fit avateer-eval)
 endif()
 
+# avateer-eval on a few faces68-large crops with broken files (data): --data, bad input counted,
+# --faces-json in the dataset's fold assignment.
+avateer_test(app_eval_data LABELS data
+  SOURCES eval_cli_data_test.cpp
+  LIBS avateer_test_run_program avateer::trainer nlohmann_json::nlohmann_json)
+if(TARGET test_app_eval_data)
+  target_compile_definitions(test_app_eval_data PRIVATE AVATEER_EVAL_BIN="$<TARGET_FILE:avateer-eval>")
+  add_dependencies(test_app_eval_data avateer-eval)
+endif()
+
 # avateer-net against a real nats-server (net): the shared local server, who, record, replay, stats.
 avateer_test(app_net LABELS net SOURCES net_cli_test.cpp LIBS avateer_test_run_program avateer::data_schema)
 if(TARGET test_app_net)

@@ -1,6 +1,7 @@
 // trainer/folds.h on the real file list of ../shared/data/faces68 (label: data).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <map>
 #include <set>
 
@@ -36,6 +37,43 @@ TEST(FoldsData, SevenFoldsOfFaces68) {
   // The lfpw group (6) fills one fold; the other 15 items spread as 3 3 3 2 2 2.
   std::sort(load.begin(), load.end());
   EXPECT_EQ(load, (std::vector<int>{2, 2, 2, 3, 3, 3, 6}));
+}
+
+// The one assignment of faces68-large (its crops.csv): 5 folds, every source photo in one fold,
+// deterministic, and balanced up to the largest photo.
+TEST(FoldsData, FiveFoldsOfFaces68LargeBySourcePhoto) {
+  AVATEER_REQUIRE_DATA(root, "faces68-large");
+  std::vector<FoldItem> items;
+  for (const char* folder : {"afw", "helen_train"}) {
+    std::vector<std::filesystem::path> images;
+    for (const auto& e : std::filesystem::directory_iterator(root / folder)) {
+      if (e.path().extension() == ".jpg") images.push_back(e.path());
+    }
+    std::sort(images.begin(), images.end());
+    for (const auto& p : images) {
+      const std::string name = std::string(folder) + "/" + p.filename().string();
+      items.push_back({p, {}, name, fold_group_of(name)});
+    }
+  }
+  ASSERT_EQ(items.size(), 1166u);
+  auto plan = assign_dataset_folds(items, 5, 1);
+  ASSERT_TRUE(plan) << plan.error().message();
+  EXPECT_EQ(plan->from_crops, 1166);
+  ASSERT_EQ(plan->crops_csv.size(), 1u);
+  std::map<std::string, std::set<int>> folds_of_photo;
+  std::set<std::string> afw_photos;
+  std::vector<int> load(5, 0);
+  for (std::size_t i = 0; i < items.size(); ++i) {
+    folds_of_photo[plan->group[i]].insert(plan->fold[i]);
+    if (plan->group[i].starts_with("afw/")) afw_photos.insert(plan->group[i]);
+    ++load[static_cast<std::size_t>(plan->fold[i])];
+    EXPECT_EQ(plan->name[i], items[i].name);
+  }
+  EXPECT_EQ(afw_photos.size(), 174u) << "the README: 296 AFW faces from 174 photos";
+  for (const auto& [photo, folds] : folds_of_photo) EXPECT_EQ(folds.size(), 1u) << photo << " straddles folds";
+  std::sort(load.begin(), load.end());
+  EXPECT_LE(load.back() - load.front(), 17) << "balanced up to the largest photo's faces";
+  EXPECT_EQ(assign_dataset_folds(items, 5, 1)->fold, plan->fold);
 }
 
 }  // namespace
