@@ -22,6 +22,16 @@ foreach(t app_template app_template_data app_template_gl)
   endif()
 endforeach()
 
+# avateer-annotate auto / flip on synthetic photos (unit): --out, bad input, read-only folders and
+# the shared data refused.
+avateer_test(app_annotate LABELS unit
+  SOURCES annotate_cli_test.cpp
+  LIBS avateer_test_run_program avateer::blendshapes avateer::data_schema nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs)
+if(TARGET test_app_annotate)
+  target_compile_definitions(test_app_annotate PRIVATE AVATEER_ANNOTATE_BIN="$<TARGET_FILE:avateer-annotate>")
+  add_dependencies(test_app_annotate avateer-annotate)
+endif()
+
 # avateer-train / avateer-fit / avateer-eval on real photos (data).
 avateer_test(app_asm_data LABELS data
   SOURCES asm_cli_data_test.cpp
@@ -30,6 +40,16 @@ if(TARGET test_app_asm_data)
   target_compile_definitions(test_app_asm_data PRIVATE AVATEER_TRAIN_BIN="$<TARGET_FILE:avateer-train>"
     AVATEER_FIT_BIN="$<TARGET_FILE:avateer-fit>" AVATEER_EVAL_BIN="$<TARGET_FILE:avateer-eval>")
   add_dependencies(test_app_asm_data avateer-train avateer-fit avateer-eval)
+endif()
+
+# avateer-eval on a few faces68-large crops with broken files (data): --data, bad input counted,
+# --faces-json in the dataset's fold assignment.
+avateer_test(app_eval_data LABELS data
+  SOURCES eval_cli_data_test.cpp
+  LIBS avateer_test_run_program avateer::trainer nlohmann_json::nlohmann_json)
+if(TARGET test_app_eval_data)
+  target_compile_definitions(test_app_eval_data PRIVATE AVATEER_EVAL_BIN="$<TARGET_FILE:avateer-eval>")
+  add_dependencies(test_app_eval_data avateer-eval)
 endif()
 
 # avateer-net against a real nats-server (net): the shared local server, who, record, replay, stats.
