@@ -53,3 +53,9 @@ target_compile_definitions(bench_render PRIVATE AVATEER_DEFAULT_SHARED_DATA="${A
 avateer_bench(skinning SOURCES skinning_bench.cpp LIBS avateer::avatar_runtime)
 target_compile_definitions(bench_skinning PRIVATE AVATEER_DEFAULT_SHARED_DATA="${AVATEER_SHARED_DATA}"
                                                   AVATEER_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+# Training at scale (bench_train_scale): the 68-point and dense models on all of faces68-large, each
+# in its own process (wall time, peak memory), then their fit time per face against dlib's predict.
+avateer_bench(train_scale SOURCES train_scale_bench.cpp ${CMAKE_SOURCE_DIR}/apps/common/progress.cpp
+  LIBS avateer_dlib_peer avateer::asm_core avateer::blendshapes avateer::trainer opencv_imgcodecs)
+target_compile_definitions(bench_train_scale PRIVATE AVATEER_DEFAULT_SHARED_DATA="${AVATEER_SHARED_DATA}")

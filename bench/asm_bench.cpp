@@ -15,7 +15,7 @@
 //   bench_asm --train-synthetic [IMAGES [LANDMARKS]]
 //     no benchmarks: times train() on IMAGES (default 1000) synthetic 256 x 256 faces of
 //     LANDMARKS (default 500) points (a jittered ellipse grid drawn as dots on noise), no flips,
-//     box placement from shape bounds (the 60 s target).
+//     box placement from shape bounds, with the profile search (the 60 s target).
 //
 // The models are trained at start-up on all 21 photos with their mirrors (speed, not accuracy:
 // accuracy is measured by cross-validation, avateer-eval --folds). The tracking start is the
@@ -118,6 +118,7 @@ int train_synthetic(int images, int landmarks) {
     samples.push_back({img, shape});
   }
   trainer::TrainOptions o;
+  o.search = trainer::SearchKind::kProfiles;   // the profile trainer's scaling (bench_train_scale times the cascade)
   o.flip = false;
   o.detector_cascade.clear();   // box placement from shape bounds
   o.landmarks.mirror.resize(static_cast<std::size_t>(landmarks));

@@ -73,9 +73,11 @@ Result<Eigen::MatrixXd> ridge_regression(const Eigen::MatrixXf& x, const Eigen::
 // The NME (percent, outer eye corners) of a shape's 68 points against the truth's; ibug68 maps them.
 double nme68(const Eigen::MatrixX2d& shape, const Eigen::MatrixX2d& truth, const std::vector<int>& ibug68);
 
-// Step 3 of cascade_training.h: the off-face test's weights and threshold, into `cascade`.
+// Step 3 of cascade_training.h: the off-face test's weights and threshold, into `cascade`. The
+// starts are at the end of the cascade; last_stage_x holds the descriptors each read at the last
+// stage (F x starts).
 Status train_quality(const std::vector<cv::Mat>& greys, const std::vector<Eigen::MatrixX2d>& truths, const std::vector<Start>& starts,
-                     const asm_core::AsmModel& model, asm_core::RegressionCascade& cascade, const CascadeTrainOptions& options,
-                     const std::function<void(int done, int total)>& progress);
+                     const Eigen::MatrixXf& last_stage_x, const asm_core::AsmModel& model, asm_core::RegressionCascade& cascade,
+                     const CascadeTrainOptions& options, const std::function<void(int done, int total)>& progress);
 
 }  // namespace avateer::trainer::detail

@@ -84,11 +84,12 @@ Result<asm_core::RegressionCascade> train_cascade(const std::vector<TrainingSamp
   c.hat = options.hat;
   if (!options.feature_landmarks.empty()) {
     c.feature_landmarks = options.feature_landmarks;
-  } else if (n == 68 || model.ibug68.size() != 68) {
-    c.feature_landmarks.resize(static_cast<std::size_t>(n));
-    std::iota(c.feature_landmarks.begin(), c.feature_landmarks.end(), 0);
-  } else {
+  } else if (model.ibug68.size() == 68 && n != 68) {
     c.feature_landmarks = model.ibug68;
+  } else {
+    // Every landmark, or kMaxDefaultFeatureLandmarks of them evenly spread over the indices.
+    const int k = std::min(n, kMaxDefaultFeatureLandmarks);
+    for (int j = 0; j < k; ++j) c.feature_landmarks.push_back(static_cast<int>(static_cast<long long>(j) * n / k));
   }
   const Eigen::Index f = static_cast<Eigen::Index>(c.feature_landmarks.size()) * c.hat.size();
   const Eigen::MatrixXd basis = asm_core::update_basis(model.shape);
@@ -182,7 +183,7 @@ Result<asm_core::RegressionCascade> train_cascade(const std::vector<TrainingSamp
     });
     report(count - count / 2);
   }
-  data = StageData{};
+  data.y.resize(0, 0);
 
   if (options.quality) {
     const int base = done;
@@ -190,7 +191,7 @@ Result<asm_core::RegressionCascade> train_cascade(const std::vector<TrainingSamp
       done = base + d;
       if (progress) progress(done, total);
     };
-    if (Status q = detail::train_quality(greys, truths, starts, work, c, options, quality_progress); !q) return q.error();
+    if (Status q = detail::train_quality(greys, truths, starts, data.x, work, c, options, quality_progress); !q) return q.error();
   }
   return c;
 }

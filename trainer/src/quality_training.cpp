@@ -58,8 +58,8 @@ double rms_radius(const Eigen::MatrixX2d& s) {
 }  // namespace
 
 Status train_quality(const std::vector<cv::Mat>& greys, const std::vector<Eigen::MatrixX2d>& truths, const std::vector<Start>& starts,
-                     const asm_core::AsmModel& model, asm_core::RegressionCascade& cascade, const CascadeTrainOptions& options,
-                     const std::function<void(int, int)>& progress) {
+                     const Eigen::MatrixXf& last_stage_x, const asm_core::AsmModel& model, asm_core::RegressionCascade& cascade,
+                     const CascadeTrainOptions& options, const std::function<void(int, int)>& progress) {
   const int samples = static_cast<int>(truths.size());
   const int per = options.starts;
   const int probes = samples * kProbesPerSample;
@@ -77,6 +77,7 @@ Status train_quality(const std::vector<cv::Mat>& greys, const std::vector<Eigen:
   std::vector<Status> errors(static_cast<std::size_t>(threads), Status(Ok{}));
   parallel_ranges(samples, threads, [&](int begin, int end, int t) {
     asm_core::CascadeFitter& fit = fitters[static_cast<std::size_t>(t)];
+    Eigen::VectorXd step;
     for (int i = begin; i < end; ++i) {
       Random r(item_seed(options.seed ^ 0x5157A11u, static_cast<std::uint64_t>(i)));
       const cv::Mat& grey = greys[static_cast<std::size_t>(i)];
@@ -87,21 +88,31 @@ Status train_quality(const std::vector<cv::Mat>& greys, const std::vector<Eigen:
         const int col = i * kProbesPerSample + p;
         Status ok = Ok{};
         if (p == 0) {
-          const Start& s = starts[static_cast<std::size_t>(i * per)];
-          ok = fit.set_image(grey, s.centre, s.radius);
-          if (ok) fit.set_state(s.pose, s.b);
+          // The fit from the sample's first start: the last stage's descriptors were read in
+          // training; its state now is where the last stage ended.
+          const int k = i * per;
+          const Start& s = starts[static_cast<std::size_t>(k)];
+          x.col(col) = last_stage_x.col(k);
+          fit.set_state(s.pose, s.b);
         } else {
           const Eigen::MatrixX2d from = p == 1 ? placed_start(model, wrong_box(asm_core::box_for_shape(model.box, truth), r), 0.0)
                                                : moved_truth(truth, iod, r);
           ok = fit.set_image(grey, centroid(from), rms_radius(from));
           if (ok && !fit.start(from)) ok = Error(ErrorKind::kInvalid, "train_quality", "start", "zero size");
-          if (ok && p == 1) fit.run(0);
+          if (ok) {
+            // A wrong box runs the stages before the last; a moved truth is the last stage's input.
+            if (p == 1) {
+              for (int st = 0; st < last; ++st) fit.run_stage(st);
+            }
+            fit.describe(last, x.col(col).data());
+            asm_core::regress_update(cascade.stages[static_cast<std::size_t>(last)], x.col(col).data(), d, step);
+            fit.update(step);
+          }
         }
         if (!ok) {
           errors[static_cast<std::size_t>(t)] = ok;
           return;
         }
-        fit.describe(last, x.col(col).data());
         y(0, col) = nme68(fit.shape(), truth, model.ibug68) <= kOffFaceNme ? 1.0f : -1.0f;
       }
     }

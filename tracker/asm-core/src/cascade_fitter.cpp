@@ -25,6 +25,9 @@ struct CascadeFitter::State {
   Eigen::VectorXd suggested, z, u;
   Eigen::MatrixX2d shape;
   std::vector<float> phi;             // scratch for run_stage / quality_score
+  // The off-face score of the descriptors the last stage read, while valid (see quality_score).
+  double last_score = 0;
+  bool last_score_valid = false;
   // The image.
   cv::Mat grey_roi, colour_scratch;
   Eigen::Vector2d roi_origin = Eigen::Vector2d::Zero();
@@ -140,6 +143,7 @@ bool CascadeFitter::start(const Eigen::MatrixX2d& shape) {
   s.conform.b.setZero();
   if (!detail::conform(s.inputs(), s.suggested, s.rounds, s.conform)) return false;
   s.shape_from_conform();
+  s.last_score_valid = false;
   return true;
 }
 
@@ -151,6 +155,7 @@ void CascadeFitter::set_state(const Similarity& pose, const Eigen::VectorXd& b) 
   s.conform.model_xy += s.model->shape.mean;
   detail::apply_similarity(pose, s.conform.model_xy, s.conform.xy);
   s.shape_from_conform();
+  s.last_score_valid = false;
 }
 
 void CascadeFitter::describe(int stage, float* phi) {
@@ -197,6 +202,7 @@ void CascadeFitter::update(const Eigen::VectorXd& u) {
   detail::apply_similarity(s.conform.pose, s.z, s.suggested);
   s.conform.b.setZero();
   if (detail::conform(s.inputs(), s.suggested, s.rounds, s.conform)) s.shape_from_conform();
+  s.last_score_valid = false;
 }
 
 void CascadeFitter::run_stage(int stage) {
@@ -204,6 +210,10 @@ void CascadeFitter::run_stage(int stage) {
   describe(stage, s.phi.data());
   regress_update(s.cascade->stages[static_cast<std::size_t>(stage)], s.phi.data(), s.descriptor_size, s.u);
   update(s.u);
+  if (stage == stage_count() - 1 && s.cascade->quality_weights.size() != 0) {
+    s.last_score = asm_core::quality_score(*s.cascade, s.phi.data(), s.descriptor_size);
+    s.last_score_valid = true;
+  }
 }
 
 void CascadeFitter::run(int first) {
@@ -213,6 +223,7 @@ void CascadeFitter::run(int first) {
 double CascadeFitter::quality_score() {
   State& s = *s_;
   if (s.cascade->quality_weights.size() == 0) return 0;
+  if (s.last_score_valid) return s.last_score;
   describe(stage_count() - 1, s.phi.data());
   return asm_core::quality_score(*s.cascade, s.phi.data(), s.descriptor_size);
 }

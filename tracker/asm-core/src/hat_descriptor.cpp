@@ -37,8 +37,9 @@ void hat_descriptor(const cv::Mat& magnitude, const cv::Mat& direction, const Ha
   std::array<double, kMaxTable> gx{}, fxs{};
   std::array<int, kMaxTable> i0s{};
   const bool tabulated = x1 - x0 + 1 <= kMaxTable;
+  const int step = half > kHatDenseHalf ? 2 : 1;   // every other pixel of a large patch
   if (tabulated) {
-    for (int x = x0; x <= x1; ++x) {
+    for (int x = x0; x <= x1; x += step) {
       const double dx = x - point.x();
       const double cx = (dx + half) * to_cell - 0.5;
       const int i0 = static_cast<int>(std::floor(cx));
@@ -47,7 +48,7 @@ void hat_descriptor(const cv::Mat& magnitude, const cv::Mat& direction, const Ha
       fxs[x - x0] = cx - i0;
     }
   }
-  for (int y = y0; y <= y1; ++y) {
+  for (int y = y0; y <= y1; y += step) {
     const float* mag = magnitude.ptr<float>(y);
     const float* dir = direction.ptr<float>(y);
     const double dy = y - point.y();
@@ -55,7 +56,7 @@ void hat_descriptor(const cv::Mat& magnitude, const cv::Mat& direction, const Ha
     const double cy = (dy + half) * to_cell - 0.5;
     const int j0 = static_cast<int>(std::floor(cy));
     const double fy = cy - j0;
-    for (int x = x0; x <= x1; ++x) {
+    for (int x = x0; x <= x1; x += step) {
       const double m = mag[x];
       if (m <= 0) continue;
       int i0;

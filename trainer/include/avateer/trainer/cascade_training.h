@@ -19,10 +19,11 @@
 //      solved in double by Cholesky; then every start moved by the stage exactly as the search moves
 //      it (regress_update, update), so stage s + 1 learns from what stage s leaves.
 //   3. the off-face test (quality_training.cpp), when `quality`: linear discriminant (ridge
-//      regression to +-1, classes weighted equally) on the last stage's descriptors read at
-//      (a) the fits from the starts, (b) fits from deliberately wrong boxes (moved 0.7-1.5 box
-//      widths, or scaled by 0.4 or 2.5), (c) the true shapes moved by random similarities; each
-//      labelled on the face when its NME (68 points, outer eye corners) is at most
+//      regression to +-1, classes weighted equally) on the descriptors the last stage reads, for
+//      (a) the fit from each face's first start, (b) a fit from a deliberately wrong box (moved
+//      0.7-1.5 box widths, or scaled by 0.4 or 2.5), (c) two true shapes moved by random
+//      similarities (up to 0.6 eye distances) as the last stage's input; each labelled on the face
+//      when the NME (68 points, outer eye corners) of the shape the last stage ends at is at most
 //      kOffFaceNme (25 %). The threshold is the score that maximises the balanced accuracy over
 //      those training fits.
 //
@@ -48,6 +49,9 @@ namespace avateer::trainer {
 
 // A fit whose NME exceeds this (percent of the outer-eye-corner distance) is off the face.
 inline constexpr double kOffFaceNme = 25.0;
+// Without feature_landmarks and a 68-point map, the landmarks read: all, or this many evenly spread
+// (a descriptor of 128 values each: the regression's size grows with the square of their count).
+inline constexpr int kMaxDefaultFeatureLandmarks = 128;
 
 struct CascadeStageSettings {
   double frame_radius = 32;   // CascadeStage::frame_radius, pixels
@@ -60,7 +64,8 @@ struct CascadeTrainOptions {
   asm_core::HatLayout hat;                  // 4 x 4 cells of 8 orientations
   int starts = 6;                           // >= 1 per training face
   double ridge = 0.02;                      // > 0, see step 2
-  // The landmarks read (K); empty: every landmark of a 68-point model, the ibug68 map of a dense one.
+  // The landmarks read (K); empty: the ibug68 map of a dense model, else every landmark (at most
+  // kMaxDefaultFeatureLandmarks, evenly spread).
   std::vector<int> feature_landmarks;
   double start_shift = 0.04;                // jitter of a start's box centre, box widths (SD)
   double start_log_scale = 0.05;            // jitter of its size (SD of the log)

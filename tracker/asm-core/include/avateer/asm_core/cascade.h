@@ -34,17 +34,19 @@
 // the same CascadeFitter the search uses, so training and search cannot disagree.
 //
 // The HAT descriptor (one landmark). Image gradients by central differences on the canvas; at every
-// canvas pixel q of the patch (|q - p| <= h per axis), its magnitude m and direction a (atan2 of
+// canvas pixel q of the patch (|q - p| <= h per axis; every other pixel in x and y when h >
+// kHatDenseHalf), its magnitude m and direction a (atan2 of
 // (gy, gx) in the canvas, 0..2 pi: y down, so a turns clockwise on screen) are spread trilinearly
 // over the cells x cells grid (bilinear in position; cell centres at p + h ((2 i + 1) / cells - 1))
 // and the bins (linear in angle, wrapping), weighted by exp(-|q - p|^2 / (2 h^2)). The D values
 // (cell row-major, bin fastest) are divided by their Euclidean norm (plus 1e-6), clipped at
 // kHatClip, and divided by their norm again (SIFT's normalisation).
 //
-// Quality (the off-face test). After the last stage, phi is read once more at the fitted shape in
-// the last stage's frame; score = quality_weights^T [phi; 1] - quality_threshold. quality =
-// 1 / (1 + exp(-score)): 0.5 at the threshold, above it on the face (the trainer fixes the
-// threshold on its training folds; a fit with NME above 25% counts as off the face).
+// Quality (the off-face test). It reads the last stage's own descriptors phi (at the shape the last
+// stage starts from, so it costs nothing more): score = quality_weights^T [phi; 1] -
+// quality_threshold, and quality = 1 / (1 + exp(-score)): 0.5 at the threshold, above it on the
+// face. The trainer labels its training fits by the NME of the shape the last stage ends at (off
+// the face above 25%) and fixes the threshold on them.
 //
 //   Result<CascadeFitter> f = CascadeFitter::create(model);   // model must outlive it
 //   f->set_image(image, centre, radius);                      // the grey region around the face
@@ -73,6 +75,9 @@ namespace avateer::asm_core {
 
 // SIFT's clip of a normalised descriptor value: no single strong edge dominates.
 inline constexpr float kHatClip = 0.2f;
+// A patch whose half side exceeds this (pixels) is read at every other pixel in x and y: each of
+// its cells still holds at least 4 x 4 samples with the default 4 x 4 cells, at a quarter of the cost.
+inline constexpr double kHatDenseHalf = 8.0;
 // Margin of the canvas beyond the mean shape's farthest point and the patch, in mean RMS radii:
 // room for the shapes the model allows (b within its clamp) around the mean.
 inline constexpr double kFrameMargin = 0.4;
@@ -125,7 +130,9 @@ class CascadeFitter {
   void run_stage(int stage);
   // Every stage from `first` on.
   void run(int first = 0);
-  // The off-face test at the current state (header comment): its score, and the quality.
+  // The off-face test (header comment): its score from the descriptors the last stage read, when
+  // the last stage has run since the state was last set (start, set_state, update); otherwise read
+  // now, at the current state, as the last stage would. And the quality (1 without a test).
   double quality_score();
   double quality();
 
