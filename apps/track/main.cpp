@@ -5,8 +5,10 @@
 //                 [--nats URL | --offline] [--preview] [--screenshot PNG] [--record FILE]
 //                 [--dump-landmarks FILE] [--no-filter] [--min-cutoff HZ] [--beta B] [--no-stabilise]
 //                 [--texture-hz HZ] [--weight NAME=VALUE ...] [--max-frames N]
-// Without --model the embedded default runs: dlib's 68-point predictor, densified by the
-// template's fit. Without --nats a private nats-server is started (and stopped at the end);
+// Without --model it uses the trained model at the documented path when there is one
+// (tracker/model_path.h: $AVATEER_FACE_MODEL, else $XDG_DATA_HOME or ~/.local/share
+// /avateer/face.avtm), else the embedded default: dlib's 68-point predictor, densified by the
+// template's fit; it prints which. Without --nats a private nats-server is started (and stopped at the end);
 // --offline publishes nothing. At the end it prints the frames, fps, fit time (mean, p99), and
 // the losses and re-detections.
 #include <CLI/CLI.hpp>
@@ -27,6 +29,7 @@
 #include "avateer/tracker/face_publisher.h"
 #include "avateer/tracker/face_tracker.h"
 #include "avateer/tracker/frame_source.h"
+#include "avateer/tracker/model_path.h"
 #include "avateer/tracker/track_metrics.h"
 #include "common/template_arg.h"
 #include "track/dump.h"
@@ -79,7 +82,7 @@ int main(int argc, char** argv) {
   inputs->require_option(1);
   std::string replay_user;
   app.add_option("--replay-user", replay_user, "With --replay: whose textures (needed when the recording holds several users')");
-  app.add_option("--model", model, "A trained avateer model (avateer-train); default: dlib's 68 points + the template fit");
+  app.add_option("--model", model, "A trained avateer model (avateer-train); default: the model at $AVATEER_FACE_MODEL or ~/.local/share/avateer/face.avtm if present, else dlib's 68 points + the template fit");
   app.add_option("--template", template_arg, "The face template (manifest or mesh, or \"default\")");
   app.add_option("--user", user, "Your user name (the channel avateer.<room>.<user>.face)");
   app.add_option("--room", room, "The room");
@@ -142,6 +145,19 @@ int main(int argc, char** argv) {
 
   auto tmpl = apps::load_template_arg(template_arg);
   if (!tmpl) return fail(tmpl.error());
+  // Without --model: the trained model at the documented path when there is one (model_path.h),
+  // else the embedded default. Say which.
+  if (model.empty()) {
+    const std::filesystem::path installed = tracker::default_face_model_path();
+    std::error_code ec;
+    if (!installed.empty() && std::filesystem::is_regular_file(installed, ec)) {
+      model = installed.string();
+      std::cerr << "avateer-track: using the trained model " << model << " (the default path; --model overrides it)\n";
+    } else {
+      std::cerr << "avateer-track: no trained model at " << (installed.empty() ? std::string("(no HOME)") : installed.string())
+                << ": using the embedded default (dlib's 68 points + the template fit)\n";
+    }
+  }
   auto source = model.empty() ? tracker::dlib_landmark_source() : tracker::asm_landmark_source(model, search);
   if (!source) return fail(source.error());
   const std::string source_name = (*source)->name();

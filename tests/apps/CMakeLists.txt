@@ -72,8 +72,9 @@ avateer_test(app_track_data LABELS data
   SOURCES track_cli_test.cpp
   LIBS avateer_test_run_program avateer::data_schema opencv_core opencv_imgcodecs opencv_videoio)
 if(TARGET test_app_track_data)
-  target_compile_definitions(test_app_track_data PRIVATE AVATEER_TRACK_BIN="$<TARGET_FILE:avateer-track>")
-  add_dependencies(test_app_track_data avateer-track)
+  target_compile_definitions(test_app_track_data PRIVATE AVATEER_TRACK_BIN="$<TARGET_FILE:avateer-track>"
+    AVATEER_TRAIN_BIN="$<TARGET_FILE:avateer-train>")
+  add_dependencies(test_app_track_data avateer-track avateer-train)
 endif()
 
 # avateer-body end to end: --offline on the shared clips and bad input (data); publishing to a

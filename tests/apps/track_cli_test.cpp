@@ -2,6 +2,7 @@
 // that publishes through the private server it starts).
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
@@ -22,6 +23,15 @@ using avateer::testing::run_program;
 using avateer::testing::ScratchDir;
 
 const std::string kTrack = AVATEER_TRACK_BIN;
+
+// "Without --model" must mean the embedded default whatever this machine has installed at the
+// default model path (tracker/model_path.h): every run here sees a path that does not exist,
+// unless a test sets its own.
+class NoInstalledModel : public ::testing::Environment {
+ public:
+  void SetUp() override { ::setenv("AVATEER_FACE_MODEL", "/nonexistent/avateer-test/face.avtm", 1); }
+};
+const ::testing::Environment* const kNoInstalledModel = ::testing::AddGlobalTestEnvironment(new NoInstalledModel);
 
 struct DumpLine {
   long long frame = -1;
@@ -186,6 +196,38 @@ TEST(TrackCli, ABadWeightIsRefusedBeforeAnythingRuns) {
                              dir.path());
   EXPECT_EQ(r.status, 1) << r.err;
   EXPECT_NE(r.err.find("extra_weights[0].name"), std::string::npos) << r.err;
+}
+
+// Without --model: the trained model at the default path when there is one, said so; a damaged
+// one is an error naming it; none, the embedded default, said so.
+TEST(TrackCli, UsesTheInstalledModelWhenThereIsOne) {
+  AVATEER_REQUIRE_DATA(video, "video/fgnet_talking_face/franck.mp4");
+  AVATEER_REQUIRE_DATA(lfpw, "faces68/lfpw");
+  ScratchDir dir;
+  fs::create_directories(dir / "frames");
+  cv::VideoCapture in(video.string());
+  cv::Mat f;
+  for (int i = 0; i < 3 && in.read(f); ++i) ASSERT_TRUE(cv::imwrite((dir / "frames" / ("f" + std::to_string(i) + ".png")).string(), f));
+  const fs::path model = dir / "installed" / "face.avtm";
+  fs::create_directories(model.parent_path());
+  const auto train = run_program(AVATEER_TRAIN_BIN, {"--out", model.string(), "--flip", lfpw.string()}, dir.path());
+  ASSERT_EQ(train.status, 0) << train.err;
+  ::setenv("AVATEER_FACE_MODEL", model.string().c_str(), 1);
+  const auto r = run_program(kTrack, {"--images", (dir / "frames").string(), "--offline"}, dir.path());
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.err.find("using the trained model " + model.string()), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("avateer model"), std::string::npos) << r.err;
+  // A damaged file at the path: an error naming it, not a silent fallback.
+  { std::ofstream(dir / "junk.avtm") << "not a model"; }
+  ::setenv("AVATEER_FACE_MODEL", (dir / "junk.avtm").string().c_str(), 1);
+  const auto junk = run_program(kTrack, {"--images", (dir / "frames").string(), "--offline"}, dir.path());
+  EXPECT_EQ(junk.status, 1);
+  EXPECT_NE(junk.err.find("junk.avtm"), std::string::npos) << junk.err;
+  ::setenv("AVATEER_FACE_MODEL", "/nonexistent/avateer-test/face.avtm", 1);
+  const auto none = run_program(kTrack, {"--images", (dir / "frames").string(), "--offline"}, dir.path());
+  EXPECT_EQ(none.status, 0) << none.err;
+  EXPECT_NE(none.err.find("no trained model at /nonexistent/avateer-test/face.avtm"), std::string::npos) << none.err;
+  EXPECT_NE(none.err.find("dlib 68-point predictor"), std::string::npos) << none.err;
 }
 
 TEST(TrackCli, NeedsAUserAndRoomToPublish) {

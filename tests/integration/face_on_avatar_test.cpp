@@ -7,6 +7,8 @@
 // textured, which the avatar alone never shows.
 #include <gtest/gtest.h>
 
+#include <cstdlib>
+
 #include <cmath>
 #include <map>
 #include <memory>
@@ -30,6 +32,14 @@ using avateer::testing::ScratchDir;
 
 const std::string kTrack = AVATEER_TRACK_BIN;
 const std::string kView = AVATEER_VIEW_BIN;
+
+// The tracker runs its embedded default here, whatever model this machine has installed at the
+// default path (tracker/model_path.h).
+class NoInstalledModel : public ::testing::Environment {
+ public:
+  void SetUp() override { ::setenv("AVATEER_FACE_MODEL", "/nonexistent/avateer-test/face.avtm", 1); }
+};
+const ::testing::Environment* const kNoInstalledModel = ::testing::AddGlobalTestEnvironment(new NoInstalledModel);
 constexpr int kTrackedFrames = 30;
 // The view takes the recording's messages at their recorded arrival offsets (offline, the tracker
 // records as fast as it runs: the first texture comes some milliseconds after the first face), so

@@ -1,3 +1,3 @@
 # The tracker proper: filter and metrics (unit), tracking on the real video (data).
-avateer_test(tracker_filter LABELS unit SOURCES one_euro_test.cpp LIBS avateer::tracker avateer::blendshapes)
+avateer_test(tracker_filter LABELS unit SOURCES one_euro_test.cpp model_path_test.cpp LIBS avateer::tracker avateer::blendshapes)
 avateer_test(tracker_track_data LABELS data SOURCES face_tracker_data_test.cpp LIBS avateer::tracker avateer::trainer avateer::blendshapes opencv_imgcodecs)
