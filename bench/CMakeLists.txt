@@ -53,3 +53,9 @@ target_compile_definitions(bench_render PRIVATE AVATEER_DEFAULT_SHARED_DATA="${A
 avateer_bench(skinning SOURCES skinning_bench.cpp LIBS avateer::avatar_runtime)
 target_compile_definitions(bench_skinning PRIVATE AVATEER_DEFAULT_SHARED_DATA="${AVATEER_SHARED_DATA}"
                                                   AVATEER_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+# The template fit's mirror consistency, identity stability and bounds (bench_template_fit): every
+# faces68-large photo and its mirror, franck's frames through dlib, the per-frame fit cost.
+avateer_bench(template_fit SOURCES template_fit_bench.cpp LIBS avateer::tracker avateer::blendshapes opencv_imgcodecs opencv_videoio)
+target_include_directories(bench_template_fit PRIVATE ${CMAKE_SOURCE_DIR}/tests/blendshapes)
+target_compile_definitions(bench_template_fit PRIVATE AVATEER_DEFAULT_SHARED_DATA="${AVATEER_SHARED_DATA}")
