@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "avateer/blendshapes/projection.h"
+#include "fit_sparse_cost.h"
 
 namespace avateer::face {
 namespace {
@@ -23,86 +24,95 @@ Error invalid(const std::string& field, const std::string& what) { return Error(
 
 bool finite_positive(double v) { return std::isfinite(v) && v > 0; }
 
-// Residual of one observed point at a given template-space position: 2 values, (projection -
-// observation) in pixels times sqrt(weight), through fit_model::project_point (projection.h's formula).
-struct PointResidual {
-  Eigen::Vector2d observed;   // pixels, x right, y down
-  double sqrt_weight = 1;
-  schema::Camera camera;      // model and principal point (the focal is a parameter)
-
-  // Parameter blocks:
-  //   rotation     angle-axis (3; radians, axis * angle), template -> camera
-  //   translation  (3; template units)
-  //   scale        (1)
-  //   focal        (1; pixels)
-  //   point        the vertex in template space (3; template units): base + deltas * weights
-  template <class T>
-  bool operator()(const T* rotation, const T* translation, const T* scale, const T* focal, const T* point, T* residual) const {
-    T pixel[2];
-    fit_model::project_point(rotation, translation, scale[0], focal[0], point, camera, pixel);
-    residual[0] = (pixel[0] - observed.x()) * sqrt_weight;
-    residual[1] = (pixel[1] - observed.y()) * sqrt_weight;
-    return true;
-  }
-};
-
-// The cost of one point over the fit's parameter blocks (rotation 3, translation 3, scale 1,
-// focal 1, and the K weights when K > 0). It forms the vertex x = base + D w, differentiates
-// PointResidual automatically with respect to the pose, the focal and x (a fixed 11-dimensional
-// derivative), and gets the weights' Jacobian by the chain rule, dr/dw = (dr/dx) D, since x is
-// linear in w: the cost of a derivative does not grow with the number of shapes.
-class PointCost final : public ceres::CostFunction {
+// The cost of every point at once (no robust loss): one block of 2P residuals over the fit's
+// parameter blocks (rotation 3, translation 3, scale 1, focal 1, and the K weights when K > 0),
+// with fit_cost's analytic derivatives, so that the rotation is formed once per evaluation.
+class AllPointsCost final : public ceres::CostFunction {
  public:
-  PointCost(const PointResidual& residual, const Eigen::Vector3d& base, const Eigen::Matrix<double, 3, Eigen::Dynamic>& deltas)
-      : base_(base), deltas_(deltas), inner_(new PointResidual(residual)) {
+  explicit AllPointsCost(const fit_cost::Points* points) : points_(points) {
     *mutable_parameter_block_sizes() = {3, 3, 1, 1};
-    if (deltas_.cols() > 0) mutable_parameter_block_sizes()->push_back(static_cast<int>(deltas_.cols()));
-    set_num_residuals(2);
+    if (points_->shapes() > 0) mutable_parameter_block_sizes()->push_back(static_cast<int>(points_->shapes()));
+    set_num_residuals(static_cast<int>(2 * points_->size()));
   }
-
   bool Evaluate(double const* const* p, double* residuals, double** jacobians) const override {
-    const Eigen::Index k = deltas_.cols();
-    Eigen::Vector3d x = base_;
-    if (k > 0) x += deltas_ * Eigen::Map<const Eigen::VectorXd>(p[4], k);
-    const double* inner_p[5] = {p[0], p[1], p[2], p[3], x.data()};
-    if (jacobians == nullptr) return inner_.Evaluate(inner_p, residuals, nullptr);
-    Eigen::Matrix<double, 2, 3, Eigen::RowMajor> jx;
-    const bool want_w = k > 0 && jacobians[4] != nullptr;
-    double* inner_j[5] = {jacobians[0], jacobians[1], jacobians[2], jacobians[3], want_w ? jx.data() : nullptr};
-    if (!inner_.Evaluate(inner_p, residuals, inner_j)) return false;
-    if (want_w) Eigen::Map<Eigen::Matrix<double, 2, Eigen::Dynamic, Eigen::RowMajor>>(jacobians[4], 2, k) = jx * deltas_;
+    fit_cost::evaluate(*points_, 0, points_->size(), p, residuals, jacobians);
     return true;
   }
 
  private:
-  Eigen::Vector3d base_;                              // the vertex in the held shape
-  Eigen::Matrix<double, 3, Eigen::Dynamic> deltas_;   // its delta per solved shape (3 x K)
-  ceres::AutoDiffCostFunction<PointResidual, 2, 3, 3, 1, 1, 3> inner_;
+  const fit_cost::Points* points_;   // owned by fit_sparse's frame, outlives the problem
 };
 
-// The Gaussian prior on the weights: K values strength * (b_k - mean_k), pixels.
-struct WeightPriorResidual {
-  Eigen::VectorXd mean;   // K prior means
-  double strength = 0;    // pixels per unit weight
-
-  // Parameter block: p[0] weights of the solved shapes (K).
-  template <class T>
-  bool operator()(T const* const* p, T* residual) const {
-    for (Eigen::Index k = 0; k < mean.size(); ++k) residual[k] = (p[0][k] - mean(k)) * strength;
+// The cost of one point (with a robust loss, which applies to each point's squared error).
+class OnePointCost final : public ceres::CostFunction {
+ public:
+  OnePointCost(const fit_cost::Points* points, Eigen::Index j) : points_(points), j_(j) {
+    *mutable_parameter_block_sizes() = {3, 3, 1, 1};
+    if (points_->shapes() > 0) mutable_parameter_block_sizes()->push_back(static_cast<int>(points_->shapes()));
+    set_num_residuals(2);
+  }
+  bool Evaluate(double const* const* p, double* residuals, double** jacobians) const override {
+    fit_cost::evaluate(*points_, j_, 1, p, residuals, jacobians);
     return true;
   }
+
+ private:
+  const fit_cost::Points* points_;
+  Eigen::Index j_;
+};
+
+// The Gaussian prior on the weights: K values strength_k * (b_k - mean_k), pixels. Linear, so its
+// Jacobian is the constant diagonal of the strengths.
+class WeightPriorCost final : public ceres::CostFunction {
+ public:
+  WeightPriorCost(Eigen::VectorXd mean, Eigen::VectorXd strength) : mean_(std::move(mean)), strength_(std::move(strength)) {
+    mutable_parameter_block_sizes()->push_back(static_cast<int>(mean_.size()));
+    set_num_residuals(static_cast<int>(mean_.size()));
+  }
+
+  // Parameter block: p[0] weights of the solved shapes (K).
+  bool Evaluate(double const* const* p, double* residuals, double** jacobians) const override {
+    const Eigen::Index k = mean_.size();
+    Eigen::Map<Eigen::VectorXd>(residuals, k) = (Eigen::Map<const Eigen::VectorXd>(p[0], k) - mean_).cwiseProduct(strength_);
+    if (jacobians != nullptr && jacobians[0] != nullptr) {
+      Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> j(jacobians[0], k, k);
+      j.setZero();
+      j.diagonal() = strength_;
+    }
+    return true;
+  }
+
+ private:
+  Eigen::VectorXd mean_;       // K prior means
+  Eigen::VectorXd strength_;   // K strengths, pixels per unit weight
 };
 
 struct SolvedShape {
   std::string name;
-  Eigen::MatrixX3d delta;   // N x 3 (a combination: its parts' deltas, combined)
+  Eigen::MatrixX3d delta;   // P x 3: the delta at each point's vertex (a combination: its parts', combined)
   WeightBounds bounds;
   double mean = 0;
+  double strength = 0;      // prior strength, pixels per unit weight
   double start = 0;
 };
 
-// The shapes solved for, in manifest order, with their deltas, bounds, prior means and starts.
-Result<std::vector<SolvedShape>> select_shapes(const FaceTemplate& t, const FitOptions& o) {
+// Morph `name`'s deltas at `vertices` (P x 3), checked: the morph exists, has one row per template
+// vertex, and is finite there. These are the only template values the fit reads, besides the neutral.
+Result<Eigen::MatrixX3d> morph_at(const FaceTemplate& t, const std::string& name, const std::vector<int>& vertices) {
+  const Morph* m = t.find_morph(name);
+  if (!m) return invalid("template.morphs", "template \"" + t.manifest.id + "\" has no morph target \"" + name + "\"");
+  if (m->deltas.rows() != t.vertex_count()) {
+    return invalid("template.morphs." + name, "expected " + std::to_string(t.vertex_count()) + " x 3 deltas, found " + std::to_string(m->deltas.rows()) + " rows");
+  }
+  Eigen::MatrixX3d d(static_cast<Eigen::Index>(vertices.size()), 3);
+  for (std::size_t j = 0; j < vertices.size(); ++j) d.row(static_cast<Eigen::Index>(j)) = m->deltas.row(vertices[j]);
+  if (!d.allFinite()) return invalid("template.morphs." + name, "non-finite delta at an observed vertex");
+  return d;
+}
+
+// The shapes solved for, in manifest order, with their deltas at `vertices`, bounds, prior means,
+// strengths and starts.
+Result<std::vector<SolvedShape>> select_shapes(const FaceTemplate& t, const FitOptions& o, const std::vector<int>& vertices) {
   const schema::TemplateManifest& m = t.manifest;
   std::set<std::string> chosen;
   for (std::size_t i = 0; i < o.shapes.size(); ++i) {
@@ -129,26 +139,48 @@ Result<std::vector<SolvedShape>> select_shapes(const FaceTemplate& t, const FitO
     if (!chosen.count(b.name)) continue;
     SolvedShape s;
     s.name = b.name;
-    s.delta = Eigen::MatrixX3d::Zero(t.vertex_count(), 3);
     if (b.combination.empty()) {
-      s.delta = t.find_morph(b.name)->deltas;   // validate(t): every non-combination shape has one
+      auto d = morph_at(t, b.name, vertices);
+      if (!d) return d.error();
+      s.delta = std::move(d).value();
     } else {
+      s.delta = Eigen::MatrixX3d::Zero(static_cast<Eigen::Index>(vertices.size()), 3);
       for (const auto& [part, c] : b.combination) {
         if (chosen.count(part)) {
           return invalid("options.shapes", "\"" + b.name + "\" is a combination of \"" + part +
                                                "\", which is also solved for: the two are not separable");
         }
-        s.delta += c * t.find_morph(part)->deltas;
+        auto d = morph_at(t, part, vertices);
+        if (!d) return d.error();
+        s.delta += c * *d;
       }
     }
     s.bounds = default_bounds(b.group);
     if (auto it = o.bounds.find(b.name); it != o.bounds.end()) s.bounds = it->second;
     if (auto it = o.prior.mean.find(b.name); it != o.prior.mean.end()) s.mean = it->second;
+    s.strength = o.prior.strength_px;
+    if (auto it = o.prior.group_strength_px.find(b.group); it != o.prior.group_strength_px.end()) s.strength = it->second;
     if (auto it = o.initial_weights.find(b.name); it != o.initial_weights.end()) s.start = it->second;
     if (o.bounded) s.start = std::clamp(s.start, s.bounds.lower, s.bounds.upper);
     out.push_back(std::move(s));
   }
   return out;
+}
+
+// The held shape (neutral + held weights, combinations expanded) at `vertices`, P x 3.
+Result<Eigen::MatrixX3d> held_shape_at(const FaceTemplate& t, const Weights& held, const std::vector<int>& vertices) {
+  Eigen::MatrixX3d x(static_cast<Eigen::Index>(vertices.size()), 3);
+  for (std::size_t j = 0; j < vertices.size(); ++j) x.row(static_cast<Eigen::Index>(j)) = t.neutral.row(vertices[j]);
+  if (!x.allFinite()) return invalid("template.neutral", "non-finite vertex at an observed vertex");
+  auto expanded = expand_weights(t, held);
+  if (!expanded) return expanded.error().with_source("fit_sparse");
+  for (const auto& [name, w] : *expanded) {
+    if (w == 0) continue;
+    auto d = morph_at(t, name, vertices);
+    if (!d) return d.error();
+    x += w * *d;
+  }
+  return x;
 }
 
 Status validate_points(const std::vector<SparsePoint>& points, int vertex_count) {
@@ -180,11 +212,10 @@ struct Evaluation {
   int behind = 0;
 };
 
-Evaluation evaluate(const Eigen::MatrixX3d& shape, const std::vector<SparsePoint>& points, const schema::Pose& pose,
+// `x` holds each point's vertex (P x 3, row j for point j).
+Evaluation evaluate(const Eigen::MatrixX3d& x, const std::vector<SparsePoint>& points, const schema::Pose& pose,
                     const schema::Camera& camera) {
   const Eigen::Index n = static_cast<Eigen::Index>(points.size());
-  Eigen::MatrixX3d x(n, 3);
-  for (Eigen::Index j = 0; j < n; ++j) x.row(j) = shape.row(points[static_cast<std::size_t>(j)].vertex);
   const Projection proj = project(x, pose, camera);
   Evaluation e;
   e.projected = proj.pixels;
@@ -223,6 +254,12 @@ Status validate(const FitOptions& o) {
   if (!(std::isfinite(o.prior.strength_px) && o.prior.strength_px >= 0)) {
     return invalid("options.prior.strength_px", "expected a finite value >= 0, found " + std::to_string(o.prior.strength_px));
   }
+  for (const auto& [group, strength] : o.prior.group_strength_px) {
+    if (!(std::isfinite(strength) && strength >= 0)) {
+      return invalid("options.prior.group_strength_px." + std::string(schema::to_string(group)),
+                     "expected a finite value >= 0, found " + std::to_string(strength));
+    }
+  }
   for (const auto& [name, mu] : o.prior.mean) {
     if (!std::isfinite(mu)) return invalid("options.prior.mean." + name, "not finite");
   }
@@ -252,9 +289,13 @@ std::string FitResult::report() const {
 
 Result<FitResult> fit_sparse(const FaceTemplate& t, const std::vector<SparsePoint>& points, const schema::Camera& camera,
                              const FitOptions& options) {
-  // --- Validation: nothing below reaches Ceres unchecked.
-  if (Status s = validate(t); !s) return s.error();
+  // --- Validation: nothing below reaches Ceres unchecked. Of the template, what the fit reads is
+  // checked (the neutral and the morphs it uses, at the observed vertices), not all of validate(t).
   if (Status s = validate(options); !s) return s.error();
+  if (t.neutral.cols() != 3 || t.manifest.vertex_count != t.vertex_count()) {
+    return invalid("template.neutral", "expected " + std::to_string(t.manifest.vertex_count) + " x 3 vertices (the manifest's count), found " +
+                                           std::to_string(t.neutral.rows()) + " x " + std::to_string(t.neutral.cols()));
+  }
   if (Status s = validate_points(points, t.vertex_count()); !s) return s.error();
   if (!finite_positive(camera.focal_px)) return invalid("camera.focal_px", "expected a finite value > 0, found " + std::to_string(camera.focal_px));
   if (!camera.principal_px.allFinite()) return invalid("camera.principal_px", "not finite");
@@ -262,7 +303,13 @@ Result<FitResult> fit_sparse(const FaceTemplate& t, const std::vector<SparsePoin
   if (options.solve_focal && !pinhole) {
     return invalid("options.solve_focal", "a weak-perspective focal length is not separable from the scale");
   }
-  auto selected = select_shapes(t, options);
+  std::vector<int> vertices(points.size());
+  std::vector<SparsePoint> local = points;   // the same points, vertex j = point j of the P x 3 arrays below
+  for (std::size_t j = 0; j < points.size(); ++j) {
+    vertices[j] = points[j].vertex;
+    local[j].vertex = static_cast<int>(j);
+  }
+  auto selected = select_shapes(t, options, vertices);
   if (!selected) return selected.error();
   const std::vector<SolvedShape>& shapes = *selected;
   const int k_count = static_cast<int>(shapes.size());
@@ -274,9 +321,9 @@ Result<FitResult> fit_sparse(const FaceTemplate& t, const std::vector<SparsePoin
   }
   Weights held = options.initial_weights;
   for (const SolvedShape& s : shapes) held.erase(s.name);
-  auto base_shape = evaluate_shape(t, held);
-  if (!base_shape) return base_shape.error().with_source("fit_sparse");
-  const Eigen::MatrixX3d& base = *base_shape;
+  auto base_shape = held_shape_at(t, held, vertices);
+  if (!base_shape) return base_shape.error();
+  const Eigen::MatrixX3d& base = *base_shape;   // P x 3
 
   // --- The start.
   std::vector<double> w(shapes.size());
@@ -286,7 +333,7 @@ Result<FitResult> fit_sparse(const FaceTemplate& t, const std::vector<SparsePoin
     start = *options.initial_pose;
     start.rotation.normalize();
   } else {
-    auto estimate = estimate_initial_pose(shape_at(base, shapes, w), points, camera, 1.0);
+    auto estimate = estimate_initial_pose(shape_at(base, shapes, w), local, camera, 1.0);
     if (!estimate) return estimate.error().with_source("fit_sparse");
     start = *estimate;
   }
@@ -304,21 +351,32 @@ Result<FitResult> fit_sparse(const FaceTemplate& t, const std::vector<SparsePoin
   if (options.loss == RobustLoss::kCauchy) loss = new ceres::CauchyLoss(options.loss_scale_px);
   std::vector<double*> blocks = {rotation, translation, &scale, &focal};
   if (k_count > 0) blocks.push_back(w.data());
-  for (const SparsePoint& p : points) {
-    Eigen::Matrix<double, 3, Eigen::Dynamic> deltas(3, k_count);
-    for (int k = 0; k < k_count; ++k) deltas.col(k) = shapes[static_cast<std::size_t>(k)].delta.row(p.vertex).transpose();
-    const PointResidual residual{p.pixel, std::sqrt(p.weight), camera};
-    problem.AddResidualBlock(new PointCost(residual, base.row(p.vertex).transpose(), deltas), loss, blocks);
+  const Eigen::Index n_points = static_cast<Eigen::Index>(points.size());
+  fit_cost::Points data;
+  data.base = base.transpose();
+  data.deltas.resize(3 * n_points, k_count);
+  for (int k = 0; k < k_count; ++k) {
+    data.deltas.col(k) = shapes[static_cast<std::size_t>(k)].delta.transpose().reshaped();   // x0 y0 z0 x1 ...
   }
-  if (k_count > 0 && options.prior.enabled && options.prior.strength_px > 0) {
-    auto functor = std::make_unique<WeightPriorResidual>();
-    functor->mean.resize(k_count);
-    for (int k = 0; k < k_count; ++k) functor->mean(k) = shapes[static_cast<std::size_t>(k)].mean;
-    functor->strength = options.prior.strength_px;
-    auto* cost = new ceres::DynamicAutoDiffCostFunction<WeightPriorResidual, 4>(functor.release());
-    cost->AddParameterBlock(k_count);
-    cost->SetNumResiduals(k_count);
-    problem.AddResidualBlock(cost, nullptr, w.data());
+  data.observed.resize(2, n_points);
+  data.sqrt_weight.resize(n_points);
+  for (Eigen::Index j = 0; j < n_points; ++j) {
+    data.observed.col(j) = points[static_cast<std::size_t>(j)].pixel;
+    data.sqrt_weight(j) = std::sqrt(points[static_cast<std::size_t>(j)].weight);
+  }
+  data.camera = camera;
+  if (loss == nullptr) {
+    problem.AddResidualBlock(new AllPointsCost(&data), nullptr, blocks);
+  } else {
+    for (Eigen::Index j = 0; j < n_points; ++j) problem.AddResidualBlock(new OnePointCost(&data, j), loss, blocks);
+  }
+  if (k_count > 0 && options.prior.enabled) {
+    Eigen::VectorXd mean(k_count), strength(k_count);
+    for (int k = 0; k < k_count; ++k) {
+      mean(k) = shapes[static_cast<std::size_t>(k)].mean;
+      strength(k) = shapes[static_cast<std::size_t>(k)].strength;
+    }
+    if (strength.maxCoeff() > 0) problem.AddResidualBlock(new WeightPriorCost(mean, strength), nullptr, w.data());
   }
   if (pinhole) {
     problem.SetParameterBlockConstant(&scale);   // not observable with the depth free
@@ -339,7 +397,7 @@ Result<FitResult> fit_sparse(const FaceTemplate& t, const std::vector<SparsePoin
   }
 
   ceres::Solver::Options so;
-  so.linear_solver_type = ceres::DENSE_QR;
+  so.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
   so.max_num_iterations = options.max_iterations;
   so.function_tolerance = options.function_tolerance;
   so.parameter_tolerance = options.parameter_tolerance;

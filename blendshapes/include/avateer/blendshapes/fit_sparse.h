@@ -10,9 +10,13 @@
 //     x_j(b) = base(v_j) + sum_k b_k delta_k(v_j),   base = evaluate_shape(t, held weights),
 //
 // where `project` is exactly projection.h's (pinhole or weak perspective; pixels, x right, y down),
-// rho is the identity or a robust loss (on the points only), lambda the prior strength and mu the
-// prior means. It is solved with Ceres (Levenberg-Marquardt, automatic derivatives, bounds on the
-// weights), the rotation as an angle-axis vector inside the solver and a quaternion outside.
+// rho is the identity or a robust loss (on the points only), lambda the prior strength (per
+// group, WeightPrior) and mu the prior means. It is solved with Ceres (Levenberg-Marquardt on the
+// dense normal equations, bounds on the weights), the rotation as an angle-axis vector inside the
+// solver and a quaternion outside. The derivatives are analytic (src/fit_sparse_cost.cpp: the
+// rotation's by dual numbers through fit_model::rotate, once per evaluation; the weights' by the
+// chain rule through the vertex); only the observed vertices' data is gathered, so a call costs
+// the same for a template of 500 or 50,000 vertices.
 //
 // Which pose parameters move:
 // - pinhole: rotation and translation (x, y, z). The scale is NOT observable with the depth free
@@ -99,6 +103,8 @@ WeightBounds default_bounds(schema::BlendshapeGroup g);
 struct WeightPrior {
   bool enabled = true;
   double strength_px = 1.0;              // >= 0, pixels per unit weight
+  // Per group (>= 0): the strength of every solved shape of that group, instead of strength_px.
+  std::map<schema::BlendshapeGroup, double> group_strength_px;
   std::map<std::string, double> mean;    // solved shape -> prior mean; absent: 0
 };
 
@@ -134,8 +140,8 @@ struct FitOptions {
   double gradient_tolerance = 1e-12;               // > 0, max-norm of the projected gradient (Ceres)
 };
 
-// Checks what can be checked without the template: finite, positive tolerances, prior strength
-// >= 0, loss scale > 0, bounds lower <= upper and finite, max_iterations >= 0. Field named.
+// Checks what can be checked without the template: finite, positive tolerances, prior strengths
+// (strength_px and each group's) >= 0, loss scale > 0, bounds lower <= upper and finite, max_iterations >= 0. Field named.
 Status validate(const FitOptions& options);
 
 struct FitResult {
@@ -160,8 +166,10 @@ struct FitResult {
 };
 
 // Fits `t` to `points` seen by `camera` (see the header comment).
-// Preconditions, each checked and refused with kInvalid naming the field: validate(t) passes;
-// points non-empty, vertex in range, pixel finite, weight finite and > 0; 2 P >= the number of
+// Preconditions, each checked and refused with kInvalid naming the field: of the template, what the
+// fit reads (not the whole of validate(t), which costs a millisecond): N x 3 neutral vertices, N
+// the manifest's count, finite at the observed vertices, and every solved or held shape (a
+// combination: each part) with an N x 3 morph target, finite at the observed vertices; points non-empty, vertex in range, pixel finite, weight finite and > 0; 2 P >= the number of
 // unknowns (6 pose + K weights + focal); camera focal_px > 0 and finite, principal point finite;
 // solve_focal only with a pinhole; shape names known, no combination solved with its part;
 // initial_weights, bounds and prior means name known (for bounds and means: solved) shapes;
@@ -176,12 +184,13 @@ Result<FitResult> fit_sparse(const FaceTemplate& t, const std::vector<SparsePoin
 Result<schema::Pose> estimate_initial_pose(const Eigen::MatrixX3d& shape, const std::vector<SparsePoint>& points,
                                            const schema::Camera& camera, double pinhole_scale = 1.0);
 
-// The fit's camera model, templated on the scalar so that Ceres's automatic differentiation can
-// run it (src/fit_sparse.cpp instantiates it with ceres::Jet). It is the formula of projection.h
-// written once more with the rotation as an angle-axis vector (radians, axis * angle; Rodrigues'
-// formula, first order below |angle|^2 = machine epsilon, as Ceres's AngleAxisRotatePoint) and the
-// focal length as a parameter; tests/blendshapes/fit_sparse_test.cpp checks that it equals
-// to_camera + project to 1e-12 px. Callers do not need it.
+// The fit's camera model, templated on the scalar so that it can run on dual numbers
+// (src/fit_sparse_cost.cpp differentiates `rotate` with ceres::Jet). It is the formula of
+// projection.h written once more with the rotation as an angle-axis vector (radians, axis * angle;
+// Rodrigues' formula, first order below |angle|^2 = machine epsilon, as Ceres's
+// AngleAxisRotatePoint) and the focal length as a parameter; tests/blendshapes/fit_sparse_test.cpp
+// checks that it equals to_camera + project to 1e-12 px, and that the fit's analytic derivatives
+// equal its numerical ones. Callers do not need it.
 namespace fit_model {
 
 template <class T>
