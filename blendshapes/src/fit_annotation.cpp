@@ -61,12 +61,25 @@ Result<Spline> fit_spline(const Eigen::MatrixX2d& centres_px, const Eigen::Matri
   return s;
 }
 
-FitOptions stage_options(const FitAnnotationOptions& o) {
+// The face's size in the image: the RMS distance of the points from their centroid, pixels.
+double face_size_px(const std::vector<SparsePoint>& points) {
+  Eigen::Vector2d centroid = Eigen::Vector2d::Zero();
+  for (const SparsePoint& p : points) centroid += p.pixel;
+  centroid /= static_cast<double>(points.size());
+  double sum = 0;
+  for (const SparsePoint& p : points) sum += (p.pixel - centroid).squaredNorm();
+  return std::sqrt(sum / static_cast<double>(points.size()));
+}
+
+FitOptions stage_options(const FitAnnotationOptions& o, double face_px) {
   FitOptions f;
-  f.prior.strength_px = o.prior_strength_px;
+  f.prior.group_strength_px[schema::BlendshapeGroup::kAnthropometric] = o.identity_prior * face_px;
+  f.prior.group_strength_px[schema::BlendshapeGroup::kExpression] = o.expression_prior * face_px;
   f.initial_pose = o.initial_pose;
   f.initial_weights = o.initial_weights;
   f.max_iterations = o.max_iterations;
+  f.function_tolerance = o.function_tolerance;
+  f.parameter_tolerance = o.function_tolerance;
   return f;
 }
 
@@ -76,8 +89,11 @@ Result<FittedAnnotation> fit_annotation(const FaceTemplate& t, const std::vector
                                         const FitAnnotationOptions& options) {
   if (width < 1) return invalid("width", "expected >= 1 pixel, found " + std::to_string(width));
   if (height < 1) return invalid("height", "expected >= 1 pixel, found " + std::to_string(height));
-  if (!(options.prior_strength_px >= 0) || !std::isfinite(options.prior_strength_px)) {
-    return invalid("options.prior_strength_px", "expected a finite value >= 0");
+  for (const auto& [field, value] : {std::pair{"options.identity_prior", options.identity_prior}, {"options.expression_prior", options.expression_prior}}) {
+    if (!(value >= 0) || !std::isfinite(value)) return invalid(field, "expected a finite value >= 0, found " + std::to_string(value));
+  }
+  if (!(options.function_tolerance > 0) || !std::isfinite(options.function_tolerance)) {
+    return invalid("options.function_tolerance", "expected a finite value > 0");
   }
   if (!(options.falloff > 0) || !std::isfinite(options.falloff)) return invalid("options.falloff", "expected a finite value > 0");
   if (!(options.spline_smoothing >= 0) || !std::isfinite(options.spline_smoothing)) {
@@ -94,17 +110,24 @@ Result<FittedAnnotation> fit_annotation(const FaceTemplate& t, const std::vector
 
   // Step 2: the staged fit.
   FittedAnnotation out;
-  FitOptions o = stage_options(options);
   if (!options.pose_stage && !options.initial_pose) return invalid("options.pose_stage", "skipping the pose stage needs options.initial_pose");
   if (options.max_iterations < 0) return invalid("options.max_iterations", "expected >= 0");
+  if (points.empty()) return invalid("points", "no points");
+  for (std::size_t j = 0; j < points.size(); ++j) {
+    if (!points[j].pixel.allFinite()) return invalid("points[" + std::to_string(j) + "].pixel", "not finite");
+  }
+  // Of the template, the fit checks what it reads (fit_sparse.h); posing also reads the triangles.
+  if (t.triangles.size() > 0 && (t.triangles.minCoeff() < 0 || t.triangles.maxCoeff() >= t.vertex_count())) {
+    return invalid("template.triangles", "vertex index out of range 0.." + std::to_string(t.vertex_count() - 1));
+  }
+  out.face_px = face_size_px(points);
+  FitOptions o = stage_options(options, out.face_px);
   std::vector<std::vector<schema::BlendshapeGroup>> stages;
   if (options.pose_stage || (!options.expressions && !options.anthropometric)) stages.push_back({});
-  if (options.expressions) stages.push_back({schema::BlendshapeGroup::kExpression});
-  if (options.anthropometric) {
-    auto last = stages.empty() ? std::vector<schema::BlendshapeGroup>{} : stages.back();
-    last.push_back(schema::BlendshapeGroup::kAnthropometric);
-    stages.push_back(last);
-  }
+  std::vector<schema::BlendshapeGroup> shapes;
+  if (options.expressions) shapes.push_back(schema::BlendshapeGroup::kExpression);
+  if (options.anthropometric) shapes.push_back(schema::BlendshapeGroup::kAnthropometric);
+  if (!shapes.empty()) stages.push_back(shapes);
   for (const auto& groups : stages) {
     o.groups = groups;
     auto r = fit_sparse(t, points, cam, o);

@@ -6,9 +6,20 @@
 // Steps:
 //   1. The camera: a pinhole of focal max(W, H) px with the principal point at the image centre
 //      ((W - 1) / 2, (H - 1) / 2), unless options.camera is given.
-//   2. fit_sparse in stages, each starting where the last ended: the pose alone; then the
-//      expression shapes; then the anthropometric ones too (priors on, FitOptions defaults
-//      otherwise). Each stage only lowers the cost (fit_sparse.h).
+//   2. fit_sparse in two stages, the second starting where the first ended: the pose alone (the
+//      closed-form start, then Levenberg-Marquardt); then the pose with the expression AND the
+//      anthropometric shapes together. Which of the two explains a point is decided by their
+//      priors, not by an order: each group has its own Gaussian prior at 0, its strength relative
+//      to the face's size in the image, face_px = the RMS distance of the points from their
+//      centroid (pixels): strength_px = identity_prior * face_px for the anthropometric shapes,
+//      expression_prior * face_px for the expressions. So a weight change of 1 costs as much as
+//      moving one point by that many face sizes, and the same face gives the same weights at any
+//      resolution. The defaults were chosen on real faces (bench/template_fit_bench.cpp): a fit of
+//      a photo and of its mirror agree (pitch, -yaw, -roll, identity), one person's identity
+//      weights over a video stay within 0.1 (standard deviation), and weights stay off their
+//      bounds, at the price of a larger residual than a fit that lets every shape run to its
+//      bound (which then reads the person's identity, and noise, as expression). Every default
+//      bound (fit_sparse.h: expressions [0, 1], anthropometric [-1, 1]) holds.
 //   3. Exact landing (options.land_points): the residual r_j = q_j - projected_j of each point
 //      is spread over the face by a 2D thin-plate spline in the image (interpolating: r_j exactly at
 //      projected_j, smooth in between, affine far away), evaluated at every vertex's projection,
@@ -39,10 +50,14 @@ namespace avateer::face {
 
 struct FitAnnotationOptions {
   std::optional<schema::Camera> camera;   // default: step 1
-  bool expressions = true;                // stage 2
-  bool anthropometric = true;             // stage 3
+  bool expressions = true;                // stage 2 solves the expression shapes
+  bool anthropometric = true;             // stage 2 solves the anthropometric shapes
   bool land_points = true;                // step 3
-  double prior_strength_px = 1.0;         // FitOptions::prior.strength_px of stages 2 and 3
+  // Prior strengths of stage 2 (>= 0), in face sizes per unit weight (step 2): a Gaussian prior of
+  // standard deviation sigma_pt / (prior * face_px) on each weight when the points' error has
+  // standard deviation sigma_pt. 0 switches a group's prior off.
+  double identity_prior = 0.35;           // anthropometric shapes
+  double expression_prior = 0.2;          // expression shapes
   // Thin-plate spline regularisation (px^2): 0 interpolates exactly; larger values smooth.
   double spline_smoothing = 0.0;
   // Where the landing fades out, as a fraction of the points' box diagonal (> 0).
@@ -55,17 +70,23 @@ struct FitAnnotationOptions {
   Weights initial_weights;
   bool pose_stage = true;
   int max_iterations = 100;               // per stage, FitOptions::max_iterations
+  // Per stage, FitOptions::function_tolerance and parameter_tolerance (> 0). At 1e-6 the fitted
+  // weights and angles of the bench's faces agree with those at 1e-10 to the printed digits, in
+  // about half the iterations.
+  double function_tolerance = 1e-6;
 };
 
 struct FittedAnnotation {
   schema::AnnotatedFace face;      // landmarks (N x 2), visibility, pose, camera, weights, offsets
   double fit_rms_px = 0;           // RMS point residual after step 2 (before the landing)
   double landed_rms_px = 0;        // RMS point residual of the final landmarks (about 0 with landing)
+  double face_px = 0;              // the face's size that the priors are relative to (step 2), pixels
   std::vector<FitResult> stages;   // step 2's fits, in order
 };
 
-// Fails (kInvalid) as fit_sparse does (points, template), when width or height < 1, or when
-// the spline's system is singular (fewer than 3 points, or all on one line).
+// Fails (kInvalid) as fit_sparse does (points, template), when width or height < 1, on an option
+// out of range (field named), when a template triangle names a vertex out of range, or when the
+// spline's system is singular (fewer than 3 points, or all on one line).
 Result<FittedAnnotation> fit_annotation(const FaceTemplate& t, const std::vector<SparsePoint>& points, int width, int height,
                                         const FitAnnotationOptions& options = {});
 
