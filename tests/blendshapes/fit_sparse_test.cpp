@@ -309,6 +309,58 @@ TEST(FitSparse, AStrongPriorPullsWeightsToItsMean) {
   }
 }
 
+TEST(FitSparse, AGroupsPriorStrengthReplacesTheCommonOne) {
+  // The face has no identity deviation; a strong prior on the anthropometric group alone (none on
+  // the expressions) keeps those weights at 0 and leaves the expressions free: exact recovery. The
+  // same strength on the expression group pulls every expression to 0 instead.
+  const FaceTemplate t = synthetic_face();
+  const schema::Camera cam = camera_of(schema::CameraModel::kPinhole);
+  const schema::Pose pose = true_pose(cam.model);
+  const Weights truth = {{"AU26", 0.4}, {"AU12_L", 0.6}, {"AU12_R", 0.2}, {"AU1", 0.3}};
+  const std::vector<SparsePoint> pts = observe(t, truth, pose, cam);
+  FitOptions o = all_shapes(true);
+  o.prior.strength_px = 0;
+  o.prior.group_strength_px[schema::BlendshapeGroup::kAnthropometric] = 1e4;
+  auto r = fit_sparse(t, pts, cam, o);
+  ASSERT_TRUE(r) << r.error().message();
+  for (const auto& [name, w] : r->weights) {
+    EXPECT_NEAR(w, truth.count(name) ? truth.at(name) : 0.0, 1e-4) << name;
+  }
+  o.prior.group_strength_px = {{schema::BlendshapeGroup::kExpression, 1e4}};
+  auto q = fit_sparse(t, pts, cam, o);
+  ASSERT_TRUE(q) << q.error().message();
+  for (const char* name : {"AU26", "AU12_L", "AU12_R", "AU1"}) EXPECT_NEAR(q->weights.at(name), 0.0, 1e-2) << name;
+  EXPECT_GT(q->rms_px, r->rms_px + 0.1) << "the expressions explained the points before";
+}
+
+TEST(FitSparse, ATemplateIsCheckedWhereTheFitReadsIt) {
+  // A morph target of the wrong size, or non-finite at an observed vertex, is refused naming the
+  // morph (not read past its end); a problem elsewhere in the template does not stop the fit.
+  const FaceTemplate good = synthetic_face();
+  const schema::Camera cam = camera_of(schema::CameraModel::kPinhole);
+  const std::vector<SparsePoint> pts = observe(good, {}, true_pose(cam.model), cam);
+  FitOptions o;
+  o.shapes = {"AU26", "smile"};
+  FaceTemplate t = good;
+  t.morphs[1].deltas.conservativeResize(10, 3);   // AU12_L, a part of "smile"
+  auto r = fit_sparse(t, pts, cam, o);
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().field(), "template.morphs.AU12_L") << r.error().message();
+  t = good;
+  t.morphs[0].deltas(pts[5].vertex, 1) = std::nan("");
+  r = fit_sparse(t, pts, cam, o);
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().field(), "template.morphs.AU26") << r.error().message();
+  t = good;
+  t.morphs[0].deltas(pts[5].vertex + 1, 1) = std::nan("");   // not an observed vertex (every third is)
+  EXPECT_TRUE(fit_sparse(t, pts, cam, o));
+  t = good;
+  t.neutral.conservativeResize(t.vertex_count() - 1, 3);
+  r = fit_sparse(t, pts, cam, o);
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().field(), "template.neutral") << r.error().message();
+}
+
 TEST(FitSparse, BoundsAreRespected) {
   // True weights outside the default expression bounds [0, 1]: AU12_L 1.4 and AU26 -0.2.
   const FaceTemplate t = synthetic_face();
@@ -454,6 +506,9 @@ TEST(FitSparse, MalformedInputIsRefusedNamingTheField) {
   o = {};
   o.prior.strength_px = -1;
   EXPECT_EQ(field_of(good, o, cam), "options.prior.strength_px");
+  o = {};
+  o.prior.group_strength_px[schema::BlendshapeGroup::kAnthropometric] = -1;
+  EXPECT_EQ(field_of(good, o, cam), "options.prior.group_strength_px.anthropometric");
   o = {};
   o.solve_focal = true;
   EXPECT_EQ(field_of(good, o, camera_of(schema::CameraModel::kWeakPerspective)), "options.solve_focal");
