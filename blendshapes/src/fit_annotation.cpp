@@ -26,10 +26,20 @@ struct Spline {
   Eigen::Matrix<double, 3, 2> a;   // affine part: [1 x y] a
   double unit = 1;
 
-  Eigen::RowVector2d operator()(const Eigen::RowVector2d& p_px) const {
-    const Eigen::RowVector2d p = p_px / unit;
-    Eigen::RowVector2d v = a.row(0) + p.x() * a.row(1) + p.y() * a.row(2);
-    for (Eigen::Index j = 0; j < centres.rows(); ++j) v += tps_kernel((centres.row(j) - p).squaredNorm()) * w.row(j);
+  // The spline at each row of p_px (N x 2 pixels), and each row's squared distance to its nearest
+  // centre (pixels^2, into nearest2_px), column by column over the centres so that the kernel's
+  // logarithm runs over whole arrays.
+  Eigen::MatrixX2d operator()(const Eigen::MatrixX2d& p_px, Eigen::VectorXd& nearest2_px) const {
+    const Eigen::Index n = p_px.rows(), k = centres.rows();
+    const Eigen::ArrayXd x = p_px.col(0).array() / unit, y = p_px.col(1).array() / unit;
+    Eigen::ArrayXXd r2(n, k);
+    for (Eigen::Index j = 0; j < k; ++j) r2.col(j) = (x - centres(j, 0)).square() + (y - centres(j, 1)).square();
+    nearest2_px = r2.rowwise().minCoeff().matrix() * (unit * unit);
+    const Eigen::ArrayXXd kernel = (r2 > 0).select(0.5 * r2 * r2.log(), 0.0);   // U = r^2 log r, 0 at r = 0
+    Eigen::MatrixX2d v = kernel.matrix() * w;
+    v.rowwise() += a.row(0);
+    v.col(0) += (x * a(1, 0) + y * a(2, 0)).matrix();
+    v.col(1) += (x * a(1, 1) + y * a(2, 1)).matrix();
     return v;
   }
 };
@@ -170,9 +180,10 @@ Result<FittedAnnotation> fit_annotation(const FaceTemplate& t, const std::vector
     const double falloff = options.falloff * (centres.colwise().maxCoeff() - centres.colwise().minCoeff()).norm();
     const Eigen::Matrix3d r_inv = state.pose.rotation.toRotationMatrix().transpose();
     const bool pinhole = state.camera.model == schema::CameraModel::kPinhole;
+    Eigen::VectorXd nearest2;
+    const Eigen::MatrixX2d landing = (*spline)(projected.pixels, nearest2);
     for (int i = 0; i < t.vertex_count(); ++i) {
-      const double nearest2 = (centres.rowwise() - projected.pixels.row(i)).rowwise().squaredNorm().minCoeff();
-      const Eigen::RowVector2d d_px = (*spline)(projected.pixels.row(i)) * std::exp(-nearest2 / (falloff * falloff));
+      const Eigen::RowVector2d d_px = landing.row(i) * std::exp(-nearest2(i) / (falloff * falloff));
       const double depth = pinhole ? std::max(std::abs(cam_points(i, 2)), 1e-12) : 1.0;
       const Eigen::Vector3d d_cam(d_px.x() * depth / state.camera.focal_px, -d_px.y() * depth / state.camera.focal_px, 0.0);
       const Eigen::Vector3d delta = r_inv * d_cam / state.pose.scale;

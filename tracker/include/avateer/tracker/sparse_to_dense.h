@@ -3,8 +3,8 @@
 //
 // This is how the embedded default (dlib's 68 points, landmark_source.h) gives one landmark per
 // template vertex, as a dense avateer model does by itself.
-// - A cold fit (the first frame, after a loss) runs fit_annotation's stages in full: the pose, the
-//   expressions, then the anthropometric shapes too, and keeps the anthropometric weights as the
+// - A cold fit (the first frame, after a loss) runs fit_annotation's stages in full: the pose, then
+//   the expression and anthropometric shapes together, and keeps the anthropometric weights as the
 //   person's identity.
 // - A warm fit (every other frame) starts at the previous frame's pose and weights, solves the
 //   pose with the expressions only (no pose-only stage), and holds the identity.
