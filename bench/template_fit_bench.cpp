@@ -175,6 +175,8 @@ int main(int argc, char** argv) {
   MirrorGap worst, mean;
   long over_pitch = 0, over_yaw = 0, over_roll = 0, over_identity = 0, over_any = 0, fits = 0;
   std::string worst_rms_name;
+  double identity_abs = 0, expression_abs = 0;
+  long identity_n = 0, expression_n = 0;
   for (std::size_t i = 0; i < photos.size(); ++i) {
     const Photo& p = photos[i];
     auto a = fit(t, p.points, p.width, p.height);
@@ -191,6 +193,11 @@ int main(int argc, char** argv) {
       rms_worst = std::max(rms_worst, f->rms_px);
       nme_worst = std::max(nme_worst, f->rms_px / iod);
       bounds.add(f->weights, groups);
+      for (const auto& [name, w] : f->weights) {
+        const schema::BlendshapeGroup g = groups.at(name);
+        if (g == schema::BlendshapeGroup::kAnthropometric) identity_abs += std::abs(w), ++identity_n;
+        if (g == schema::BlendshapeGroup::kExpression) expression_abs += std::abs(w), ++expression_n;
+      }
       ++fits;
     }
     rows.push_back({p.name, g, a->rms_px, a->rms_px / iod});
@@ -214,25 +221,56 @@ int main(int argc, char** argv) {
   const double n = static_cast<double>(photos.size());
   std::printf("faces68-large: %zu photos + their mirrors, %ld fits, %.2f ms per fit (fit_annotation, default options)\n", photos.size(),
               fits, ms_sum / static_cast<double>(fits));
-  std::printf("mirror gap, largest (mean): pitch %.3f (%.3f) deg, yaw %.3f (%.3f) deg, roll %.3f (%.3f) deg, identity %.4f (%.4f), "
-              "expression %.4f (%.4f)\n",
+  std::printf("mirror gap, largest (mean): pitch %.3g (%.3g) deg, yaw %.3g (%.3g) deg, roll %.3g (%.3g) deg, identity %.3g (%.3g), "
+              "expression %.3g (%.3g)\n",
               worst.pitch, mean.pitch / n, worst.yaw, mean.yaw / n, worst.roll, mean.roll / n, worst.identity, mean.identity / n,
               worst.expression, mean.expression / n);
   std::printf("photos beyond the criteria: pitch %ld, yaw %ld, roll %ld (> 2 deg), identity %ld (> 0.05); any %ld of %zu\n", over_pitch,
               over_yaw, over_roll, over_identity, over_any, photos.size());
   std::printf("fit_rms_px (before the landing): mean %.3f px, worst %.3f px (%s); NME (/ IOD 36-45) mean %.4f, worst %.4f\n",
               rms_sum / static_cast<double>(fits), rms_worst, worst_rms_name.c_str(), nme_sum / static_cast<double>(fits), nme_worst);
+  std::printf("mean |weight|: identity %.3f, expression %.3f\n", identity_abs / std::max(1L, identity_n), expression_abs / std::max(1L, expression_n));
   std::sort(rows.begin(), rows.end(), [](const Row& x, const Row& y) { return x.gap.identity > y.gap.identity; });
   for (int k = 0; k < worst_k && k < static_cast<int>(rows.size()); ++k) {
     const Row& r = rows[static_cast<std::size_t>(k)];
-    std::printf("  worst identity gap %-24s %.4f (%s)  pitch %.2f yaw %.2f roll %.2f  RMS %.2f px\n", r.name.c_str(), r.gap.identity,
+    std::printf("  worst identity gap %-24s %.3g (%s)  pitch %.3g yaw %.3g roll %.3g  RMS %.2f px\n", r.name.c_str(), r.gap.identity,
                 r.gap.identity_shape.c_str(), r.gap.pitch, r.gap.yaw, r.gap.roll, r.rms_px);
   }
   std::sort(rows.begin(), rows.end(), [](const Row& x, const Row& y) { return x.gap.pitch > y.gap.pitch; });
   for (int k = 0; k < worst_k && k < static_cast<int>(rows.size()); ++k) {
     const Row& r = rows[static_cast<std::size_t>(k)];
-    std::printf("  worst pitch gap    %-24s %.2f deg  yaw %.2f roll %.2f identity %.4f  RMS %.2f px\n", r.name.c_str(), r.gap.pitch,
+    std::printf("  worst pitch gap    %-24s %.3g deg  yaw %.3g roll %.3g identity %.3g  RMS %.2f px\n", r.name.c_str(), r.gap.pitch,
                 r.gap.yaw, r.gap.roll, r.gap.identity, r.rms_px);
+  }
+
+  // 1b. faces68 (21 photos, the fit_data_test set): the same fit's NME before the landing.
+  if (const fs::path small = shared_data_root() / "faces68"; fs::is_directory(small)) {
+    double sum = 0, worst_nme = 0;
+    int n68 = 0;
+    for (const char* folder : {"helen", "lfpw", "300vw"}) {
+      std::vector<fs::path> files;
+      for (const auto& e : fs::directory_iterator(small / folder)) {
+        if (e.path().extension() == ".pts") files.push_back(e.path());
+      }
+      std::sort(files.begin(), files.end());
+      for (const fs::path& pts : files) {
+        auto p = schema::read_pts(pts);
+        cv::Mat m;
+        for (const char* ext : {".jpg", ".png"}) {
+          fs::path image = pts;
+          image.replace_extension(ext);
+          if (m.empty() && fs::exists(image)) m = cv::imread(image.string(), cv::IMREAD_COLOR);
+        }
+        if (!p || m.empty()) continue;
+        auto f = fit(t, *p, m.cols, m.rows);
+        if (!f) return fail(f.error());
+        const double nme = f->rms_px / (p->row(36) - p->row(45)).norm();
+        sum += nme;
+        worst_nme = std::max(worst_nme, nme);
+        ++n68;
+      }
+    }
+    std::printf("faces68: %d photos, fit_annotation NME before the landing: mean %.4f, worst %.4f\n", n68, sum / std::max(1, n68), worst_nme);
   }
 
   // 2. franck.
