@@ -5,6 +5,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <string>
 
@@ -27,19 +28,25 @@ struct Spline {
   double unit = 1;
 
   // The spline at each row of p_px (N x 2 pixels), and each row's squared distance to its nearest
-  // centre (pixels^2, into nearest2_px), column by column over the centres so that the kernel's
-  // logarithm runs over whole arrays.
+  // centre (pixels^2, into nearest2_px). One centre at a time over all rows, so that the kernel's
+  // logarithm runs vectorised over an N-array (U = r2 log(max(r2, DBL_MIN)) / 2 is exactly 0 at
+  // r2 = 0) and nothing of N x K size is allocated.
   Eigen::MatrixX2d operator()(const Eigen::MatrixX2d& p_px, Eigen::VectorXd& nearest2_px) const {
-    const Eigen::Index n = p_px.rows(), k = centres.rows();
+    const Eigen::Index n = p_px.rows();
     const Eigen::ArrayXd x = p_px.col(0).array() / unit, y = p_px.col(1).array() / unit;
-    Eigen::ArrayXXd r2(n, k);
-    for (Eigen::Index j = 0; j < k; ++j) r2.col(j) = (x - centres(j, 0)).square() + (y - centres(j, 1)).square();
-    nearest2_px = r2.rowwise().minCoeff().matrix() * (unit * unit);
-    const Eigen::ArrayXXd kernel = (r2 > 0).select(0.5 * r2 * r2.log(), 0.0);   // U = r^2 log r, 0 at r = 0
-    Eigen::MatrixX2d v = kernel.matrix() * w;
-    v.rowwise() += a.row(0);
-    v.col(0) += (x * a(1, 0) + y * a(2, 0)).matrix();
-    v.col(1) += (x * a(1, 1) + y * a(2, 1)).matrix();
+    Eigen::ArrayXd r2(n), u(n), nearest = Eigen::ArrayXd::Constant(n, std::numeric_limits<double>::infinity());
+    Eigen::ArrayXd vx = a(0, 0) + x * a(1, 0) + y * a(2, 0), vy = a(0, 1) + x * a(1, 1) + y * a(2, 1);
+    for (Eigen::Index j = 0; j < centres.rows(); ++j) {
+      r2 = (x - centres(j, 0)).square() + (y - centres(j, 1)).square();
+      nearest = nearest.min(r2);
+      u = 0.5 * r2 * r2.max(std::numeric_limits<double>::min()).log();
+      vx += u * w(j, 0);
+      vy += u * w(j, 1);
+    }
+    nearest2_px = nearest.matrix() * (unit * unit);
+    Eigen::MatrixX2d v(n, 2);
+    v.col(0) = vx.matrix();
+    v.col(1) = vy.matrix();
     return v;
   }
 };
@@ -90,6 +97,7 @@ FitOptions stage_options(const FitAnnotationOptions& o, double face_px) {
   f.max_iterations = o.max_iterations;
   f.function_tolerance = o.function_tolerance;
   f.parameter_tolerance = o.function_tolerance;
+  f.hold_bound_weights = true;
   return f;
 }
 

@@ -24,6 +24,11 @@ Error invalid(const std::string& field, const std::string& what) { return Error(
 
 bool finite_positive(double v) { return std::isfinite(v) && v > 0; }
 
+// Solves of FitOptions::hold_bound_weights: on real faces the held set settles after one or two.
+constexpr int kHoldRounds = 4;
+
+
+
 // The cost of every point at once (no robust loss): one block of 2P residuals over the fit's
 // parameter blocks (rotation 3, translation 3, scale 1, focal 1, and the K weights when K > 0),
 // with fit_cost's analytic derivatives, so that the rotation is formed once per evaluation.
@@ -398,17 +403,83 @@ Result<FitResult> fit_sparse(const FaceTemplate& t, const std::vector<SparsePoin
 
   ceres::Solver::Options so;
   so.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
-  so.max_num_iterations = options.max_iterations;
   so.function_tolerance = options.function_tolerance;
   so.parameter_tolerance = options.parameter_tolerance;
   so.gradient_tolerance = options.gradient_tolerance;
   so.logging_type = ceres::SILENT;
   so.minimizer_progress_to_stdout = false;
   so.num_threads = 1;
+  so.max_num_iterations = options.max_iterations;
   if (std::string why; !so.IsValid(&why)) return invalid("options", why);
+
+  // --- The solve. Bounded Levenberg-Marquardt projects each step onto the box, which crawls while
+  // weights sit on a bound that the points push against (an expression held at 0 that they would
+  // take below): each step is computed as if they could move, then clipped. With
+  // options.hold_bound_weights, the weights on a bound that the cost's gradient pushes outward
+  // are held there (a SubsetManifold) and the others solved; then the gradient at the result
+  // decides again (the KKT conditions: a held weight is released when moving it inward would lower
+  // the cost; a free weight that ended on a bound pushed outward is held), until the held set no
+  // longer changes, in at most kHoldRounds solves sharing max_iterations.
   ceres::Solver::Summary summary;
-  ceres::Solve(so, &problem, &summary);
-  if (!summary.IsSolutionUsable()) return invalid("", "the solver failed: " + summary.message);
+  summary.termination_type = ceres::NO_CONVERGENCE;
+  summary.message = "no iterations requested";
+  double initial_cost = -1;
+  int iterations = 0;
+  std::vector<bool> held_on_bound(static_cast<std::size_t>(k_count), false);
+  const auto on_bound = [&](int k, double b) { return std::abs(w[static_cast<std::size_t>(k)] - b) <= 1e-12 * std::max(1.0, std::abs(b)); };
+  // The cost's gradient with respect to the weights (K), with every weight free.
+  const auto weight_gradient = [&]() {
+    problem.SetManifold(w.data(), nullptr);
+    problem.SetParameterBlockVariable(w.data());
+    ceres::Problem::EvaluateOptions eo;
+    eo.parameter_blocks = {w.data()};
+    std::vector<double> g;
+    double cost = 0;
+    problem.Evaluate(eo, &cost, nullptr, &g, nullptr);
+    return g;
+  };
+  // Sets held_on_bound from the gradient; true when it changed.
+  const auto update_held = [&]() {
+    const std::vector<double> g = weight_gradient();
+    bool changed = false;
+    for (int k = 0; k < k_count; ++k) {
+      const WeightBounds& b = shapes[static_cast<std::size_t>(k)].bounds;
+      const double gk = g[static_cast<std::size_t>(k)];
+      const bool hold = (on_bound(k, b.lower) && gk > 0) || (on_bound(k, b.upper) && gk < 0);
+      changed = changed || hold != held_on_bound[static_cast<std::size_t>(k)];
+      held_on_bound[static_cast<std::size_t>(k)] = hold;
+    }
+    return changed;
+  };
+  const bool hold = options.hold_bound_weights && options.bounded && k_count > 0;
+  if (hold) update_held();
+  for (int round = 0; round < (hold ? kHoldRounds : 1) && iterations < options.max_iterations; ++round) {
+    if (hold) {
+      std::vector<int> held_k;
+      for (int k = 0; k < k_count; ++k) {
+        if (held_on_bound[static_cast<std::size_t>(k)]) held_k.push_back(k);
+      }
+      if (static_cast<int>(held_k.size()) == k_count) {
+        problem.SetParameterBlockConstant(w.data());
+      } else if (!held_k.empty()) {
+        problem.SetManifold(w.data(), new ceres::SubsetManifold(k_count, held_k));
+      }
+    }
+    so.max_num_iterations = options.max_iterations - iterations;
+    ceres::Solve(so, &problem, &summary);
+    if (!summary.IsSolutionUsable()) return invalid("", "the solver failed: " + summary.message);
+    if (initial_cost < 0) initial_cost = summary.initial_cost;
+    iterations += summary.num_successful_steps + summary.num_unsuccessful_steps;
+    if (!hold || !update_held()) break;
+    summary.termination_type = ceres::NO_CONVERGENCE;   // the held set changed: not a solution yet
+    summary.message += " (then the weights held on their bounds changed, after " + std::to_string(round + 1) + " solves)";
+  }
+  if (initial_cost < 0) {   // no solve: the start
+    double cost = 0;
+    problem.Evaluate(ceres::Problem::EvaluateOptions{}, &cost, nullptr, nullptr, nullptr);
+    initial_cost = summary.final_cost = cost;
+  }
+  summary.initial_cost = initial_cost;
 
   // --- The result, measured with projection.h itself.
   FitResult r;
@@ -435,7 +506,7 @@ Result<FitResult> fit_sparse(const FaceTemplate& t, const std::vector<SparsePoin
   r.rms_px = after.rms;
   r.initial_rms_px = before.rms;
   r.behind_camera = after.behind;
-  r.iterations = summary.num_successful_steps + summary.num_unsuccessful_steps;
+  r.iterations = iterations;
   r.converged = summary.termination_type == ceres::CONVERGENCE;
   r.termination = summary.message;
   r.initial_cost = summary.initial_cost;

@@ -391,6 +391,45 @@ TEST(FitSparse, BoundsAreRespected) {
   }
 }
 
+TEST(FitSparse, HeldBoundWeightsGiveTheBoundedOptimum) {
+  // hold_bound_weights, with AU26 at -0.2 and AU12_L at 1.4 (outside [0, 1]) and a weak prior: the
+  // fit ends with AU26 on 0 and AU12_L on 1 (held there: the points push them outward), converged,
+  // and the other weights and the pose are the optimum with those two fixed: a fit given them as
+  // held weights (no bounds to meet) lands on the same point. Started at that optimum (a tracker's
+  // next frame on the same points) it converges at once.
+  const FaceTemplate t = synthetic_face();
+  const schema::Camera cam = camera_of(schema::CameraModel::kPinhole);
+  const schema::Pose pose = true_pose(cam.model);
+  Weights w = kTrueWeights;
+  w["AU12_L"] = 1.4;
+  w["AU26"] = -0.2;
+  const std::vector<SparsePoint> pts = observe(t, w, pose, cam);
+  FitOptions o = all_shapes(true);
+  o.prior.strength_px = 0.5;
+  o.hold_bound_weights = true;
+  auto r = fit_sparse(t, pts, cam, o);
+  ASSERT_TRUE(r) << r.error().message();
+  EXPECT_TRUE(r->converged) << r->report();
+  EXPECT_EQ(r->weights.at("AU26"), 0.0);
+  EXPECT_EQ(r->weights.at("AU12_L"), 1.0);
+  FitOptions fixed = o;
+  fixed.groups.clear();
+  fixed.shapes = {"AU12_R", "AU1", "face_width", "nose_depth"};
+  fixed.initial_weights = {{"AU26", 0.0}, {"AU12_L", 1.0}};
+  fixed.bounded = false;
+  auto q = fit_sparse(t, pts, cam, fixed);
+  ASSERT_TRUE(q) << q.error().message();
+  for (const std::string& name : fixed.shapes) EXPECT_NEAR(r->weights.at(name), q->weights.at(name), 1e-5) << name;
+  EXPECT_NEAR(r->rms_px, q->rms_px, 1e-6);
+  FitOptions warm = o;
+  warm.initial_pose = r->pose;
+  warm.initial_weights = r->weights;
+  auto again = fit_sparse(t, pts, cam, warm);
+  ASSERT_TRUE(again) << again.error().message();
+  EXPECT_TRUE(again->converged) << again->report();
+  EXPECT_LE(again->iterations, 3) << again->report();
+}
+
 TEST(FitSparse, SolvesTheFocalLength) {
   const FaceTemplate t = synthetic_face();
   const schema::Camera cam = camera_of(schema::CameraModel::kPinhole);

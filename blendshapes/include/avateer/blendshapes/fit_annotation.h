@@ -56,7 +56,7 @@ struct FitAnnotationOptions {
   // Prior strengths of stage 2 (>= 0), in face sizes per unit weight (step 2): a Gaussian prior of
   // standard deviation sigma_pt / (prior * face_px) on each weight when the points' error has
   // standard deviation sigma_pt. 0 switches a group's prior off.
-  double identity_prior = 0.35;           // anthropometric shapes
+  double identity_prior = 0.4;            // anthropometric shapes
   double expression_prior = 0.2;          // expression shapes
   // Thin-plate spline regularisation (px^2): 0 interpolates exactly; larger values smooth.
   double spline_smoothing = 0.0;

@@ -129,6 +129,16 @@ struct FitOptions {
   bool bounded = true;                             // false: no bounds on any weight
   std::map<std::string, WeightBounds> bounds;      // solved shape -> bounds, overriding default_bounds
 
+  // Bounded Levenberg-Marquardt crawls while weights sit on a bound that the points push against
+  // (each step is computed as if they could move, then clipped). true: those weights are held on
+  // their bound and the rest solved, the held set then updated from the cost's gradient (the KKT
+  // conditions: released when moving inward would lower the cost, held when a free weight ends on
+  // a bound pushed outward) until it no longer changes, in at most 4 solves sharing
+  // max_iterations; `converged` only when it settled. From a start whose held set is already right
+  // (a tracker's next frame) a fit then converges in a few iterations instead of running to the
+  // limit. false: one bounded solve.
+  bool hold_bound_weights = false;
+
   RobustLoss loss = RobustLoss::kNone;
   double loss_scale_px = 2.0;                      // > 0, where the robust loss departs from quadratic
 
