@@ -14,12 +14,19 @@
 //      centroid (pixels): strength_px = identity_prior * face_px for the anthropometric shapes,
 //      expression_prior * face_px for the expressions. So a weight change of 1 costs as much as
 //      moving one point by that many face sizes, and the same face gives the same weights at any
-//      resolution. The defaults were chosen on real faces (bench/template_fit_bench.cpp): a fit of
-//      a photo and of its mirror agree (pitch, -yaw, -roll, identity), one person's identity
-//      weights over a video stay within 0.1 (standard deviation), and weights stay off their
-//      bounds, at the price of a larger residual than a fit that lets every shape run to its
-//      bound (which then reads the person's identity, and noise, as expression). Every default
-//      bound (fit_sparse.h: expressions [0, 1], anthropometric [-1, 1]) holds.
+//      resolution. Weights that the points push against a bound are held there
+//      (FitOptions::hold_bound_weights), so a warm start converges in a few iterations; both
+//      stages stop at a relative cost change of function_tolerance. Every default bound holds
+//      (fit_sparse.h: expressions [0, 1], anthropometric [-1, 1]).
+//      The defaults were chosen on real faces (bench/template_fit_bench.cpp): on the 1,166
+//      faces68-large photos a fit and the fit of the mirrored photo agree (pitch, -yaw, -roll,
+//      identity weights) to rounding; over 11 frames of one person (franck, dlib's points) each
+//      identity weight's standard deviation is under 0.07; under 1% of the weights end at a bound
+//      other than an expression's 0. The price is the residual: 8.56 px RMS mean there, against
+//      7.22 px for weak priors (1 px per unit weight) that let a third of the weights run to
+//      their bounds, which reads the person's identity, and the points' noise, as expression and
+//      pose. The priors shrink what the points show weakly: on a synthetic face with 1.5 px of
+//      noise a face_width of 0.4 comes out 0.08 (tests/blendshapes/fit_annotation_test.cpp).
 //   3. Exact landing (options.land_points): the residual r_j = q_j - projected_j of each point
 //      is spread over the face by a 2D thin-plate spline in the image (interpolating: r_j exactly at
 //      projected_j, smooth in between, affine far away), evaluated at every vertex's projection,
