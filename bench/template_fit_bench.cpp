@@ -2,8 +2,9 @@
 // template-fit criteria, on real faces, with fit_annotation exactly as the annotator's auto-fit
 // and the trainer's densification call it (default options).
 //
-//   bench_template_fit [--limit N] [--no-franck] [--no-video] [--warm-frames N] [--worst K]
+//   bench_template_fit [--limit N] [--no-franck] [--no-video] [--warm-frames N] [--worst K] [--tolerance T]
 //
+// (--tolerance: FitAnnotationOptions::function_tolerance for every fit of 1 and 2.)
 // 1. faces68-large (../shared/data/faces68-large/{afw,helen_train}, 1,166 crops with human 68
 //    points; --limit N: every k-th crop, N in all): each photo and its mirror (x -> W - 1 - x, the
 //    points re-indexed by the iBUG mirror map) are fitted. Printed: the largest and mean
@@ -62,11 +63,13 @@ struct Fit {
   double ms = 0;
 };
 
+face::FitAnnotationOptions g_options;   // the fit's options: defaults, or --tolerance
+
 Result<Fit> fit(const face::FaceTemplate& t, const Eigen::MatrixX2d& pts68, int w, int h) {
   auto pts = face::ibug68_points(t, pts68);
   if (!pts) return pts.error();
   const auto t0 = std::chrono::steady_clock::now();
-  auto f = face::fit_annotation(t, *pts, w, h);
+  auto f = face::fit_annotation(t, *pts, w, h, g_options);
   const double ms = ms_since(t0);
   if (!f) return f.error();
   return Fit{f->face.pose, f->face.weights, f->fit_rms_px, ms};
@@ -142,9 +145,10 @@ int main(int argc, char** argv) {
     else if (a == "--warm-frames" && i + 1 < argc) warm_frames = std::atoi(argv[++i]);
     else if (a == "--worst" && i + 1 < argc) worst_k = std::atoi(argv[++i]);
     else if (a == "--no-franck") do_franck = false;
+    else if (a == "--tolerance" && i + 1 < argc) g_options.function_tolerance = std::atof(argv[++i]);
     else if (a == "--no-video") do_video = false;
     else {
-      std::cerr << "usage: bench_template_fit [--limit N] [--no-franck] [--no-video] [--warm-frames N] [--worst K]\n";
+      std::cerr << "usage: bench_template_fit [--limit N] [--no-franck] [--no-video] [--warm-frames N] [--worst K] [--tolerance T]\n";
       return 2;
     }
   }
