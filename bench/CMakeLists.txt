@@ -59,3 +59,9 @@ target_compile_definitions(bench_skinning PRIVATE AVATEER_DEFAULT_SHARED_DATA="$
 avateer_bench(train_scale SOURCES train_scale_bench.cpp ${CMAKE_SOURCE_DIR}/apps/common/progress.cpp
   LIBS avateer_dlib_peer avateer::asm_core avateer::blendshapes avateer::trainer opencv_imgcodecs)
 target_compile_definitions(bench_train_scale PRIVATE AVATEER_DEFAULT_SHARED_DATA="${AVATEER_SHARED_DATA}")
+
+# The template fit's mirror consistency, identity stability and bounds (bench_template_fit): every
+# faces68-large photo and its mirror, franck's frames through dlib, the per-frame fit cost.
+avateer_bench(template_fit SOURCES template_fit_bench.cpp LIBS avateer::tracker avateer::blendshapes opencv_imgcodecs opencv_videoio)
+target_include_directories(bench_template_fit PRIVATE ${CMAKE_SOURCE_DIR}/tests/blendshapes)
+target_compile_definitions(bench_template_fit PRIVATE AVATEER_DEFAULT_SHARED_DATA="${AVATEER_SHARED_DATA}")

@@ -5,6 +5,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <string>
 
@@ -26,10 +27,26 @@ struct Spline {
   Eigen::Matrix<double, 3, 2> a;   // affine part: [1 x y] a
   double unit = 1;
 
-  Eigen::RowVector2d operator()(const Eigen::RowVector2d& p_px) const {
-    const Eigen::RowVector2d p = p_px / unit;
-    Eigen::RowVector2d v = a.row(0) + p.x() * a.row(1) + p.y() * a.row(2);
-    for (Eigen::Index j = 0; j < centres.rows(); ++j) v += tps_kernel((centres.row(j) - p).squaredNorm()) * w.row(j);
+  // The spline at each row of p_px (N x 2 pixels), and each row's squared distance to its nearest
+  // centre (pixels^2, into nearest2_px). One centre at a time over all rows, so that the kernel's
+  // logarithm runs vectorised over an N-array (U = r2 log(max(r2, DBL_MIN)) / 2 is exactly 0 at
+  // r2 = 0) and nothing of N x K size is allocated.
+  Eigen::MatrixX2d operator()(const Eigen::MatrixX2d& p_px, Eigen::VectorXd& nearest2_px) const {
+    const Eigen::Index n = p_px.rows();
+    const Eigen::ArrayXd x = p_px.col(0).array() / unit, y = p_px.col(1).array() / unit;
+    Eigen::ArrayXd r2(n), u(n), nearest = Eigen::ArrayXd::Constant(n, std::numeric_limits<double>::infinity());
+    Eigen::ArrayXd vx = a(0, 0) + x * a(1, 0) + y * a(2, 0), vy = a(0, 1) + x * a(1, 1) + y * a(2, 1);
+    for (Eigen::Index j = 0; j < centres.rows(); ++j) {
+      r2 = (x - centres(j, 0)).square() + (y - centres(j, 1)).square();
+      nearest = nearest.min(r2);
+      u = 0.5 * r2 * r2.max(std::numeric_limits<double>::min()).log();
+      vx += u * w(j, 0);
+      vy += u * w(j, 1);
+    }
+    nearest2_px = nearest.matrix() * (unit * unit);
+    Eigen::MatrixX2d v(n, 2);
+    v.col(0) = vx.matrix();
+    v.col(1) = vy.matrix();
     return v;
   }
 };
@@ -61,12 +78,26 @@ Result<Spline> fit_spline(const Eigen::MatrixX2d& centres_px, const Eigen::Matri
   return s;
 }
 
-FitOptions stage_options(const FitAnnotationOptions& o) {
+// The face's size in the image: the RMS distance of the points from their centroid, pixels.
+double face_size_px(const std::vector<SparsePoint>& points) {
+  Eigen::Vector2d centroid = Eigen::Vector2d::Zero();
+  for (const SparsePoint& p : points) centroid += p.pixel;
+  centroid /= static_cast<double>(points.size());
+  double sum = 0;
+  for (const SparsePoint& p : points) sum += (p.pixel - centroid).squaredNorm();
+  return std::sqrt(sum / static_cast<double>(points.size()));
+}
+
+FitOptions stage_options(const FitAnnotationOptions& o, double face_px) {
   FitOptions f;
-  f.prior.strength_px = o.prior_strength_px;
+  f.prior.group_strength_px[schema::BlendshapeGroup::kAnthropometric] = o.identity_prior * face_px;
+  f.prior.group_strength_px[schema::BlendshapeGroup::kExpression] = o.expression_prior * face_px;
   f.initial_pose = o.initial_pose;
   f.initial_weights = o.initial_weights;
   f.max_iterations = o.max_iterations;
+  f.function_tolerance = o.function_tolerance;
+  f.parameter_tolerance = o.function_tolerance;
+  f.hold_bound_weights = true;
   return f;
 }
 
@@ -76,8 +107,11 @@ Result<FittedAnnotation> fit_annotation(const FaceTemplate& t, const std::vector
                                         const FitAnnotationOptions& options) {
   if (width < 1) return invalid("width", "expected >= 1 pixel, found " + std::to_string(width));
   if (height < 1) return invalid("height", "expected >= 1 pixel, found " + std::to_string(height));
-  if (!(options.prior_strength_px >= 0) || !std::isfinite(options.prior_strength_px)) {
-    return invalid("options.prior_strength_px", "expected a finite value >= 0");
+  for (const auto& [field, value] : {std::pair{"options.identity_prior", options.identity_prior}, {"options.expression_prior", options.expression_prior}}) {
+    if (!(value >= 0) || !std::isfinite(value)) return invalid(field, "expected a finite value >= 0, found " + std::to_string(value));
+  }
+  if (!(options.function_tolerance > 0) || !std::isfinite(options.function_tolerance)) {
+    return invalid("options.function_tolerance", "expected a finite value > 0");
   }
   if (!(options.falloff > 0) || !std::isfinite(options.falloff)) return invalid("options.falloff", "expected a finite value > 0");
   if (!(options.spline_smoothing >= 0) || !std::isfinite(options.spline_smoothing)) {
@@ -94,17 +128,24 @@ Result<FittedAnnotation> fit_annotation(const FaceTemplate& t, const std::vector
 
   // Step 2: the staged fit.
   FittedAnnotation out;
-  FitOptions o = stage_options(options);
   if (!options.pose_stage && !options.initial_pose) return invalid("options.pose_stage", "skipping the pose stage needs options.initial_pose");
   if (options.max_iterations < 0) return invalid("options.max_iterations", "expected >= 0");
+  if (points.empty()) return invalid("points", "no points");
+  for (std::size_t j = 0; j < points.size(); ++j) {
+    if (!points[j].pixel.allFinite()) return invalid("points[" + std::to_string(j) + "].pixel", "not finite");
+  }
+  // Of the template, the fit checks what it reads (fit_sparse.h); posing also reads the triangles.
+  if (t.triangles.size() > 0 && (t.triangles.minCoeff() < 0 || t.triangles.maxCoeff() >= t.vertex_count())) {
+    return invalid("template.triangles", "vertex index out of range 0.." + std::to_string(t.vertex_count() - 1));
+  }
+  out.face_px = face_size_px(points);
+  FitOptions o = stage_options(options, out.face_px);
   std::vector<std::vector<schema::BlendshapeGroup>> stages;
   if (options.pose_stage || (!options.expressions && !options.anthropometric)) stages.push_back({});
-  if (options.expressions) stages.push_back({schema::BlendshapeGroup::kExpression});
-  if (options.anthropometric) {
-    auto last = stages.empty() ? std::vector<schema::BlendshapeGroup>{} : stages.back();
-    last.push_back(schema::BlendshapeGroup::kAnthropometric);
-    stages.push_back(last);
-  }
+  std::vector<schema::BlendshapeGroup> shapes;
+  if (options.expressions) shapes.push_back(schema::BlendshapeGroup::kExpression);
+  if (options.anthropometric) shapes.push_back(schema::BlendshapeGroup::kAnthropometric);
+  if (!shapes.empty()) stages.push_back(shapes);
   for (const auto& groups : stages) {
     o.groups = groups;
     auto r = fit_sparse(t, points, cam, o);
@@ -147,9 +188,10 @@ Result<FittedAnnotation> fit_annotation(const FaceTemplate& t, const std::vector
     const double falloff = options.falloff * (centres.colwise().maxCoeff() - centres.colwise().minCoeff()).norm();
     const Eigen::Matrix3d r_inv = state.pose.rotation.toRotationMatrix().transpose();
     const bool pinhole = state.camera.model == schema::CameraModel::kPinhole;
+    Eigen::VectorXd nearest2;
+    const Eigen::MatrixX2d landing = (*spline)(projected.pixels, nearest2);
     for (int i = 0; i < t.vertex_count(); ++i) {
-      const double nearest2 = (centres.rowwise() - projected.pixels.row(i)).rowwise().squaredNorm().minCoeff();
-      const Eigen::RowVector2d d_px = (*spline)(projected.pixels.row(i)) * std::exp(-nearest2 / (falloff * falloff));
+      const Eigen::RowVector2d d_px = landing.row(i) * std::exp(-nearest2(i) / (falloff * falloff));
       const double depth = pinhole ? std::max(std::abs(cam_points(i, 2)), 1e-12) : 1.0;
       const Eigen::Vector3d d_cam(d_px.x() * depth / state.camera.focal_px, -d_px.y() * depth / state.camera.focal_px, 0.0);
       const Eigen::Vector3d delta = r_inv * d_cam / state.pose.scale;
