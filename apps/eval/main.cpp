@@ -17,15 +17,22 @@
 // its 68 correspondence vertices against the real ground truth (truth68).
 // --faces-json FILE writes every face's fold, whether it was found, and its NME
 // (trainer/fold_report.h), as bench_dlib_peer --out does for dlib.
+// --off-face judges the model's off-face test (asm_core/cascade.h: quality below 0.5) on held-out
+// faces: each scored fit, and one fit per face from a deliberately wrong box (its box moved 1.2
+// widths, or scaled by 0.4 or 2.5), against the truth (NME above 25%: off the face); it prints
+// the precision and recall of calling a fit off the face.
 #include <CLI/CLI.hpp>
 
+#include <iomanip>
 #include <iostream>
 #include <opencv2/imgcodecs.hpp>
+#include <sstream>
 
 #include "../common/progress.h"
 #include "../common/training.h"
 #include "avateer/asm_core/landmarker.h"
 #include "avateer/asm_core/model_io.h"
+#include "avateer/trainer/cascade_training.h"
 #include "avateer/trainer/dense.h"
 #include "avateer/trainer/evaluation.h"
 #include "avateer/trainer/fold_report.h"
@@ -43,12 +50,55 @@ int fail(const Error& e) {
   return 1;
 }
 
+// --off-face: every scored fit, and a fit from a deliberately wrong box per face, judged by the
+// model's off-face test (quality below 0.5) against the truth (NME above 25%: off the face).
+struct OffFaceCounts {
+  int fits = 0, wrong_box_fits = 0;
+  int true_off = 0, false_off = 0, missed_off = 0;   // predicted off and off; predicted off but on; off but not predicted
+  void add(double quality, double nme, bool wrong_box) {
+    ++fits;
+    wrong_box_fits += wrong_box ? 1 : 0;
+    const bool predicted = quality < 0.5, off = nme > trainer::kOffFaceNme;
+    true_off += predicted && off;
+    false_off += predicted && !off;
+    missed_off += !predicted && off;
+  }
+  std::string report() const {
+    const double precision = true_off + false_off ? static_cast<double>(true_off) / (true_off + false_off) : 1.0;
+    const double recall = true_off + missed_off ? static_cast<double>(true_off) / (true_off + missed_off) : 1.0;
+    std::ostringstream o;
+    o << "off-face test (quality < 0.5 called off; off = NME > " << trainer::kOffFaceNme << "%): " << fits << " fits on held-out faces ("
+      << wrong_box_fits << " from deliberately wrong boxes), " << true_off + missed_off << " off the face; precision " << std::fixed
+      << std::setprecision(3) << precision << ", recall " << recall << " (" << false_off << " good fits rejected, " << missed_off
+      << " off-face fits kept)";
+    return o.str();
+  }
+};
+
+// The deliberately wrong box of item k: its box moved 1.2 widths right or down, or scaled by 0.4
+// or 2.5 about its centre (in turn).
+asm_core::FaceBox wrong_box(asm_core::FaceBox b, int k) {
+  const Eigen::Vector2d c = b.centre();
+  switch (k % 4) {
+    case 0: b.x += 1.2 * b.width; break;
+    case 1: b.y += 1.2 * b.height; break;
+    default: {
+      const double f = k % 4 == 2 ? 0.4 : 2.5;
+      b.width *= f;
+      b.height *= f;
+      b.x = c.x() - 0.5 * b.width;
+      b.y = c.y() - 0.5 * b.height;
+    }
+  }
+  return b;
+}
+
 // The predictor of one landmarker over the faces: every face found and fitted, then the one whose
 // detection matches this face's ground truth. The image comes from `images` when given (already
-// read), else from its file.
+// read), else from its file. With `off_face`, the fit's quality and a wrong box's fit are counted.
 trainer::Predictor predictor(std::shared_ptr<asm_core::Landmarker> lm, const std::vector<trainer::LabelledFace>& faces,
-                             const std::vector<trainer::TrainingSample>* images = nullptr) {
-  return [lm, &faces, images](int item) -> Result<std::optional<Eigen::MatrixX2d>> {
+                             const std::vector<trainer::TrainingSample>* images = nullptr, OffFaceCounts* off_face = nullptr) {
+  return [lm, &faces, images, off_face](int item) -> Result<std::optional<Eigen::MatrixX2d>> {
     const trainer::LabelledFace& f = faces[static_cast<std::size_t>(item)];
     const cv::Mat image = images ? (*images)[static_cast<std::size_t>(item)].image : cv::imread(f.image.string(), cv::IMREAD_COLOR);
     if (image.empty()) return Error(ErrorKind::kIo, f.image.string(), "image", "cannot be read or decoded");
@@ -57,6 +107,16 @@ trainer::Predictor predictor(std::shared_ptr<asm_core::Landmarker> lm, const std
     std::vector<asm_core::FaceBox> boxes;
     for (const asm_core::LandmarkedFace& lf : *found) boxes.push_back(lf.box);
     const auto match = asm_core::match_box(boxes, f.truth68);
+    if (off_face) {
+      if (match) {
+        const asm_core::LandmarkedFace& lf = (*found)[*match];
+        if (auto e = trainer::face_error(lf.points68, f.truth68)) off_face->add(lf.fit.quality, e->nme, false);
+      }
+      const asm_core::FaceBox base = match ? (*found)[*match].box : asm_core::shape_bounds(f.truth68);
+      auto wrong = lm->fit(image, wrong_box(base, item));
+      if (!wrong) return wrong.error();
+      if (auto e = trainer::face_error(wrong->points68, f.truth68)) off_face->add(wrong->fit.quality, e->nme, true);
+    }
     if (!match) return std::optional<Eigen::MatrixX2d>();
     return std::optional<Eigen::MatrixX2d>((*found)[*match].points68);
   };
@@ -87,6 +147,10 @@ int main(int argc, char** argv) {
   app.add_flag("--json", json, "Print the figures as one JSON object on stdout");
   app.add_option("--ced", ced, "The CED curve PNG to write");
   app.add_option("--faces-json", faces_json, "Write every face's image, fold, found and NME to this JSON file (trainer/fold_report.h)");
+  bool off_face = false;
+  app.add_flag("--off-face", off_face,
+               "Also judge the model's off-face test: each scored fit and one fit per face from a deliberately wrong box, "
+               "precision and recall of quality < 0.5 against NME > 25%");
   app.add_option("--data", data_opt, "The data (as DATA): folders, dlib XML files or .dataset.json manifests");
   app.add_option("data", data, "Folders of images with .pts / .avateer.json, dlib XML files, or .dataset.json manifests");
   CLI11_PARSE(app, argc, argv);
@@ -116,6 +180,7 @@ int main(int argc, char** argv) {
   for (const auto& f : faces) truth.push_back(f.truth68);
 
   trainer::RunReport report;
+  OffFaceCounts off_counts;
   std::vector<trainer::FaceOutcome> outcomes;
   std::vector<int> fold_of(faces.size(), -1);
   std::vector<std::string> names, groups;
@@ -131,7 +196,7 @@ int main(int argc, char** argv) {
     std::vector<int> items(faces.size());
     for (std::size_t i = 0; i < items.size(); ++i) items[i] = static_cast<int>(i);
     auto shared = std::make_shared<asm_core::Landmarker>(std::move(lm).value());
-    auto r = trainer::evaluate_items(truth, items, predictor(shared, faces));
+    auto r = trainer::evaluate_items(truth, items, predictor(shared, faces, nullptr, off_face ? &off_counts : nullptr));
     if (!r) return fail(r.error());
     report.summary = r->summary;
     outcomes = r->faces;
@@ -165,7 +230,7 @@ int main(int argc, char** argv) {
       if (!model) return model.error();
       auto lm = asm_core::Landmarker::create(std::move(model).value());
       if (!lm) return lm.error();
-      return predictor(std::make_shared<asm_core::Landmarker>(std::move(lm).value()), faces, &*all_samples);
+      return predictor(std::make_shared<asm_core::Landmarker>(std::move(lm).value()), faces, &*all_samples, off_face ? &off_counts : nullptr);
     };
     auto cv = trainer::cross_validate(truth, plan->fold, train_fold,
                                       [&](int fold, int k, const trainer::EvaluationSummary&) { bar.update(fold + 1, k); });
@@ -187,8 +252,10 @@ int main(int argc, char** argv) {
   }
   if (json) {
     std::cout << trainer::format_summary_json(report.summary) << "\n";
+    if (off_face) std::cerr << off_counts.report() << "\n";
   } else {
     std::cout << report.summary.report() << "\nCED curve: " << ced << "\n";
+    if (off_face) std::cout << off_counts.report() << "\n";
     if (!faces_json.empty()) std::cout << "faces: " << faces_json << "\n";
     if (!loaded->problems.empty()) std::cout << loaded->problems.size() << " files or faces left out as bad input (listed on stderr)\n";
   }
