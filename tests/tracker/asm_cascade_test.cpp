@@ -39,7 +39,7 @@ AsmModel ring_cascade_model() {
   RegressionCascade c;
   c.feature_landmarks = {0, 3, 6, 9};
   c.hat = {2, 4};
-  const Eigen::Index u = update_basis(m.shape).cols();
+  const Eigen::Index u = update_count(m.shape);
   for (int s = 0; s < 2; ++s) c.stages.push_back({24.0 + 8 * s, 0.4, Eigen::MatrixXf::Zero(4 * 16 + 1, u)});
   m.cascade = c;
   return m;
@@ -87,27 +87,35 @@ TEST(AsmCascade, HatTurnsWithTheGradient) {
   EXPECT_GT(d[2], 0.9f);   // bin 2 of 8 = pi / 2
 }
 
-TEST(AsmCascade, UpdateBasisIsOrthonormalAndSpansTheSimilarity) {
+TEST(AsmCascade, UpdateTowardIsTheInverseOfTheUpdate) {
   const AsmModel m = ring_cascade_model();
-  const Eigen::MatrixXd b = update_basis(m.shape);
-  ASSERT_EQ(b.rows(), 2 * kN);
-  ASSERT_EQ(b.cols(), 5);
-  EXPECT_LT((b.transpose() * b - Eigen::MatrixXd::Identity(5, 5)).cwiseAbs().maxCoeff(), 1e-12);
-  // A translated, scaled and turned mean minus the mean lies in the span of the first 4 columns.
-  const Similarity t{1.1 * std::cos(0.1), 1.1 * std::sin(0.1), {0.3, -0.2}};
-  Eigen::VectorXd moved(2 * kN);
+  auto f = CascadeFitter::create(m);
+  ASSERT_TRUE(f) << f.error().message();
+  ASSERT_EQ(f->update_count(), 5);
+  const Similarity pose{40 * std::cos(0.2), 40 * std::sin(0.2), {100, 90}};
+  const Similarity target{44 * std::cos(0.25), 44 * std::sin(0.25), {103, 88}};
+  const Eigen::VectorXd b = Eigen::VectorXd::Constant(1, 0.05), target_b = Eigen::VectorXd::Constant(1, -0.1);
+  const Eigen::VectorXd u = update_toward(pose, b, target, target_b);
+  f->set_state(pose, b);
+  f->update(u);
+  EXPECT_NEAR(f->pose().a, target.a, 1e-9);
+  EXPECT_NEAR(f->pose().b, target.b, 1e-9);
+  EXPECT_LT((f->pose().t - target.t).norm(), 1e-9);
+  EXPECT_NEAR(f->b()[0], -0.1, 1e-12);
+  // The shape is the state's: pose(mean + P b).
+  Eigen::VectorXd z = m.shape.mean + m.shape.eigenvectors * f->b();
   for (int i = 0; i < kN; ++i) {
-    const double x = m.shape.mean[2 * i], y = m.shape.mean[2 * i + 1];
-    moved[2 * i] = t.a * x - t.b * y + t.t.x();
-    moved[2 * i + 1] = t.b * x + t.a * y + t.t.y();
+    EXPECT_NEAR(f->shape()(i, 0), target.a * z[2 * i] - target.b * z[2 * i + 1] + target.t.x(), 1e-9);
+    EXPECT_NEAR(f->shape()(i, 1), target.b * z[2 * i] + target.a * z[2 * i + 1] + target.t.y(), 1e-9);
   }
-  const Eigen::VectorXd d = moved - m.shape.mean;
-  const Eigen::VectorXd first4 = b.leftCols(4) * (b.leftCols(4).transpose() * d);
-  EXPECT_LT((first4 - d).norm(), 1e-12);
-  // A basis asked of a model whose mode repeats a similarity direction drops it.
-  ShapeModel s = m.shape;
-  s.eigenvectors = m.shape.mean.normalized();
-  EXPECT_EQ(update_basis(s).cols(), 4);
+  // b is clamped to +-clamp_sigmas sqrt(lambda) = 3 * 0.1, and a collapsing similarity is limited.
+  Eigen::VectorXd big = Eigen::VectorXd::Zero(5);
+  big[0] = -5;
+  big[4] = 10;
+  f->update(big);
+  EXPECT_NEAR(f->b()[0], 0.3, 1e-12);
+  EXPECT_NEAR(f->pose().scale(), 0.5 * target.scale(), 1e-9);
+  EXPECT_NEAR(update_similarity(big).a, 0.5, 1e-12);
 }
 
 TEST(AsmCascade, FrameMapsThePoseOfTheMeanToTheCanvasCentre) {
@@ -144,20 +152,18 @@ TEST(AsmCascade, ZeroRegressorsKeepTheConformedStart) {
   EXPECT_EQ(f->canvas().cols, 2 * frame_half_side(m.shape, m.cascade->stages[1]) + 1);
 }
 
-TEST(AsmCascade, UpdateMovesByTheBasis) {
+TEST(AsmCascade, UpdateMovesInTheFacesOwnFrame) {
   const AsmModel m = ring_cascade_model();
   auto f = CascadeFitter::create(m);
   ASSERT_TRUE(f);
-  const Similarity pose{40, 0, {100, 100}};
+  const Similarity pose{0, 40, {100, 100}};   // the face turned by 90 degrees, 40 px per model unit
   f->set_state(pose, Eigen::VectorXd::Zero(1));
-  // u = (0, 0, 0.25, 0): a translation of 0.25 / sqrt(N) model units along x per point... i.e.
-  // the basis' x-translation column, whose entries are 1 / sqrt(N): 40 * 0.25 / sqrt(12) px.
+  // tx = 0.25 model units along the face's own x axis: 10 px along the image's y axis here.
   Eigen::VectorXd u = Eigen::VectorXd::Zero(f->update_count());
   u[2] = 0.25;
   f->update(u);
-  const double moved = f->shape().col(0).mean() - 100;
-  EXPECT_NEAR(moved, 40 * 0.25 / std::sqrt(12.0), 1e-9);
-  EXPECT_NEAR(f->shape().col(1).mean(), 100, 1e-9);
+  EXPECT_NEAR(f->shape().col(0).mean(), 100, 1e-9);
+  EXPECT_NEAR(f->shape().col(1).mean(), 110, 1e-9);
 }
 
 TEST(AsmCascade, SearcherRunsTheCascadeAndRefusesThePyramid) {

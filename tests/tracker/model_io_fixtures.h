@@ -123,7 +123,7 @@ inline AsmModel make_model(const ModelSpec& spec) {
     RegressionCascade c;
     c.feature_landmarks = {0, 1, 2};
     c.hat = {1, 2};
-    const Eigen::Index rows = 3 * 2 + 1, cols = update_basis(m.shape).cols();
+    const Eigen::Index rows = 3 * 2 + 1, cols = update_count(m.shape);
     for (int s = 0; s < 2; ++s) {
       CascadeStage st{20.0 + 8 * s, 0.4 - 0.1 * s, Eigen::MatrixXf(rows, cols)};
       for (Eigen::Index k = 0; k < st.regressor.size(); ++k) st.regressor.data()[k] = static_cast<float>(rng.uniform(-0.5, 0.5));

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "avateer/asm_core/cascade.h"
+#include "avateer/asm_core/search.h"
 #include "cascade_internal.h"
 
 namespace avateer::trainer {
@@ -92,12 +93,20 @@ Result<asm_core::RegressionCascade> train_cascade(const std::vector<TrainingSamp
     for (int j = 0; j < k; ++j) c.feature_landmarks.push_back(static_cast<int>(static_cast<long long>(j) * n / k));
   }
   const Eigen::Index f = static_cast<Eigen::Index>(c.feature_landmarks.size()) * c.hat.size();
-  const Eigen::MatrixXd basis = asm_core::update_basis(model.shape);
-  const Eigen::Index u = basis.cols();
+  const Eigen::Index u = asm_core::update_count(model.shape);
   for (const CascadeStageSettings& st : options.stages) {
     c.stages.push_back({st.frame_radius, st.patch_half, Eigen::MatrixXf::Zero(f + 1, u)});
   }
 
+  // Each face's own state, the targets: its true shape conformed to the model as the fitter
+  // conforms (weights, clamp, rounds).
+  std::vector<asm_core::Conformed> targets;
+  targets.reserve(truths.size());
+  for (std::size_t i = 0; i < truths.size(); ++i) {
+    auto t = asm_core::conform_to_model(model.shape, truths[i], model.landmarks.weights, model.shape.clamp_sigmas, 3);
+    if (!t) return t.error().with_source("train_cascade: samples[" + std::to_string(i) + "]");
+    targets.push_back(std::move(t).value());
+  }
   std::vector<detail::Start> starts = detail::make_starts(truths, boxes, work, options);
   const int count = static_cast<int>(starts.size());
   const int stages = static_cast<int>(c.stages.size());
@@ -140,7 +149,6 @@ Result<asm_core::RegressionCascade> train_cascade(const std::vector<TrainingSamp
     std::vector<Status> errors(static_cast<std::size_t>(threads), Status(Ok{}));
     detail::parallel_ranges(count, threads, [&](int begin, int end, int t) {
       asm_core::CascadeFitter& fit = fitters[static_cast<std::size_t>(t)];
-      Eigen::VectorXd z(2 * n), target(2 * n);
       for (int k = begin; k < end; ++k) {
         const detail::Start& s = starts[static_cast<std::size_t>(k)];
         if (Status ok = fit.set_image(greys[static_cast<std::size_t>(s.sample)], s.centre, s.radius); !ok) {
@@ -149,16 +157,8 @@ Result<asm_core::RegressionCascade> train_cascade(const std::vector<TrainingSamp
         }
         fit.set_state(s.pose, s.b);
         fit.describe(stage, data.x.col(k).data());
-        // u* = B^T (T^-1(truth) - (mean + P b)).
-        const asm_core::Similarity inv = s.pose.inverse();
-        const Eigen::MatrixX2d& truth = truths[static_cast<std::size_t>(s.sample)];
-        z.noalias() = model.shape.eigenvectors * s.b;
-        z += model.shape.mean;
-        for (Eigen::Index i = 0; i < n; ++i) {
-          target[2 * i] = inv.a * truth(i, 0) - inv.b * truth(i, 1) + inv.t.x() - z[2 * i];
-          target[2 * i + 1] = inv.b * truth(i, 0) + inv.a * truth(i, 1) + inv.t.y() - z[2 * i + 1];
-        }
-        data.y.col(k) = (basis.transpose() * target).cast<float>();
+        const asm_core::Conformed& target = targets[static_cast<std::size_t>(s.sample)];
+        data.y.col(k) = asm_core::update_toward(s.pose, s.b, target.pose, target.b).cast<float>();
       }
     });
     for (const Status& e : errors) {

@@ -14,16 +14,18 @@ struct CascadeFitter::State {
   const AsmModel* model = nullptr;
   const RegressionCascade* cascade = nullptr;
   int rounds = 3;
-  Eigen::Index n = 0, descriptor_size = 0;
-  Eigen::MatrixXd basis;
+  Eigen::Index n = 0, m = 0, descriptor_size = 0;
   std::vector<int> half_sides;        // per stage
   // The conform (search_conform.h).
   Eigen::VectorXd weights, limit;
   Eigen::LLT<Eigen::MatrixXd> llt;
   bool uniform = true;
-  detail::ConformBuffers conform;
-  Eigen::VectorXd suggested, z, u;
-  Eigen::MatrixX2d shape;
+  detail::ConformBuffers conform;     // start(); the state is conform.pose and conform.b
+  Eigen::VectorXd suggested, u;
+  // The whole shape, made from the state when asked (shape()).
+  mutable Eigen::MatrixX2d shape;
+  mutable bool shape_valid = false;
+  Eigen::MatrixX2d features;          // K x 2: the feature landmarks at the current state, image pixels
   std::vector<float> phi;             // scratch for run_stage / quality_score
   // The off-face score of the descriptors the last stage read, while valid (see quality_score).
   double last_score = 0;
@@ -44,8 +46,31 @@ struct CascadeFitter::State {
     }
     return octaves[static_cast<std::size_t>(k - 1)];
   }
-  void shape_from_conform() {
-    for (Eigen::Index i = 0; i < n; ++i) shape(i, 0) = conform.xy[2 * i], shape(i, 1) = conform.xy[2 * i + 1];
+  void make_shape() const {
+    const ShapeModel& sm = model->shape;
+    const Similarity& t = conform.pose;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const double x = sm.mean[2 * i] + sm.eigenvectors.row(2 * i).dot(conform.b);
+      const double y = sm.mean[2 * i + 1] + sm.eigenvectors.row(2 * i + 1).dot(conform.b);
+      shape(i, 0) = t.a * x - t.b * y + t.t.x();
+      shape(i, 1) = t.b * x + t.a * y + t.t.y();
+    }
+    shape_valid = true;
+  }
+  void place_features() {
+    const ShapeModel& sm = model->shape;
+    const Similarity& t = conform.pose;
+    for (std::size_t k = 0; k < cascade->feature_landmarks.size(); ++k) {
+      const Eigen::Index i = cascade->feature_landmarks[k];
+      const double x = sm.mean[2 * i] + sm.eigenvectors.row(2 * i).dot(conform.b);
+      const double y = sm.mean[2 * i + 1] + sm.eigenvectors.row(2 * i + 1).dot(conform.b);
+      features(static_cast<Eigen::Index>(k), 0) = t.a * x - t.b * y + t.t.x();
+      features(static_cast<Eigen::Index>(k), 1) = t.b * x + t.a * y + t.t.y();
+    }
+  }
+  void state_changed() {
+    shape_valid = false;
+    last_score_valid = false;
   }
   void set_suggested(const Eigen::MatrixX2d& s) {
     for (Eigen::Index i = 0; i < n; ++i) suggested[2 * i] = s(i, 0), suggested[2 * i + 1] = s(i, 1);
@@ -78,12 +103,13 @@ Result<CascadeFitter> CascadeFitter::create(const AsmModel& model, double clamp_
   s->rounds = conform_rounds;
   s->n = n;
   s->descriptor_size = static_cast<Eigen::Index>(c.feature_landmarks.size()) * c.hat.size();
-  s->basis = update_basis(model.shape);
+  s->m = model.shape.mode_count();
+  const Eigen::Index u = asm_core::update_count(model.shape);
   for (std::size_t k = 0; k < c.stages.size(); ++k) {
     const CascadeStage& st = c.stages[k];
-    if (st.regressor.rows() != s->descriptor_size + 1 || st.regressor.cols() != s->basis.cols()) {
+    if (st.regressor.rows() != s->descriptor_size + 1 || st.regressor.cols() != u) {
       return invalid("model.cascade.stages[" + std::to_string(k) + "].regressor",
-                     "expected " + std::to_string(s->descriptor_size + 1) + " x " + std::to_string(s->basis.cols()) + ", found " +
+                     "expected " + std::to_string(s->descriptor_size + 1) + " x " + std::to_string(u) + ", found " +
                          std::to_string(st.regressor.rows()) + " x " + std::to_string(st.regressor.cols()));
     }
     if (!(st.frame_radius > 0) || !(st.patch_half > 0)) {
@@ -95,9 +121,9 @@ Result<CascadeFitter> CascadeFitter::create(const AsmModel& model, double clamp_
   detail::prepare(model.shape, s->weights, clamp_sigmas > 0 ? clamp_sigmas : model.shape.clamp_sigmas, s->limit, s->llt, s->uniform);
   detail::resize_buffers(n, model.shape.mode_count(), s->conform);
   s->suggested.resize(2 * n);
-  s->z.resize(2 * n);
-  s->u.resize(s->basis.cols());
+  s->u.resize(u);
   s->shape.resize(n, 2);
+  s->features.resize(static_cast<Eigen::Index>(c.feature_landmarks.size()), 2);
   s->phi.resize(static_cast<std::size_t>(s->descriptor_size));
   s->octaves.resize(kMaxOctaves);
   return CascadeFitter(std::move(s));
@@ -142,8 +168,7 @@ bool CascadeFitter::start(const Eigen::MatrixX2d& shape) {
   s.set_suggested(shape);
   s.conform.b.setZero();
   if (!detail::conform(s.inputs(), s.suggested, s.rounds, s.conform)) return false;
-  s.shape_from_conform();
-  s.last_score_valid = false;
+  s.state_changed();
   return true;
 }
 
@@ -151,11 +176,7 @@ void CascadeFitter::set_state(const Similarity& pose, const Eigen::VectorXd& b) 
   State& s = *s_;
   s.conform.pose = pose;
   s.conform.b = b;
-  s.conform.model_xy.noalias() = s.model->shape.eigenvectors * b;
-  s.conform.model_xy += s.model->shape.mean;
-  detail::apply_similarity(pose, s.conform.model_xy, s.conform.xy);
-  s.shape_from_conform();
-  s.last_score_valid = false;
+  s.state_changed();
 }
 
 void CascadeFitter::describe(int stage, float* phi) {
@@ -185,24 +206,25 @@ void CascadeFitter::describe(int stage, float* phi) {
   cv::cartToPolar(s.gx, s.gy, s.magnitude, s.direction, false);
   const int d = c.hat.size();
   const double patch = st.patch_half * st.frame_radius;
+  s.place_features();
   for (std::size_t j = 0; j < c.feature_landmarks.size(); ++j) {
-    const Eigen::Index i = c.feature_landmarks[j];
-    const Eigen::Vector2d p(to_frame.a * s.shape(i, 0) - to_frame.b * s.shape(i, 1) + to_frame.t.x(),
-                            to_frame.b * s.shape(i, 0) + to_frame.a * s.shape(i, 1) + to_frame.t.y());
+    const Eigen::Index k = static_cast<Eigen::Index>(j);
+    const Eigen::Vector2d p(to_frame.a * s.features(k, 0) - to_frame.b * s.features(k, 1) + to_frame.t.x(),
+                            to_frame.b * s.features(k, 0) + to_frame.a * s.features(k, 1) + to_frame.t.y());
     hat_descriptor(s.magnitude, s.direction, c.hat, p, patch, phi + static_cast<std::ptrdiff_t>(j) * d);
   }
 }
 
 void CascadeFitter::update(const Eigen::VectorXd& u) {
   State& s = *s_;
-  // z = mean + P b + B u in the model frame, then T(z) conformed (b from its current value).
-  s.z.noalias() = s.model->shape.eigenvectors * s.conform.b;
-  s.z += s.model->shape.mean;
-  s.z.noalias() += s.basis * u;
-  detail::apply_similarity(s.conform.pose, s.z, s.suggested);
-  s.conform.b.setZero();
-  if (detail::conform(s.inputs(), s.suggested, s.rounds, s.conform)) s.shape_from_conform();
-  s.last_score_valid = false;
+  const Similarity step = update_similarity(u);
+  const Similarity pose = s.conform.pose * step;
+  if (pose.scale() > 0 && std::isfinite(pose.a) && std::isfinite(pose.b) && pose.t.allFinite()) s.conform.pose = pose;
+  for (Eigen::Index k = 0; k < s.m; ++k) {
+    const double v = s.conform.b[k] + u[4 + k];
+    if (std::isfinite(v)) s.conform.b[k] = std::clamp(v, -s.limit[k], s.limit[k]);
+  }
+  s.state_changed();
 }
 
 void CascadeFitter::run_stage(int stage) {
@@ -235,11 +257,13 @@ double CascadeFitter::quality() {
 
 const Similarity& CascadeFitter::pose() const { return s_->conform.pose; }
 const Eigen::VectorXd& CascadeFitter::b() const { return s_->conform.b; }
-const Eigen::MatrixX2d& CascadeFitter::shape() const { return s_->shape; }
+const Eigen::MatrixX2d& CascadeFitter::shape() const {
+  if (!s_->shape_valid) s_->make_shape();
+  return s_->shape;
+}
 int CascadeFitter::stage_count() const { return static_cast<int>(s_->cascade->stages.size()); }
 Eigen::Index CascadeFitter::descriptor_size() const { return s_->descriptor_size; }
-Eigen::Index CascadeFitter::update_count() const { return s_->basis.cols(); }
-const Eigen::MatrixXd& CascadeFitter::basis() const { return s_->basis; }
+Eigen::Index CascadeFitter::update_count() const { return 4 + s_->m; }
 const cv::Mat& CascadeFitter::canvas() const { return s_->canvas; }
 
 }  // namespace avateer::asm_core

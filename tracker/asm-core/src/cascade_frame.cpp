@@ -1,4 +1,4 @@
-// The regression search's frame: the update basis and the normalised frame of a stage (cascade.h).
+// The regression search's update (step 4) and the normalised frame of a stage (cascade.h).
 #include <algorithm>
 #include <cmath>
 
@@ -6,31 +6,17 @@
 
 namespace avateer::asm_core {
 
-Eigen::MatrixXd update_basis(const ShapeModel& shape) {
-  const Eigen::Index n2 = shape.mean.size(), n = n2 / 2, m = shape.mode_count();
-  Eigen::MatrixXd c(n2, 4 + m);
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const double x = shape.mean[2 * i], y = shape.mean[2 * i + 1];
-    c(2 * i, 0) = x, c(2 * i + 1, 0) = y;     // scale
-    c(2 * i, 1) = -y, c(2 * i + 1, 1) = x;    // rotation
-    c(2 * i, 2) = 1, c(2 * i + 1, 2) = 0;     // x translation
-    c(2 * i, 3) = 0, c(2 * i + 1, 3) = 1;     // y translation
-  }
-  if (m > 0) c.rightCols(m) = shape.eigenvectors;
-  // Modified Gram-Schmidt, twice for the columns that lose most of their length.
-  Eigen::MatrixXd out(n2, 4 + m);
-  Eigen::Index kept = 0;
-  for (Eigen::Index j = 0; j < c.cols(); ++j) {
-    Eigen::VectorXd v = c.col(j);
-    const double length = v.norm();
-    for (int pass = 0; pass < 2; ++pass) {
-      for (Eigen::Index k = 0; k < kept; ++k) v -= out.col(k).dot(v) * out.col(k);
-    }
-    const double left = v.norm();
-    if (!(left > 1e-6 * std::max(length, 1e-300))) continue;   // a direction already spanned
-    out.col(kept++) = v / left;
-  }
-  return out.leftCols(kept);
+Similarity update_similarity(const Eigen::VectorXd& u) {
+  const double alpha = std::clamp(u[0], -0.5, 1.0), beta = std::clamp(u[1], -1.0, 1.0);
+  return Similarity{1 + alpha, beta, Eigen::Vector2d(u[2], u[3])};
+}
+
+Eigen::VectorXd update_toward(const Similarity& pose, const Eigen::VectorXd& b, const Similarity& target_pose,
+                              const Eigen::VectorXd& target_b) {
+  const Similarity rel = pose.inverse() * target_pose;
+  Eigen::VectorXd u(4 + b.size());
+  u << rel.a - 1, rel.b, rel.t.x(), rel.t.y(), target_b - b;
+  return u;
 }
 
 int frame_half_side(const ShapeModel& shape, const CascadeStage& stage) {

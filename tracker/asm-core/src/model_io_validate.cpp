@@ -291,7 +291,7 @@ Status validate_cascade(const AsmModel& model, std::size_t n) {
   if (static_cast<std::size_t>(rows) > kMaxRegressorRows) {
     return Error(ErrorKind::kTooLarge, "", "cascade.feature_landmarks", std::to_string(rows) + " regressor rows, the limit is " + std::to_string(kMaxRegressorRows));
   }
-  const Eigen::Index cols = update_basis(model.shape).cols();
+  const Eigen::Index cols = update_count(model.shape);
   for (std::size_t k = 0; k < c.stages.size(); ++k) {
     const CascadeStage& st = c.stages[k];
     const std::string f = "cascade.stages" + idx(k);
@@ -306,7 +306,7 @@ Status validate_cascade(const AsmModel& model, std::size_t n) {
                                                                   " pixels, the limit is " + std::to_string(kMaxFrameHalfSide));
     }
     if (st.regressor.rows() != rows || st.regressor.cols() != cols) {
-      return invalid(f + ".regressor", std::to_string(st.regressor.rows()) + " x " + std::to_string(st.regressor.cols()) + ", expected (K D + 1) x U = " +
+      return invalid(f + ".regressor", std::to_string(st.regressor.rows()) + " x " + std::to_string(st.regressor.cols()) + ", expected (K D + 1) x (4 + M) = " +
                                            std::to_string(rows) + " x " + std::to_string(cols));
     }
     if (!st.regressor.allFinite()) return invalid(f + ".regressor", "non-finite values");

@@ -12,8 +12,8 @@
 //      A share `tracking_share` of the starts are the true shape moved a little instead (the
 //      previous frame's shape when tracking): jitter only.
 //   2. per stage s (the regressions of SDM): with the CascadeFitter of the search, each start's
-//      descriptor phi at its current state and the coefficients of its true update
-//      u* = B^T (T^-1(truth) - (mean + P b)); the ridge regression
+//      descriptor phi at its current state and its true update u* = update_toward(its state, the
+//      face's own state: its true shape conformed to the model); the ridge regression
 //          W = argmin sum |u* - W^T [phi; 1]|^2 + lambda |W_phi|^2,
 //          lambda = ridge * trace(Phi_c^T Phi_c) / F   (Phi_c the centred descriptors, F = K D),
 //      solved in double by Cholesky; then every start moved by the stage exactly as the search moves

@@ -23,15 +23,21 @@
 //      frame shrinks the image by more than 2 (no aliasing);
 //   2. at each feature landmark k, its position in the frame p_k: a HAT descriptor (below) of the
 //      square patch of half side h = patch_half R around p_k, concatenated into phi (K D values);
-//   3. u = regressor^T [phi; 1] (U values) and the model-frame shape z = mean + P b + B u, B the
-//      update basis (2N x U, update_basis);
-//   4. T(z) conformed to the shape model (search.h conform_to_model: pose and b, every b_k clamped
-//      to +-clamp_sigmas sqrt(lambda_k)) gives the next T and b, so every shape is a plausible face.
+//   3. u = regressor^T [phi; 1]: U = 4 + M values, the update of the PDM's parameters:
+//      (alpha, beta, tx, ty) a similarity S(p) = [1 + alpha, -beta; beta, 1 + alpha] p + (tx, ty)
+//      in the model frame (model units), and db, M values;
+//   4. T <- T o S (S applied first: a change of the face in its own frame), b <- b + db with every
+//      b_k clamped to +-clamp_sigmas sqrt(lambda_k), so every shape is a plausible face. (alpha is
+//      kept within [-0.5, 1] and beta within [-1, 1]: a stage never collapses or flips the face.)
+// Only the K feature landmarks are placed per stage; the whole shape (N points, 1,386 for a dense
+// model) is made once, at the end. update_toward() is the exact inverse of step 4: the u that
+// moves a state onto another (the training's targets).
 // A fit starts from a shape (the mean placed in a face box, or the previous frame's shape)
-// conformed the same way.
+// conformed to the model (search.h conform_to_model: pose and b, clamped).
 // Training (trainer/cascade_training.h) regresses, on many perturbed starts of every training face,
-// the coefficients B^T (T^-1(truth) - (mean + P b)) of the true update, and moves every start with
-// the same CascadeFitter the search uses, so training and search cannot disagree.
+// the update that moves the start's state onto the true shape's own state (the truth conformed:
+// update_toward), and moves every start with the same CascadeFitter the search uses, so training
+// and search cannot disagree.
 //
 // The HAT descriptor (one landmark). Image gradients by central differences on the canvas; at every
 // canvas pixel q of the patch (|q - p| <= h per axis; every other pixel in x and y when h >
@@ -85,10 +91,16 @@ inline constexpr double kFrameMargin = 0.4;
 // canvas of a fit is read from it, so the shape may move this far before the image is replicated.
 inline constexpr double kRoiHalfSize = 4.0;
 
-// The update basis of a shape model: 2N x (4 + M), orthonormal columns. Columns 0-3 are the
-// similarity's directions at the mean (scale: the mean; rotation: the mean turned by 90 degrees;
-// x and y translation), then the M eigenvectors, made orthogonal to those (Gram-Schmidt).
-Eigen::MatrixXd update_basis(const ShapeModel& shape);
+// U, the values of an update: 4 + M.
+inline Eigen::Index update_count(const ShapeModel& shape) { return 4 + shape.mode_count(); }
+
+// Step 4's similarity S of an update u (u[0..3] = alpha, beta, tx, ty; alpha and beta limited).
+Similarity update_similarity(const Eigen::VectorXd& u);
+
+// The update u (4 + M values) that takes the state (pose, b) to (target_pose, target_b):
+// S = pose^-1 o target_pose, db = target_b - b (before step 4's limits and clamp).
+Eigen::VectorXd update_toward(const Similarity& pose, const Eigen::VectorXd& b, const Similarity& target_pose,
+                              const Eigen::VectorXd& target_b);
 
 // Half the side of a stage's square canvas, pixels: ceil((r_max + kFrameMargin + patch_half) R),
 // r_max the largest distance of a mean-shape point from the origin (model units).
@@ -124,7 +136,7 @@ class CascadeFitter {
 
   // Steps 1-2 for stage `stage` at the current state: writes descriptor_size() values into phi.
   void describe(int stage, float* phi);
-  // Steps 3-4 with coefficients u (update_count() values).
+  // Step 4 with an update u (update_count() values).
   void update(const Eigen::VectorXd& u);
   // describe, regress_update and update.
   void run_stage(int stage);
@@ -138,11 +150,10 @@ class CascadeFitter {
 
   const Similarity& pose() const;
   const Eigen::VectorXd& b() const;
-  const Eigen::MatrixX2d& shape() const;    // N x 2 image pixels: pose(mean + P b)
+  const Eigen::MatrixX2d& shape() const;    // N x 2 image pixels: pose(mean + P b), made when asked
   int stage_count() const;
   Eigen::Index descriptor_size() const;     // K D
-  Eigen::Index update_count() const;        // U
-  const Eigen::MatrixXd& basis() const;     // B, 2N x U
+  Eigen::Index update_count() const;        // U = 4 + M
   const cv::Mat& canvas() const;            // the last canvas describe() resampled (CV_8UC1)
 
   CascadeFitter(CascadeFitter&&) noexcept;
@@ -155,7 +166,7 @@ class CascadeFitter {
   std::unique_ptr<State> s_;
 };
 
-// The coefficients u of step 3 for descriptors phi: regressor^T [phi; 1]. Writes U values.
+// The update u of step 3 for descriptors phi: regressor^T [phi; 1]. Writes U values.
 void regress_update(const CascadeStage& stage, const float* phi, Eigen::Index phi_size, Eigen::VectorXd& u);
 
 // The off-face score of descriptors phi (see the header comment); 0 when the cascade has no test.

@@ -131,7 +131,7 @@ struct CascadeStage {
   // Half the side of each descriptor's square patch, in mean-shape RMS radii (> 0).
   double patch_half = 0.3;
   // The linear map: update = regressor^T [phi; 1], phi the K D descriptor values. (K D + 1) x U,
-  // U = the update basis' columns (cascade.h update_basis: 4 + M).
+  // U = 4 + M: a similarity's four parameters and the change of b (cascade.h).
   Eigen::MatrixXf regressor;
   bool operator==(const CascadeStage& o) const {
     return frame_radius == o.frame_radius && patch_half == o.patch_half && same_matrix(regressor, o.regressor);

@@ -133,7 +133,7 @@ inline constexpr double kUnitNormalTolerance = 1e-6;    // ||model normal| - 1|
 // - feature_landmarks: 1..N different indices in 0..N-1; hat: 1 <= cells <= kMaxHatCells,
 //   2 <= bins <= kMaxHatBins; 1..kMaxCascadeStages stages.
 // - each stage: frame_radius in (0, kMaxFrameRadius], patch_half in (0, kMaxPatchHalf], its canvas
-//   at most kMaxFrameHalfSide (kTooLarge), regressor (K D + 1) x U (U = update_basis columns),
+//   at most kMaxFrameHalfSide (kTooLarge), regressor (K D + 1) x U (U = 4 + M, cascade.h),
 //   finite.
 // - quality_weights: empty or K D + 1 finite values; quality_threshold finite.
 // Landmarks (`landmarks.*`):
