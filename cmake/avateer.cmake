@@ -22,12 +22,17 @@ function(avateer_program name)
   set_tests_properties(program.${name}.help PROPERTIES LABELS "unit" PASS_REGULAR_EXPRESSION "Usage")
 endfunction()
 
-# avateer_test(<name> LABELS <l>... SOURCES ... LIBS ...)
+# avateer_test(<name> LABELS <l>... SOURCES ... LIBS ... [NO_SANITIZE])
 # One GoogleTest executable; every TEST in it is its own CTest test "<name>.<Suite>.<Test>",
 # carrying LABELS (unit, data, gl, gui, net, fuzz, slow). In the sanitizer build only tests
-# labelled unit or data, and not gl, are registered (named "asan.<name>....").
+# labelled unit or data, and not gl, are registered (named "asan.<name>...."). NO_SANITIZE keeps a
+# test out of the sanitizer build: for tests that train models on real data, whose code the unit
+# tests already run under the sanitizers, and which would take many minutes there.
 function(avateer_test name)
-  cmake_parse_arguments(T "" "TIMEOUT" "LABELS;SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(T "NO_SANITIZE" "TIMEOUT" "LABELS;SOURCES;LIBS" ${ARGN})
+  if(AVATEER_SANITIZE AND T_NO_SANITIZE)
+    return()
+  endif()
   if(NOT T_TIMEOUT)
     set(T_TIMEOUT 300)
   endif()

@@ -5,3 +5,9 @@ avateer_test(trainer_train LABELS unit
 avateer_test(trainer_train_data LABELS data
   SOURCES train_faces68_data_test.cpp
   LIBS avateer::trainer opencv_imgcodecs)
+# The regression cascade trained on 120 real faces and searched on faces68 beside the profile
+# search (data). Not in the sanitizer build: training there takes minutes, and the same code runs
+# under the sanitizers in trainer_train's unit tests.
+avateer_test(trainer_cascade_data LABELS data NO_SANITIZE
+  SOURCES train_cascade_data_test.cpp
+  LIBS avateer::trainer opencv_imgcodecs)
