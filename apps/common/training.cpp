@@ -1,5 +1,6 @@
 #include "training.h"
 
+#include <filesystem>
 
 namespace avateer::apps {
 
@@ -10,6 +11,29 @@ void add_training_options(CLI::App& app, TrainingSettings& s, const std::string&
   app.add_option("--clamp", s.clamp_sigmas, when + "Shape coefficients clamped to +-CLAMP sqrt(eigenvalue)")->check(CLI::Range(0.1, 10.0));
   app.add_option("--shrinkage", s.shrinkage, when + "Profile covariance shrinkage toward its diagonal, 0..1")->check(CLI::Range(0.0, 1.0));
   app.add_flag("--interior-2d", s.interior_2d, when + "2D descriptors for interior landmarks, where a 1D profile has no edge (levels 0-1)");
+  app.add_option("--detector", s.detector,
+                 when + "The face detector the box placement is learned for, and that the model then runs: dlib (dlib's HOG frontal "
+                        "detector), haar (" + std::string(asm_core::kDefaultCascadePath) + ") or a Haar cascade FILE.xml (the model records its name; "
+                        "avateer-fit and avateer-track look for NAME.xml in opencv-data's folder)")
+      ->check([](const std::string& v) -> std::string {
+        if (v == "dlib" || v == "haar") return {};
+        std::error_code ec;
+        if (std::filesystem::path(v).extension() == ".xml" && std::filesystem::is_regular_file(v, ec)) return {};
+        return "expected dlib, haar or an existing Haar cascade FILE.xml, found " + v;
+      })
+      ->capture_default_str();
+}
+
+std::string detector_cascade(const std::string& detector) {
+  if (detector == "dlib") return std::string(asm_core::kDlibHogName);
+  if (detector == "haar") return std::string(asm_core::kDefaultCascadePath);
+  return detector;
+}
+
+asm_core::DetectOptions landmarker_detect_options(const TrainingSettings& s) {
+  asm_core::DetectOptions o;
+  if (s.detector != "dlib" && s.detector != "haar") o.cascade = s.detector;
+  return o;
 }
 
 std::vector<bool> interior_landmarks(int n, const trainer::DenseTables* tables) {
@@ -25,6 +49,7 @@ trainer::TrainOptions train_options(const TrainingSettings& s, int n, const trai
   o.seed = s.seed;
   o.clamp_sigmas = s.clamp_sigmas;
   o.shrinkage = s.shrinkage;
+  o.detector_cascade = detector_cascade(s.detector);
   if (tables) trainer::use_dense_tables(*tables, o);
   if (s.interior_2d) o.patch_landmarks = interior_landmarks(n, tables);
   return o;

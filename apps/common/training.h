@@ -23,15 +23,26 @@ struct TrainingSettings {
   double clamp_sigmas = 3.0;   // the classic +-3 sqrt(lambda); 1.5 scored better on faces68 (README)
   double shrinkage = 0.5;
   bool interior_2d = false;    // 2D descriptors for interior landmarks (levels 0-1)
+  // The detector whose boxes the placement is learned for, and that the model then runs:
+  // "dlib" (dlib's HOG detector), "haar" (opencv-data's haarcascade_frontalface_alt2), or a Haar
+  // cascade file (FILE.xml).
+  std::string detector = "dlib";
 };
 
-// --flip, --seed, --levels, --clamp, --shrinkage, --interior-2d; `when` prefixes their help
+// --flip, --seed, --levels, --clamp, --shrinkage, --interior-2d, --detector; `when` prefixes their help
 // (e.g. "With --folds: ").
 void add_training_options(CLI::App& app, TrainingSettings& s, const std::string& when = {});
 
 // Which landmarks get 2D descriptors with --interior-2d: for 68 points all but the jaw contour,
 // for a dense model the vertices on no boundary loop.
 std::vector<bool> interior_landmarks(int n, const trainer::DenseTables* tables);
+
+// TrainOptions::detector_cascade for a --detector value (dlib, haar or FILE.xml).
+std::string detector_cascade(const std::string& detector);
+
+// The DetectOptions for Landmarker::create of a model trained with `s` (with --detector FILE.xml,
+// cascade = FILE, so that a cascade outside opencv-data's folder is found; otherwise the defaults).
+asm_core::DetectOptions landmarker_detect_options(const TrainingSettings& s);
 
 // The options of one training of n-landmark faces; `tables` for a dense model, else null.
 trainer::TrainOptions train_options(const TrainingSettings& s, int n, const trainer::DenseTables* tables);

@@ -121,7 +121,7 @@ int main(int argc, char** argv) {
       for (int i : train_items) samples.push_back((*all_samples)[static_cast<std::size_t>(i)]);
       auto model = trainer::train(samples, o);
       if (!model) return model.error();
-      auto lm = asm_core::Landmarker::create(std::move(model).value());
+      auto lm = asm_core::Landmarker::create(std::move(model).value(), apps::landmarker_detect_options(settings));
       if (!lm) return lm.error();
       return predictor(std::make_shared<asm_core::Landmarker>(std::move(lm).value()), *faces, &*all_samples);
     };

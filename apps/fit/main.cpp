@@ -1,13 +1,17 @@
 // avateer-fit: a trained ASM model fitted to photos.
 //   avateer-fit --model MODEL --out DIR [--overlay] [--all-faces] IMAGE...
-// For every image where a face is found: DIR/<stem>.pts (iBUG convention, 1-based) for the face
-// with the largest box; --all-faces adds DIR/<stem>_face<k>.pts for each face k (0 = largest).
+// Every face the model's detector finds is fitted (Landmarker::find_faces, largest box first).
+// Where one face per image is written, the rule is "largest box": the face whose detection box
+// has the largest area. For every image where a face is found: DIR/<stem>.pts (iBUG convention,
+// 1-based) for that face; --all-faces adds DIR/<stem>_face<k>.pts for each face k (0 = largest).
 // For a dense model the .pts holds its 68 correspondence vertices, and DIR/<stem>.avateer.json
-// holds every landmark (origin "auto"). --overlay writes DIR/<stem>_overlay.png.
+// holds every landmark (origin "auto"; the largest box's face, or every face with --all-faces).
+// --overlay writes DIR/<stem>_overlay.png with every face (the written one in green).
 // An image with no face gets no files and a line on stderr; the exit code stays 0. An image that
 // cannot be read is an error on stderr, and the exit code is 1 (the other images are still fitted).
 #include <CLI/CLI.hpp>
 
+#include <cmath>
 #include <iostream>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -58,14 +62,16 @@ Status write_overlay(const fs::path& path, cv::Mat image, const std::vector<asm_
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"avateer-fit: fit a trained Active Shape Model to photos"};
+  CLI::App app{"avateer-fit: fit a trained Active Shape Model to photos. Every face the model's detector finds is fitted; "
+               "<stem>.pts holds one face per image, chosen by the rule \"largest box\" (the largest detection box); "
+               "--all-faces writes every face"};
   std::string model_path, out;
   bool overlay = false, all_faces = false;
   std::vector<std::string> images;
   app.add_option("--model", model_path, "The model file (avateer-train --out)")->required();
-  app.add_option("--out", out, "The folder to write into (made if needed)")->required();
+  app.add_option("--out", out, "The folder to write into (made if needed): <stem>.pts of the face with the largest box")->required();
   app.add_flag("--overlay", overlay, "Also write <stem>_overlay.png with the landmarks drawn");
-  app.add_flag("--all-faces", all_faces, "Also write <stem>_face<k>.pts for every face found");
+  app.add_flag("--all-faces", all_faces, "Also write <stem>_face<k>.pts for every face found (k = 0: the largest box)");
   app.add_option("images", images, "Images to fit")->required();
   CLI11_PARSE(app, argc, argv);
 
@@ -81,6 +87,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   if (!lm->detector_note().empty()) std::cerr << "avateer-fit: note: " << lm->detector_note() << "\n";
+  std::cout << "detector: " << lm->detector_name() << "; one face per image: the largest box\n";
   std::error_code ec;
   fs::create_directories(out, ec);
   if (ec) {
@@ -139,7 +146,10 @@ int main(int argc, char** argv) {
         status = 1;
       }
     }
-    std::cout << path << ": " << faces->size() << " face(s), quality " << (*faces)[0].fit.quality << "\n";
+    const asm_core::FaceBox& b = (*faces)[0].box;
+    std::cout << path << ": " << faces->size() << " face(s); wrote the largest box (" << std::lround(b.width) << "x" << std::lround(b.height)
+              << " px at " << std::lround(b.x) << "," << std::lround(b.y) << "), quality " << (*faces)[0].fit.quality
+              << (all_faces && faces->size() > 1 ? "; --all-faces: every face" : "") << "\n";
   }
   std::cout << "fitted " << found << " of " << images.size() << " images into " << out << "\n";
   return status;

@@ -1,6 +1,7 @@
-// The dlib landmark source (landmark_source.h): the only tracker file that includes dlib.
-#include <dlib/image_processing.h>
-#include <dlib/image_processing/frontal_face_detector.h>
+// The dlib landmark source (landmark_source.h): the only tracker file that includes dlib (its shape
+// predictor; the face detector is asm-core's, asm_core/detect.h, so that dlib's HOG detector and
+// its upsampling rule live in one place).
+#include <dlib/image_processing/shape_predictor.h>
 #include <dlib/opencv/cv_image.h>
 #include <dlib/serialize.h>
 
@@ -26,27 +27,11 @@ struct BoxRule {
 
 class DlibSource final : public LandmarkSource {
  public:
-  explicit DlibSource(dlib::shape_predictor sp) : sp_(std::move(sp)) {}
+  DlibSource(dlib::shape_predictor sp, asm_core::FaceDetector detector) : sp_(std::move(sp)), detector_(std::move(detector)) {}
 
   Result<std::vector<FaceBox>> detect(const cv::Mat& bgr) override {
     if (bgr.type() != CV_8UC3) return Error(ErrorKind::kInvalid, kName, "image", "expected 8-bit BGR");
-    // dlib finds faces from about 80 px wide: look again on a 2x copy when nothing is found.
-    std::vector<dlib::rect_detection> found;
-    detector_(dlib::cv_image<dlib::bgr_pixel>(bgr), found, 0.0);
-    double scale = 1.0;
-    if (found.empty() && std::max(bgr.cols, bgr.rows) <= 2048) {
-      cv::Mat big;
-      cv::resize(bgr, big, cv::Size(), 2.0, 2.0, cv::INTER_LINEAR);
-      detector_(dlib::cv_image<dlib::bgr_pixel>(big), found, 0.0);
-      scale = 0.5;
-    }
-    std::sort(found.begin(), found.end(), [](const auto& a, const auto& b) { return a.rect.area() > b.rect.area(); });
-    std::vector<FaceBox> out;
-    for (const auto& d : found) {
-      // A dlib rectangle's right and bottom are inclusive pixel indices.
-      out.push_back({d.rect.left() * scale, d.rect.top() * scale, (d.rect.width()) * scale, (d.rect.height()) * scale});
-    }
-    return out;
+    return detector_.detect(bgr);   // dlib's HOG detector with asm-core's upsampling rule, largest first
   }
 
   Result<SourceFit> fit(const cv::Mat& bgr, const FaceBox& box) override {
@@ -112,8 +97,8 @@ class DlibSource final : public LandmarkSource {
     return f;
   }
 
-  dlib::frontal_face_detector detector_ = dlib::get_frontal_face_detector();
   dlib::shape_predictor sp_;
+  asm_core::FaceDetector detector_;
   BoxRule rule_;
   cv::Mat upscaled_;
 };
@@ -128,7 +113,9 @@ Result<std::unique_ptr<LandmarkSource>> dlib_landmark_source(const std::filesyst
     return Error(ErrorKind::kIo, predictor.string(), "predictor", std::string("cannot load dlib's shape predictor: ") + e.what());
   }
   if (sp.num_parts() != 68) return Error(ErrorKind::kInvalid, predictor.string(), "num_parts", "expected a 68-point predictor");
-  return std::unique_ptr<LandmarkSource>(new DlibSource(std::move(sp)));
+  auto detector = asm_core::FaceDetector::load();   // DetectOptions{}: dlib's HOG detector, the default rule
+  if (!detector) return detector.error();
+  return std::unique_ptr<LandmarkSource>(new DlibSource(std::move(sp), std::move(detector).value()));
 }
 
 }  // namespace avateer::tracker

@@ -5,22 +5,34 @@
 #include "avateer/trainer/train.h"
 
 namespace avateer::trainer {
+namespace {
 
-Result<PlacementResult> learn_box_placement(const std::vector<TrainingSample>& samples, const std::string& cascade_path,
+// The options of the detector `detector` names (TrainOptions::detector_cascade).
+asm_core::DetectOptions detector_options(const std::string& detector, asm_core::DetectOptions o) {
+  if (detector == asm_core::kDlibHogName) {
+    o.kind = asm_core::DetectorKind::kDlibHog;
+  } else {
+    o.kind = asm_core::DetectorKind::kHaarCascade;
+    o.cascade = detector;
+  }
+  return o;
+}
+
+}  // namespace
+
+Result<PlacementResult> learn_box_placement(const std::vector<TrainingSample>& samples, const std::string& detector_spec,
                                             const asm_core::DetectOptions& detect, bool symmetric, const Progress& progress) {
   PlacementResult out;
   double sx = 0, sy = 0, ss = 0;
   const int total = static_cast<int>(samples.size());
   std::optional<asm_core::FaceDetector> detector;
-  if (!cascade_path.empty()) {
-    asm_core::DetectOptions o = detect;
-    o.cascade = cascade_path;
-    Result<asm_core::FaceDetector> d = asm_core::FaceDetector::load(o);
+  if (!detector_spec.empty()) {
+    Result<asm_core::FaceDetector> d = asm_core::FaceDetector::load(detector_options(detector_spec, detect));
     if (!d) return d.error();
     detector.emplace(std::move(d).value());
     out.placement.detector = detector->name();
   } else {
-    out.placement.detector = "shape_bounds";
+    out.placement.detector = std::string(asm_core::kShapeBoundsName);
   }
   for (std::size_t k = 0; k < samples.size(); ++k) {
     const TrainingSample& s = samples[k];
@@ -48,7 +60,7 @@ Result<PlacementResult> learn_box_placement(const std::vector<TrainingSample>& s
   }
   if (out.matched == 0) {
     return Error(ErrorKind::kInvalid, "learn_box_placement", "samples",
-                 "the detector (" + cascade_path + ") found no face matching the landmarks in any of " + std::to_string(out.tried) +
+                 "the detector (" + detector_spec + ") found no face matching the landmarks in any of " + std::to_string(out.tried) +
                      " training images; train with detector_cascade empty to place by shape bounds");
   }
   out.placement.dx = symmetric ? 0.0 : sx / out.matched;

@@ -1,20 +1,18 @@
-// Haar-cascade face detection and box placement (detect.h).
+// FaceDetector (detect.h): options, the chosen detector (detect_haar.cpp, detect_dlib.cpp), the
+// order of its boxes; and box placement.
 #include "avateer/asm_core/detect.h"
 
 #include <algorithm>
 #include <cmath>
-#include <opencv2/imgproc.hpp>
-#include <opencv2/objdetect.hpp>
-#include <system_error>
+
+#include "detect_backend.h"
 
 namespace avateer::asm_core {
 
 struct FaceDetector::Impl {
-  cv::CascadeClassifier cascade;
-  DetectOptions options;
+  std::unique_ptr<DetectorBackend> backend;
   std::string name;
-  cv::Mat grey, small;
-  std::vector<cv::Rect> hits;
+  DetectPasses passes;
 };
 
 FaceDetector::FaceDetector(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -24,73 +22,75 @@ FaceDetector::~FaceDetector() = default;
 
 std::string detector_name(const std::filesystem::path& cascade) { return cascade.stem().string(); }
 
-Result<FaceDetector> FaceDetector::load(const DetectOptions& options) {
-  const std::string path = options.cascade.string();
+std::string detector_name(const DetectOptions& options) {
+  return options.kind == DetectorKind::kDlibHog ? std::string(kDlibHogName) : detector_name(options.cascade);
+}
+
+std::optional<DetectOptions> options_for_detector(const std::string& name, DetectOptions base) {
+  if (name.empty() || name == kShapeBoundsName) return std::nullopt;
+  if (name == kDlibHogName) {
+    base.kind = DetectorKind::kDlibHog;
+  } else {
+    base.kind = DetectorKind::kHaarCascade;
+    base.cascade = base.cascade.parent_path() / (name + ".xml");
+  }
+  return base;
+}
+
+namespace {
+
+Status validate(const DetectOptions& o) {
   auto invalid = [](const std::string& field, const std::string& what) {
     return Error(ErrorKind::kInvalid, "FaceDetector::load", field, what);
   };
-  if (!(options.scale_factor > 1.0) || !std::isfinite(options.scale_factor)) {
-    return invalid("options.scale_factor", "expected > 1, found " + std::to_string(options.scale_factor));
+  if (o.kind != DetectorKind::kDlibHog && o.kind != DetectorKind::kHaarCascade) {
+    return invalid("options.kind", "expected kDlibHog or kHaarCascade, found " + std::to_string(static_cast<int>(o.kind)));
   }
-  if (options.min_neighbours < 0) return invalid("options.min_neighbours", "expected >= 0, found " + std::to_string(options.min_neighbours));
-  if (!(options.min_face_fraction >= 0 && options.min_face_fraction < 1)) {
-    return invalid("options.min_face_fraction", "expected 0 <= f < 1, found " + std::to_string(options.min_face_fraction));
-  }
-  if (options.max_image_side < 64) return invalid("options.max_image_side", "expected >= 64, found " + std::to_string(options.max_image_side));
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(options.cascade, ec)) {
-    return Error(ErrorKind::kIo, path, "", "Haar cascade file not found (Debian package opencv-data installs "
-                 + std::string(kDefaultCascadePath) + ")");
-  }
-  auto impl = std::make_unique<Impl>();
-  impl->options = options;
-  impl->name = detector_name(options.cascade);
-  try {
-    if (!impl->cascade.load(path) || impl->cascade.empty()) {
-      return Error(ErrorKind::kIo, path, "", "OpenCV could not load this file as a Haar cascade");
+  if (o.kind == DetectorKind::kDlibHog) {
+    if (o.upsampling != Upsampling::kSmallOrMissed && o.upsampling != Upsampling::kNever && o.upsampling != Upsampling::kAlways) {
+      return invalid("options.upsampling", "expected kSmallOrMissed, kNever or kAlways, found " + std::to_string(static_cast<int>(o.upsampling)));
     }
-  } catch (const cv::Exception& e) {
-    return Error(ErrorKind::kIo, path, "", std::string("OpenCV could not load this file as a Haar cascade: ") + e.what());
+    if (o.upsample_below_side < 0) return invalid("options.upsample_below_side", "expected >= 0, found " + std::to_string(o.upsample_below_side));
+    if (!std::isfinite(o.hog_threshold)) return invalid("options.hog_threshold", "expected a finite number, found " + std::to_string(o.hog_threshold));
+    if (o.max_upsampled_side < 64) return invalid("options.max_upsampled_side", "expected >= 64, found " + std::to_string(o.max_upsampled_side));
+    return Ok{};
   }
+  if (!(o.scale_factor > 1.0) || !std::isfinite(o.scale_factor)) {
+    return invalid("options.scale_factor", "expected > 1, found " + std::to_string(o.scale_factor));
+  }
+  if (o.min_neighbours < 0) return invalid("options.min_neighbours", "expected >= 0, found " + std::to_string(o.min_neighbours));
+  if (!(o.min_face_fraction >= 0 && o.min_face_fraction < 1)) {
+    return invalid("options.min_face_fraction", "expected 0 <= f < 1, found " + std::to_string(o.min_face_fraction));
+  }
+  if (o.max_image_side < 64) return invalid("options.max_image_side", "expected >= 64, found " + std::to_string(o.max_image_side));
+  return Ok{};
+}
+
+}  // namespace
+
+Result<FaceDetector> FaceDetector::load(const DetectOptions& options) {
+  if (Status s = validate(options); !s) return s.error();
+  auto backend = options.kind == DetectorKind::kDlibHog ? make_dlib_hog_detector(options) : make_haar_detector(options);
+  if (!backend) return backend.error();
+  auto impl = std::make_unique<Impl>();
+  impl->backend = std::move(backend).value();
+  impl->name = detector_name(options);
   return FaceDetector(std::move(impl));
 }
 
 const std::string& FaceDetector::name() const { return impl_->name; }
+const DetectPasses& FaceDetector::last_passes() const { return impl_->passes; }
 
 Result<std::vector<FaceBox>> FaceDetector::detect(const cv::Mat& image) {
   auto invalid = [](const std::string& what) { return Error(ErrorKind::kInvalid, "FaceDetector::detect", "image", what); };
+  impl_->passes = {};
   if (image.empty()) return invalid("is empty");
   if (image.depth() != CV_8U) return invalid("expected 8-bit pixels, found depth " + std::to_string(image.depth()));
   const int ch = image.channels();
   if (ch != 1 && ch != 3 && ch != 4) return invalid("expected 1, 3 or 4 channels, found " + std::to_string(ch));
-  Impl& d = *impl_;
-  std::vector<FaceBox> boxes;
-  try {
-    if (ch == 1) {
-      d.grey = image;
-    } else {
-      cv::cvtColor(image, d.grey, ch == 3 ? cv::COLOR_BGR2GRAY : cv::COLOR_BGRA2GRAY);
-    }
-    const int longer = std::max(image.cols, image.rows);
-    double shrink = 1.0;
-    if (longer > d.options.max_image_side) {
-      shrink = static_cast<double>(d.options.max_image_side) / longer;
-      cv::resize(d.grey, d.small, cv::Size(), shrink, shrink, cv::INTER_AREA);
-    } else {
-      d.small = d.grey.clone();
-    }
-    cv::equalizeHist(d.small, d.small);
-    const int min_side = static_cast<int>(d.options.min_face_fraction * std::min(d.small.cols, d.small.rows));
-    d.hits.clear();
-    d.cascade.detectMultiScale(d.small, d.hits, d.options.scale_factor, d.options.min_neighbours, 0,
-                               cv::Size(min_side, min_side));
-    boxes.reserve(d.hits.size());
-    for (const cv::Rect& r : d.hits) {
-      boxes.push_back({r.x / shrink, r.y / shrink, r.width / shrink, r.height / shrink});
-    }
-  } catch (const cv::Exception& e) {
-    return invalid(std::string("OpenCV: ") + e.what());
-  }
+  Result<std::vector<FaceBox>> found = impl_->backend->detect(image, impl_->passes);
+  if (!found) return found.error();
+  std::vector<FaceBox> boxes = std::move(found).value();
   std::sort(boxes.begin(), boxes.end(), [](const FaceBox& a, const FaceBox& b) {
     const double aa = a.width * a.height, ab = b.width * b.height;
     if (aa != ab) return aa > ab;

@@ -1,6 +1,7 @@
 // Landmarker (landmarker.h): the model, its detector and its searcher in one place.
 #include "avateer/asm_core/landmarker.h"
 
+#include <optional>
 #include <utility>
 
 namespace avateer::asm_core {
@@ -20,15 +21,10 @@ Landmarker::~Landmarker() = default;
 Result<Landmarker> Landmarker::create(AsmModel model, DetectOptions detect, const SearchOptions& search) {
   auto owned = std::make_unique<AsmModel>(std::move(model));
   std::string note;
-  if (detect.cascade == std::filesystem::path(kDefaultCascadePath)) {
-    const std::string& own = owned->box.detector;
-    if (own == "shape_bounds" || own.empty()) {
-      note = "the model's box placement was learned from shape bounds, not from a detector: using " + detect.cascade.string();
-    } else {
-      detect.cascade = detect.cascade.parent_path() / (own + ".xml");
-    }
-  } else if (detector_name(detect.cascade) != owned->box.detector) {
-    note = "the model's box placement was learned for " + owned->box.detector + ", not for " + detector_name(detect.cascade);
+  if (std::optional<DetectOptions> own = options_for_detector(owned->box.detector, detect)) {
+    detect = *own;
+  } else {
+    note = "the model's box placement was learned from shape bounds, not from a detector: using " + asm_core::detector_name(detect);
   }
   auto detector = FaceDetector::load(detect);
   if (!detector) return detector.error();
@@ -75,5 +71,6 @@ Eigen::MatrixX2d Landmarker::points68(const Eigen::MatrixX2d& shape) const {
 
 const AsmModel& Landmarker::model() const { return *impl_->model; }
 const std::string& Landmarker::detector_note() const { return impl_->note; }
+const std::string& Landmarker::detector_name() const { return impl_->detector.name(); }
 
 }  // namespace avateer::asm_core

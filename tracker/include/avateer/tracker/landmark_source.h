@@ -3,12 +3,16 @@
 //
 // Two sources:
 // - asm_landmark_source(model): a trained avateer model (avateer-train; asm_core/landmarker.h),
-//   the primary path. Its own Haar detector finds the face; the search fits the model from the box
+//   the primary path. Its own detector finds the face (the one its box placement was learned for:
+//   dlib's HOG detector for models trained now, the Haar cascade for older ones; Landmarker::create
+//   picks it from the model's BoxPlacement::detector); the search fits the model from the box
 //   or, when tracking, from the previous shape. A dense model of the template (avateer-train
 //   --template) gives one landmark per template vertex (SourceFit::dense, N x 2), and its 68
 //   correspondence points (points68). Quality: the search's own score (asm_core/search.h).
 // - dlib_landmark_source(): the embedded default, for a fresh clone with no trained model: dlib's
-//   HOG frontal face detector (on the frame, and on a 2x copy when it finds nothing there) and
+//   HOG frontal face detector, run by asm-core (asm_core::FaceDetector with its default options:
+//   on a 2x copy of a frame whose shorter side is under 800 px, else on the frame and on a 2x copy
+//   only when that finds nothing; asm_core/detect.h), and
 //   its 68-point predictor from libdlib-data (/usr/share/dlib/shape_predictor_68_face_landmarks.dat,
 //   trained on 300-W). Tracking runs the predictor in the box that the last detection had relative
 //   to its shape, moved onto the previous shape. dlib gives neither dense points nor a quality:

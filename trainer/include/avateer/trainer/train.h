@@ -9,14 +9,16 @@
 //      kProfiles the profile models (profile_training.h): per level, per landmark, the mean
 //      descriptor and the inverse of its regularised covariance, sampled in each face's region
 //      (profile.h);
-//   4. the box placement (asm_core/detect.h's BoxPlacement): the Haar detector is run on every
-//      original (unflipped) training image and its box matched to the true shape (match_box); the
+//   4. the box placement (asm_core/detect.h's BoxPlacement): the detector options.detector_cascade
+//      names (dlib's HOG detector by default, or a Haar cascade) is run on every original
+//      (unflipped) training image and its box matched to the true shape (match_box); the
 //      placement is the mean over matched images of (centroid - box centre) / box width and of
-//      RMS radius / box width. With flips, dx is averaged with its mirror (-dx), i.e. set to 0.
-//      Images where no box matches are left out of these statistics only (the count is not an
-//      error unless it is every image). With detector_cascade empty, the placement is learned
-//      from each shape's bounding box instead (detector = "shape_bounds"), for synthetic data
-//      and for callers that bring their own boxes.
+//      RMS radius / box width, and BoxPlacement::detector names that detector, so that
+//      Landmarker::create runs the same one. With flips, dx is averaged with its mirror (-dx),
+//      i.e. set to 0. Images where no box matches are left out of these statistics only (the
+//      count is not an error unless it is every image). With detector_cascade empty, the
+//      placement is learned from each shape's bounding box instead (detector = "shape_bounds"),
+//      for synthetic data and for callers that bring their own boxes.
 //
 //   TrainOptions o;                     // 68 points: iBUG tables by default
 //   o.levels = 3;  o.flip = true;
@@ -28,7 +30,7 @@
 //
 // Failure (kInvalid, field named): no or too few samples (2), samples of different landmark
 // counts, an image that is empty or not 8-bit, options out of range (validate), landmark tables
-// of the wrong size (or none given for N != 68), and (kIo) a cascade that cannot be loaded; or
+// of the wrong size (or none given for N != 68), and (kIo) a Haar cascade that cannot be loaded; or
 // (kInvalid) when the detector matched no training image.
 // Thread safety: pure function; progress is called on the caller's thread. Nothing is printed.
 // Tests: tests/trainer/train_*_test.cpp.
@@ -74,9 +76,12 @@ struct TrainOptions {
   int patch_max_level = 1;
   double shrinkage = -1;                    // profile_training.h
   double ridge = 0.01;
-  // The Haar cascade whose boxes the placement is learned for; empty: shape bounds (see above).
-  std::string detector_cascade = std::string(asm_core::kDefaultCascadePath);
-  asm_core::DetectOptions detect;           // its settings (detect.cascade is ignored)
+  // The detector whose boxes the placement is learned for (step 4): asm_core::kDlibHogName
+  // ("dlib_hog_frontal", the default: dlib's HOG detector), otherwise the path of a Haar cascade
+  // (e.g. asm_core::kDefaultCascadePath); empty: shape bounds. (The field kept its old name from
+  // when only cascades were possible.)
+  std::string detector_cascade = std::string(asm_core::kDlibHogName);
+  asm_core::DetectOptions detect;           // its settings (detect.kind and detect.cascade are set from detector_cascade)
   std::vector<int> ibug68;                  // AsmModel::ibug68; empty: 0..67 when N == 68
   std::optional<asm_core::TemplateLink> template_link;   // AsmModel::template_link (dense models)
 };
@@ -90,8 +95,9 @@ std::string to_json(const TrainOptions& options);
 Result<asm_core::AsmModel> train(const std::vector<TrainingSample>& samples, const TrainOptions& options,
                                  const Progress& progress = {});
 
-// Step 4 on its own: the placement for `cascade_path`'s detector (empty: shape bounds) from the
-// given samples (unflipped), with `symmetric` forcing dx = 0. Also returns how many matched.
+// Step 4 on its own: the placement for the detector `detector` names (as
+// TrainOptions::detector_cascade: kDlibHogName, a cascade path, or empty for shape bounds) from
+// the given samples (unflipped), with `symmetric` forcing dx = 0. Also returns how many matched.
 struct PlacementResult {
   asm_core::BoxPlacement placement;
   // Per sample: the detector box matched to its face (the shape's bounds without a detector), or
@@ -100,7 +106,7 @@ struct PlacementResult {
   int matched = 0;
   int tried = 0;
 };
-Result<PlacementResult> learn_box_placement(const std::vector<TrainingSample>& samples, const std::string& cascade_path,
+Result<PlacementResult> learn_box_placement(const std::vector<TrainingSample>& samples, const std::string& detector,
                                             const asm_core::DetectOptions& detect, bool symmetric,
                                             const Progress& progress = {});
 

@@ -5,11 +5,14 @@
 //   auto faces = lm->find_faces(image);          // every detected face, largest first
 //   for (const LandmarkedFace& f : *faces) write_pts(..., f.points68);
 //
-// The detector is the model's own (BoxPlacement::detector names the cascade the box statistics
-// were learned for): a model trained on boxes of haarcascade_frontalface_alt2 uses that cascade
-// from opencv-data unless DetectOptions::cascade says otherwise. A model whose placement was
-// learned from shape bounds ("shape_bounds") has no detector of its own; the default cascade is
-// used, with a warning in `detector_note`.
+// The detector is the model's own: BoxPlacement::detector names the detector the box statistics
+// were learned for (options_for_detector, detect.h). "dlib_hog_frontal" (what avateer-train learns
+// by default) runs dlib's HOG detector; a cascade's name, e.g. "haarcascade_frontalface_alt2" (every
+// model trained before dlib became the default), runs that cascade, found in the folder of
+// DetectOptions::cascade (opencv-data's by default). `detect` supplies the other settings (the
+// upsampling rule, the Haar parameters); its kind and cascade are replaced by the model's. A model
+// whose placement was learned from shape bounds ("shape_bounds") has no detector of its own:
+// `detect` is used as given (dlib HOG by default), with a warning in `detector_note`.
 // Thread safety: a Landmarker is one thread's.
 #pragma once
 
@@ -34,8 +37,8 @@ struct LandmarkedFace {
 
 class Landmarker {
  public:
-  // Fails as Searcher::create and FaceDetector::load do. `detect.cascade` left at its default is
-  // replaced by the model's own detector's cascade in the same folder.
+  // Fails as Searcher::create and FaceDetector::load do (e.g. kIo naming the cascade file an old
+  // model names when opencv-data is missing). The detector is the model's (see above).
   static Result<Landmarker> create(AsmModel model, DetectOptions detect = {}, const SearchOptions& search = {});
 
   // The detector's boxes, largest first.
@@ -52,7 +55,8 @@ class Landmarker {
   Eigen::MatrixX2d points68(const Eigen::MatrixX2d& shape) const;
 
   const AsmModel& model() const;
-  const std::string& detector_note() const;   // empty, or why the default cascade is used
+  const std::string& detector_note() const;   // empty, or why the model's own detector is not used
+  const std::string& detector_name() const;   // FaceDetector::name() of the detector in use
 
   Landmarker(Landmarker&&) noexcept;
   Landmarker& operator=(Landmarker&&) noexcept;
