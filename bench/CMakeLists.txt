@@ -29,6 +29,12 @@ avateer_bench(asm SOURCES asm_bench.cpp
   LIBS avateer_dlib_peer avateer::asm_core avateer::blendshapes)
 target_compile_definitions(bench_asm PRIVATE AVATEER_DEFAULT_SHARED_DATA="${AVATEER_SHARED_DATA}")
 
+# Face detection (bench_detect): dlib's HOG detector (asm_core::FaceDetector, its upsampling rule,
+# 1x only, 2x only) beside the Haar cascade, ms per image on franck.mp4 frames and faces68 photos;
+# bench_detect --recall: recall on faces68 and faces68-large.
+avateer_bench(detect SOURCES detect_bench.cpp LIBS avateer::asm_core avateer::trainer opencv_imgcodecs opencv_videoio)
+target_compile_definitions(bench_detect PRIVATE AVATEER_DEFAULT_SHARED_DATA="${AVATEER_SHARED_DATA}")
+
 # Our NATS channels against raw libnats on a private nats-server (bench_net): latency, fan-out,
 # bytes per FaceFrame.
 avateer_bench(net SOURCES net_bench.cpp net_bench_fanout.cpp LIBS avateer::net avateer::blendshapes PkgConfig::NATS)

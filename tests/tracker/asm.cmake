@@ -4,4 +4,4 @@ avateer_test(asm_search LABELS unit
   LIBS avateer::asm_core opencv_imgproc)
 avateer_test(asm_detect_data LABELS data
   SOURCES asm_detect_data_test.cpp
-  LIBS avateer::asm_core opencv_imgcodecs)
+  LIBS avateer::asm_core opencv_imgcodecs opencv_imgproc)

@@ -14,13 +14,22 @@
 namespace avateer::asm_core {
 namespace {
 
+// dlib's built-in model, decoded once per process: dlib::get_frontal_face_detector() decompresses
+// it from an embedded string, about 0.9 s of CPU here, which every FaceDetector::load would pay
+// again. The prototype is immutable once made (a C++ function-local static is initialised once,
+// thread-safely); each detector works on its own copy (its scanner keeps scratch).
+const dlib::frontal_face_detector& prototype() {
+  static const dlib::frontal_face_detector detector = dlib::get_frontal_face_detector();
+  return detector;
+}
+
 class DlibHogDetector final : public DetectorBackend {
  public:
   explicit DlibHogDetector(const DetectOptions& options) : options_(options) {}
 
   Status load() {
     try {
-      detector_ = dlib::get_frontal_face_detector();   // dlib's built-in model, no file
+      detector_ = prototype();   // dlib's built-in model, no file
     } catch (const std::exception& e) {
       return Error(ErrorKind::kIo, "FaceDetector::load", "dlib::get_frontal_face_detector", e.what());
     }

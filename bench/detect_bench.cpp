@@ -1,0 +1,230 @@
+// bench_detect: face detection (asm_core/detect.h), dlib's HOG frontal detector beside OpenCV's
+// Haar cascade in the same run, one core.
+//
+//   bench_detect [--frames N] [benchmark flags]
+//     detection time per image, as Google Benchmark cases and then a table of medians over 5
+//     passes with the ratio to Haar:
+//       <detector>/franck_360x288   the first N (default 50) frames of
+//                                   ../shared/data/video/fgnet_talking_face/franck.mp4
+//       <detector>/<photo>          faces68 photos: lfpw/image_0001.png (412x600: the 2x pass) and
+//                                   helen/2086996835_5.jpg (1864x1529: the 1x pass)
+//     detectors: dlib (the default rule: 2x when the shorter side < 800 px, else 1x then 2x only
+//     when 1x finds nothing), dlib_1x (Upsampling::kNever), dlib_2x (kAlways), haar
+//     (haarcascade_frontalface_alt2, its defaults).
+//
+//   bench_detect --recall [--limit N] [--list]
+//     no benchmarks: recall of each detector on ../shared/data/faces68 (21 photos) and on
+//     ../shared/data/faces68-large (1,166 crops, each with one annotated face; at most N per set
+//     with --limit): a face is found when one of the image's boxes matches its ground truth
+//     (asm_core::match_box). Also the mean detection ms per image, and for the dlib rule how
+//     many images ran the 2x pass. --list names every missed image.
+// Times are CPU-bound and noisy on a shared machine: compare ratios of the same run.
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <functional>
+#include <iomanip>
+#include <iostream>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
+#include <string>
+#include <vector>
+
+#include "avateer/asm_core/detect.h"
+#include "avateer/trainer/training_data.h"
+
+namespace {
+
+using namespace avateer;
+namespace fs = std::filesystem;
+
+fs::path shared_data_root() {
+  if (const char* env = std::getenv("AVATEER_SHARED_DATA"); env && *env) return env;
+  return AVATEER_DEFAULT_SHARED_DATA;
+}
+
+struct Variant {
+  std::string name;
+  asm_core::DetectOptions options;
+};
+
+std::vector<Variant> variants() {
+  asm_core::DetectOptions rule, once, twice, haar;
+  once.upsampling = asm_core::Upsampling::kNever;
+  twice.upsampling = asm_core::Upsampling::kAlways;
+  haar.kind = asm_core::DetectorKind::kHaarCascade;
+  return {{"dlib", rule}, {"haar", haar}, {"dlib_1x", once}, {"dlib_2x", twice}};
+}
+
+double ms_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+struct Tally {
+  int found = 0, total = 0, upsampled = 0;
+  double ms = 0;
+};
+
+// --recall: every detector over one set of labelled faces.
+int recall(const std::string& set, const fs::path& root, int limit, bool list) {
+  if (!fs::is_directory(root)) {
+    std::cout << set << ": skipped, shared data missing: " << root.string() << "\n";
+    return 0;
+  }
+  auto faces = trainer::load_labelled_faces({root});
+  if (!faces) {
+    std::cerr << "bench_detect: " << faces.error().message() << "\n";
+    return 1;
+  }
+  if (limit > 0 && static_cast<int>(faces->size()) > limit) faces->resize(static_cast<std::size_t>(limit));
+  std::vector<Variant> vs = variants();
+  std::vector<asm_core::FaceDetector> detectors;
+  for (const Variant& v : vs) {
+    auto d = asm_core::FaceDetector::load(v.options);
+    if (!d) {
+      std::cerr << "bench_detect: " << d.error().message() << "\n";
+      return 1;
+    }
+    detectors.push_back(std::move(d).value());
+  }
+  std::vector<Tally> tally(vs.size());
+  for (const trainer::LabelledFace& f : *faces) {
+    const cv::Mat image = cv::imread(f.image.string(), cv::IMREAD_COLOR);   // OpenCV decodes; dlib gets a view
+    if (image.empty()) {
+      std::cerr << "bench_detect: " << f.image.string() << ": cannot be read\n";
+      return 1;
+    }
+    for (std::size_t k = 0; k < vs.size(); ++k) {
+      const auto t0 = std::chrono::steady_clock::now();
+      auto boxes = detectors[k].detect(image);
+      tally[k].ms += ms_since(t0);
+      if (!boxes) {
+        std::cerr << "bench_detect: " << f.image.string() << ": " << boxes.error().message() << "\n";
+        return 1;
+      }
+      ++tally[k].total;
+      if (asm_core::match_box(*boxes, f.truth68)) {
+        ++tally[k].found;
+      } else if (list) {
+        std::cout << "  " << vs[k].name << " missed " << f.image.string() << " (" << image.cols << "x" << image.rows << ", " << boxes->size()
+                  << " boxes)\n";
+      }
+      if (detectors[k].last_passes().at_2x) ++tally[k].upsampled;
+    }
+  }
+  std::cout << set << " (" << faces->size() << " faces, " << root.string() << "):\n";
+  for (std::size_t k = 0; k < vs.size(); ++k) {
+    const Tally& t = tally[k];
+    std::cout << "  " << std::left << std::setw(8) << vs[k].name << std::right << std::setw(5) << t.found << " / " << t.total << " found ("
+              << std::fixed << std::setprecision(1) << 100.0 * t.found / std::max(1, t.total) << "%), missed " << t.total - t.found << ", "
+              << std::setprecision(1) << t.ms / std::max(1, t.total) << " ms per image, 2x pass on " << t.upsampled << "\n";
+  }
+  return 0;
+}
+
+struct Case {
+  std::string name;
+  std::vector<cv::Mat> images;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int frames = 50, limit = 0;
+  bool do_recall = false, list = false;
+  std::vector<char*> rest{argv[0]};
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--recall") {
+      do_recall = true;
+    } else if (a == "--list") {
+      list = true;
+    } else if (a == "--limit" && i + 1 < argc) {
+      limit = std::atoi(argv[++i]);
+    } else if (a == "--frames" && i + 1 < argc) {
+      frames = std::max(1, std::atoi(argv[++i]));
+    } else {
+      rest.push_back(argv[i]);
+    }
+  }
+  const fs::path root = shared_data_root();
+  if (do_recall) {
+    if (int r = recall("faces68", root / "faces68", limit, list); r != 0) return r;
+    return recall("faces68-large", root / "faces68-large", limit, list);
+  }
+
+  std::vector<Case> cases;
+  cv::VideoCapture video((root / "video/fgnet_talking_face/franck.mp4").string());
+  Case franck{"franck_360x288", {}};
+  cv::Mat frame;
+  while (static_cast<int>(franck.images.size()) < frames && video.read(frame)) franck.images.push_back(frame.clone());
+  if (!franck.images.empty()) {
+    franck.name = "franck_" + std::to_string(franck.images[0].cols) + "x" + std::to_string(franck.images[0].rows);
+    cases.push_back(std::move(franck));
+  }
+  for (const char* photo : {"faces68/lfpw/image_0001.png", "faces68/helen/2086996835_5.jpg"}) {
+    const cv::Mat image = cv::imread((root / photo).string(), cv::IMREAD_COLOR);
+    if (image.empty()) continue;
+    cases.push_back({fs::path(photo).stem().string() + "_" + std::to_string(image.cols) + "x" + std::to_string(image.rows), {image}});
+  }
+  if (cases.empty()) {
+    std::cout << "bench_detect: skipped, shared data missing under " << root.string() << "\n";
+    return 0;
+  }
+
+  const std::vector<Variant> vs = variants();
+  std::vector<std::unique_ptr<asm_core::FaceDetector>> detectors;
+  for (const Variant& v : vs) {
+    auto d = asm_core::FaceDetector::load(v.options);
+    if (!d) {
+      std::cerr << "bench_detect: " << d.error().message() << "\n";
+      return 1;
+    }
+    detectors.push_back(std::make_unique<asm_core::FaceDetector>(std::move(d).value()));
+  }
+  for (const Case& c : cases) {
+    for (std::size_t k = 0; k < vs.size(); ++k) {
+      asm_core::FaceDetector* d = detectors[k].get();
+      const Case* cp = &c;
+      benchmark::RegisterBenchmark((vs[k].name + "/" + c.name).c_str(), [d, cp](benchmark::State& state) {
+        for (auto _ : state) {
+          for (const cv::Mat& im : cp->images) benchmark::DoNotOptimize(d->detect(im));
+        }
+        state.counters["per_image"] = benchmark::Counter(static_cast<double>(cp->images.size()),
+                                                         benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+      })->Unit(benchmark::kMillisecond);
+    }
+  }
+  int bargc = static_cast<int>(rest.size());
+  benchmark::Initialize(&bargc, rest.data());
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+
+  std::cout << "\nmedian of 5 passes, ms per image, the ratio to haar, and faces found in the last pass:\n";
+  for (const Case& c : cases) {
+    std::vector<double> ms(vs.size());
+    std::vector<std::size_t> found(vs.size(), 0);
+    for (std::size_t k = 0; k < vs.size(); ++k) {
+      std::vector<double> passes;
+      for (int pass = 0; pass < 5; ++pass) {
+        found[k] = 0;
+        const auto t0 = std::chrono::steady_clock::now();
+        for (const cv::Mat& im : c.images) {
+          auto boxes = detectors[k]->detect(im);
+          if (boxes && !boxes->empty()) ++found[k];
+        }
+        passes.push_back(ms_since(t0) / static_cast<double>(c.images.size()));
+      }
+      std::sort(passes.begin(), passes.end());
+      ms[k] = passes[2];
+    }
+    for (std::size_t k = 0; k < vs.size(); ++k) {
+      std::cout << "  " << std::left << std::setw(34) << (vs[k].name + "/" + c.name) << std::right << std::fixed << std::setprecision(2)
+                << std::setw(9) << ms[k] << " ms   x" << ms[k] / ms[1] << "   faces in " << found[k] << " of " << c.images.size() << "\n";
+    }
+  }
+  return 0;
+}
