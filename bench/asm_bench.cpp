@@ -55,7 +55,7 @@ fs::path shared_data_root() {
 
 struct Case {
   cv::Mat image;
-  asm_core::FaceBox box;      // our Haar box matched to the truth
+  asm_core::FaceBox box;      // our model's detector's box (dlib HOG by default, asm_core/detect.h) matched to the truth
   cv::Rect dlib_box;          // dlib's HOG box
   Eigen::MatrixX2d previous;  // tracking start (per model)
   Eigen::MatrixX2d previous_dense;
