@@ -7,7 +7,9 @@
 //   80 px wide, so small images are searched on a 2x-upsampled copy. The rule
 //   (Upsampling::kSmallOrMissed): an image whose shorter side is under upsample_below_side
 //   (800 px) is searched at 2x only; a larger one at 1x, and at 2x only when 1x finds nothing.
-//   On ../shared/data (bench_detect, see bench/detect_bench.cpp) it found more faces than Haar.
+//   It finds more faces than Haar: on the 1,166 crops of ../shared/data/faces68-large 1,119
+//   against Haar's 1,066 (and 17 of faces68's 21 photos, as Haar); bench/detect_bench.cpp
+//   (bench_detect --recall) measures it, with the time per image.
 // - OpenCV's Viola-Jones Haar cascade (Debian's opencv-data, haarcascade_frontalface_alt2.xml by
 //   default), run on the histogram-equalised grey image; images over max_image_side are shrunk
 //   first for speed.
