@@ -2,8 +2,8 @@
 // Haar cascade in the same run, one core.
 //
 //   bench_detect [--frames N] [benchmark flags]
-//     detection time per image, as Google Benchmark cases and then a table of medians over 5
-//     passes with the ratio to Haar:
+//     detection time per image, as Google Benchmark cases (per_image: CPU seconds) and then a
+//     table of medians and minima over 5 passes (CPU ms) with the ratios to Haar:
 //       <detector>/franck_360x288   the first N (default 50) frames of
 //                                   ../shared/data/video/fgnet_talking_face/franck.mp4
 //       <detector>/<photo>          faces68 photos: lfpw/image_0001.png (412x600: the 2x pass) and
@@ -16,13 +16,13 @@
 //     no benchmarks: recall of each detector on ../shared/data/faces68 (21 photos) and on
 //     ../shared/data/faces68-large (1,166 crops, each with one annotated face; at most N per set
 //     with --limit): a face is found when one of the image's boxes matches its ground truth
-//     (asm_core::match_box). Also the mean detection ms per image, and for the dlib rule how
+//     (asm_core::match_box). Also the mean detection CPU ms per image, and for the dlib rule how
 //     many images ran the 2x pass. --list names every missed image.
-// Times are CPU-bound and noisy on a shared machine: compare ratios of the same run.
+// Times are this thread's CPU time (the machine is shared); compare ratios of the same run.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
-#include <chrono>
+#include <ctime>
 #include <cstdlib>
 #include <filesystem>
 #include <functional>
@@ -59,8 +59,11 @@ std::vector<Variant> variants() {
   return {{"dlib", rule}, {"haar", haar}, {"dlib_1x", once}, {"dlib_2x", twice}};
 }
 
-double ms_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+// This thread's CPU time, ms (the machine is shared: wall time counts other people's work).
+double cpu_ms() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return 1e3 * static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_nsec);
 }
 
 struct Tally {
@@ -98,9 +101,9 @@ int recall(const std::string& set, const fs::path& root, int limit, bool list) {
       return 1;
     }
     for (std::size_t k = 0; k < vs.size(); ++k) {
-      const auto t0 = std::chrono::steady_clock::now();
+      const double t0 = cpu_ms();
       auto boxes = detectors[k].detect(image);
-      tally[k].ms += ms_since(t0);
+      tally[k].ms += cpu_ms() - t0;
       if (!boxes) {
         std::cerr << "bench_detect: " << f.image.string() << ": " << boxes.error().message() << "\n";
         return 1;
@@ -120,7 +123,7 @@ int recall(const std::string& set, const fs::path& root, int limit, bool list) {
     const Tally& t = tally[k];
     std::cout << "  " << std::left << std::setw(8) << vs[k].name << std::right << std::setw(5) << t.found << " / " << t.total << " found ("
               << std::fixed << std::setprecision(1) << 100.0 * t.found / std::max(1, t.total) << "%), missed " << t.total - t.found << ", "
-              << std::setprecision(1) << t.ms / std::max(1, t.total) << " ms per image, 2x pass on " << t.upsampled << "\n";
+              << std::setprecision(1) << t.ms / std::max(1, t.total) << " CPU ms per image, 2x pass on " << t.upsampled << "\n";
   }
   return 0;
 }
@@ -203,27 +206,29 @@ int main(int argc, char** argv) {
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
 
-  std::cout << "\nmedian of 5 passes, ms per image, the ratio to haar, and faces found in the last pass:\n";
+  std::cout << "\nmedian of 5 passes, CPU ms per image, the ratio to haar (the best pass, and its ratio), and images with a face:\n";
   for (const Case& c : cases) {
-    std::vector<double> ms(vs.size());
+    std::vector<double> ms(vs.size()), best(vs.size());
     std::vector<std::size_t> found(vs.size(), 0);
     for (std::size_t k = 0; k < vs.size(); ++k) {
       std::vector<double> passes;
       for (int pass = 0; pass < 5; ++pass) {
         found[k] = 0;
-        const auto t0 = std::chrono::steady_clock::now();
+        const double t0 = cpu_ms();
         for (const cv::Mat& im : c.images) {
           auto boxes = detectors[k]->detect(im);
           if (boxes && !boxes->empty()) ++found[k];
         }
-        passes.push_back(ms_since(t0) / static_cast<double>(c.images.size()));
+        passes.push_back((cpu_ms() - t0) / static_cast<double>(c.images.size()));
       }
       std::sort(passes.begin(), passes.end());
       ms[k] = passes[2];
+      best[k] = passes[0];
     }
     for (std::size_t k = 0; k < vs.size(); ++k) {
       std::cout << "  " << std::left << std::setw(34) << (vs[k].name + "/" + c.name) << std::right << std::fixed << std::setprecision(2)
-                << std::setw(9) << ms[k] << " ms   x" << ms[k] / ms[1] << "   faces in " << found[k] << " of " << c.images.size() << "\n";
+                << std::setw(9) << ms[k] << " ms   x" << ms[k] / ms[1] << "   (best " << best[k] << " ms, x" << best[k] / best[1]
+                << ")   faces in " << found[k] << " of " << c.images.size() << "\n";
     }
   }
   return 0;
