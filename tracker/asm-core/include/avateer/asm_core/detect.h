@@ -34,7 +34,12 @@
 // and dlib exceptions never leave this module.
 // Thread safety: a FaceDetector is used by one thread at a time (both detectors keep scratch);
 // separate FaceDetectors may run on separate threads; the free functions are pure.
-// Tests: tests/tracker/asm_detect_test.cpp, asm_detect_dlib_test.cpp, asm_detect_data_test.cpp.
+// Cost: the first dlib FaceDetector::load of a process decodes dlib's built-in model (about 0.9 s
+// of CPU here), later loads copy it. Per image (bench_detect, CPU time on a shared 2-core machine):
+// a 360 x 288 frame about 45 ms with the rule (2x; 1x alone about 13 ms, Haar about 31 ms), a
+// 1864 x 1529 photo about 350-400 ms (1x; Haar, which shrinks it to 1024 px, about 100 ms).
+// Tests: tests/tracker/asm_detect_test.cpp, asm_detect_data_test.cpp (the rule on real photos),
+// asm_detect_landmarker_test.cpp, asm_detect_sources_data_test.cpp.
 #pragma once
 
 #include <Eigen/Core>
