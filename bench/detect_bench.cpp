@@ -17,11 +17,15 @@
 //     ../shared/data/faces68-large (1,166 crops, each with one annotated face; at most N per set
 //     with --limit): a face is found when one of the image's boxes matches its ground truth
 //     (asm_core::match_box). Also the mean detection CPU ms per image, and for the dlib rule how
-//     many images ran the 2x pass. --list names every missed image.
+//     many images ran the 2x pass; and the box spread (placement_spread: how consistently the box
+//     sits on the face, which sets how far the placed mean shape starts from it). --list names
+//     every missed image.
 // Times are this thread's CPU time (the machine is shared); compare ratios of the same run.
 #include <benchmark/benchmark.h>
 
+#include <Eigen/Core>
 #include <algorithm>
+#include <cmath>
 #include <ctime>
 #include <cstdlib>
 #include <filesystem>
@@ -69,7 +73,25 @@ double cpu_ms() {
 struct Tally {
   int found = 0, total = 0, upsampled = 0;
   double ms = 0;
+  // Per found face, where the box sits on it: (centroid - box centre) / box width (x, y) and
+  // RMS radius / box width, the statistics BoxPlacement learns (detect.h).
+  std::vector<Eigen::Vector3d> placement;
 };
+
+// The spread of a detector's box on its faces: the standard deviation of (centroid - box centre)
+// / box width in x and y, and of log(RMS radius / box width) (a relative scale error). The
+// smaller, the closer the placed mean shape starts to the face.
+Eigen::Vector3d placement_spread(const std::vector<Eigen::Vector3d>& p) {
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero(), sq = Eigen::Vector3d::Zero();
+  for (const Eigen::Vector3d& v : p) {
+    const Eigen::Vector3d w(v.x(), v.y(), std::log(v.z()));
+    mean += w;
+    sq += w.cwiseProduct(w);
+  }
+  const double n = std::max<double>(1, static_cast<double>(p.size()));
+  mean /= n;
+  return (sq / n - mean.cwiseProduct(mean)).cwiseMax(0.0).cwiseSqrt();
+}
 
 // --recall: every detector over one set of labelled faces.
 int recall(const std::string& set, const fs::path& root, int limit, bool list) {
@@ -109,8 +131,12 @@ int recall(const std::string& set, const fs::path& root, int limit, bool list) {
         return 1;
       }
       ++tally[k].total;
-      if (asm_core::match_box(*boxes, f.truth68)) {
+      if (const auto m = asm_core::match_box(*boxes, f.truth68)) {
         ++tally[k].found;
+        const asm_core::FaceBox& b = (*boxes)[*m];
+        const Eigen::RowVector2d c = f.truth68.colwise().mean();
+        const double radius = std::sqrt((f.truth68.rowwise() - c).rowwise().squaredNorm().mean());
+        tally[k].placement.emplace_back((c.x() - b.centre().x()) / b.width, (c.y() - b.centre().y()) / b.width, radius / b.width);
       } else if (list) {
         std::cout << "  " << vs[k].name << " missed " << f.image.string() << " (" << image.cols << "x" << image.rows << ", " << boxes->size()
                   << " boxes)\n";
@@ -123,7 +149,9 @@ int recall(const std::string& set, const fs::path& root, int limit, bool list) {
     const Tally& t = tally[k];
     std::cout << "  " << std::left << std::setw(8) << vs[k].name << std::right << std::setw(5) << t.found << " / " << t.total << " found ("
               << std::fixed << std::setprecision(1) << 100.0 * t.found / std::max(1, t.total) << "%), missed " << t.total - t.found << ", "
-              << std::setprecision(1) << t.ms / std::max(1, t.total) << " CPU ms per image, 2x pass on " << t.upsampled << "\n";
+              << std::setprecision(1) << t.ms / std::max(1, t.total) << " CPU ms per image, 2x pass on " << t.upsampled;
+    const Eigen::Vector3d spread = placement_spread(t.placement);
+    std::cout << "; box spread x " << std::setprecision(3) << spread.x() << " y " << spread.y() << " scale " << spread.z() << "\n";
   }
   return 0;
 }
