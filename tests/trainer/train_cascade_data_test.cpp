@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <iostream>
+#include <optional>
 #include <opencv2/imgcodecs.hpp>
 
 #include "avateer/asm_core/landmarker.h"
@@ -42,34 +43,55 @@ struct Scored {
   int good_rejected = 0, good = 0, wrong_kept = 0, wrong = 0;
 };
 
-Scored score(const asm_core::AsmModel& model, const std::vector<LabelledFace>& test) {
-  Scored out;
+// Each test photo read and its face's detector box matched to the truth, once: both models were
+// trained for the same detector (their placements differ, each fit places its own mean).
+struct TestFace {
+  cv::Mat image;
+  Eigen::MatrixX2d truth68;
+  std::optional<asm_core::FaceBox> box;
+};
+
+std::vector<TestFace> detect_test_faces(const asm_core::AsmModel& model, const std::vector<LabelledFace>& test) {
+  std::vector<TestFace> out;
   auto lm = asm_core::Landmarker::create(model);
   EXPECT_TRUE(lm) << lm.error().message();
   if (!lm) return out;
   for (const LabelledFace& f : test) {
-    const cv::Mat image = cv::imread(f.image.string(), cv::IMREAD_COLOR);
-    auto found = lm->find_faces(image);
-    EXPECT_TRUE(found) << found.error().message();
-    std::vector<asm_core::FaceBox> boxes;
-    for (const auto& lf : *found) boxes.push_back(lf.box);
-    const auto m = asm_core::match_box(boxes, f.truth68);
-    if (!m) {
+    TestFace t{cv::imread(f.image.string(), cv::IMREAD_COLOR), f.truth68, std::nullopt};
+    auto boxes = lm->detect(t.image);
+    EXPECT_TRUE(boxes) << boxes.error().message();
+    if (boxes) {
+      if (const auto m = asm_core::match_box(*boxes, f.truth68)) t.box = (*boxes)[*m];
+    }
+    out.push_back(std::move(t));
+  }
+  return out;
+}
+
+Scored score(const asm_core::AsmModel& model, const std::vector<TestFace>& test) {
+  Scored out;
+  auto lm = asm_core::Landmarker::create(model);
+  EXPECT_TRUE(lm) << lm.error().message();
+  if (!lm) return out;
+  for (const TestFace& f : test) {
+    if (!f.box) {
       out.outcomes.push_back(std::nullopt);
       continue;
     }
-    const asm_core::LandmarkedFace& lf = (*found)[*m];
-    auto e = face_error(lf.points68, f.truth68);
+    auto fit = lm->fit(f.image, *f.box);
+    EXPECT_TRUE(fit) << fit.error().message();
+    if (!fit) continue;
+    auto e = face_error(fit->points68, f.truth68);
     out.outcomes.push_back(*e);
     if (!model.cascade) continue;
     if (e->nme <= kOffFaceNme) {
       ++out.good;
-      out.good_rejected += lf.fit.quality < 0.5;
+      out.good_rejected += fit->fit.quality < 0.5;
     }
     // A box moved two widths to the side: off the face.
-    asm_core::FaceBox wrong = lf.box;
-    wrong.x += (wrong.x + 2.5 * wrong.width < image.cols ? 2.0 : -2.0) * wrong.width;
-    auto w = lm->fit(image, wrong);
+    asm_core::FaceBox wrong = *f.box;
+    wrong.x += (wrong.x + 2.5 * wrong.width < f.image.cols ? 2.0 : -2.0) * wrong.width;
+    auto w = lm->fit(f.image, wrong);
     EXPECT_TRUE(w) << w.error().message();
     if (!w) continue;
     if (face_error(w->points68, f.truth68)->nme > kOffFaceNme) {
@@ -102,12 +124,13 @@ TEST(TrainCascadeData, BeatsTheProfileSearchOnPhotosItNeverSaw) {
   Result<asm_core::AsmModel> p = train(samples, profiles);
   ASSERT_TRUE(p) << p.error().message();
 
-  const Scored sc = score(*c, *test), sp = score(*p, *test);
+  const std::vector<TestFace> faces = detect_test_faces(*c, *test);
+  const Scored sc = score(*c, faces), sp = score(*p, faces);
   const EvaluationSummary a = summarize(sc.outcomes), b = summarize(sp.outcomes);
   std::cout << "cascade:  " << a.report() << "\nprofiles: " << b.report() << "\noff-face test: " << sc.good_rejected << " of " << sc.good
             << " good fits rejected, " << sc.wrong_kept << " of " << sc.wrong << " wrong-box fits kept\n";
-  EXPECT_EQ(a.found, b.found);   // one detector, one placement rule
-  EXPECT_GE(a.found, 18);
+  EXPECT_EQ(a.found, b.found);   // one detector's boxes
+  EXPECT_GE(a.found, 17);        // dlib's HOG detector with the upsampling rule finds 17 of the 21 (detect.h)
   EXPECT_LT(a.mean_nme, 0.6 * b.mean_nme) << "the Must: at least 40% lower than the profile search";
   EXPECT_LT(a.mean_nme, 7.0);
   EXPECT_GT(sc.wrong, 15);

@@ -63,7 +63,7 @@ struct CascadeTrainOptions {
   std::vector<CascadeStageSettings> stages = {{32, 0.50}, {32, 0.40}, {40, 0.32}, {40, 0.26}, {48, 0.22}};
   asm_core::HatLayout hat;                  // 4 x 4 cells of 8 orientations
   int starts = 6;                           // >= 1 per training face
-  double ridge = 0.02;                      // > 0, see step 2
+  double ridge = 5;                         // > 0, see step 2 (chosen on faces68-large: 0.02 8.1% worse, 1 2.5% worse)
   // The landmarks read (K); empty: the ibug68 map of a dense model, else every landmark (at most
   // kMaxDefaultFeatureLandmarks, evenly spread).
   std::vector<int> feature_landmarks;
