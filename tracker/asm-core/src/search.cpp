@@ -35,6 +35,7 @@ struct Searcher::State {
   Eigen::LLT<Eigen::MatrixXd> subset_llt;
   // Version-2 models: the regression search (cascade.h) instead of the profile search.
   std::optional<CascadeFitter> cascade;
+  bool tracking = false;   // run_cascade is serving fit_from
 
   bool uses_subset(int level) const { return !subset.empty() && !(options.full_level0 && level == 0); }
   Eigen::Index searched_count(bool sub) const { return sub ? static_cast<Eigen::Index>(subset.size()) : n; }
@@ -106,6 +107,11 @@ Status Searcher::run_cascade(const cv::Mat& image, const Eigen::MatrixX2d& start
   const double radius = std::sqrt(((start.col(0).array() - cx).square() + (start.col(1).array() - cy).square()).mean());
   if (Status ok = f.set_image(image, Eigen::Vector2d(cx, cy), radius); !ok) return ok.error();
   if (!f.start(start)) return Error(ErrorKind::kInvalid, "Searcher", "start", "all points coincide (zero size)");
+  // Tracking: by default the mean at the previous shape's pose, the kind of start the cascade was
+  // trained on, so no shape error carries from frame to frame.
+  if (first == s.options.tracking_start_stage && s.tracking && s.options.tracking_from_mean) {
+    f.set_state(f.pose(), Eigen::VectorXd::Zero(f.b().size()));
+  }
   f.run(first);
   FitResult& out = s.result;
   out.shape = f.shape();
@@ -406,7 +412,9 @@ Status Searcher::fit_from(const cv::Mat& image, const Eigen::MatrixX2d& previous
     return Error(ErrorKind::kInvalid, "Searcher::fit_from", "previous", "expected " + num(s.n) + " finite points, found " + num(previous.rows()));
   }
   if (s.cascade) {
+    s.tracking = true;
     Status r = run_cascade(image, previous, s.options.tracking_start_stage);
+    s.tracking = false;
     if (!r) return r.error().with_source("Searcher::fit_from");
     return Ok{};
   }

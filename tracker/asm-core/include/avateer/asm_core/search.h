@@ -94,6 +94,12 @@ struct SearchOptions {
   // Regression-cascade models (cascade.h): fit_from() runs the stages from this one (>= 0; past
   // the last: only the conform of the previous shape). fit() always runs every stage.
   int tracking_start_stage = 0;
+  // Regression-cascade models: fit_from() starts from the MEAN shape at the previous shape's pose
+  // (its conformed similarity, b = 0), the kind of start the cascade was trained on, so shape
+  // errors do not carry from frame to frame (with the previous shape itself, a dense model trained
+  // on 21 photos drifted: its head-pose residual grew 30% over 60 frames of franck.mp4). false:
+  // from the previous shape conformed.
+  bool tracking_from_mean = true;
 };
 
 struct FitResult {
