@@ -5,6 +5,13 @@
 namespace avateer::apps {
 
 void add_training_options(CLI::App& app, TrainingSettings& s, const std::string& when) {
+  app.add_option("--search", s.search, when + "The search trained for: cascade (the regression cascade, the default) or profiles (the classic ASM profile search)")
+      ->check(CLI::IsMember({"cascade", "profiles"}));
+  app.add_option("--ridge", s.ridge, when + "Cascade: the regressions' ridge, relative to the descriptors' mean variance")->check(CLI::Range(1e-6, 1e6));
+  app.add_option("--starts", s.starts, when + "Cascade: perturbed starts per training face")->check(CLI::Range(1, 100));
+  app.add_option("--stages", s.stages, when + "Cascade: how many of the default stages (coarse to fine)")
+      ->check(CLI::Range(1, static_cast<int>(trainer::CascadeTrainOptions{}.stages.size())));
+  app.add_option("--threads", s.threads, "Cascade: training threads (the model does not depend on them)")->check(CLI::Range(1, 64));
   app.add_flag("--flip", s.flip, when + "Add every training face's mirror image (through the mirror table or the template's symmetry)");
   app.add_option("--seed", s.seed, "Seed (training and folds are deterministic given it)");
   app.add_option("--levels", s.levels, when + "Pyramid levels")->check(CLI::Range(1, 8));
@@ -50,6 +57,12 @@ trainer::TrainOptions train_options(const TrainingSettings& s, int n, const trai
   o.clamp_sigmas = s.clamp_sigmas;
   o.shrinkage = s.shrinkage;
   o.detector_cascade = detector_cascade(s.detector);
+  o.search = s.search == "profiles" ? trainer::SearchKind::kProfiles : trainer::SearchKind::kCascade;
+  o.cascade.ridge = s.ridge;
+  o.cascade.starts = s.starts;
+  o.cascade.stages.resize(static_cast<std::size_t>(s.stages));
+  o.cascade.threads = s.threads;
+  o.cascade.seed = s.seed;
   if (tables) trainer::use_dense_tables(*tables, o);
   if (s.interior_2d) o.patch_landmarks = interior_landmarks(n, tables);
   return o;

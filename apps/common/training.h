@@ -27,9 +27,17 @@ struct TrainingSettings {
   // "dlib" (dlib's HOG detector), "haar" (opencv-data's haarcascade_frontalface_alt2), or a Haar
   // cascade file (FILE.xml).
   std::string detector = "dlib";
+  // The search: "cascade" (the regression cascade, asm_core/cascade.h; the default) or "profiles"
+  // (the classic profile search: --levels, --shrinkage, --interior-2d apply to it only).
+  std::string search = "cascade";
+  double ridge = trainer::CascadeTrainOptions{}.ridge;     // the cascade's regressions (cascade_training.h)
+  int starts = trainer::CascadeTrainOptions{}.starts;      // perturbed starts per training face
+  int stages = static_cast<int>(trainer::CascadeTrainOptions{}.stages.size());   // 1..5: the first K of the default stages
+  int threads = trainer::CascadeTrainOptions{}.threads;
 };
 
-// --flip, --seed, --levels, --clamp, --shrinkage, --interior-2d, --detector; `when` prefixes their help
+// --flip, --seed, --levels, --clamp, --shrinkage, --interior-2d, --detector, --search, --ridge,
+// --starts, --stages, --threads; `when` prefixes their help
 // (e.g. "With --folds: ").
 void add_training_options(CLI::App& app, TrainingSettings& s, const std::string& when = {});
 
