@@ -13,6 +13,9 @@
 //       takes what avateer-eval takes (folders, dlib XML, manifests; e.g.
 //       ../shared/data/faces68-large), default faces68; the folds are avateer-eval's for the same
 //       data, K and seed (trainer::assign_face_folds). Either flag selects this mode.
+//   bench_dlib_peer --data DIR... --test DIR... [--threads N] [--out DIR]
+//       no benchmarks: dlib's trainer on all of --data (+ mirrors), scored on --test beside the
+//       300-W model (e.g. trained on faces68-large, tested on faces68).
 //
 // The default data folder is $AVATEER_SHARED_DATA/faces68, or the build's AVATEER_SHARED_DATA;
 // without it the program says so and exits 0. The 300-W model is
@@ -46,7 +49,7 @@ std::filesystem::path predictor_path() {
 struct Args {
   bool folds_mode = false;
   FoldsRun run;
-  std::vector<std::filesystem::path> data;
+  std::vector<std::filesystem::path> data, test;
   bool ok = true;
 };
 
@@ -63,6 +66,9 @@ Args parse_args(int& argc, char** argv) {
         std::cerr << "bench_dlib_peer: --data needs at least one folder or file\n";
         a.ok = false;
       }
+    } else if (flag == "--test" && has_value) {
+      a.folds_mode = true;
+      while (i + 1 < argc && std::strncmp(argv[i + 1], "--", 2) != 0) a.test.push_back(argv[++i]);
     } else if (flag == "--folds" && has_value) {
       a.folds_mode = true;
       a.run.folds = std::atoi(argv[++i]);
@@ -163,6 +169,15 @@ int main(int argc, char** argv) {
 
   if (args.folds_mode) {
     args.run.predictor_300w = predictor_path();
+    if (!args.test.empty()) {
+      avateer::Result<LoadedFaces> test = load_faces(args.test);
+      if (!test) {
+        std::cerr << test.error().message() << "\n";
+        return 1;
+      }
+      for (Face& f : test->faces) detect_face(detector, f);
+      return run_train_test(*loaded, *test, args.run);
+    }
     return run_folds(*loaded, args.run);
   }
   avateer::Result<DlibShapePredictor> sp = DlibShapePredictor::load(predictor_path());

@@ -156,4 +156,61 @@ int run_folds(LoadedFaces& data, const FoldsRun& run) {
   return 0;
 }
 
+int run_train_test(LoadedFaces& train, LoadedFaces& test, const FoldsRun& run) {
+  std::vector<int> items(train.faces.size());
+  for (std::size_t i = 0; i < items.size(); ++i) items[i] = static_cast<int>(i);
+  int placed = 0;
+  const std::vector<DlibTrainSample> samples = training_samples(train.faces, items, placed);
+  const auto t0 = Clock::now();
+  Result<DlibShapePredictor> sp = train_dlib_shape_predictor(samples, {.threads = run.threads});
+  if (!sp) {
+    std::cerr << sp.error().message() << "\n";
+    return 1;
+  }
+  const double train_s = seconds_since(t0);
+  std::printf("trained on %zu samples (%zu faces + mirrors, %d boxes placed from points) in %.1f s\n", samples.size(), items.size(), placed,
+              train_s);
+  Result<DlibShapePredictor> ref = DlibShapePredictor::load(run.predictor_300w);
+  if (!ref) {
+    std::cerr << ref.error().message() << "\n";
+    return 1;
+  }
+  std::vector<Eigen::MatrixX2d> truth;
+  std::vector<int> all(test.faces.size());
+  for (std::size_t i = 0; i < test.faces.size(); ++i) {
+    truth.push_back(test.faces[i].truth);
+    all[i] = static_cast<int>(i);
+  }
+  auto score = [&](const DlibShapePredictor& model, bool bgr) {
+    return trainer::evaluate_items(truth, all, [&](int item) -> Result<std::optional<Eigen::MatrixX2d>> {
+      const Face& f = test.faces[static_cast<std::size_t>(item)];
+      if (!f.box) return std::optional<Eigen::MatrixX2d>();
+      return std::optional<Eigen::MatrixX2d>(model.predict(bgr ? f.bgr : f.gray, *f.box));
+    });
+  };
+  Result<trainer::ItemsEvaluation> trained = score(*sp, false), seen = score(*ref, true);
+  if (!trained || !seen) {
+    std::cerr << (trained ? seen.error() : trained.error()).message() << "\n";
+    return 1;
+  }
+  std::printf("dlib shape_predictor_trainer (defaults) trained on all the data, on the test faces:\n  %s\n", trained->summary.report().c_str());
+  std::printf("dlib 300-W model, same boxes:\n  %s\n", seen->summary.report().c_str());
+  if (!run.out.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(run.out, ec);
+    trainer::RunReport report{"dlib trainer, trained on all", 0, run.seed, {}, trained->summary, {}, {}};
+    for (std::size_t i = 0; i < test.faces.size(); ++i) report.faces.push_back({test.faces[i].name, test.faces[i].group, -1, trained->faces[i], test.labelled[i].face});
+    for (Status s : {trainer::write_summary_json(run.out / "dlib_trained_test.json", trained->summary),
+                     trainer::write_run_json(run.out / "dlib_trained_test_faces.json", report),
+                     trainer::write_ced_png(run.out / "ced_test.png",
+                                            {trainer::ced_curve("dlib trainer", trained->faces), trainer::ced_curve("dlib 300-W model (seen)", seen->faces)})}) {
+      if (!s) {
+        std::cerr << s.error().message() << "\n";
+        return 1;
+      }
+    }
+  }
+  return 0;
+}
+
 }  // namespace avateer::bench

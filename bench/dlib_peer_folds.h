@@ -42,4 +42,9 @@ struct FoldsRun {
 // Returns the process exit code (0 on success); prints progress and results to stdout, errors to stderr.
 int run_folds(LoadedFaces& data, const FoldsRun& run);
 
+// --test: dlib's trainer on ALL of `train` (faces + mirrors, dlib's boxes, boxes placed from the
+// points for faces it missed), scored on `test` with dlib's boxes beside the 300-W model; printed,
+// and with run.out written as dlib_trained_test.json (+ _faces.json) and ced_test.png.
+int run_train_test(LoadedFaces& train, LoadedFaces& test, const FoldsRun& run);
+
 }  // namespace avateer::bench
