@@ -2,6 +2,7 @@
 //   avateer-eval --model MODEL [--json] [--ced FILE.png] [--faces-json FILE] DATA...
 //   avateer-eval --folds K [--template MANIFEST_OR_MESH] [--flip] [--seed N] [--json] [--ced FILE.png]
 //                [--faces-json FILE] DATA...
+//   avateer-eval --plot RUN.json... --ced FILE.png [--title T]   the CED curves of saved runs in one figure
 // DATA (positional, or --data DIR...): folders of images with .pts / .avateer.json, dlib XML
 // files, .dataset.json manifests (trainer/training_data.h). A file that cannot be used (a
 // malformed .pts, an unreadable image, a face without 68 points) is reported by name and counted;
@@ -152,9 +153,31 @@ int main(int argc, char** argv) {
                "Also judge the model's off-face test: each scored fit and one fit per face from a deliberately wrong box, "
                "precision and recall of quality < 0.5 against NME > 25%");
   app.add_option("--data", data_opt, "The data (as DATA): folders, dlib XML files or .dataset.json manifests");
+  std::vector<std::string> plot;
+  std::string title;
+  app.add_option("--plot", plot, "Draw the CED curves of saved runs (--faces-json files, or bench_dlib_peer's *_faces.json) into --ced, "
+                                 "and print their summaries; no model is run");
+  app.add_option("--title", title, "With --plot: the figure's title");
   app.add_option("data", data, "Folders of images with .pts / .avateer.json, dlib XML files, or .dataset.json manifests");
   CLI11_PARSE(app, argc, argv);
   data.insert(data.end(), data_opt.begin(), data_opt.end());
+  if (!plot.empty()) {
+    std::vector<trainer::CedCurve> curves;
+    for (const std::string& f : plot) {
+      auto r = trainer::read_run_json(f);
+      if (!r) return fail(r.error());
+      std::vector<trainer::FaceOutcome> outcomes;
+      for (const trainer::FaceRecord& face : r->faces) outcomes.push_back(face.outcome);
+      const std::string label = r->landmarker.empty() ? fs::path(f).stem().string() : r->landmarker;
+      curves.push_back(trainer::ced_curve(label, outcomes));
+      std::cout << label << ": " << r->summary.report() << "\n";
+    }
+    trainer::CedPlotOptions po;
+    if (!title.empty()) po.title = title;
+    if (Status s = trainer::write_ced_png(ced, curves, po); !s) return fail(s.error());
+    std::cout << "CED curve: " << ced << "\n";
+    return 0;
+  }
   if (data.empty()) {
     std::cerr << "avateer-eval: give the data: DATA... or --data DIR...\n";
     return 2;

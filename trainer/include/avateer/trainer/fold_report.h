@@ -19,12 +19,15 @@
 //   for (...) r.faces.push_back({plan.name[i], plan.group[i], plan.fold[i], cv.faces[i]});
 //   write_run_json("faces.json", r);
 //
+// Read back with read_run_json (avateer-eval --plot draws the CED curves of several files in one
+// figure); the fuzzer tests/trainer/fuzz_eval_faces.cpp runs its parser on untrusted bytes.
 // Thread safety: pure functions. Nothing is printed.
 #pragma once
 
 #include <cstdint>
 #include <filesystem>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "avateer/data_schema/result.h"
@@ -53,5 +56,18 @@ struct RunReport {
 std::string format_run_json(const RunReport& r);
 // Writes format_run_json(r) atomically. Fails (kIo) naming the file.
 Status write_run_json(const std::filesystem::path& path, const RunReport& r);
+
+// The largest file read_run_json reads, and the most faces it accepts.
+inline constexpr std::size_t kMaxRunJsonBytes = std::size_t{256} << 20;
+inline constexpr std::size_t kMaxRunJsonFaces = 10'000'000;
+
+// Reads a file written by write_run_json back: landmarker, folds, seed, crops_csv and every face
+// (image, group, fold, face, and its outcome: found with nme, or a miss; only the NME is kept, the
+// region errors read back as NaN). The summaries are not read: summarize(outcomes) gives them
+// again. Fails (kParse) on text that is not JSON, (kVersion) on another format or version, and
+// (kInvalid) on a field of the wrong type or out of range (a negative or non-finite NME, found
+// without an NME), naming the source and the field (e.g. "faces[12].nme"); never aborts.
+Result<RunReport> parse_run_json(std::string_view text, const std::string& source);
+Result<RunReport> read_run_json(const std::filesystem::path& path);
 
 }  // namespace avateer::trainer
