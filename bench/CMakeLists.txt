@@ -33,9 +33,11 @@ target_compile_definitions(bench_asm PRIVATE AVATEER_DEFAULT_SHARED_DATA="${AVAT
 # bytes per FaceFrame.
 avateer_bench(net SOURCES net_bench.cpp net_bench_fanout.cpp LIBS avateer::net avateer::blendshapes PkgConfig::NATS)
 
-# Live facial tracking on the real face video (bench_track): our dense model and the embedded
-# default against dlib's detector + predictor per frame, in one pass.
-avateer_bench(track SOURCES track_bench.cpp LIBS avateer_dlib_peer avateer::tracker avateer::trainer avateer::blendshapes)
+# Live facial tracking on real face videos (bench_track): a model (--model, or a dense one trained
+# at start-up) and the embedded default against dlib's detector + predictor per frame, in one pass
+# per clip (franck.mp4, --video, --liveportrait); a table per clip and case, a summary, --json.
+avateer_bench(track SOURCES track_bench.cpp track_bench_report.cpp
+  LIBS avateer_dlib_peer avateer::tracker avateer::trainer avateer::blendshapes avateer::data_schema nlohmann_json::nlohmann_json)
 target_compile_definitions(bench_track PRIVATE AVATEER_DEFAULT_SHARED_DATA="${AVATEER_SHARED_DATA}")
 
 # Algorithm 1 (bench_retarget): Retargeter::retarget per skeleton, each option, against the bare

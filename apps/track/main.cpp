@@ -5,6 +5,7 @@
 //                 [--nats URL | --offline] [--preview] [--screenshot PNG] [--record FILE]
 //                 [--dump-landmarks FILE] [--no-filter] [--min-cutoff HZ] [--beta B] [--no-stabilise]
 //                 [--texture-hz HZ] [--weight NAME=VALUE ...] [--max-frames N]
+//                 [--search-stride K] [--search-iterations N] [--tracking-start-stage K]
 // Without --model it uses the trained model at the documented path when there is one
 // (tracker/model_path.h: $AVATEER_FACE_MODEL, else $XDG_DATA_HOME or ~/.local/share
 // /avateer/face.avtm), else the embedded default: dlib's 68-point predictor, densified by the
@@ -110,6 +111,9 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 1000))->capture_default_str();
   app.add_option("--search-iterations", search.max_iterations, "With --model: search iterations per pyramid level")
       ->check(CLI::Range(1, 100))->capture_default_str();
+  app.add_option("--tracking-start-stage", search.tracking_start_stage,
+                 "With a regression-cascade --model: the first stage run when tracking from the previous frame's shape (the stages before it are skipped)")
+      ->check(CLI::Range(0, 1000))->capture_default_str();
   CLI11_PARSE(app, argc, argv);
 
   if (!offline && (user.empty() || room.empty())) return fail(Error(ErrorKind::kInvalid, "avateer-track", "--user/--room", "both are needed to publish (or --offline)"));
