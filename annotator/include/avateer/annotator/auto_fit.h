@@ -7,11 +7,13 @@
 //   fit is face::densify_68 (blendshapes/densify.h), the very function the trainer densifies
 //   68-point ground truth with (trainer/training_data.h), so a photo annotated here and the same
 //   .pts densified for training give the same landmarks.
-// - dlib (the default): dlib's HOG frontal face detector (on the image, and on a 2x copy when it
-//   finds nothing there) and its 68-point predictor from libdlib-data
+// - dlib (the default): dlib's HOG frontal face detector (asm_core/detect.h: on a 2x copy when the
+//   shorter image side is under 800 px, else on the image and on a 2x copy only when that finds
+//   nothing) and its 68-point predictor from libdlib-data
 //   (/usr/share/dlib/shape_predictor_68_face_landmarks.dat). It was trained on 300-W, which
 //   includes the HELEN and LFPW photos of ../shared/data/faces68: score it elsewhere.
-// - a trained avateer model (avateer-train; asm_core/landmarker.h): its own Haar detector, and its
+// - a trained avateer model (avateer-train; asm_core/landmarker.h): the detector its box placement
+//   was learned for (dlib's HOG detector by default, a Haar cascade for older models), and its
 //   68 correspondence points.
 // Images are read with OpenCV (Debian's dlib::load_image decodes these files wrongly).
 //
