@@ -7,6 +7,8 @@ avateer_test(annotator_edit LABELS unit SOURCES edit_session_test.cpp edit_sessi
 avateer_test(annotator_auto_fit_data LABELS data SOURCES auto_fit_data_test.cpp
   LIBS avateer::annotator avateer::blendshapes avateer::trainer avateer::asm_core opencv_core opencv_imgcodecs)
 # The window (annotator/app.h) under Xvfb: scripted input on real photos, kill -9 crash safety (gui).
+avateer_test(annotator_auto_fit_heldout_data LABELS data NO_SANITIZE SOURCES auto_fit_heldout_data_test.cpp
+  LIBS avateer::annotator avateer::blendshapes avateer::trainer avateer::asm_core opencv_core opencv_imgcodecs)
 avateer_test(annotator_gui LABELS gui SOURCES gui_test.cpp crash_test.cpp
   LIBS avateer::annotator avateer::blendshapes avateer_test_run_program opencv_core opencv_imgcodecs)
 if(TARGET test_annotator_gui)

@@ -5,6 +5,10 @@ avateer_test(trainer_train LABELS unit
 avateer_test(trainer_train_data LABELS data
   SOURCES train_faces68_data_test.cpp
   LIBS avateer::trainer opencv_imgcodecs)
+# The 7-fold cross-validation on faces68: seven trainings and dlib's detector, too slow under ASan.
+avateer_test(trainer_train_cv_data LABELS data NO_SANITIZE
+  SOURCES train_faces68_cv_data_test.cpp
+  LIBS avateer::trainer opencv_imgcodecs)
 # The regression cascade trained on 120 real faces and searched on faces68 beside the profile
 # search (data). Not in the sanitizer build: training there takes minutes, and the same code runs
 # under the sanitizers in trainer_train's unit tests.
