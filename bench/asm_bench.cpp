@@ -42,16 +42,14 @@
 #include "avateer/trainer/training_data.h"
 #include "dlib_peer.h"
 #include "dlib_peer_faces.h"
+#include "shared_data.h"
 
 namespace {
 
 using namespace avateer;
 namespace fs = std::filesystem;
 
-fs::path shared_data_root() {
-  if (const char* env = std::getenv("AVATEER_SHARED_DATA"); env && *env) return env;
-  return AVATEER_DEFAULT_SHARED_DATA;
-}
+using bench::shared_data_root;
 
 struct Case {
   cv::Mat image;

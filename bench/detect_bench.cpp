@@ -39,16 +39,14 @@
 
 #include "avateer/asm_core/detect.h"
 #include "avateer/trainer/training_data.h"
+#include "shared_data.h"
 
 namespace {
 
 using namespace avateer;
 namespace fs = std::filesystem;
 
-fs::path shared_data_root() {
-  if (const char* env = std::getenv("AVATEER_SHARED_DATA"); env && *env) return env;
-  return AVATEER_DEFAULT_SHARED_DATA;
-}
+using bench::shared_data_root;
 
 struct Variant {
   std::string name;

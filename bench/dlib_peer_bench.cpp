@@ -30,15 +30,11 @@
 
 #include "dlib_peer_faces.h"
 #include "dlib_peer_folds.h"
+#include "shared_data.h"
 
 namespace {
 
 using namespace avateer::bench;
-
-std::filesystem::path shared_data_root() {
-  if (const char* env = std::getenv("AVATEER_SHARED_DATA"); env && *env) return env;
-  return AVATEER_DEFAULT_SHARED_DATA;
-}
 
 std::filesystem::path predictor_path() {
   if (const char* env = std::getenv("AVATEER_DLIB_PREDICTOR"); env && *env) return env;

@@ -21,6 +21,7 @@
 #include "avateer/avatar_runtime/bvh_skeleton.h"
 #include "avateer/avatar_runtime/scene.h"
 #include "avateer/render/device.h"
+#include "shared_data.h"
 
 namespace {
 
@@ -28,11 +29,6 @@ using namespace avateer;
 using namespace avateer::avatar;
 
 constexpr int kWidth = 640, kHeight = 480;
-
-std::filesystem::path shared_data() {
-  if (const char* env = std::getenv("AVATEER_SHARED_DATA")) return env;
-  return AVATEER_DEFAULT_SHARED_DATA;
-}
 
 struct Inputs {
   std::shared_ptr<const Avatar> avatar;
@@ -44,8 +40,8 @@ const Inputs& inputs() {
   static const Inputs in = [] {
     Inputs i;
     AvatarLibrary library;
-    const auto avatar = shared_data() / "avatars/CesiumMan.glb";
-    const auto clip = shared_data() / "body/bvh/cmu_131/131_01.bvh";
+    const auto avatar = avateer::bench::shared_data_root() / "avatars/CesiumMan.glb";
+    const auto clip = avateer::bench::shared_data_root() / "body/bvh/cmu_131/131_01.bvh";
     if (auto a = library.load(avatar); a) {
       i.avatar = a.value();
       i.label = "CesiumMan";

@@ -16,16 +16,12 @@
 
 #include "avateer/avatar_runtime/avatar.h"
 #include "avateer/avatar_runtime/skinning.h"
+#include "shared_data.h"
 
 namespace {
 
 using namespace avateer;
 using namespace avateer::avatar;
-
-std::filesystem::path shared_data() {
-  if (const char* env = std::getenv("AVATEER_SHARED_DATA"); env && *env) return env;
-  return AVATEER_DEFAULT_SHARED_DATA;
-}
 
 RetargetedPose random_pose() {
   std::mt19937 rng(1);
@@ -81,7 +77,7 @@ int main(int argc, char** argv) {
   static std::vector<Avatar> avatars;  // kept alive for the registered benchmarks
   static std::vector<std::string> names;
   for (const char* file : {"CesiumMan", "RobotExpressive", "character-female-a"}) {
-    const auto path = shared_data() / "avatars" / (std::string(file) + ".glb");
+    const auto path = avateer::bench::shared_data_root() / "avatars" / (std::string(file) + ".glb");
     AvatarOptions o;
     const auto map = std::filesystem::path(AVATEER_SOURCE_DIR) / "bone-maps" / (std::string(file) + ".json");
     if (std::filesystem::exists(map)) o.bone_map = map;

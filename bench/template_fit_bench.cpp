@@ -39,6 +39,7 @@
 #include "avateer/tracker/landmark_source.h"
 #include "avateer/tracker/sparse_to_dense.h"
 #include "template_fit_metrics.h"
+#include "shared_data.h"
 
 namespace fs = std::filesystem;
 using namespace avateer;
@@ -51,10 +52,7 @@ double ms_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
-fs::path shared_data_root() {
-  if (const char* env = std::getenv("AVATEER_SHARED_DATA")) return env;
-  return AVATEER_DEFAULT_SHARED_DATA;
-}
+using bench::shared_data_root;
 
 struct Fit {
   schema::Pose pose;

@@ -53,6 +53,7 @@
 #include "avateer/trainer/training_data.h"
 #include "dlib_peer.h"
 #include "track_bench_report.h"
+#include "shared_data.h"
 
 namespace fs = std::filesystem;
 using namespace avateer;
@@ -63,10 +64,7 @@ double ms_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
-fs::path shared_data_root() {
-  if (const char* env = std::getenv("AVATEER_SHARED_DATA")) return env;
-  return AVATEER_DEFAULT_SHARED_DATA;
-}
+using bench::shared_data_root;
 
 // Case 1's model without --model: trained on faces68 (densified by the default template) with mirrors.
 Result<fs::path> train_dense_model(const face::FaceTemplate& tmpl, const fs::path& faces68, const fs::path& out) {

@@ -39,16 +39,14 @@
 #include "avateer/trainer/train.h"
 #include "avateer/trainer/training_data.h"
 #include "dlib_peer.h"
+#include "shared_data.h"
 
 namespace {
 
 using namespace avateer;
 namespace fs = std::filesystem;
 
-fs::path shared_data_root() {
-  if (const char* env = std::getenv("AVATEER_SHARED_DATA"); env && *env) return env;
-  return AVATEER_DEFAULT_SHARED_DATA;
-}
+using bench::shared_data_root;
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
