@@ -2,7 +2,8 @@
 //   avateer-eval --model MODEL [--json] [--ced FILE.png] [--faces-json FILE] DATA...
 //   avateer-eval --folds K [--template MANIFEST_OR_MESH] [--flip] [--seed N] [--json] [--ced FILE.png]
 //                [--faces-json FILE] DATA...
-//   avateer-eval --plot RUN.json... --ced FILE.png [--title T]   the CED curves of saved runs in one figure
+//   avateer-eval --plot RUN.json... --ced FILE.png [--title T] [--label L...]   the CED curves of saved runs in one figure
+// --label names a run (its CED legend and --faces-json), or with --plot each RUN.json in order.
 // DATA (positional, or --data DIR...): folders of images with .pts / .avateer.json, dlib XML
 // files, .dataset.json manifests (trainer/training_data.h). A file that cannot be used (a
 // malformed .pts, an unreadable image, a face without 68 points) is reported by name and counted;
@@ -158,6 +159,9 @@ int main(int argc, char** argv) {
   app.add_option("--plot", plot, "Draw the CED curves of saved runs (--faces-json files, or bench_dlib_peer's *_faces.json) into --ced, "
                                  "and print their summaries; no model is run");
   app.add_option("--title", title, "With --plot: the figure's title");
+  std::vector<std::string> labels;
+  app.add_option("--label", labels, "The run's name in the CED legend and in --faces-json (default \"avateer ASM, K-fold\" or the model's "
+                                    "stem); with --plot, one per RUN.json in order (default: each run's own name)");
   app.add_option("data", data, "Folders of images with .pts / .avateer.json, dlib XML files, or .dataset.json manifests");
   CLI11_PARSE(app, argc, argv);
   data.insert(data.end(), data_opt.begin(), data_opt.end());
@@ -168,7 +172,8 @@ int main(int argc, char** argv) {
       if (!r) return fail(r.error());
       std::vector<trainer::FaceOutcome> outcomes;
       for (const trainer::FaceRecord& face : r->faces) outcomes.push_back(face.outcome);
-      const std::string label = r->landmarker.empty() ? fs::path(f).stem().string() : r->landmarker;
+      const std::size_t k = curves.size();
+      const std::string label = k < labels.size() ? labels[k] : r->landmarker.empty() ? fs::path(f).stem().string() : r->landmarker;
       curves.push_back(trainer::ced_curve(label, outcomes));
       std::cout << label << ": " << r->summary.report() << "\n";
     }
@@ -264,7 +269,9 @@ int main(int argc, char** argv) {
     outcomes = cv->faces;
   }
 
-  const std::string name = model_path.empty() ? "avateer ASM, " + std::to_string(folds) + "-fold" : fs::path(model_path).stem().string();
+  const std::string name = !labels.empty() ? labels[0]
+                           : model_path.empty()  ? "avateer ASM, " + std::to_string(folds) + "-fold"
+                                                 : fs::path(model_path).stem().string();
   if (Status s = trainer::write_ced_png(ced, {trainer::ced_curve(name, outcomes)}); !s) return fail(s.error());
   if (!faces_json.empty()) {
     report.landmarker = name;

@@ -47,7 +47,7 @@ TEST(EvalCliData, FoldsOfASubsetWithBadInputAndPerFaceJson) {
 
   const fs::path faces_json = dir / "faces.json";
   const ProgramRun eval = run_program(AVATEER_EVAL_BIN, {"--folds", "2", "--data", data.string(), "--faces-json", faces_json.string(),
-                                                         "--ced", (dir / "ced.png").string()}, dir.path());
+                                                         "--ced", (dir / "ced.png").string(), "--label", "six crops"}, dir.path());
   ASSERT_EQ(describe(eval), "exited with 0") << eval.err;
   EXPECT_NE(eval.err.find("2 files or faces left out"), std::string::npos) << eval.err;
   EXPECT_NE(eval.err.find("cut.pts"), std::string::npos) << eval.err;
@@ -58,6 +58,7 @@ TEST(EvalCliData, FoldsOfASubsetWithBadInputAndPerFaceJson) {
   const json j = json::parse(std::ifstream(faces_json), nullptr, false);
   ASSERT_TRUE(j.is_object());
   EXPECT_EQ(j["format"], "avateer.eval_faces");
+  EXPECT_EQ(j["landmarker"], "six crops");
   EXPECT_EQ(j["folds"], 2);
   ASSERT_EQ(j["faces"].size(), 6u);
   ASSERT_EQ(j["fold_summaries"].size(), 2u);
@@ -75,6 +76,22 @@ TEST(EvalCliData, FoldsOfASubsetWithBadInputAndPerFaceJson) {
   auto plan = trainer::assign_face_folds(loaded->faces, 2, 1);
   ASSERT_TRUE(plan) << plan.error().message();
   for (std::size_t i = 0; i < plan->name.size(); ++i) EXPECT_EQ(fold_of.at(plan->name[i]), plan->fold[i]) << plan->name[i];
+
+  // --plot reads the run back: its own name, or --label's in order; a broken file is named.
+  const fs::path plot = dir / "plot.png";
+  const ProgramRun own = run_program(AVATEER_EVAL_BIN, {"--plot", faces_json.string(), "--ced", plot.string()}, dir.path());
+  ASSERT_EQ(describe(own), "exited with 0") << own.err;
+  EXPECT_NE(own.out.find("six crops: n 6,"), std::string::npos) << own.out;
+  EXPECT_TRUE(fs::file_size(plot) > 0);
+  const ProgramRun renamed = run_program(AVATEER_EVAL_BIN, {"--plot", faces_json.string(), faces_json.string(), "--label", "first",
+                                                            "--label", "second", "--ced", plot.string()}, dir.path());
+  ASSERT_EQ(describe(renamed), "exited with 0") << renamed.err;
+  EXPECT_NE(renamed.out.find("first: n 6,"), std::string::npos) << renamed.out;
+  EXPECT_NE(renamed.out.find("second: n 6,"), std::string::npos) << renamed.out;
+  std::ofstream(dir / "broken.json") << "{\"format\": \"avateer.eval_faces\", \"version\": 1, \"faces\": 3}";
+  const ProgramRun broken = run_program(AVATEER_EVAL_BIN, {"--plot", (dir / "broken.json").string(), "--ced", plot.string()}, dir.path());
+  EXPECT_NE(describe(broken), "exited with 0");
+  EXPECT_NE(broken.err.find("broken.json"), std::string::npos) << broken.err;
 }
 
 }  // namespace
