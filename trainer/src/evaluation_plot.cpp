@@ -127,7 +127,8 @@ Result<cv::Mat> draw_ced(const std::vector<CedCurve>& curves, const CedPlotOptio
     cv::polylines(img, pts, false, colour(c), 2, cv::LINE_AA);
   }
 
-  // Legend, top left inside the axes (where CED curves are low).
+  // Legend, bottom right inside the axes: a CED curve has risen by the right end, and a good one
+  // passes the top left quickly, where a legend would hide it.
   int text_w = 0, text_h = 0;
   for (const CedCurve& c : curves) {
     int baseline = 0;
@@ -136,7 +137,8 @@ Result<cv::Mat> draw_ced(const std::vector<CedCurve>& curves, const CedPlotOptio
     text_h = std::max(text_h, sz.height + baseline);
   }
   const int row = text_h + 6, swatch = 22;
-  const cv::Rect box(x0 + 8, y1 + 8, std::min(x1 - x0 - 16, swatch + 14 + text_w), row * static_cast<int>(curves.size()) + 8);
+  const int box_w = std::min(x1 - x0 - 16, swatch + 14 + text_w), box_h = row * static_cast<int>(curves.size()) + 8;
+  const cv::Rect box(x1 - 8 - box_w, y0 - 8 - box_h, box_w, box_h);
   cv::rectangle(img, box, cv::Scalar(255, 255, 255), cv::FILLED);
   cv::rectangle(img, box, cv::Scalar(160, 160, 160), 1);
   for (std::size_t c = 0; c < curves.size(); ++c) {
