@@ -175,6 +175,27 @@ TEST(Evaluation, CedPngIsWrittenAtTheRequestedSize) {
   EXPECT_NE(bad.error().message().find("ced.png"), std::string::npos) << bad.error().message();
 }
 
+// The legend's box goes to the corner of the axes the curves cross least: a curve that reaches 1
+// by 0.5% rises through the top left, where the legend used to sit, so the box goes elsewhere.
+TEST(Evaluation, CedLegendAvoidsTheCurves) {
+  std::vector<FaceOutcome> steep, slow;
+  for (int i = 0; i < 50; ++i) steep.push_back(face_with(0.1 + 0.008 * i));
+  for (int i = 0; i < 50; ++i) slow.push_back(face_with(9.0 + 0.01 * i));
+  auto img = draw_ced({ced_curve("a long legend label for the steep curve", steep), ced_curve("and the slow one", slow)});
+  ASSERT_TRUE(img) << img.error().message();
+  // The legend's frame is (160, 160, 160); inside the axes nothing else is (the anti-aliased tick
+  // labels and title outside them may be).
+  int frame_top_left = 0, frame_elsewhere = 0;
+  for (int y = 0; y < img->rows; ++y)
+    for (int x = 0; x < img->cols; ++x) {
+      if (img.value().at<cv::Vec3b>(y, x) != cv::Vec3b(160, 160, 160)) continue;
+      if (x < img->cols / 6 || y < img->rows / 8 || y > img->rows * 7 / 8) continue;   // outside the axes
+      (x < img->cols / 2 && y < img->rows / 2 ? frame_top_left : frame_elsewhere) += 1;
+    }
+  EXPECT_GT(frame_elsewhere, 100) << "a legend is drawn";
+  EXPECT_EQ(frame_top_left, 0) << "the steep curve rises in the top left: the legend goes elsewhere";
+}
+
 TEST(Evaluation, CedRefusesBadInput) {
   EXPECT_FALSE(draw_ced({}));
   EXPECT_FALSE(draw_ced({CedCurve{"empty", {}}}));

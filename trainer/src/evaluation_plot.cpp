@@ -111,6 +111,7 @@ Result<cv::Mat> draw_ced(const std::vector<CedCurve>& curves, const CedPlotOptio
   if (!o.title.empty()) put_centred(img, o.title, {(x0 + x1) / 2, y1 - 12}, 0.55);
 
   // The curves: CED is a right-continuous staircase rising by 1/n at each face's NME.
+  std::vector<std::vector<cv::Point>> lines;
   for (std::size_t c = 0; c < curves.size(); ++c) {
     std::vector<double> e;
     for (const auto& v : curves[c].nme) {
@@ -125,10 +126,11 @@ Result<cv::Mat> draw_ced(const std::vector<CedCurve>& curves, const CedPlotOptio
     }
     pts.push_back({px(o.max_nme), pts.back().y});
     cv::polylines(img, pts, false, colour(c), 2, cv::LINE_AA);
+    lines.push_back(std::move(pts));
   }
 
-  // Legend, bottom right inside the axes: a CED curve has risen by the right end, and a good one
-  // passes the top left quickly, where a legend would hide it.
+  // Legend: in the corner of the axes that hides the least of the curves (top left first, where
+  // CED curves are usually low; then bottom right, bottom left, top right).
   int text_w = 0, text_h = 0;
   for (const CedCurve& c : curves) {
     int baseline = 0;
@@ -138,7 +140,26 @@ Result<cv::Mat> draw_ced(const std::vector<CedCurve>& curves, const CedPlotOptio
   }
   const int row = text_h + 6, swatch = 22;
   const int box_w = std::min(x1 - x0 - 16, swatch + 14 + text_w), box_h = row * static_cast<int>(curves.size()) + 8;
-  const cv::Rect box(x1 - 8 - box_w, y0 - 8 - box_h, box_w, box_h);
+  const cv::Rect corners[] = {{x0 + 8, y1 + 8, box_w, box_h},
+                              {x1 - 8 - box_w, y0 - 8 - box_h, box_w, box_h},
+                              {x0 + 8, y0 - 8 - box_h, box_w, box_h},
+                              {x1 - 8 - box_w, y1 + 8, box_w, box_h}};
+  cv::Rect box = corners[0];
+  double least = -1;
+  for (const cv::Rect& r : corners) {
+    double hidden = 0;   // the curves' length inside r, in pixels (each segment sampled every pixel)
+    for (const auto& pts : lines) {
+      for (std::size_t i = 1; i < pts.size(); ++i) {
+        const cv::Point d = pts[i] - pts[i - 1];
+        const int steps = std::max(std::abs(d.x), std::abs(d.y));
+        for (int k = 0; k <= steps; ++k) {
+          const cv::Point q = steps ? pts[i - 1] + d * k / steps : pts[i];
+          if (r.contains(q)) hidden += 1;
+        }
+      }
+    }
+    if (least < 0 || hidden < least) least = hidden, box = r;
+  }
   cv::rectangle(img, box, cv::Scalar(255, 255, 255), cv::FILLED);
   cv::rectangle(img, box, cv::Scalar(160, 160, 160), 1);
   for (std::size_t c = 0; c < curves.size(); ++c) {
