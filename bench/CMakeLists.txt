@@ -73,3 +73,6 @@ target_compile_definitions(bench_train_scale PRIVATE AVATEER_DEFAULT_SHARED_DATA
 avateer_bench(template_fit SOURCES template_fit_bench.cpp LIBS avateer::tracker avateer::blendshapes opencv_imgcodecs opencv_videoio)
 target_include_directories(bench_template_fit PRIVATE ${CMAKE_SOURCE_DIR}/tests/blendshapes)
 target_compile_definitions(bench_template_fit PRIVATE AVATEER_DEFAULT_SHARED_DATA="${AVATEER_SHARED_DATA}")
+# The per-frame solvers after the landmarks (expression weights, head pose), timed here rather than
+# in the test suite.
+avateer_bench(face_solvers SOURCES face_solvers_bench.cpp LIBS avateer::tracker avateer::blendshapes)

@@ -1,14 +1,13 @@
 // Expression weights (expression_weights.h) on the default template: known action-unit weights at a
 // known pose are recovered from their own projection (exact and noisy), a neutral face gives zero
 // weights, motion against a unit's direction gives 0 (never negative), the bounded solution meets
-// the KKT conditions, and bad inputs are refused naming the field. Also times the per-frame call.
+// the KKT conditions, and bad inputs are refused naming the field. The per-frame call is timed in
+// bench/face_solvers_bench.cpp, not here.
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
 #include <algorithm>
-#include <chrono>
 #include <cmath>
-#include <iostream>
 #include <limits>
 #include <random>
 #include <set>
@@ -388,34 +387,6 @@ TEST(ExpressionWeights, TemplateWithoutExpressionsGivesNoWeights) {
   EXPECT_TRUE(f->weights.empty());
   EXPECT_EQ(f->iterations, 0);
   EXPECT_LT(f->rms_px, 1e-9);
-}
-
-TEST(ExpressionWeights, TimingPerFrame) {
-  const schema::Camera cam = pinhole();
-  const schema::Pose pose = known_pose(cam);
-  const Eigen::MatrixX2d l = with_noise(landmarks_of(kTruth, pose, cam), 0.5, 7);
-  using clock = std::chrono::steady_clock;
-  constexpr int kCalls = 50;
-  double sum = 0;
-  auto t0 = clock::now();
-  for (int i = 0; i < kCalls; ++i) sum += solve_expression_weights(basis(), l, pose, cam).value().rms_px;
-  const double per_call_ms = std::chrono::duration<double, std::milli>(clock::now() - t0).count() / kCalls;
-  ExpressionOptions warm;   // the next frame starts at this frame's weights
-  warm.initial = solve_expression_weights(basis(), l, pose, cam).value().values;
-  const Eigen::MatrixX2d next = with_noise(landmarks_of({{"AU12_L", 0.62}, {"AU26", 0.38}}, pose, cam), 0.5, 8);
-  t0 = clock::now();
-  for (int i = 0; i < kCalls; ++i) sum += solve_expression_weights(basis(), next, pose, cam, warm).value().rms_px;
-  const double warm_ms = std::chrono::duration<double, std::milli>(clock::now() - t0).count() / kCalls;
-  t0 = clock::now();
-  for (int i = 0; i < 5; ++i) sum += make_expression_basis(tmpl()).value().shape_count();
-  const double basis_ms = std::chrono::duration<double, std::milli>(clock::now() - t0).count() / 5;
-  const ExpressionFit f = solve_expression_weights(basis(), l, pose, cam).value();
-  std::cout << "[timing] solve_expression_weights: " << per_call_ms << " ms per call (" << l.rows() << " points, "
-            << basis().shape_count() << " shapes, " << f.iterations << " iterations, " << f.active_set_steps
-            << " active-set steps), " << warm_ms << " ms warm-started from the last frame; make_expression_basis: "
-            << basis_ms << " ms\n";
-  EXPECT_GT(sum, 0);
-  EXPECT_LT(per_call_ms, 50.0);   // a loose guard (sanitizer builds); Release is far below
 }
 
 }  // namespace

@@ -1,13 +1,12 @@
 // Head pose by solvePnP (tracker/head_pose.h): the OpenCV-axes conversion equals cv::projectPoints
 // and round-trips; the default template projected at a known pose gives that pose back (exactly,
 // and within a degree under 1 px noise), from scratch, from a guess and from a bad guess; units
-// become metres; bad inputs are refused naming the field. Also times the per-frame call.
+// become metres; bad inputs are refused naming the field. The per-frame call is timed in
+// bench/face_solvers_bench.cpp, not here.
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
-#include <chrono>
 #include <cmath>
-#include <iostream>
 #include <limits>
 #include <random>
 
@@ -336,30 +335,6 @@ TEST(HeadPose, PoseThenExpressionConverges) {
     const auto it = truth.find(name);
     EXPECT_NEAR(v, it == truth.end() ? 0.0 : it->second, 0.02) << name;
   }
-}
-
-TEST(HeadPose, TimingPerFrame) {
-  const schema::Pose truth = known_pose();
-  Eigen::MatrixX2d l = landmarks_at(truth, tmpl().neutral);
-  std::mt19937 rng(9);
-  std::normal_distribution<double> n(0, 0.5);
-  for (Eigen::Index i = 0; i < l.rows(); ++i) l.row(i) += Eigen::RowVector2d(n(rng), n(rng));
-  using clock = std::chrono::steady_clock;
-  constexpr int kCalls = 30;
-  const auto time_ms = [&](const HeadPoseOptions& o) {
-    double sum = 0;
-    const auto t0 = clock::now();
-    for (int i = 0; i < kCalls; ++i) sum += estimate_head_pose(neutral_target(), l, camera(), o).value().rms_px;
-    EXPECT_GT(sum, 0);
-    return std::chrono::duration<double, std::milli>(clock::now() - t0).count() / kCalls;
-  };
-  HeadPoseOptions epnp, sqpnp, guess;
-  sqpnp.start = PnpStart::kSqpnp;
-  guess.initial_pose = estimate_head_pose(neutral_target(), l, camera()).value().pose;
-  const double epnp_ms = time_ms(epnp), sqpnp_ms = time_ms(sqpnp), guess_ms = time_ms(guess);
-  std::cout << "[timing] estimate_head_pose, " << l.rows() << " points: EPnP + LM " << epnp_ms << " ms, SQPnP + LM "
-            << sqpnp_ms << " ms, LM from the last pose " << guess_ms << " ms per call\n";
-  EXPECT_LT(guess_ms, 100.0);   // a loose guard (sanitizer builds); Release is far below
 }
 
 }  // namespace
