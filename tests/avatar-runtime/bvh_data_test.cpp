@@ -65,7 +65,12 @@ TEST(BvhData, EveryClipLoadsAndPosesFinitely) {
   for (const auto& e : std::filesystem::recursive_directory_iterator(dir)) {
     if (e.is_regular_file() && e.path().extension() == ".bvh") files.push_back(e.path());
   }
-  EXPECT_EQ(files.size(), 15u);   // 3 CMU + 12 Bandai Namco (README.md)
+  // Every .bvh anywhere under body/bvh must load and pose (new clips included); the counts are
+  // pinned per named subfolder only, as at least the clips its README lists.
+  std::map<std::string, int> per_folder;
+  for (const auto& f : files) per_folder[f.parent_path().filename().string()] += 1;
+  EXPECT_GE(per_folder["cmu_131"], 3);
+  EXPECT_GE(per_folder["bandai_namco"], 12);
   for (const auto& f : files) {
     SCOPED_TRACE(f.string());
     const Result<BvhMotion> r = read_bvh(f);   // file units
