@@ -3,8 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <random>
+#include <vector>
 
 #include "avateer/data_schema/landmark_packing.h"
 #include "avateer/data_schema/wire.h"
@@ -68,11 +70,33 @@ TEST(LandmarkCoding, ThroughAFaceFrame) {
   EXPECT_LE(rms(back->landmarks, f.landmarks), 0.05);
   std::printf("500 ordered landmarks, 300 px: %zu bytes\n", bytes->size());
   EXPECT_LE(bytes->size(), 1536u);
-  // The fuzz seed of this coding (AVATEER_WRITE_SEED_CORPUS=1 writes it; commit it).
+  // The fuzz seed of this coding (AVATEER_WRITE_SEED_CORPUS=1 writes it; commit it). The committed
+  // seed must decode with today's reader to the same points: a seed written under an older coding
+  // rule (once "landmark 6 decodes outside its box") would only exercise the refusal path.
   const auto seed = avateer::testing::source_root() / "fuzz" / "corpus" / "face_frame" / "delta_rice.bin";
   if (const char* w = std::getenv("AVATEER_WRITE_SEED_CORPUS"); w && std::string(w) == "1") {
     std::ofstream(seed, std::ios::binary).write(reinterpret_cast<const char*>(bytes->data()), static_cast<std::streamsize>(bytes->size()));
   }
+  std::ifstream in(seed, std::ios::binary);
+  const std::vector<std::uint8_t> committed((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  auto seeded = decode_face_frame(committed, seed.string());
+  ASSERT_TRUE(seeded) << seed << ": " << seeded.error().message() << " (regenerate it: AVATEER_WRITE_SEED_CORPUS=1)";
+  EXPECT_LE(rms(seeded->landmarks, f.landmarks), 0.05);
+}
+
+// Every FaceFrame seed of the fuzz corpus is a valid frame (the corpus has no deliberately broken
+// FaceFrame): each decodes with today's reader.
+TEST(LandmarkCoding, EveryFaceFrameSeedDecodes) {
+  const auto dir = avateer::testing::source_root() / "fuzz" / "corpus" / "face_frame";
+  int seeds = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) {
+    std::ifstream in(e.path(), std::ios::binary);
+    const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    auto r = decode_face_frame(bytes, e.path().string());
+    EXPECT_TRUE(r) << e.path() << ": " << r.error().message();
+    ++seeds;
+  }
+  EXPECT_GE(seeds, 4);
 }
 
 TEST(LandmarkCoding, DamagedCodesAreRefusedWithTheField) {
