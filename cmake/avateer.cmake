@@ -18,6 +18,7 @@ function(avateer_program name)
   cmake_parse_arguments(P "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(avateer-${name} ${P_SOURCES})
   target_link_libraries(avateer-${name} PRIVATE ${P_LIBS} CLI11::CLI11)
+  target_compile_definitions(avateer-${name} PRIVATE AVATEER_PROGRAM_NAME="avateer-${name}")   # apps/common/cli.h
   add_test(NAME program.${name}.help COMMAND avateer-${name} --help)
   set_tests_properties(program.${name}.help PROPERTIES LABELS "unit" PASS_REGULAR_EXPRESSION "Usage")
 endfunction()

@@ -22,6 +22,7 @@
 #include <cstdlib>
 #include <iostream>
 
+#include "../common/cli.h"
 #include "../common/progress.h"
 #include "../common/template_arg.h"
 #include "avateer/annotator/app.h"
@@ -36,10 +37,7 @@ using namespace avateer;
 
 namespace {
 
-int fail(const Error& e) {
-  std::cerr << e.message() << "\n";
-  return 1;
-}
+using avateer::apps::fail;
 
 int import_pts_folder(const fs::path& dir, const std::optional<fs::path>& out) {
   auto photos = annotator::scan_photo_folder(dir, out);

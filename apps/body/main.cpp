@@ -22,6 +22,7 @@
 #include <optional>
 #include <thread>
 
+#include "../common/cli.h"
 #include "avateer/avatar_runtime/body_source.h"
 #include "avateer/avatar_runtime/openni.h"
 #include "avateer/avatar_runtime/skeleton.h"
@@ -36,16 +37,9 @@ using namespace avateer;
 
 namespace {
 
-std::atomic<bool>& stop_requested() {
-  static std::atomic<bool> flag{false};
-  return flag;
-}
-void on_signal(int) { stop_requested().store(true); }
-
-int fail(const Error& e) {
-  std::cerr << "avateer-body: " << e.message() << "\n";
-  return 1;
-}
+using avateer::apps::fail;
+using avateer::apps::install_stop_signals;
+using avateer::apps::stop_requested;
 
 // One line per frame for --offline: time, then the torso, head and wrists (metres).
 void print_frame(const schema::SkeletonFrame& f, std::int64_t clip_ns) {
@@ -180,8 +174,7 @@ int main(int argc, char** argv) {
     if (!announce_subject || !bytes) return fail(!announce_subject ? announce_subject.error() : bytes.error());
     if (Status s = recording->append(*announce_subject, 0, *bytes); !s) return fail(s.error());
   }
-  signal(SIGINT, on_signal);
-  signal(SIGTERM, on_signal);
+  install_stop_signals();
 
   std::optional<Error> source_error, run_error;
   long long frames = 0, publish_failed = 0;

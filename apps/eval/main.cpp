@@ -30,6 +30,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
+#include "../common/cli.h"
 #include "../common/progress.h"
 #include "../common/training.h"
 #include "avateer/asm_core/landmarker.h"
@@ -47,10 +48,7 @@ using namespace avateer;
 
 namespace {
 
-int fail(const Error& e) {
-  std::cerr << "avateer-eval: " << e.message() << "\n";
-  return 1;
-}
+using avateer::apps::fail;
 
 // --off-face: every scored fit, and a fit from a deliberately wrong box per face, judged by the
 // model's off-face test (quality below 0.5) against the truth (NME above 25%: off the face).

@@ -22,6 +22,7 @@
 #include <stop_token>
 #include <thread>
 
+#include "../common/cli.h"
 #include "avateer/data_schema/recording.h"
 #include "avateer/net/client.h"
 #include "avateer/net/presence.h"
@@ -35,18 +36,9 @@ using namespace avateer;
 
 namespace {
 
-// SIGINT / SIGTERM ask the running command to end; the handler only stores into this flag.
-std::atomic<bool>& stop_requested() {
-  static std::atomic<bool> flag{false};
-  return flag;
-}
-
-void on_signal(int) { stop_requested().store(true); }
-
-int fail(const Error& e) {
-  std::cerr << e.message() << "\n";
-  return 1;
-}
+using avateer::apps::fail;
+using avateer::apps::install_stop_signals;
+using avateer::apps::stop_requested;
 
 // Sleeps until `seconds` pass (0: until a signal) or a signal arrives.
 void wait_for(double seconds, const std::function<void()>& every_second = {}) {
@@ -230,8 +222,7 @@ int main(int argc, char** argv) {
   rp->add_flag("--loop", loop, "Start again at the end, until Ctrl+C");
   CLI11_PARSE(app, argc, argv);
 
-  ::signal(SIGINT, on_signal);
-  ::signal(SIGTERM, on_signal);
+  install_stop_signals();
   if (*sv) return serve(config);
   if (*wh) return who(url, room, timeout);
   if (*st) return stats(url, room, seconds);

@@ -13,6 +13,7 @@
 #include <iostream>
 #include <opencv2/imgcodecs.hpp>
 
+#include "../common/cli.h"
 #include "avateer/blendshapes/auto_blendshapes.h"
 #include "avateer/blendshapes/default_template.h"
 #include "avateer/blendshapes/symmetry.h"
@@ -24,6 +25,8 @@ namespace fs = std::filesystem;
 using namespace avateer;
 
 namespace {
+
+using avateer::apps::fail;
 
 // RMS distance between each paired vertex reflected in the plane n.p = d and its partner, as a
 // fraction of the face's width along n (the definition of SymmetryResult::residual).
@@ -40,11 +43,6 @@ double map_residual(const Eigen::MatrixX3d& v, const std::vector<std::optional<i
     ++count;
   }
   return count > 0 && width > 0 ? std::sqrt(sum / count) / width : 0;
-}
-
-int fail(const Error& e) {
-  std::cerr << "avateer-template: " << e.message() << "\n";
-  return 1;
 }
 
 Result<face::FaceTemplate> load(const std::string& path, const std::string& mesh) {

@@ -24,6 +24,7 @@
 #include <iostream>
 #include <optional>
 
+#include "common/cli.h"
 #include "avateer/blendshapes/reconstruct_face.h"
 #include "avateer/net/client.h"
 #include "avateer/net/server.h"
@@ -40,16 +41,9 @@ using namespace avateer;
 
 namespace {
 
-std::atomic<bool>& stop_requested() {
-  static std::atomic<bool> flag{false};
-  return flag;
-}
-void on_signal(int) { stop_requested().store(true); }
-
-int fail(const Error& e) {
-  std::cerr << "avateer-track: " << e.message() << "\n";
-  return 1;
-}
+using avateer::apps::fail;
+using avateer::apps::install_stop_signals;
+using avateer::apps::stop_requested;
 
 Result<schema::NamedWeight> parse_weight(const std::string& text) {
   const auto eq = text.find('=');
@@ -209,8 +203,7 @@ int main(int argc, char** argv) {
     if (!offline) std::cerr << "; publishing on avateer." << room << "." << user << ".face via " << client->connected_url();
     std::cerr << "\n";
   }
-  signal(SIGINT, on_signal);
-  signal(SIGTERM, on_signal);
+  install_stop_signals();
 
   const auto start = std::chrono::steady_clock::now();
   std::optional<Error> source_error, run_error;   // the source broke; something else broke

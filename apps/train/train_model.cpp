@@ -1,3 +1,4 @@
+#include "../common/cli.h"
 #include "train_model.h"
 
 #include <chrono>
@@ -14,14 +15,6 @@
 namespace fs = std::filesystem;
 
 namespace avateer::apps {
-namespace {
-
-int fail(const Error& e) {
-  std::cerr << "avateer-train: " << e.message() << "\n";
-  return 1;
-}
-
-}  // namespace
 
 int run_train(const TrainCommand& c) {
   const auto start = std::chrono::steady_clock::now();

@@ -10,7 +10,6 @@
 // made in code (docs/avatar/view.md). Without --nats: the shared local nats-server of this
 // machine. Prints "frames N  written W  fps F" at the end.
 #include <CLI/CLI.hpp>
-#include <signal.h>
 
 #include <iostream>
 #include <sstream>
@@ -19,10 +18,10 @@
 
 using namespace avateer;
 using namespace avateer::apps::view;
+using avateer::apps::fail;
+using avateer::apps::install_stop_signals;
 
 namespace {
-
-void on_signal(int) { stop_requested().store(true); }
 
 Result<std::pair<int, int>> parse_size(const std::string& text) {
   const auto x = text.find('x');
@@ -123,7 +122,6 @@ int main(int argc, char** argv) {
     if (!o.window && offscreen.empty() && video.empty() && sheet.empty()) return bad("--window/--offscreen", "give an output: a window or a folder");
   }
 
-  signal(SIGINT, on_signal);
-  signal(SIGTERM, on_signal);
+  install_stop_signals();
   return offline ? run_offline(o) : run_live(o);
 }

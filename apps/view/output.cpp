@@ -14,16 +14,6 @@ namespace fs = std::filesystem;
 
 namespace avateer::apps::view {
 
-std::atomic<bool>& stop_requested() {
-  static std::atomic<bool> flag{false};
-  return flag;
-}
-
-int fail(const Error& e) {
-  std::cerr << "avateer-view: " << e.message() << "\n";
-  return 1;
-}
-
 namespace {
 
 fs::path shared_data_root() {

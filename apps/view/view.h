@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "../common/cli.h"
 #include "avateer/avatar_runtime/hud.h"
 #include "avateer/avatar_runtime/scene.h"
 #include "avateer/blendshapes/face_template.h"
@@ -53,8 +54,7 @@ struct ViewOptions {
   std::string user = "clip";
 };
 
-// SIGINT / SIGTERM.
-std::atomic<bool>& stop_requested();
+// fail(), stop_requested() and install_stop_signals(): avateer::apps, ../common/cli.h.
 
 // The avatar file used when none is given: CesiumMan.glb from the shared data folder
 // ($AVATEER_SHARED_DATA, else the build's ../shared/data) when it is there; nullopt otherwise (then
@@ -98,8 +98,5 @@ avatar::SceneCamera framed_camera(Eigen::AlignedBox3f box, float aspect, int hud
 
 int run_live(const ViewOptions& o);
 int run_offline(const ViewOptions& o);
-
-// "avateer-view: <message>" on stderr, 1.
-int fail(const Error& e);
 
 }  // namespace avateer::apps::view
