@@ -121,51 +121,42 @@ Status check_message(std::string_view subject, std::int64_t offset_ns, std::size
 
 // --- encoding ------------------------------------------------------------------------------------
 
-void put(std::vector<std::uint8_t>& out, const void* p, std::size_t n) {
-  const auto* b = static_cast<const std::uint8_t*>(p);
-  out.insert(out.end(), b, b + n);
-}
-template <class T>
-void put_le(std::vector<std::uint8_t>& out, T v) {
-  put(out, &v, sizeof v);
-}
-
 // The header, for a header that passed check_header().
-void encode_header(std::vector<std::uint8_t>& out, const RecordingHeader& h) {
+void encode_header(ByteWriter& out, const RecordingHeader& h) {
   const std::size_t start = out.size();
-  put(out, kMagic, sizeof kMagic);
-  put_le<std::uint16_t>(out, static_cast<std::uint16_t>(kRecordingFormat.size()));
-  put(out, kRecordingFormat.data(), kRecordingFormat.size());
-  put_le<std::uint32_t>(out, kRecordingVersion);
-  put_le<std::int64_t>(out, h.start_wall_clock_ns);
-  put_le<std::uint32_t>(out, static_cast<std::uint32_t>(h.patterns.size()));
+  out.raw(std::span<const std::uint8_t>(kMagic, sizeof kMagic));
+  out.u16(static_cast<std::uint16_t>(kRecordingFormat.size()));
+  out.raw(kRecordingFormat);
+  out.u32(kRecordingVersion);
+  out.i64(h.start_wall_clock_ns);
+  out.u32(static_cast<std::uint32_t>(h.patterns.size()));
   for (const std::string& p : h.patterns) {
-    put_le<std::uint16_t>(out, static_cast<std::uint16_t>(p.size()));
-    put(out, p.data(), p.size());
+    out.u16(static_cast<std::uint16_t>(p.size()));
+    out.raw(p);
   }
-  put_le<std::uint32_t>(out, crc32(std::span(out).subspan(start)));
+  out.u32(crc32(std::span(out.bytes()).subspan(start)));
 }
 
-void encode_head(std::vector<std::uint8_t>& out, std::uint8_t kind, std::uint64_t value, std::uint16_t subject_bytes, std::uint32_t payload_bytes) {
+void encode_head(ByteWriter& out, std::uint8_t kind, std::uint64_t value, std::uint16_t subject_bytes, std::uint32_t payload_bytes) {
   const std::size_t start = out.size();
-  out.push_back(kind);
-  put_le<std::uint64_t>(out, value);
-  put_le<std::uint16_t>(out, subject_bytes);
-  put_le<std::uint32_t>(out, payload_bytes);
-  put_le<std::uint32_t>(out, crc32(std::span(out).subspan(start)));
+  out.u8(kind);
+  out.u64(value);
+  out.u16(subject_bytes);
+  out.u32(payload_bytes);
+  out.u32(crc32(std::span(out.bytes()).subspan(start)));
 }
 
 // One message record, for a message that passed check_message().
-void encode_message(std::vector<std::uint8_t>& out, std::string_view subject, std::int64_t offset_ns, std::span<const std::uint8_t> payload) {
+void encode_message(ByteWriter& out, std::string_view subject, std::int64_t offset_ns, std::span<const std::uint8_t> payload) {
   encode_head(out, kMessageKind, static_cast<std::uint64_t>(offset_ns), static_cast<std::uint16_t>(subject.size()),
               static_cast<std::uint32_t>(payload.size()));
   const std::size_t body = out.size();
-  put(out, subject.data(), subject.size());
-  put(out, payload.data(), payload.size());
-  put_le<std::uint32_t>(out, crc32(std::span(out).subspan(body)));
+  out.raw(subject);
+  out.raw(payload);
+  out.u32(crc32(std::span(out.bytes()).subspan(body)));
 }
 
-void encode_end(std::vector<std::uint8_t>& out, std::uint64_t message_count) { encode_head(out, kEndKind, message_count, 0, 0); }
+void encode_end(ByteWriter& out, std::uint64_t message_count) { encode_head(out, kEndKind, message_count, 0, 0); }
 
 // --- decoding ------------------------------------------------------------------------------------
 
@@ -277,12 +268,12 @@ Result<std::vector<std::uint8_t>> encode_recording(const Recording& r) {
   std::size_t size = 256 + kHeadWithCrcBytes;
   for (const std::string& p : r.header.patterns) size += 2 + p.size();
   for (const RecordedMessage& m : r.messages) size += kHeadWithCrcBytes + m.subject.size() + m.payload.size() + 4;
-  std::vector<std::uint8_t> out;
+  ByteWriter out;
   out.reserve(size);
   encode_header(out, r.header);
   for (const RecordedMessage& m : r.messages) encode_message(out, m.subject, m.time_offset_ns, m.payload);
   encode_end(out, r.messages.size());
-  return out;
+  return out.take();
 }
 
 Result<Recording> decode_recording(std::span<const std::uint8_t> bytes, const std::string& source, const ReadOptions& options) {
@@ -383,7 +374,7 @@ Result<RecordingWriter> RecordingWriter::create(const std::filesystem::path& pat
   }
   w.patterns_ = header.patterns;
   encode_header(w.buffer_, header);
-  if (Status s = w.write_all(w.buffer_); !s) {
+  if (Status s = w.write_all(w.buffer_.bytes()); !s) {
     w.close_and_remove();
     return s.error();
   }
@@ -444,7 +435,7 @@ Status RecordingWriter::append(std::string_view subject, std::int64_t time_offse
   if (Status s = check_message(subject, time_offset_ns, payload.size(), last_offset_ns_, patterns_, path_.native(), "records", messages_); !s) return s;
   buffer_.clear();
   encode_message(buffer_, subject, time_offset_ns, payload);
-  if (Status s = write_all(buffer_); !s) return s;
+  if (Status s = write_all(buffer_.bytes()); !s) return s;
   last_offset_ns_ = time_offset_ns;
   ++messages_;
   return Ok{};
@@ -459,7 +450,7 @@ Status RecordingWriter::finish() {
   if (broken_) return fail(*broken_);
   buffer_.clear();
   encode_end(buffer_, messages_);
-  if (Status s = write_all(buffer_); !s) return fail(s.error());
+  if (Status s = write_all(buffer_.bytes()); !s) return fail(s.error());
   if (::fsync(fd_) != 0) return fail(Error(ErrorKind::kIo, path_.string(), "", std::string("flush failed: ") + std::strerror(errno)));
   const int fd = fd_;
   fd_ = -1;

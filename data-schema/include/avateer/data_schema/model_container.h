@@ -90,6 +90,11 @@ class ByteWriter {
   void string(std::string_view s);               // u32 length + bytes
   void f64_array(std::span<const double> v);     // u64 count + values
   void i32_array(std::span<const std::int32_t> v);  // u64 count + values
+  void raw(std::span<const std::uint8_t> b) { bytes_.insert(bytes_.end(), b.begin(), b.end()); }  // as they are
+  void raw(std::string_view s) { bytes_.insert(bytes_.end(), s.begin(), s.end()); }
+  std::size_t size() const { return bytes_.size(); }
+  void reserve(std::size_t n) { bytes_.reserve(n); }
+  void clear() { bytes_.clear(); }  // keeps the capacity, for a writer reused per record
   std::vector<std::uint8_t> take() { return std::move(bytes_); }
   const std::vector<std::uint8_t>& bytes() const { return bytes_; }
 

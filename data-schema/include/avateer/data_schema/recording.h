@@ -46,6 +46,7 @@
 #include <string_view>
 #include <vector>
 
+#include "avateer/data_schema/model_container.h"   // ByteWriter
 #include "avateer/data_schema/names.h"
 #include "avateer/data_schema/result.h"
 
@@ -185,7 +186,7 @@ class RecordingWriter {
   std::int64_t last_offset_ns_ = 0;
   std::uint64_t messages_ = 0;
   std::uint64_t file_bytes_ = 0;
-  std::vector<std::uint8_t> buffer_;  // one encoded record, reused
+  ByteWriter buffer_;  // one encoded record, reused
 };
 
 }  // namespace avateer::schema
