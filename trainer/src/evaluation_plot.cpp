@@ -147,15 +147,11 @@ Result<cv::Mat> draw_ced(const std::vector<CedCurve>& curves, const CedPlotOptio
   cv::Rect box = corners[0];
   double least = -1;
   for (const cv::Rect& r : corners) {
-    double hidden = 0;   // the curves' length inside r, in pixels (each segment sampled every pixel)
+    double hidden = 0;   // the curves' pixels inside r
     for (const auto& pts : lines) {
       for (std::size_t i = 1; i < pts.size(); ++i) {
-        const cv::Point d = pts[i] - pts[i - 1];
-        const int steps = std::max(std::abs(d.x), std::abs(d.y));
-        for (int k = 0; k <= steps; ++k) {
-          const cv::Point q = steps ? pts[i - 1] + d * k / steps : pts[i];
-          if (r.contains(q)) hidden += 1;
-        }
+        cv::LineIterator it(pts[i - 1], pts[i]);
+        for (int k = 0; k < it.count; ++k, ++it) hidden += r.contains(it.pos());
       }
     }
     if (least < 0 || hidden < least) least = hidden, box = r;

@@ -134,8 +134,9 @@ struct CedPlotOptions {
 // Draws the curves (at most kCedMaxCurves, each at least one face) as staircases on white, x = NME
 // 0 .. max_nme percent with a tick per percent, y = proportion of faces 0 .. 1 with a tick per
 // 0.1, one colour per curve in a fixed order (blue, red, green, orange, purple, ...) and a legend
-// in the corner of the axes that hides the least of the curves. Returns a width x height CV_8UC3 (BGR) image. Fails (kInvalid) on bad options,
-// no curves, too many, or an empty or non-finite curve.
+// in the corner of the axes that hides the least of the curves. Returns a width x height CV_8UC3
+// (BGR) image. Fails (kInvalid) on bad options, no curves, too many, or an empty or non-finite
+// curve.
 inline constexpr int kCedMaxCurves = 8;
 Result<cv::Mat> draw_ced(const std::vector<CedCurve>& curves, const CedPlotOptions& options = {});
 
