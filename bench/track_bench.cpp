@@ -111,8 +111,7 @@ struct Run {
   tracker::FaceTracker tracker;
   bench::CaseFigures fig;
   tracker::JitterMeter raw, filtered;
-  Eigen::MatrixX2d last_raw68;   // this frame's (empty: no face)
-  Trajectory* trajectory = nullptr;
+  Trajectory* trajectory = nullptr;   // its last entry is this frame's raw 68 points (empty: no face)
 };
 
 Eigen::MatrixX2d at68(const Eigen::MatrixX2d& dense, const std::vector<int>& map) {
@@ -128,14 +127,12 @@ Status step(Run& r, const tracker::Frame& f, const std::vector<int>& map) {
   if (!face->found) {
     r.raw.add({});
     r.filtered.add({});
-    r.last_raw68.resize(0, 2);
     r.trajectory->raw68.emplace_back();
     return Ok{};
   }
   const Eigen::MatrixX2d raw = at68(face->raw, map);
   r.raw.add(raw);
   r.filtered.add(face->points68);
-  r.last_raw68 = raw;
   r.trajectory->raw68.push_back(raw);
   const double iod = tracker::inter_ocular_px(raw);
   r.fig.lag.push_back(100.0 * (face->points68 - raw).rowwise().norm().mean() / iod);
@@ -145,8 +142,9 @@ Status step(Run& r, const tracker::Frame& f, const std::vector<int>& map) {
 
 // Adds the mean distance of r's raw 68 points of this frame to dlib's (% of dlib's IOD).
 void compare_to_dlib(Run& r, const Eigen::MatrixX2d& dlib68) {
-  if (r.last_raw68.rows() != 68 || dlib68.rows() != 68) return;
-  r.fig.to_dlib_sum += 100.0 * (r.last_raw68 - dlib68).rowwise().norm().mean() / tracker::inter_ocular_px(dlib68);
+  const Eigen::MatrixX2d& raw68 = r.trajectory->raw68.back();
+  if (raw68.rows() != 68 || dlib68.rows() != 68) return;
+  r.fig.to_dlib_sum += 100.0 * (raw68 - dlib68).rowwise().norm().mean() / tracker::inter_ocular_px(dlib68);
   ++r.fig.to_dlib_frames;
 }
 
@@ -184,7 +182,7 @@ Result<Run> make_run(const Setup& setup, bool model, const std::string& clip, Tr
   if (!source) return source.error();
   auto t = tracker::FaceTracker::create(std::move(source).value(), *setup.tmpl);
   if (!t) return t.error();
-  Run r{std::move(t).value(), {}, {}, {}, {}, &trajectory};
+  Run r{std::move(t).value(), {}, {}, {}, &trajectory};
   r.fig.clip = clip;
   r.fig.label = model ? "model" : "embedded default";
   return r;

@@ -106,14 +106,23 @@ Targets check(const CaseFigures& s, const std::vector<std::vector<CaseFigures>>&
 std::vector<CaseFigures> pool_over_clips(const std::vector<std::vector<CaseFigures>>& clips) {
   std::vector<CaseFigures> out;
   if (clips.empty()) return out;
+  // Every case's ratio is to dlib's predict pooled per predict over all the clips: its own row's fit_ms.
+  double predict_sum = 0;
+  long long predict_n = 0;
+  for (const auto& clip : clips) {
+    for (const CaseFigures& d : clip) {
+      if (!d.is_dlib) continue;
+      predict_sum += std::accumulate(d.fit_ms.begin(), d.fit_ms.end(), 0.0);
+      predict_n += static_cast<long long>(d.fit_ms.size());
+    }
+  }
+  const double predict_mean_ms = predict_n > 0 ? predict_sum / static_cast<double>(predict_n) : 0;
   for (std::size_t k = 0; k < clips.front().size(); ++k) {
     CaseFigures s;
     s.clip = "all clips";
     s.label = clips.front()[k].label;
     s.is_dlib = clips.front()[k].is_dlib;
     JitterPool raw, filtered;
-    double predict_sum = 0;
-    long long predict_n = 0;
     for (const auto& clip : clips) {
       const CaseFigures& c = clip[k];
       s.frames += c.frames;
@@ -130,19 +139,12 @@ std::vector<CaseFigures> pool_over_clips(const std::vector<std::vector<CaseFigur
       s.to_dlib_sum += c.to_dlib_sum;
       s.to_dlib_frames += c.to_dlib_frames;
       s.seconds += c.seconds;
-      // dlib's predict pooled per predict: its own row's fit_ms.
-      for (const CaseFigures& d : clip) {
-        if (d.is_dlib) {
-          predict_sum += std::accumulate(d.fit_ms.begin(), d.fit_ms.end(), 0.0);
-          predict_n += static_cast<long long>(d.fit_ms.size());
-        }
-      }
     }
     s.jitter_raw = raw.value();
     s.triples_raw = raw.triples;
     s.jitter_filtered = filtered.value();
     s.triples_filtered = filtered.triples;
-    s.predict_mean_ms = predict_n > 0 ? predict_sum / static_cast<double>(predict_n) : 0;
+    s.predict_mean_ms = predict_mean_ms;
     out.push_back(std::move(s));
   }
   return out;
