@@ -16,6 +16,12 @@ namespace {
 
 using namespace avateer::schema;
 
+// A committed file's bytes (a fuzz seed).
+std::vector<std::uint8_t> file_bytes(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
 // A face-like grid in row order (as template vertices are): rows x cols points `size` px across.
 Eigen::MatrixX2d grid(int rows, int cols, double size) {
   Eigen::MatrixX2d p(rows * cols, 2);
@@ -77,9 +83,7 @@ TEST(LandmarkCoding, ThroughAFaceFrame) {
   if (const char* w = std::getenv("AVATEER_WRITE_SEED_CORPUS"); w && std::string(w) == "1") {
     std::ofstream(seed, std::ios::binary).write(reinterpret_cast<const char*>(bytes->data()), static_cast<std::streamsize>(bytes->size()));
   }
-  std::ifstream in(seed, std::ios::binary);
-  const std::vector<std::uint8_t> committed((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  auto seeded = decode_face_frame(committed, seed.string());
+  auto seeded = decode_face_frame(file_bytes(seed), seed.string());
   ASSERT_TRUE(seeded) << seed << ": " << seeded.error().message() << " (regenerate it: AVATEER_WRITE_SEED_CORPUS=1)";
   EXPECT_LE(rms(seeded->landmarks, f.landmarks), 0.05);
 }
@@ -90,9 +94,7 @@ TEST(LandmarkCoding, EveryFaceFrameSeedDecodes) {
   const auto dir = avateer::testing::source_root() / "fuzz" / "corpus" / "face_frame";
   int seeds = 0;
   for (const auto& e : std::filesystem::directory_iterator(dir)) {
-    std::ifstream in(e.path(), std::ios::binary);
-    const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    auto r = decode_face_frame(bytes, e.path().string());
+    auto r = decode_face_frame(file_bytes(e.path()), e.path().string());
     EXPECT_TRUE(r) << e.path() << ": " << r.error().message();
     ++seeds;
   }
