@@ -6,6 +6,7 @@
 //                 [--dump-landmarks FILE] [--no-filter] [--min-cutoff HZ] [--beta B] [--no-stabilise]
 //                 [--texture-hz HZ] [--weight NAME=VALUE ...] [--max-frames N]
 //                 [--search-stride K] [--search-iterations N] [--tracking-start-stage K]
+//   avateer-track --print-model-path
 // Without --model it uses the trained model at the documented path when there is one
 // (tracker/model_path.h: $AVATEER_FACE_MODEL, else $XDG_DATA_HOME or ~/.local/share
 // /avateer/face.avtm), else the embedded default: dlib's 68-point predictor, densified by the
@@ -13,11 +14,9 @@
 // --offline publishes nothing. At the end it prints the frames, fps, fit time (mean, p99), and
 // the losses and re-detections.
 #include <CLI/CLI.hpp>
-#include <signal.h>
 
 #include <opencv2/imgcodecs.hpp>
 
-#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -77,7 +76,16 @@ int main(int argc, char** argv) {
   inputs->require_option(1);
   std::string replay_user;
   app.add_option("--replay-user", replay_user, "With --replay: whose textures (needed when the recording holds several users')");
-  app.add_option("--model", model, "A trained avateer model (avateer-train); default: the model at $AVATEER_FACE_MODEL or ~/.local/share/avateer/face.avtm if present, else dlib's 68 points + the template fit");
+  app.add_option("--model", model, "A trained avateer model (avateer-train); default: the model at the default path (--print-model-path) if present, else dlib's 68 points + the template fit");
+  app.add_flag_callback("--print-model-path", [] {
+    const std::filesystem::path p = tracker::default_face_model_path();
+    if (p.empty()) {
+      std::cerr << "avateer-track: no default model path: set AVATEER_FACE_MODEL or HOME\n";
+      throw CLI::RuntimeError(1);
+    }
+    std::cout << p.string() << "\n";
+    throw CLI::Success();
+  }, "Print the path where a model is used without --model (tracker/model_path.h; the file need not exist), and exit");
   app.add_option("--template", template_arg, "The face template (manifest or mesh, or \"default\")");
   app.add_option("--user", user, "Your user name (the channel avateer.<room>.<user>.face)");
   app.add_option("--room", room, "The room");

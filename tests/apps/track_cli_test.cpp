@@ -213,6 +213,10 @@ TEST(TrackCli, UsesTheInstalledModelWhenThereIsOne) {
   const auto train = run_program(AVATEER_TRAIN_BIN, {"--out", model.string(), "--flip", lfpw.string()}, dir.path());
   ASSERT_EQ(train.status, 0) << train.err;
   ::setenv("AVATEER_FACE_MODEL", model.string().c_str(), 1);
+  // The path it looks at, as scripts/demo asks for it to install a model there.
+  const auto where = run_program(kTrack, {"--print-model-path"}, dir.path());
+  EXPECT_EQ(where.status, 0) << where.err;
+  EXPECT_EQ(where.out, model.string() + "\n");
   const auto r = run_program(kTrack, {"--images", (dir / "frames").string(), "--offline"}, dir.path());
   EXPECT_EQ(r.status, 0) << r.err;
   EXPECT_NE(r.err.find("using the trained model " + model.string()), std::string::npos) << r.err;
