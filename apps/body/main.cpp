@@ -13,9 +13,7 @@
 // writes --record. Exit status: 0 at the end of the source (or --max-frames, or SIGINT/SIGTERM),
 // 1 on bad input or a failure to start, 2 when the source or the output broke mid-run.
 #include <CLI/CLI.hpp>
-#include <signal.h>
 
-#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <iostream>

@@ -8,10 +8,8 @@
 // Every command but `serve --config` takes --url URL; without it, it joins (or starts) the shared
 // local nats-server of this machine (net/shared_server.h).
 #include <CLI/CLI.hpp>
-#include <signal.h>
 #include <unistd.h>
 
-#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <iostream>

@@ -2,7 +2,6 @@
 // output (window, PNG frames, video, contact sheet), and the two modes (live.cpp, offline.cpp).
 #pragma once
 
-#include <atomic>
 #include <cstdint>
 #include <filesystem>
 #include <memory>
