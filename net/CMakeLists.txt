@@ -8,6 +8,7 @@ avateer_module(net
     src/nats_util.cpp
     src/subscription.cpp
     src/client.cpp
+    src/nkey_login.cpp
     src/client_typed.cpp
     src/recording.cpp
     src/presence.cpp

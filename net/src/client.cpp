@@ -13,6 +13,9 @@ namespace avateer::net {
 namespace {
 
 constexpr auto kCloseEventWait = std::chrono::seconds(5);
+// Connections tried when the server's nonces keep having signatures libnats cannot send (each
+// does with probability 1/256).
+constexpr int kNkeyLoginAttempts = 8;
 
 Error invalid_option(const std::string& field, const std::string& what) { return Error(ErrorKind::kInvalid, "ClientOptions", field, what); }
 
@@ -225,13 +228,20 @@ Result<Client> Client::connect(std::string_view url, const ClientOptions& option
     s = natsOptions_SetUserInfo(raw, options.user.c_str(), options.password.empty() ? nullptr : options.password.c_str());
   }
   if (s == NATS_OK && !options.nkey_public.empty()) {
-    s = natsOptions_SetNKeyFromSeed(raw, options.nkey_public.c_str(), options.nkey_seed_file.c_str());
+    if (Result<std::string> seed = detail::read_user_seed_file(options.nkey_seed_file); !seed) return seed.error();
+    events->nkey_seed_file = options.nkey_seed_file;
+    s = natsOptions_SetNKey(raw, options.nkey_public.c_str(), detail::sign_server_nonce, closure);
   }
   if (s != NATS_OK) return detail::nats_error(s, url_s, "set connection options");
   if (Status t = set_tls(raw, options.tls); !t) return t.error();
 
   natsConnection* nc = nullptr;
-  s = natsConnection_Connect(&nc, raw);
+  for (int attempt = 1;; ++attempt) {
+    const int refused_before = events->zero_signatures.load();
+    s = natsConnection_Connect(&nc, raw);
+    // A nonce whose signature libnats cannot send (nkey_login.cpp): again, with a fresh nonce.
+    if (s == NATS_OK || events->zero_signatures.load() == refused_before || attempt == kNkeyLoginAttempts) break;
+  }
   if (s == NATS_CONNECTION_AUTH_FAILED) {
     const std::string who = !options.user.empty() ? "user \"" + options.user + "\"" : !options.nkey_public.empty() ? "nkey " + options.nkey_public : "no credentials given";
     return detail::nats_error(s, url_s, "connect: the server refused the credentials (" + who + ")");

@@ -9,6 +9,7 @@
 #include <atomic>
 #include <condition_variable>
 #include <cstdint>
+#include <filesystem>
 #include <functional>
 #include <memory>
 #include <mutex>
@@ -27,6 +28,8 @@ struct ConnectionEvents {
   std::string url;  // as given to connect()
   std::function<void(const ConnectionEvent&)> on_event;
   ReconnectOptions reconnect;
+  std::filesystem::path nkey_seed_file;   // empty: no nkey login
+  std::atomic<int> zero_signatures{0};    // nonces sign_server_nonce() refused to sign
 
   std::mutex mu;                                    // held while on_event runs
   bool enabled = true;                              // under mu
@@ -43,6 +46,14 @@ struct ConnectionEvents {
   // reconnect_delay() plus jitter, in milliseconds.
   std::int64_t next_reconnect_delay(int pass);
 };
+
+// The seed in an nkey seed file (kIo naming the file, kInvalid or kTooLarge; never quotes it).
+Result<std::string> read_user_seed_file(const std::filesystem::path& path);
+
+// libnats's signature handler for an nkey login (nkey_login.cpp); closure = ConnectionEvents*,
+// whose nkey_seed_file is read at each call. Refuses a signature that begins with a zero byte,
+// which libnats 3.4 would send as none, and counts it in zero_signatures.
+extern "C" natsStatus sign_server_nonce(char** custom_error, unsigned char** signature, int* length, const char* nonce, void* closure) noexcept;
 
 }  // namespace detail
 

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cctype>
 #include <cstdint>
 #include <set>
 
@@ -20,6 +21,10 @@ constexpr std::string_view kInboxPattern = "_INBOX.>";
 constexpr std::size_t kNkeyChars = 56;
 constexpr std::size_t kNkeyBytes = 35;
 constexpr std::uint8_t kNkeyUserPrefix = 20 << 3;  // 'U'
+// A seed: 2 prefix bytes (seed, then key type) + 32 bytes + 2 CRC bytes = 36 bytes = 58 characters.
+constexpr std::size_t kSeedChars = 58;
+constexpr std::size_t kSeedBytes = 36;
+constexpr std::uint8_t kSeedPrefix = 18 << 3;  // 'S'
 
 Error invalid(std::string source, std::string field, std::string what) {
   return Error(ErrorKind::kInvalid, std::move(source), std::move(field), std::move(what));
@@ -35,6 +40,31 @@ std::uint16_t crc16(const std::uint8_t* bytes, std::size_t n) {
     for (int bit = 0; bit < 8; ++bit) crc = static_cast<std::uint16_t>((crc & 0x8000) ? (crc << 1) ^ 0x1021 : crc << 1);
   }
   return crc;
+}
+
+// Decodes the base32 ([A-Z2-7]) of an nkey or a seed into exactly `n` bytes whose last two are
+// the CRC-16 of the others (little-endian).
+bool decode_nkey(std::string_view s, std::uint8_t* raw, std::size_t n) {
+  std::uint32_t buffer = 0;
+  int bits = 0;
+  std::size_t got = 0;
+  for (char c : s) {
+    int v;
+    if (c >= 'A' && c <= 'Z') v = c - 'A';
+    else if (c >= '2' && c <= '7') v = c - '2' + 26;
+    else return false;
+    buffer = (buffer << 5) | static_cast<std::uint32_t>(v);
+    bits += 5;
+    if (bits >= 8) {
+      bits -= 8;
+      if (got == n) return false;
+      raw[got++] = static_cast<std::uint8_t>(buffer >> bits);
+      buffer &= (1u << bits) - 1;
+    }
+  }
+  if (got != n || n < 3) return false;
+  const std::uint16_t stored = static_cast<std::uint16_t>(raw[n - 2] | (raw[n - 1] << 8));
+  return crc16(raw, n - 2) == stored;
 }
 
 // `avateer.<room>.<tail>`; the names are valid.
@@ -86,27 +116,28 @@ bool is_safe_nats_credential(std::string_view s) {
 }
 
 bool is_valid_user_nkey(std::string_view s) {
-  if (s.size() != kNkeyChars || s[0] != 'U') return false;
   std::array<std::uint8_t, kNkeyBytes> raw{};
-  std::uint32_t buffer = 0;
-  int bits = 0;
-  std::size_t n = 0;
-  for (char c : s) {
-    int v;
-    if (c >= 'A' && c <= 'Z') v = c - 'A';
-    else if (c >= '2' && c <= '7') v = c - '2' + 26;
-    else return false;
-    buffer = (buffer << 5) | static_cast<std::uint32_t>(v);
-    bits += 5;
-    if (bits >= 8) {
-      bits -= 8;
-      raw[n++] = static_cast<std::uint8_t>(buffer >> bits);
-      buffer &= (1u << bits) - 1;
-    }
+  return s.size() == kNkeyChars && decode_nkey(s, raw.data(), raw.size()) && raw[0] == kNkeyUserPrefix;
+}
+
+bool is_valid_user_seed(std::string_view s) {
+  std::array<std::uint8_t, kSeedBytes> raw{};
+  if (s.size() != kSeedChars || !decode_nkey(s, raw.data(), raw.size())) return false;
+  // The seed prefix (18 << 3) and the user prefix, packed into the first two bytes.
+  return (raw[0] & 0xf8) == kSeedPrefix && static_cast<std::uint8_t>(((raw[0] & 0x07) << 5) | (raw[1] >> 3)) == kNkeyUserPrefix;
+}
+
+Result<std::string> find_user_seed(std::string_view text, const std::string& source) {
+  std::size_t i = 0;
+  while (i < text.size()) {
+    while (i < text.size() && std::isspace(static_cast<unsigned char>(text[i]))) ++i;
+    std::size_t end = i;
+    while (end < text.size() && !std::isspace(static_cast<unsigned char>(text[end]))) ++end;
+    const std::string_view word = text.substr(i, end - i);
+    if (word.size() == kSeedChars && is_valid_user_seed(word)) return std::string(word);
+    i = end;
   }
-  if (n != kNkeyBytes || raw[0] != kNkeyUserPrefix) return false;
-  const std::uint16_t stored = static_cast<std::uint16_t>(raw[kNkeyBytes - 2] | (raw[kNkeyBytes - 1] << 8));
-  return crc16(raw.data(), kNkeyBytes - 2) == stored;
+  return invalid(source, "nkey_seed_file", "holds no user nkey seed (a word of 58 base32 characters starting with \"SU\", CRC checked)");
 }
 
 Result<SubjectPermissions> permissions_for(std::string_view user, const std::vector<std::string>& rooms) {

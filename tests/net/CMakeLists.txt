@@ -10,7 +10,7 @@ target_link_libraries(test_net_publisher PRIVATE avateer::net)
 set_target_properties(test_net_publisher PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 
 avateer_test(net LABELS net
-  SOURCES server_test.cpp client_test.cpp typed_test.cpp cross_process_test.cpp presence_test.cpp assets_test.cpp recording_test.cpp security_test.cpp
+  SOURCES server_test.cpp client_test.cpp typed_test.cpp cross_process_test.cpp presence_test.cpp assets_test.cpp recording_test.cpp security_test.cpp nkey_login_test.cpp
   LIBS avateer::net)
 if(TARGET test_net)  # not registered in the sanitizer build (net tests are not unit tests)
   target_compile_definitions(test_net PRIVATE
@@ -21,6 +21,7 @@ endif()
 
 avateer_fuzzer(channel_subject SOURCES fuzz_channel_subject.cpp LIBS avateer::net)
 avateer_fuzzer(asset_request SOURCES fuzz_asset_request.cpp LIBS avateer::net)
+avateer_fuzzer(seed_file SOURCES fuzz_seed_file.cpp LIBS avateer::net)
 
 # The shared local nats-server (net/shared_server.h): each test uses its own runtime folder.
 avateer_test(net_shared LABELS net SOURCES shared_server_test.cpp LIBS avateer::net avateer::data_schema)

@@ -138,6 +138,24 @@ TEST(SecurityConfig, CredentialsAndNkeysAreChecked) {
   EXPECT_FALSE(is_valid_user_nkey(kCarolSeed));                            // a seed is not a public key
   EXPECT_FALSE(is_valid_user_nkey(std::string("N") + (kCarolNkey + 1)));  // another key type
   EXPECT_FALSE(is_valid_user_nkey(std::string(kCarolNkey).substr(0, 55)));
+  EXPECT_TRUE(is_valid_user_seed(kCarolSeed));
+  EXPECT_FALSE(is_valid_user_seed(kCarolNkey));  // a public key is not a seed
+  std::string seed_typo = kCarolSeed;
+  seed_typo[30] = seed_typo[30] == 'A' ? 'B' : 'A';
+  EXPECT_FALSE(is_valid_user_seed(seed_typo));
+  EXPECT_FALSE(is_valid_user_seed(std::string(kCarolSeed) + "A"));
+  // A seed file: the seed alone, or a NATS .creds file (a JWT block, then the seed block).
+  EXPECT_EQ(find_user_seed(std::string("  ") + kCarolSeed + "\r\n", "carol.nk").value(), kCarolSeed);
+  const std::string creds = std::string("-----BEGIN NATS USER JWT-----\neyJ0eXAiOiJKV1QiLCJhbGciOiJlZDI1NTE5LW5rZXkifQ.e30.sig\n------END NATS USER JWT------\n\n") +
+                            "************************* IMPORTANT *************************\n\n-----BEGIN USER NKEY SEED-----\n" + kCarolSeed +
+                            "\n------END USER NKEY SEED------\n";
+  EXPECT_EQ(find_user_seed(creds, "carol.creds").value(), kCarolSeed);
+  auto none = find_user_seed(seed_typo + "\n" + kCarolNkey, "carol.nk");
+  ASSERT_FALSE(none);
+  EXPECT_EQ(none.error().kind(), ErrorKind::kInvalid);
+  EXPECT_EQ(none.error().field(), "nkey_seed_file");
+  EXPECT_NE(none.error().message().find("carol.nk"), std::string::npos);
+  EXPECT_EQ(none.error().message().find(seed_typo), std::string::npos) << none.error().message();
   // ClientOptions checks the same rules before connecting (kInvalid, the field named).
   EXPECT_EQ(Client::connect("nats://127.0.0.1:1", {.user = "alice", .password = "a\"b"}).error().field(), "password");
   EXPECT_EQ(Client::connect("nats://127.0.0.1:1", {.password = "pw"}).error().field(), "user");

@@ -108,8 +108,10 @@ struct ClientOptions {
   std::string name;
   // Credentials, for a server with an `authorization` block (security.h): either user and
   // password (is_safe_nats_credential(): libnats sends both unescaped), or an nkey — the public
-  // key "U..." and a file holding its seed "SU..." (libnats reads it at each connect and signs the
-  // server's nonce; keep it owner-only). Empty: no credentials. A refused login fails connect()
+  // key "U..." and a file holding its seed "SU..." (just the seed, or a NATS .creds file; it is
+  // read at each connect and reconnect to sign the server's nonce, and never kept; keep it
+  // owner-only). A seed file that cannot be read or holds no seed fails connect() at once (kIo or
+  // kInvalid, field "nkey_seed_file"). Empty: no credentials. A refused login fails connect()
   // (kIo, "the server refused the credentials").
   std::string user;
   std::string password;

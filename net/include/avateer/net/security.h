@@ -69,6 +69,16 @@ bool is_safe_nats_credential(std::string_view s);
 // whose CRC-16 checks (so a mistyped key is caught here, not by a refused login).
 bool is_valid_user_nkey(std::string_view s);
 
+// Whether `s` is a user nkey's seed, its private key: 58 characters of base32 starting with "SU",
+// whose CRC-16 checks.
+bool is_valid_user_seed(std::string_view s);
+
+// The user seed in the text of a seed file (ClientOptions::nkey_seed_file): the first word,
+// between whitespace, that is_valid_user_seed() — a file holding just the seed, or a NATS .creds
+// file, whose seed block holds one. kInvalid, field "nkey_seed_file", naming `source` and never
+// quoting the text, when there is none.
+Result<std::string> find_user_seed(std::string_view file_text, const std::string& source);
+
 // One user of the server.
 struct UserGrant {
   // The user's channel name (1-64 of [A-Za-z0-9_-]): the `<user>` token it may publish under,
