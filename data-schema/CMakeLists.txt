@@ -19,6 +19,7 @@ add_custom_target(avateer_wire_headers DEPENDS ${gen_headers})
 avateer_module(data_schema
   SOURCES
     src/result.cpp
+    src/check.cpp
     src/files.cpp
     src/names.cpp
     src/ibug_pts.cpp

@@ -29,6 +29,7 @@
 #include <system_error>
 
 #include "avateer/annotator/edit_session.h"
+#include "avateer/data_schema/check.h"
 
 namespace fs = std::filesystem;
 
@@ -73,11 +74,6 @@ Result<Snapshot> snapshot_of(const face::FaceTemplate& t, const schema::Annotati
     s.faces.push_back(std::move(e).value());
   }
   return s;
-}
-
-[[noreturn]] void bad_face_index(const char* function, int k, int count) {
-  std::fprintf(stderr, "avateer::annotator::EditSession::%s: face %d is outside 0..%d\n", function, k, count - 1);
-  std::abort();
 }
 
 }  // namespace
@@ -200,12 +196,12 @@ const schema::Annotation& EditSession::header() const { return state_->current.h
 int EditSession::face_count() const { return static_cast<int>(state_->current.faces.size()); }
 
 const FaceEdit& EditSession::face(int k) const {
-  if (k < 0 || k >= face_count()) bad_face_index("face", k, face_count());
+  AVATEER_CHECK(k >= 0 && k < face_count()) << "avateer::annotator::EditSession::face: face " << k << " is outside 0.." << face_count() - 1;
   return state_->current.faces[k];
 }
 
 const schema::AnnotatedFace& EditSession::posed(int k) const {
-  if (k < 0 || k >= face_count()) bad_face_index("posed", k, face_count());
+  AVATEER_CHECK(k >= 0 && k < face_count()) << "avateer::annotator::EditSession::posed: face " << k << " is outside 0.." << face_count() - 1;
   return state_->posed[k];
 }
 

@@ -1,4 +1,5 @@
 #include "avateer/avatar_runtime/bvh.h"
+#include "avateer/data_schema/check.h"
 
 #include <cstdlib>
 #include <iostream>
@@ -36,13 +37,9 @@ int axis_of(BvhChannel channel) {
 }
 
 std::span<const double> BvhMotion::frame(int frame) const {
-  if (frame < 0 || frame >= frame_count ||
-      values.size() != static_cast<std::size_t>(frame_count) * static_cast<std::size_t>(channel_count)) {
-    std::cerr << "avateer::avatar::BvhMotion::frame: frame " << frame << " is outside [0, " << frame_count
-              << ") or values.size() " << values.size() << " != frame_count x channel_count " << frame_count << " x "
-              << channel_count << "\n";
-    std::abort();
-  }
+  AVATEER_CHECK(frame >= 0 && frame < frame_count && values.size() == static_cast<std::size_t>(frame_count) * static_cast<std::size_t>(channel_count))
+      << "avateer::avatar::BvhMotion::frame: frame " << frame << " is outside [0, " << frame_count << ") or values.size() " << values.size()
+      << " != frame_count x channel_count " << frame_count << " x " << channel_count;
   return std::span<const double>(values).subspan(static_cast<std::size_t>(frame) * channel_count, channel_count);
 }
 

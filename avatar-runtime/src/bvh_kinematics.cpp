@@ -1,4 +1,5 @@
 #include "avateer/avatar_runtime/bvh_kinematics.h"
+#include "avateer/data_schema/check.h"
 
 #include <cmath>
 #include <cstdlib>
@@ -8,23 +9,14 @@
 namespace avateer::avatar {
 namespace {
 
-[[noreturn]] void programmer_error(const char* function, const std::string& what) {
-  std::cerr << "avateer::avatar::" << function << ": " << what << "\n";
-  std::abort();
-}
-
 void check_row(const char* function, const BvhMotion& motion, std::span<const double> row) {
-  if (row.size() != static_cast<std::size_t>(motion.channel_count)) {
-    programmer_error(function, "row has " + std::to_string(row.size()) + " values, the motion has " +
-                                   std::to_string(motion.channel_count) + " channels");
-  }
+  AVATEER_CHECK(row.size() == static_cast<std::size_t>(motion.channel_count))
+      << "avateer::avatar::" << function << ": row has " << row.size() << " values, the motion has " << motion.channel_count << " channels";
 }
 
 void check_joint(const char* function, const BvhMotion& motion, int joint) {
-  if (joint < 0 || joint >= static_cast<int>(motion.joints.size())) {
-    programmer_error(function, "joint " + std::to_string(joint) + " is outside [0, " +
-                                   std::to_string(motion.joints.size()) + ")");
-  }
+  AVATEER_CHECK(joint >= 0 && joint < static_cast<int>(motion.joints.size()))
+      << "avateer::avatar::" << function << ": joint " << joint << " is outside [0, " << motion.joints.size() << ")";
 }
 
 Eigen::Matrix3d local_rotation_unchecked(const BvhJoint& joint, std::span<const double> row) {
@@ -48,7 +40,7 @@ Eigen::Vector3d local_translation_unchecked(const BvhJoint& joint, std::span<con
 }  // namespace
 
 Eigen::Matrix3d channel_rotation(BvhChannel channel, double degrees) {
-  if (!is_rotation(channel)) programmer_error("channel_rotation", std::string(to_string(channel)) + " is not a rotation");
+  AVATEER_CHECK(is_rotation(channel)) << "avateer::avatar::channel_rotation: " << to_string(channel) << " is not a rotation";
   const double a = degrees * (std::numbers::pi / 180.0);
   const double c = std::cos(a);
   const double s = std::sin(a);
@@ -84,10 +76,7 @@ void pose_from_channels(const BvhMotion& motion, std::span<const double> row, Po
     const Eigen::Vector3d t_local = local_translation_unchecked(joint, row);
     if (joint.parent) {
       const auto p = static_cast<std::size_t>(*joint.parent);
-      if (p >= j) {
-        programmer_error("pose_from_channels", "joint " + std::to_string(j) + " has parent " + std::to_string(p) +
-                                                   ": parents must come before their children");
-      }
+      AVATEER_CHECK(p < j) << "avateer::avatar::pose_from_channels: joint " << j << " has parent " << p << ": parents must come before their children";
       out.positions[j] = out.positions[p] + out.rotations[p] * t_local;
       out.rotations[j] = out.rotations[p] * r_local;
     } else {
@@ -117,10 +106,8 @@ std::vector<double> rest_channels(const BvhMotion& motion) {
     for (std::size_t k = 0; k < joint.channels.size(); ++k) {
       const BvhChannel c = joint.channels[k];
       const std::size_t column = static_cast<std::size_t>(joint.first_column) + k;
-      if (column >= row.size()) {
-        programmer_error("rest_channels", "joint " + joint.name + " has a column beyond channel_count " +
-                                              std::to_string(motion.channel_count));
-      }
+      AVATEER_CHECK(column < row.size()) << "avateer::avatar::rest_channels: joint " << joint.name << " has a column beyond channel_count "
+                                         << motion.channel_count;
       if (is_position(c)) row[column] = joint.offset[axis_of(c)];
     }
   }
@@ -130,10 +117,8 @@ std::vector<double> rest_channels(const BvhMotion& motion) {
 Pose rest_pose(const BvhMotion& motion) { return pose_from_channels(motion, rest_channels(motion)); }
 
 std::vector<std::optional<Eigen::Vector3d>> end_site_positions(const BvhMotion& motion, const Pose& pose) {
-  if (pose.positions.size() != motion.joints.size() || pose.rotations.size() != motion.joints.size()) {
-    programmer_error("end_site_positions", "the pose has " + std::to_string(pose.positions.size()) +
-                                               " joints, the motion " + std::to_string(motion.joints.size()));
-  }
+  AVATEER_CHECK(pose.positions.size() == motion.joints.size() && pose.rotations.size() == motion.joints.size())
+      << "avateer::avatar::end_site_positions: the pose has " << pose.positions.size() << " joints, the motion " << motion.joints.size();
   std::vector<std::optional<Eigen::Vector3d>> out(motion.joints.size());
   for (std::size_t j = 0; j < motion.joints.size(); ++j) {
     if (const auto& e = motion.joints[j].end_site) out[j] = pose.positions[j] + pose.rotations[j] * *e;

@@ -4,28 +4,21 @@
 #include <cstdlib>
 
 #include "avateer/avatar_runtime/skinning.h"
+#include "avateer/data_schema/check.h"
 
 namespace avateer::avatar {
 namespace {
-
-[[noreturn]] void fail(const char* what, long a, long b) {
-  std::fprintf(stderr, "avateer skinning: %s (%ld vs %ld)\n", what, a, b);
-  std::abort();
-}
 
 template <bool kNormals>
 void skin(const SkinnedPart& part, std::span<const Eigen::Matrix4f> m, std::span<const float> morph, std::span<float> out) {
   const Eigen::Index n = part.positions.rows();
   const gltf::Vectors3& base = kNormals ? part.normals : part.positions;
   const std::vector<gltf::Vectors3>& deltas = kNormals ? part.target_normal_deltas : part.target_deltas;
-  if (static_cast<long>(out.size()) != 3 * static_cast<long>(n)) fail("output size is not 3N", static_cast<long>(out.size()), 3 * n);
-  if (!morph.empty() && morph.size() != part.target_deltas.size()) {
-    fail("morph weight count differs from the target count", static_cast<long>(morph.size()),
-         static_cast<long>(part.target_deltas.size()));
-  }
-  if (base.rows() != n || part.weights.rows() != n || part.joints.rows() != n) {
-    fail("part attributes differ in rows", static_cast<long>(base.rows()), static_cast<long>(n));
-  }
+  AVATEER_CHECK(static_cast<long>(out.size()) == 3 * static_cast<long>(n)) << "avateer skinning: output size is not 3N (" << out.size() << " vs " << 3 * n << ")";
+  AVATEER_CHECK(morph.empty() || morph.size() == part.target_deltas.size())
+      << "avateer skinning: morph weight count differs from the target count (" << morph.size() << " vs " << part.target_deltas.size() << ")";
+  AVATEER_CHECK(base.rows() == n && part.weights.rows() == n && part.joints.rows() == n)
+      << "avateer skinning: part attributes differ in rows (" << base.rows() << " vs " << n << ")";
   const std::size_t k_count = deltas.empty() ? 0 : morph.size();
   const auto joints = static_cast<long>(m.size());
   for (Eigen::Index v = 0; v < n; ++v) {
@@ -38,7 +31,7 @@ void skin(const SkinnedPart& part, std::span<const Eigen::Matrix4f> m, std::span
       const float w = part.weights(v, i);
       if (w == 0.0f) continue;
       const long j = part.joints(v, i);
-      if (j >= joints) fail("joint index beyond the joint matrices", j, joints);
+      AVATEER_CHECK(j < joints) << "avateer skinning: joint index beyond the joint matrices (" << j << " vs " << joints << ")";
       const Eigen::Matrix4f& mj = m[static_cast<std::size_t>(j)];
       if constexpr (kNormals) {
         acc += w * (mj.topLeftCorner<3, 3>() * p);

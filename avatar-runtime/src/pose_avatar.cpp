@@ -12,6 +12,7 @@
 
 #include "avatar_internal.h"
 #include "avateer/avatar_runtime/skinning.h"
+#include "avateer/data_schema/check.h"
 
 namespace avateer::avatar {
 namespace {
@@ -115,11 +116,8 @@ void prepare_posing(Avatar& a) {
 void pose_avatar(const Avatar& a, const RetargetedPose& pose, const std::optional<Eigen::Quaternionf>& head_rotation,
                  AvatarPose& out) {
   const std::size_t n = a.bind_world.size();
-  if (a.pose_order.size() != n || a.follows.size() != n || a.node_joint.size() != n) {
-    std::fprintf(stderr, "pose_avatar: the Avatar was not made by load_avatar (%zu nodes, %zu in pose_order)\n", n,
-                 a.pose_order.size());
-    std::abort();
-  }
+  AVATEER_CHECK(a.pose_order.size() == n && a.follows.size() == n && a.node_joint.size() == n)
+      << "pose_avatar: the Avatar was not made by load_avatar (" << n << " nodes, " << a.pose_order.size() << " in pose_order)";
   out.world.resize(n);
   out.motion.resize(n);
   for (std::size_t i : a.pose_order) {

@@ -7,6 +7,7 @@
 
 #include "avateer/blendshapes/auto_blendshapes.h"
 #include "default_template_internal.h"
+#include "avateer/data_schema/check.h"
 
 namespace avateer::face {
 namespace {
@@ -31,11 +32,7 @@ FaceTemplate generate_default_template(const DefaultTemplateOptions& options) {
   t.uv_triangles = t.triangles;
   if (!options.blendshapes) return t;
   Result<FaceTemplate> shaped = generate_blendshapes(t);
-  if (!shaped) {
-    std::fprintf(stderr, "avateer::face::generate_default_template: generate_blendshapes failed: %s\n",
-                 shaped.error().message().c_str());
-    std::abort();
-  }
+  AVATEER_CHECK(shaped) << "avateer::face::generate_default_template: generate_blendshapes failed: " << shaped.error().message();
   return std::move(shaped).value();
 }
 

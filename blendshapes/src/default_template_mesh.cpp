@@ -18,6 +18,7 @@
 #include <utility>
 
 #include "default_template_internal.h"
+#include "avateer/data_schema/check.h"
 
 namespace avateer::face::default_face {
 namespace {
@@ -185,10 +186,7 @@ int Mesh::vertex(int row, int col, Copy copy) const {
 }
 
 Mesh build_mesh(double density) {
-  if (!(density >= 0.5 && density <= 3.0)) {
-    std::fprintf(stderr, "avateer::face::generate_default_template: density must be in [0.5, 3], found %g\n", density);
-    std::abort();
-  }
+  AVATEER_CHECK(density >= 0.5 && density <= 3.0) << "avateer::face::generate_default_template: density must be in [0.5, 3], found " << density;
   const Head head;
   Mesh mesh;
   Layout& l = mesh.layout;

@@ -1,5 +1,6 @@
 // Mesh topology: manifold checks, OpenMesh half-edges for rings and boundary loops, normals.
 #include "avateer/blendshapes/topology.h"
+#include "avateer/data_schema/check.h"
 
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
 
@@ -27,11 +28,6 @@ std::string triangle_text(const Eigen::MatrixX3i& t, Eigen::Index k) {
   return "(" + std::to_string(t(k, 0)) + ", " + std::to_string(t(k, 1)) + ", " + std::to_string(t(k, 2)) + ")";
 }
 
-[[noreturn]] void size_mismatch(const char* function, const char* what, Eigen::Index found, int expected) {
-  std::cerr << "avateer::face::" << function << ": " << what << " has " << found << " rows, the topology has "
-            << expected << " vertices\n";
-  std::abort();
-}
 
 // Every check that makes OpenMesh's add_face succeed for every triangle, in any order: corners in
 // range and distinct, each directed edge used once, each vertex's triangles one fan.
@@ -221,11 +217,8 @@ std::vector<std::vector<int>> vertex_adjacency(int vertex_count, const Eigen::Ma
   for (Eigen::Index k = 0; k < triangles.rows(); ++k) {
     for (int c = 0; c < 3; ++c) {
       const int a = triangles(k, c), b = triangles(k, (c + 1) % 3);
-      if (a < 0 || a >= vertex_count || b < 0 || b >= vertex_count) {
-        std::cerr << "avateer::face::vertex_adjacency: triangles[" << k << "] " << triangle_text(triangles, k)
-                  << " indexes outside 0.." << vertex_count - 1 << "\n";
-        std::abort();
-      }
+      AVATEER_CHECK(a >= 0 && a < vertex_count && b >= 0 && b < vertex_count)
+          << "avateer::face::vertex_adjacency: triangles[" << k << "] " << triangle_text(triangles, k) << " indexes outside 0.." << vertex_count - 1;
       if (a == b) continue;
       adj[static_cast<std::size_t>(a)].push_back(b);
       adj[static_cast<std::size_t>(b)].push_back(a);
@@ -239,15 +232,15 @@ std::vector<std::vector<int>> vertex_adjacency(int vertex_count, const Eigen::Ma
 }
 
 Eigen::MatrixX3d vertex_normals(const MeshTopology& topology, const Eigen::MatrixX3d& vertices) {
-  if (vertices.rows() != topology.vertex_count) size_mismatch("vertex_normals", "vertices", vertices.rows(), topology.vertex_count);
+  AVATEER_CHECK(vertices.rows() == topology.vertex_count)
+      << "avateer::face::vertex_normals: vertices has " << vertices.rows() << " rows, the topology has " << topology.vertex_count << " vertices";
   return normals_of(topology.vertex_count, topology.triangles, vertices);
 }
 
 Eigen::MatrixX2d image_normal_directions(const MeshTopology& topology, const Eigen::MatrixX3d& vertices,
                                          const schema::Pose& pose, const schema::Camera& camera) {
-  if (vertices.rows() != topology.vertex_count) {
-    size_mismatch("image_normal_directions", "vertices", vertices.rows(), topology.vertex_count);
-  }
+  AVATEER_CHECK(vertices.rows() == topology.vertex_count) << "avateer::face::image_normal_directions: vertices has " << vertices.rows()
+                                                          << " rows, the topology has " << topology.vertex_count << " vertices";
   const Eigen::MatrixX3d normals = vertex_normals(topology, vertices);
   const Eigen::Matrix3d r = pose.rotation.normalized().toRotationMatrix();
   Eigen::MatrixX2d out(topology.vertex_count, 2);

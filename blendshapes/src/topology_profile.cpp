@@ -7,6 +7,7 @@
 #include <utility>
 
 #include "avateer/blendshapes/topology.h"
+#include "avateer/data_schema/check.h"
 
 namespace avateer::face {
 namespace {
@@ -52,11 +53,9 @@ std::vector<std::vector<int>> outline_neighbours(const MeshTopology& topo, const
 Eigen::MatrixX2d profile_directions(const MeshTopology& topology, const Eigen::MatrixX2d& projected,
                                     const Eigen::MatrixX2d& image_normals, const ProfileOptions& options) {
   const int n = topology.vertex_count;
-  if (projected.rows() != n || (image_normals.rows() != 0 && image_normals.rows() != n)) {
-    std::cerr << "avateer::face::profile_directions: projected has " << projected.rows() << " rows, image_normals "
-              << image_normals.rows() << " (0 allowed), the topology has " << n << " vertices\n";
-    std::abort();
-  }
+  AVATEER_CHECK(projected.rows() == n && (image_normals.rows() == 0 || image_normals.rows() == n))
+      << "avateer::face::profile_directions: projected has " << projected.rows() << " rows, image_normals " << image_normals.rows()
+      << " (0 allowed), the topology has " << n << " vertices";
   Eigen::MatrixX2d out(n, 2);
   if (n == 0) return out;
 

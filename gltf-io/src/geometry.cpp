@@ -4,16 +4,14 @@
 #include <cstdlib>
 
 #include "hierarchy.h"
+#include "avateer/data_schema/check.h"
 
 namespace avateer::gltf {
 namespace {
 
-// A programmer error (a precondition the caller broke): print the values and abort, as
-// Result::value() does.
+// A programmer error (a precondition the caller broke): print the values and abort.
 void require(bool ok, const char* function, std::size_t index, std::size_t size) {
-  if (ok) return;
-  std::fprintf(stderr, "avateer::gltf::%s: index %zu out of range (size %zu)\n", function, index, size);
-  std::abort();
+  AVATEER_CHECK(ok) << "avateer::gltf::" << function << ": index " << index << " out of range (size " << size << ")";
 }
 
 Error invalid(const std::string& field, const std::string& what) { return Error(ErrorKind::kInvalid, "", field, what); }

@@ -1,4 +1,5 @@
 #include "avateer/render/camera.h"
+#include "avateer/data_schema/check.h"
 
 #include <Eigen/Geometry>
 #include <cmath>
@@ -10,20 +11,15 @@ namespace avateer::render {
 namespace {
 
 void check_clip_planes(const char* function, float z_near, float z_far) {
-  if (!(z_near > 0.0f && z_far > z_near && std::isfinite(z_far))) {
-    std::fprintf(stderr, "render::%s: need 0 < z_near < z_far, got z_near = %g, z_far = %g\n", function, z_near, z_far);
-    std::abort();
-  }
+  AVATEER_CHECK(z_near > 0.0f && z_far > z_near && std::isfinite(z_far))
+      << "render::" << function << ": need 0 < z_near < z_far, got z_near = " << z_near << ", z_far = " << z_far;
 }
 
 }  // namespace
 
 Eigen::Matrix4f perspective(float fovy_radians, float aspect, float z_near, float z_far) {
-  if (!(fovy_radians > 0.0f && fovy_radians < std::numbers::pi_v<float>) || !(aspect > 0.0f && std::isfinite(aspect))) {
-    std::fprintf(stderr, "render::perspective: need fovy in (0, pi) and aspect > 0, got fovy = %g, aspect = %g\n",
-                 fovy_radians, aspect);
-    std::abort();
-  }
+  AVATEER_CHECK(fovy_radians > 0.0f && fovy_radians < std::numbers::pi_v<float> && aspect > 0.0f && std::isfinite(aspect))
+      << "render::perspective: need fovy in (0, pi) and aspect > 0, got fovy = " << fovy_radians << ", aspect = " << aspect;
   check_clip_planes("perspective", z_near, z_far);
   const float f = 1.0f / std::tan(fovy_radians / 2.0f);
   Eigen::Matrix4f p = Eigen::Matrix4f::Zero();
@@ -36,13 +32,9 @@ Eigen::Matrix4f perspective(float fovy_radians, float aspect, float z_near, floa
 }
 
 Eigen::Matrix4f orthographic(float left, float right, float bottom, float top, float z_near, float z_far) {
-  if (left == right || bottom == top || z_near == z_far) {
-    std::fprintf(stderr,
-                 "render::orthographic: need left != right, bottom != top, z_near != z_far, got "
-                 "%g %g %g %g %g %g\n",
-                 left, right, bottom, top, z_near, z_far);
-    std::abort();
-  }
+  AVATEER_CHECK(left != right && bottom != top && z_near != z_far)
+      << "render::orthographic: need left != right, bottom != top, z_near != z_far, got " << left << " " << right << " " << bottom << " " << top
+      << " " << z_near << " " << z_far;
   Eigen::Matrix4f p = Eigen::Matrix4f::Identity();
   p(0, 0) = 2.0f / (right - left);
   p(1, 1) = 2.0f / (top - bottom);
@@ -55,13 +47,9 @@ Eigen::Matrix4f orthographic(float left, float right, float bottom, float top, f
 
 Eigen::Matrix4f perspective_from_intrinsics(float fx, float fy, float cx, float cy, int width, int height,
                                             float z_near, float z_far) {
-  if (!(fx > 0.0f && fy > 0.0f) || width <= 0 || height <= 0 || !std::isfinite(cx) || !std::isfinite(cy)) {
-    std::fprintf(stderr,
-                 "render::perspective_from_intrinsics: need fx, fy > 0 and a positive size, got fx = %g, fy = %g, "
-                 "cx = %g, cy = %g, size = %d x %d\n",
-                 fx, fy, cx, cy, width, height);
-    std::abort();
-  }
+  AVATEER_CHECK(fx > 0.0f && fy > 0.0f && width > 0 && height > 0 && std::isfinite(cx) && std::isfinite(cy))
+      << "render::perspective_from_intrinsics: need fx, fy > 0 and a positive size, got fx = " << fx << ", fy = " << fy << ", cx = " << cx
+      << ", cy = " << cy << ", size = " << width << " x " << height;
   check_clip_planes("perspective_from_intrinsics", z_near, z_far);
   // Pixel (u, v) has its centre at GL window coordinates (u + 0.5, height - v - 0.5); solving the
   // viewport transform for NDC and multiplying by w = -Z gives the first two rows.
@@ -80,13 +68,9 @@ Eigen::Matrix4f perspective_from_intrinsics(float fx, float fy, float cx, float 
 Eigen::Matrix4f look_at(const Eigen::Vector3f& eye, const Eigen::Vector3f& target, const Eigen::Vector3f& up) {
   const Eigen::Vector3f forward = target - eye;
   const Eigen::Vector3f side = forward.cross(up);
-  if (!(forward.norm() > 0.0f) || !(side.norm() > 1e-6f * forward.norm() * up.norm())) {
-    std::fprintf(stderr,
-                 "render::look_at: need eye != target and up not parallel to the view direction, got eye = (%g, %g, "
-                 "%g), target = (%g, %g, %g), up = (%g, %g, %g)\n",
-                 eye.x(), eye.y(), eye.z(), target.x(), target.y(), target.z(), up.x(), up.y(), up.z());
-    std::abort();
-  }
+  AVATEER_CHECK(forward.norm() > 0.0f && side.norm() > 1e-6f * forward.norm() * up.norm())
+      << "render::look_at: need eye != target and up not parallel to the view direction, got eye = (" << eye.transpose() << "), target = ("
+      << target.transpose() << "), up = (" << up.transpose() << ")";
   const Eigen::Vector3f f = forward.normalized();
   const Eigen::Vector3f s = side.normalized();
   const Eigen::Vector3f u = s.cross(f);

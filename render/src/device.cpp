@@ -6,6 +6,7 @@
 
 #include "avateer/render/device.h"
 #include "device_state.h"
+#include "avateer/data_schema/check.h"
 
 namespace avateer::render {
 
@@ -121,10 +122,7 @@ Device::Device(Device&&) noexcept = default;
 Device& Device::operator=(Device&&) noexcept = default;
 
 Device::State& Device::state() const {
-  if (!state_) {
-    std::fprintf(stderr, "render::Device: used after it was moved from\n");
-    std::abort();
-  }
+  AVATEER_CHECK(state_) << "render::Device: used after it was moved from";
   return *state_;
 }
 
@@ -325,10 +323,7 @@ Result<ProgramHandle> Device::create_program(const ProgramSource& source) {
 
 ProgramHandle Device::builtin_program(BuiltinProgram which) const {
   const auto i = static_cast<std::size_t>(which);
-  if (i >= kBuiltinProgramCount) {
-    std::fprintf(stderr, "render::Device::builtin_program: no built-in program %zu\n", i);
-    std::abort();
-  }
+  AVATEER_CHECK(i < kBuiltinProgramCount) << "render::Device::builtin_program: no built-in program " << i;
   return state().builtins[i];
 }
 

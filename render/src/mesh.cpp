@@ -1,4 +1,5 @@
 #include "avateer/render/mesh.h"
+#include "avateer/data_schema/check.h"
 
 #include <Eigen/Geometry>
 #include <cmath>
@@ -105,19 +106,12 @@ Status validate_mesh(const MeshData& mesh, const std::string& source) {
 
 VertexNormals compute_vertex_normals(const VertexPositions& positions, const std::vector<std::uint32_t>& indices) {
   const Eigen::Index n = positions.rows();
-  if (indices.size() % 3 != 0) {
-    std::fprintf(stderr, "render::compute_vertex_normals: %zu indices is not a whole number of triangles\n",
-                 indices.size());
-    std::abort();
-  }
+  AVATEER_CHECK(indices.size() % 3 == 0) << "render::compute_vertex_normals: " << indices.size() << " indices is not a whole number of triangles";
   VertexNormals sum = VertexNormals::Zero(n, 3);
   for (std::size_t t = 0; t + 2 < indices.size(); t += 3) {
     const std::uint32_t a = indices[t], b = indices[t + 1], c = indices[t + 2];
-    if (a >= n || b >= n || c >= n) {
-      std::fprintf(stderr, "render::compute_vertex_normals: triangle %zu = (%u, %u, %u) with only %lld vertices\n",
-                   t / 3, a, b, c, static_cast<long long>(n));
-      std::abort();
-    }
+    AVATEER_CHECK(a < n && b < n && c < n) << "render::compute_vertex_normals: triangle " << t / 3 << " = (" << a << ", " << b << ", " << c
+                                           << ") with only " << n << " vertices";
     const Eigen::Vector3f pa = positions.row(a), pb = positions.row(b), pc = positions.row(c);
     const Eigen::RowVector3f area_normal = (pb - pa).cross(pc - pa).transpose();
     sum.row(a) += area_normal;

@@ -1,5 +1,5 @@
 avateer_test(data_schema LABELS unit
-  SOURCES pts_test.cpp dlib_xml_test.cpp json_formats_test.cpp container_test.cpp wire_test.cpp landmark_coding_test.cpp
+  SOURCES pts_test.cpp dlib_xml_test.cpp json_formats_test.cpp container_test.cpp wire_test.cpp landmark_coding_test.cpp check_test.cpp
   LIBS avateer::data_schema nlohmann_json::nlohmann_json)
 avateer_test(data_schema_recording LABELS unit SOURCES recording_test.cpp LIBS avateer::data_schema)
 avateer_test(data_schema_data LABELS data

@@ -15,6 +15,7 @@
 
 #include "avateer/data_schema/names.h"
 #include "frame_source_readers.h"
+#include "avateer/data_schema/check.h"
 
 namespace avateer::tracker {
 
@@ -211,10 +212,7 @@ Result<FrameSource> FrameSource::open(const SourceSpec& spec) {
 }
 
 Result<std::optional<Frame>> FrameSource::next() {
-  if (!impl_) {
-    std::cerr << "avateer::tracker::FrameSource::next() called on a moved-from source\n";
-    std::abort();
-  }
+  AVATEER_CHECK(impl_) << "avateer::tracker::FrameSource::next() called on a moved-from source";
   Impl& s = *impl_;
   if (s.finished) return std::optional<Frame>();
   Result<std::optional<RawFrame>> raw = [&]() -> Result<std::optional<RawFrame>> {

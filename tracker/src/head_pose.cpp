@@ -12,6 +12,7 @@
 
 #include "avateer/blendshapes/projection.h"
 #include "avateer/blendshapes/vertex_selection.h"
+#include "avateer/data_schema/check.h"
 // OpenCV's Eigen bridge needs Eigen first.
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
@@ -126,10 +127,7 @@ Result<PoseTarget> pose_target(const face::FaceTemplate& t, const face::Weights&
 }
 
 schema::Camera default_camera(int width, int height) {
-  if (width < 1 || height < 1) {
-    std::cerr << "avateer::tracker::default_camera: width and height must be >= 1, found " << width << " x " << height << "\n";
-    std::abort();
-  }
+  AVATEER_CHECK(width >= 1 && height >= 1) << "avateer::tracker::default_camera: width and height must be >= 1, found " << width << " x " << height;
   schema::Camera c;
   c.model = schema::CameraModel::kPinhole;
   c.focal_px = static_cast<double>(std::max(width, height));

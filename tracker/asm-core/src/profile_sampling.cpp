@@ -7,6 +7,7 @@
 
 #include "avateer/asm_core/profile.h"
 #include "bilinear.h"
+#include "avateer/data_schema/check.h"
 
 namespace avateer::asm_core {
 namespace {
@@ -188,11 +189,8 @@ Eigen::VectorXd sample_descriptor(const cv::Mat& level_image, ProfileKind kind, 
 
 double mahalanobis(const ProfileModel& model, const Eigen::Ref<const Eigen::VectorXd>& g, Eigen::VectorXd& scratch) {
   const Eigen::Index n = g.size();
-  if (model.mean.size() != n || model.inv_covariance.rows() != n) {
-    std::fprintf(stderr, "avateer::asm_core::mahalanobis: descriptor has %ld values, model %ld\n",
-                 static_cast<long>(n), static_cast<long>(model.mean.size()));
-    std::abort();
-  }
+  AVATEER_CHECK(model.mean.size() == n && model.inv_covariance.rows() == n)
+      << "avateer::asm_core::mahalanobis: descriptor has " << n << " values, model " << model.mean.size();
   if (scratch.size() < 2 * n) scratch.resize(2 * n);
   // d = g - mean, y = A d (column by column: contiguous, vectorisable), cost = d . y. Plain loops:
   // for D of a few dozen, Eigen's dynamic-size dot per column cost more than the arithmetic.

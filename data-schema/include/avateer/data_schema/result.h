@@ -12,11 +12,11 @@
 // Thread safety: plain values; copies are independent.
 #pragma once
 
-#include <cstdlib>
-#include <iostream>
 #include <string>
 #include <utility>
 #include <variant>
+
+#include "avateer/data_schema/check.h"
 
 namespace avateer {
 
@@ -83,20 +83,12 @@ class [[nodiscard]] Result {
   T* operator->() { return &value(); }
 
   const Error& error() const {
-    if (ok()) {
-      std::cerr << "avateer::Result::error() called on a success value\n";
-      std::abort();
-    }
+    AVATEER_CHECK(!ok()) << "avateer::Result::error() called on a success value";
     return std::get<1>(v_);
   }
 
  private:
-  void check() const {
-    if (!ok()) {
-      std::cerr << "avateer::Result::value() called on an error: " << std::get<1>(v_).message() << "\n";
-      std::abort();
-    }
-  }
+  void check() const { AVATEER_CHECK(ok()) << "avateer::Result::value() called on an error: " << std::get<1>(v_).message(); }
   std::variant<T, Error> v_;
 };
 
