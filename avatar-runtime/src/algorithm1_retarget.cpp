@@ -207,142 +207,184 @@ void Retargeter::reset() {
   has_last_seconds_ = false;
 }
 
+// The frame's good joints: P_j in avatar space (nullopt where low-confidence or not finite), and
+// the sensor orientations used (the root's; each bone's for the twist), left in the frame in
+// camera space: sensor[j] points at a good one, or is null.
+struct Retargeter::Tracked {
+  std::array<std::optional<Eigen::Vector3f>, kJointCount> p;
+  std::array<const Eigen::Matrix3f*, kJointCount> sensor{};
+};
+
+// Algorithm 1, per frame. The loop is the paper's, bone by bone, parents first (the DESIGN.md
+// joint order is a topological order); each step marked "extra" is an option beyond the paper
+// (retarget.h, RetargetOptions) or the root, which has no bone.
 RetargetedPose Retargeter::retarget(const schema::SkeletonFrame& frame, double seconds) {
-  RetargetedPose out;
   const RetargetModel& m = model_;
   const RetargetOptions& o = options_;
+  const detail::OneEuroStep step = filter_step(seconds);  // extra: the filter's time step
+  const Tracked t = tracked_joints(frame);                 // P, in avatar space
+  RetargetedPose out;
+  retarget_root(t, step, out);  // extra: G_root from the torso frame or its sensor; the root motion
 
-  // The filters' step.
+  std::array<Eigen::Vector3f, kJointCount> u;  // u_i = q_lo d_i, the bone's retargeted direction
+  for (int i = 1; i < kJointCount; ++i) {
+    const Eigen::Quaternionf& q_pa = out.global[parent_[i]];  // the parent's global rotation
+    if (!aims_a_bone(i)) {                                   // no tracked bone: follows its parent
+      follow_parent(i, t, out);
+      continue;
+    }
+    const std::optional<Eigen::Vector3f> s = tracked_direction(t, i);  // s_i = (P_c - P_i) / |P_c - P_i|
+    if (!s) {                                                          // extra: not tracked: hold q_i
+      hold_last_rotation(i, out, u[i]);
+      continue;
+    }
+    const Eigen::Vector3f s_i = o.cones ? within_cone(i, *s, out, u) : *s;  // extra: the joint's cone
+    // m_i = d_i x s_i, theta_i = acos(d_i . s_i), q_lo = the turn by theta_i about m_i: q_lo d_i = s_i.
+    Eigen::Quaternionf q_lo = bone_rotation(m.rest_direction[i], s_i, m.stable_axis[i], last_axis_[i]);
+    if (o.twist) q_lo = twisted(q_lo, i, t);  // extra: the twist about s_i, from the sensor
+    if (o.filter) q_lo = detail::one_euro(q_lo, step, o.filter_min_cutoff, o.filter_beta, filter_[i]);  // extra
+    u[i] = o.filter ? Eigen::Vector3f(q_lo * m.rest_direction[i]) : s_i;
+    out.global[i] = q_lo;
+    const Eigen::Quaternionf q_i = q_pa.conjugate() * q_lo;  // q_i = (q_pa)^-1 q_lo (unit: both are)
+    out.local[i] = q_i;
+    last_local_[i] = q_i;
+  }
+  rechain_positions(u, out);  // X_c = X_i + L_i u_i, from the root
+  return out;
+}
+
+// The One Euro filter's step: dt from the last call's `seconds` (1/30 s without), clamped to
+// [1 us, 1 s].
+detail::OneEuroStep Retargeter::filter_step(double seconds) {
   float dt = 1.0f / 30.0f;
   if (std::isfinite(seconds)) {
     if (has_last_seconds_) dt = static_cast<float>(std::clamp(seconds - last_seconds_, 1e-6, 1.0));
     last_seconds_ = seconds;
     has_last_seconds_ = true;
   }
-  const detail::OneEuroStep step = o.filter ? detail::one_euro_step(dt) : detail::OneEuroStep{};
+  return options_.filter ? detail::one_euro_step(dt) : detail::OneEuroStep{};
+}
 
-  // The tracked positions P (and orientations) in avatar space; nullopt where not good.
-  // The sensor orientations used (the root's; each bone's for the twist) stay in the frame, in
-  // camera space: sensor[j] points at a good one, or is null.
-  std::array<std::optional<Eigen::Vector3f>, kJointCount> p;
-  std::array<const Eigen::Matrix3f*, kJointCount> sensor{};
+Retargeter::Tracked Retargeter::tracked_joints(const schema::SkeletonFrame& frame) const {
+  const RetargetModel& m = model_;
+  const RetargetOptions& o = options_;
+  Tracked t;
   for (int j = 0; j < kJointCount; ++j) {
     const schema::JointSample& js = frame.joints[j];
     if (!(js.confidence >= o.min_confidence) || !js.position.allFinite()) continue;
-    p[j] = to_avatar(js.position, o.face_viewer);
+    t.p[j] = to_avatar(js.position, o.face_viewer);
     if ((j == 0 || (o.twist && m.has_direction(j))) && js.orientation && is_rotation(*js.orientation)) {
-      sensor[j] = &*js.orientation;
+      t.sensor[j] = &*js.orientation;
     }
   }
-  // The twist of joint i from its sensor (in avatar space), or its last twist.
-  auto twisted = [&](const Eigen::Quaternionf& base, int i) {
-    if (!sensor[i]) return detail::apply_twist(base, m.rest_direction[i], nullptr, twist_[i]);
-    const Eigen::Matrix3f r = to_avatar(*sensor[i], o.face_viewer);
-    return detail::apply_twist(base, m.rest_direction[i], &r, twist_[i]);
-  };
+  return t;
+}
 
-  // The root: G_root from the calibrated sensor orientation, else from the torso frame, else held.
-  const Eigen::Vector3f& bind_torso = *m.rig.bind_positions[0];
-  {
-    const std::optional<Eigen::Matrix3f> f = torso_frame(p, m.torso_up);
-    std::optional<Eigen::Quaternionf> g_root;
-    if (sensor[0]) {
-      const Eigen::Matrix3f r = to_avatar(*sensor[0], o.face_viewer);
-      if (!root_sensor_offset_ && f) root_sensor_offset_ = f->transpose() * r;   // C = F(P_1)^T R_1
-      if (root_sensor_offset_) g_root = to_quaternion(r * root_sensor_offset_->transpose() * m.bind_torso_frame.transpose());
-    }
-    if (!g_root && f) g_root = to_quaternion(*f * m.bind_torso_frame.transpose());   // F(P) F(B)^T
-    Eigen::Quaternionf g;
-    if (g_root) {
-      g = o.filter ? detail::one_euro(*g_root, step, o.filter_min_cutoff, o.filter_beta, filter_[0]) : *g_root;
-      last_local_[0] = g;
-    } else {
-      g = last_local_[0];
-      out.held[0] = true;
-      if (o.filter) detail::one_euro_follow(g, filter_[0]);
-    }
-    out.global[0] = g;
-    out.local[0] = g;
-    if (o.root_motion) {
-      if (p[0]) {
-        if (!first_torso_) {
-          first_torso_ = p[0];
-          const float tracked_legs = tracked_leg_length(p);
-          const auto& up = p[at(m.torso_up)];
-          const float tracked_spine = up ? (*up - *p[0]).norm() : 0.0f;
-          if (m.leg_length > 0 && tracked_legs > 1e-3f) {
-            root_scale_ = m.leg_length / tracked_legs;
-          } else if (m.spine_length > 0 && tracked_spine > 1e-3f) {
-            root_scale_ = m.spine_length / tracked_spine;
-          } else {
-            root_scale_ = 1;
-          }
+// The root: G_root from the calibrated sensor orientation, else from the torso frame, else held;
+// with root_motion, the torso's translation since the first frame, scaled to the avatar.
+void Retargeter::retarget_root(const Tracked& t, const detail::OneEuroStep& step, RetargetedPose& out) {
+  const RetargetModel& m = model_;
+  const RetargetOptions& o = options_;
+  const auto& p = t.p;
+  const std::optional<Eigen::Matrix3f> f = torso_frame(p, m.torso_up);
+  std::optional<Eigen::Quaternionf> g_root;
+  if (t.sensor[0]) {
+    const Eigen::Matrix3f r = to_avatar(*t.sensor[0], o.face_viewer);
+    if (!root_sensor_offset_ && f) root_sensor_offset_ = f->transpose() * r;  // C = F(P_1)^T R_1
+    if (root_sensor_offset_) g_root = to_quaternion(r * root_sensor_offset_->transpose() * m.bind_torso_frame.transpose());
+  }
+  if (!g_root && f) g_root = to_quaternion(*f * m.bind_torso_frame.transpose());  // F(P) F(B)^T
+  Eigen::Quaternionf g;
+  if (g_root) {
+    g = o.filter ? detail::one_euro(*g_root, step, o.filter_min_cutoff, o.filter_beta, filter_[0]) : *g_root;
+    last_local_[0] = g;
+  } else {
+    g = last_local_[0];
+    out.held[0] = true;
+    if (o.filter) detail::one_euro_follow(g, filter_[0]);
+  }
+  out.global[0] = g;
+  out.local[0] = g;
+  if (o.root_motion) {
+    if (p[0]) {
+      if (!first_torso_) {
+        first_torso_ = p[0];
+        const float tracked_legs = tracked_leg_length(p);
+        const auto& up = p[at(m.torso_up)];
+        const float tracked_spine = up ? (*up - *p[0]).norm() : 0.0f;
+        if (m.leg_length > 0 && tracked_legs > 1e-3f) {
+          root_scale_ = m.leg_length / tracked_legs;
+        } else if (m.spine_length > 0 && tracked_spine > 1e-3f) {
+          root_scale_ = m.spine_length / tracked_spine;
+        } else {
+          root_scale_ = 1;
         }
-        last_root_translation_ = root_scale_ * (*p[0] - *first_torso_);
       }
-      out.root_translation = last_root_translation_;
+      last_root_translation_ = root_scale_ * (*p[0] - *first_torso_);
     }
-    out.positions[0] = bind_torso + out.root_translation;
+    out.root_translation = last_root_translation_;
   }
+  out.positions[0] = *m.rig.bind_positions[0] + out.root_translation;
+}
 
-  // The bones, parents first (the DESIGN.md order is a topological order). u[i] = q_lo d_i, the
-  // bone's retargeted direction (s_i itself unless filtered), for the cones and the re-chaining.
-  std::array<Eigen::Vector3f, kJointCount> u;
-  for (int i = 1; i < kJointCount; ++i) {
-    const Eigen::Quaternionf& q_pa = out.global[parent_[i]];
-    if (!m.has_joint(i)) {   // the avatar lacks it: it follows its parent
-      out.global[i] = q_pa;
-      continue;
-    }
-    const int c = m.tracked_child[i];
-    if (!m.has_direction(i) || c < 0) {   // no tracked direction: local identity, or a tip's twist
-      if (o.twist && m.has_direction(i)) {
-        out.global[i] = twisted(q_pa, i);
-        out.local[i] = twist_[i].rest_twist;   // q_pa^-1 (q_pa t) = t
-      } else {
-        out.global[i] = q_pa;
-      }
-      continue;
-    }
-    bool good = p[i] && p[c];
-    Eigen::Vector3f bone = Eigen::Vector3f::Zero();
-    float tracked_length = 0;
-    if (good) {
-      bone = *p[c] - *p[i];
-      tracked_length = bone.norm();
-      good = tracked_length > kMinTrackedBone;
-    }
-    if (!good) {   // hold the last good local rotation
-      out.local[i] = last_local_[i];
-      out.global[i] = (q_pa * last_local_[i]).normalized();
-      u[i] = out.global[i] * m.rest_direction[i];
-      out.held[i] = true;
-      if (o.filter) detail::one_euro_follow(out.global[i], filter_[i]);
-      continue;
-    }
-    Eigen::Vector3f s_i = bone / tracked_length;
-    if (o.cones) {
-      const int a = m.bone_parent[i];
-      const Eigen::Vector3f reference = (a >= 0 && m.has_direction(a)) ? u[a] : Eigen::Vector3f(out.global[0] * m.rest_direction[i]);
-      s_i = detail::clamp_to_cone(s_i, reference, cos_cone_, sin_cone_);
-    }
-    Eigen::Quaternionf q_lo = bone_rotation(m.rest_direction[i], s_i, m.stable_axis[i], last_axis_[i]);
-    if (o.twist) q_lo = twisted(q_lo, i);
-    // q_lo d_i = s_i (the twist turns about s_i); the filter moves it.
-    if (o.filter) {
-      q_lo = detail::one_euro(q_lo, step, o.filter_min_cutoff, o.filter_beta, filter_[i]);
-      u[i] = q_lo * m.rest_direction[i];
-    } else {
-      u[i] = s_i;
-    }
-    out.global[i] = q_lo;
-    const Eigen::Quaternionf q_i = q_pa.conjugate() * q_lo;   // q_i = (q_pa)^-1 q_lo (unit: both are)
-    out.local[i] = q_i;
-    last_local_[i] = q_i;
+// Joint i has a bone the tracker can aim: the avatar has it, a rest direction d_i, and a tracked
+// child c (the designated child, or the deepest joint of a chain the avatar lacks).
+bool Retargeter::aims_a_bone(int i) const { return model_.has_joint(i) && model_.has_direction(i) && model_.tracked_child[i] >= 0; }
+
+// A joint without a bone to aim: local identity (global = the parent's); with the twist, a tip's
+// twist about its rest axis. A joint the avatar lacks just follows its parent.
+void Retargeter::follow_parent(int i, const Tracked& t, RetargetedPose& out) {
+  const Eigen::Quaternionf& q_pa = out.global[parent_[i]];
+  if (model_.has_joint(i) && options_.twist && model_.has_direction(i)) {
+    out.global[i] = twisted(q_pa, i, t);
+    out.local[i] = twist_[i].rest_twist;  // q_pa^-1 (q_pa t) = t
+  } else {
+    out.global[i] = q_pa;
   }
+}
 
-  // Re-chaining from the root: X_c = X_i + L_i q_lo d_i (= u_i) along the bones; the joints hanging off
-  // the root rigidly: X_j = X_torso + G_root (B_j - B_torso); absent joints on their parent.
+// s_i, the tracked bone's unit direction; nullopt when the joint or its tracked child is not
+// good, or the tracked bone is shorter than kMinTrackedBone.
+std::optional<Eigen::Vector3f> Retargeter::tracked_direction(const Tracked& t, int i) const {
+  const int c = model_.tracked_child[i];
+  if (!(t.p[i] && t.p[c])) return std::nullopt;
+  const Eigen::Vector3f bone = *t.p[c] - *t.p[i];
+  const float tracked_length = bone.norm();
+  if (!(tracked_length > kMinTrackedBone)) return std::nullopt;
+  return Eigen::Vector3f(bone / tracked_length);
+}
+
+// The last good local rotation, under the parent's rotation of this frame.
+void Retargeter::hold_last_rotation(int i, RetargetedPose& out, Eigen::Vector3f& u_i) {
+  const Eigen::Quaternionf& q_pa = out.global[parent_[i]];
+  out.local[i] = last_local_[i];
+  out.global[i] = (q_pa * last_local_[i]).normalized();
+  u_i = out.global[i] * model_.rest_direction[i];
+  out.held[i] = true;
+  if (options_.filter) detail::one_euro_follow(out.global[i], filter_[i]);
+}
+
+// s_i clamped to the cone around the parent bone's retargeted direction (the root's: its rotated
+// rest direction).
+Eigen::Vector3f Retargeter::within_cone(int i, const Eigen::Vector3f& s_i, const RetargetedPose& out,
+                                        const std::array<Eigen::Vector3f, kJointCount>& u) const {
+  const int a = model_.bone_parent[i];
+  const Eigen::Vector3f reference = (a >= 0 && model_.has_direction(a)) ? u[a] : Eigen::Vector3f(out.global[0] * model_.rest_direction[i]);
+  return detail::clamp_to_cone(s_i, reference, cos_cone_, sin_cone_);
+}
+
+// The twist of joint i from its sensor (in avatar space), or its last twist.
+Eigen::Quaternionf Retargeter::twisted(const Eigen::Quaternionf& base, int i, const Tracked& t) {
+  if (!t.sensor[i]) return detail::apply_twist(base, model_.rest_direction[i], nullptr, twist_[i]);
+  const Eigen::Matrix3f r = to_avatar(*t.sensor[i], options_.face_viewer);
+  return detail::apply_twist(base, model_.rest_direction[i], &r, twist_[i]);
+}
+
+// Re-chaining from the root: X_c = X_i + L_i q_lo d_i (= u_i) along the bones; the joints hanging
+// off the root rigidly: X_j = X_torso + G_root (B_j - B_torso); absent joints on their parent.
+void Retargeter::rechain_positions(const std::array<Eigen::Vector3f, kJointCount>& u, RetargetedPose& out) const {
+  const RetargetModel& m = model_;
+  const Eigen::Vector3f& bind_torso = *m.rig.bind_positions[0];
   for (int j = 1; j < kJointCount; ++j) {
     if (!m.has_joint(j)) {
       out.positions[j] = out.positions[parent_[j]];
@@ -356,7 +398,6 @@ RetargetedPose Retargeter::retarget(const schema::SkeletonFrame& frame, double s
       out.positions[j] = out.positions[0] + out.global[0] * (*m.rig.bind_positions[j] - bind_torso);
     }
   }
-  return out;
 }
 
 }  // namespace avateer::avatar

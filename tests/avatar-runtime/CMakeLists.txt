@@ -14,6 +14,11 @@ avateer_test(avatar_runtime_retarget LABELS unit
 avateer_test(avatar_runtime_retarget_data LABELS data
   SOURCES retarget_data_test.cpp
   LIBS avateer::avatar_runtime)
+# retarget_legacy.h (the pre-split Algorithm 1, for the bit-identity test) uses the private
+# retarget_extras.h.
+if(TARGET test_avatar_runtime_retarget_data)
+  target_include_directories(test_avatar_runtime_retarget_data PRIVATE ${CMAKE_SOURCE_DIR}/avatar-runtime/src)
+endif()
 # Body sources (skeleton.h, bvh_skeleton.h, kinect.h, body_source.h, openni.h): unit tests on
 # hand-written inputs, data tests on every shared BVH and Kinect clip, and a fuzzer for the three
 # Kinect readers and the joint-map reader (seed corpus fuzz/corpus/kinect/, first byte = parser).

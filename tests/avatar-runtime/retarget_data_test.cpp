@@ -19,6 +19,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <cstdio>
 #include <filesystem>
 #include <string>
@@ -29,6 +30,7 @@
 #include "avateer/avatar_runtime/kinect.h"
 #include "avateer/avatar_runtime/retarget.h"
 #include "retarget_fixtures.h"
+#include "retarget_legacy.h"
 #include "testing.h"
 
 namespace avateer::avatar {
@@ -243,6 +245,49 @@ TEST(RetargetData, EveryClipOntoEverySharedAvatar) {
     rigs.push_back({std::filesystem::path(a.source).filename().string(), m.value(), &a});
   }
   run_all(rigs);
+}
+
+// The split retarget() (named steps around the paper's loop) against the function it replaced,
+// kept verbatim in retarget_legacy.h: every output, bit for bit, on every clip and rig, with the
+// defaults, with every option beyond the paper on, and with everything off.
+bool same_bits(const RetargetedPose& a, const RetargetedPose& b, std::string& where) {
+  const auto same = [](const auto& x, const auto& y) { return std::memcmp(x.data(), y.data(), sizeof(float) * x.size()) == 0; };
+  for (int i = 0; i < kJointCount; ++i) {
+    const std::string joint = schema::joint_name(static_cast<Joint>(i));
+    if (!same(a.global[i].coeffs(), b.global[i].coeffs())) where = "global[" + joint + "]";
+    else if (!same(a.local[i].coeffs(), b.local[i].coeffs())) where = "local[" + joint + "]";
+    else if (!same(a.positions[i], b.positions[i])) where = "positions[" + joint + "]";
+    else if (a.held[i] != b.held[i]) where = "held[" + joint + "]";
+    if (!where.empty()) return false;
+  }
+  if (!same(a.root_translation, b.root_translation)) where = "root_translation";
+  return where.empty();
+}
+
+TEST(RetargetData, TheSplitStepsGiveTheLegacyPosesBitForBit) {
+  AVATEER_REQUIRE_DATA(body, "body");
+  std::vector<RetargetModel> models = {prepare_retarget(tpose_rig()).value()};
+  for (const Avatar& a : avatars()) models.push_back(prepare_retarget(retarget_rig(a)).value());
+  const std::vector<RetargetOptions> option_sets = {
+      {}, {.root_motion = true, .twist = true, .cones = true, .filter = true}, {.face_viewer = false, .root_motion = false}};
+  long frames = 0;
+  for (const RetargetModel& m : models) {
+    for (const RetargetOptions& o : option_sets) {
+      for (const Clip& clip : clips()) {
+        Retargeter split(m, o);
+        legacy::Retargeter old(m, o);
+        for (std::size_t k = 0; k < clip.frames.size(); ++k) {
+          const double seconds = static_cast<double>(k) / clip.fps;
+          std::string where;
+          ASSERT_TRUE(same_bits(split.retarget(clip.frames[k], seconds), old.retarget(clip.frames[k], seconds), where))
+              << clip.name << " frame " << k << ": " << where << " differs";
+          ++frames;
+        }
+      }
+    }
+  }
+  std::printf("%ld frames (%zu rigs x %zu option sets x %zu clips) bit-identical\n", frames, models.size(), option_sets.size(), clips().size());
+  EXPECT_GT(frames, 0);
 }
 
 }  // namespace

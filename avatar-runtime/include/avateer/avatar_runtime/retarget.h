@@ -225,6 +225,10 @@ struct RetargetedPose {
   }
 };
 
+namespace detail {
+struct OneEuroStep;  // retarget_extras.h
+}  // namespace detail
+
 class Retargeter {
  public:
   explicit Retargeter(RetargetModel model, RetargetOptions options = {});
@@ -251,6 +255,19 @@ class Retargeter {
   };
 
  private:
+  // The steps of retarget() around the paper's per-bone loop (algorithm1_retarget.cpp).
+  struct Tracked;  // the frame's good joints in avatar space, and their sensor orientations
+  detail::OneEuroStep filter_step(double seconds);
+  Tracked tracked_joints(const schema::SkeletonFrame& frame) const;
+  void retarget_root(const Tracked& t, const detail::OneEuroStep& step, RetargetedPose& out);
+  bool aims_a_bone(int i) const;
+  void follow_parent(int i, const Tracked& t, RetargetedPose& out);
+  std::optional<Eigen::Vector3f> tracked_direction(const Tracked& t, int i) const;
+  void hold_last_rotation(int i, RetargetedPose& out, Eigen::Vector3f& u_i);
+  Eigen::Vector3f within_cone(int i, const Eigen::Vector3f& s_i, const RetargetedPose& out, const std::array<Eigen::Vector3f, kJointCount>& u) const;
+  Eigen::Quaternionf twisted(const Eigen::Quaternionf& base, int i, const Tracked& t);
+  void rechain_positions(const std::array<Eigen::Vector3f, kJointCount>& u, RetargetedPose& out) const;
+
   RetargetModel model_;
   RetargetOptions options_;
   std::array<int, kJointCount> parent_{};                     // schema::joint_parent, -1 the root
