@@ -30,10 +30,11 @@ if(AVATEER_SANITIZE)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
     message(FATAL_ERROR "AVATEER_SANITIZE needs clang (configure with CXX=clang++ CC=clang)")
   endif()
-  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
-  # libFuzzer's instrumentation for every library the fuzzers link; the fuzzers add -fsanitize=fuzzer.
-  add_compile_options(-fsanitize=fuzzer-no-link)
+  # libFuzzer's coverage instrumentation goes on the module libraries and the fuzz targets only
+  # (avateer_module, avateer_fuzzer in cmake/avateer.cmake): tests and programs do not need it,
+  # and it slows their compiling and running.
 endif()
 
 enable_testing()

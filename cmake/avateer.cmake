@@ -11,6 +11,9 @@ function(avateer_module name)
     PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
   target_link_libraries(avateer_${name} PUBLIC ${M_PUBLIC_DEPS} PRIVATE ${M_PRIVATE_DEPS})
   set_target_properties(avateer_${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  if(AVATEER_SANITIZE)
+    target_compile_options(avateer_${name} PRIVATE -fsanitize=fuzzer-no-link)   # what the fuzzers link
+  endif()
 endfunction()
 
 # avateer_program(<name> SOURCES ... LIBS ...): a user-facing program, build/bin/avateer-<name>.
@@ -88,6 +91,7 @@ function(avateer_fuzzer name)
   set_target_properties(fuzz_${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/fuzz)
   add_dependencies(avateer_fuzzers fuzz_${name})
   if(AVATEER_SANITIZE)
+    target_compile_options(fuzz_${name} PRIVATE -fsanitize=fuzzer-no-link)
     target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
     set(work ${CMAKE_BINARY_DIR}/fuzz-work/${name})
     file(MAKE_DIRECTORY ${work})
