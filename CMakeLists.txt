@@ -83,6 +83,11 @@ foreach(dir data-schema gltf-io render blendshapes net tracker trainer annotator
     add_subdirectory(${dir})
   endif()
 endforeach()
+# The tree is formatted as .clang-format says (scripts/check-format; once, in the Release build).
+if(NOT AVATEER_SANITIZE)
+  add_test(NAME format COMMAND ${CMAKE_SOURCE_DIR}/scripts/check-format)
+  set_tests_properties(format PROPERTIES LABELS "unit")
+endif()
 if(AVATEER_BUILD_BENCH AND NOT AVATEER_SANITIZE AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
   add_subdirectory(bench)
 endif()
