@@ -26,14 +26,14 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
+#include <functional>
 #include <iomanip>
 #include <iostream>
-#include <cmath>
-#include <functional>
-#include <random>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <random>
 
 #include "avateer/asm_core/landmarker.h"
 #include "avateer/blendshapes/default_template.h"
@@ -116,9 +116,9 @@ int train_synthetic(int images, int landmarks) {
     samples.push_back({img, shape});
   }
   trainer::TrainOptions o;
-  o.search = trainer::SearchKind::kProfiles;   // the profile trainer's scaling (bench_train_scale times the cascade)
+  o.search = trainer::SearchKind::kProfiles;  // the profile trainer's scaling (bench_train_scale times the cascade)
   o.flip = false;
-  o.detector_cascade.clear();   // box placement from shape bounds
+  o.detector_cascade.clear();  // box placement from shape bounds
   o.landmarks.mirror.resize(static_cast<std::size_t>(landmarks));
   for (int i = 0; i < landmarks; ++i) o.landmarks.mirror[static_cast<std::size_t>(i)] = i;
   o.landmarks.neighbours.assign(static_cast<std::size_t>(landmarks), {-1, -1});
@@ -213,7 +213,8 @@ int main(int argc, char** argv) {
   const bench::DlibShapePredictor* p = &*sp;
   const std::vector<Case>* all = &cases;
   auto per_face = [all](benchmark::State& state) {
-    state.counters["per_face"] = benchmark::Counter(static_cast<double>(all->size()), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+    state.counters["per_face"] =
+        benchmark::Counter(static_cast<double>(all->size()), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
   };
   const auto fit68 = [a](const Case& c) { benchmark::DoNotOptimize(a->fit(c.image, c.box)); };
   const auto fit_dense = [d](const Case& c) { benchmark::DoNotOptimize(d->fit(c.image, c.box)); };
@@ -226,8 +227,8 @@ int main(int argc, char** argv) {
   const std::string sk = "asm_dense_track_s" + std::to_string(stride);
   const auto dlib = [p](const Case& c) { benchmark::DoNotOptimize(p->predict(c.image, c.dlib_box)); };
   const std::vector<std::pair<std::string, std::function<void(const Case&)>>> runs = {
-      {"dlib_300w_predict/all", dlib}, {"asm68_fit/all", fit68}, {"asm68_track/all", track68},
-      {"asm_dense_fit/all", fit_dense}, {"asm_dense_track/all", track_dense}, {sk + "/all", track_sub}, {sk + "_full0/all", track_sub0}};
+      {"dlib_300w_predict/all", dlib},      {"asm68_fit/all", fit68}, {"asm68_track/all", track68},   {"asm_dense_fit/all", fit_dense},
+      {"asm_dense_track/all", track_dense}, {sk + "/all", track_sub}, {sk + "_full0/all", track_sub0}};
   for (const auto& [name, f] : runs) {
     benchmark::RegisterBenchmark(name.c_str(), [all, f, per_face](benchmark::State& state) {
       for (auto _ : state) {
@@ -243,7 +244,7 @@ int main(int argc, char** argv) {
   std::cout << "\nmedian of 5 passes over the " << cases.size() << " faces, ms per face, and the ratio to dlib's predict:\n";
   std::vector<double> ms_of;
   for (const auto& run : runs) ms_of.push_back(median_ms_per_face(cases, run.second));
-  const double base = ms_of[0];   // dlib
+  const double base = ms_of[0];  // dlib
   for (std::size_t k = 0; k < runs.size(); ++k) {
     const std::string& name = runs[k].first;
     const double ms = ms_of[k];

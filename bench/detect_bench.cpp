@@ -26,8 +26,8 @@
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
-#include <ctime>
 #include <cstdlib>
+#include <ctime>
 #include <filesystem>
 #include <functional>
 #include <iomanip>
@@ -115,7 +115,7 @@ int recall(const std::string& set, const fs::path& root, int limit, bool list) {
   }
   std::vector<Tally> tally(vs.size());
   for (const trainer::LabelledFace& f : *faces) {
-    const cv::Mat image = cv::imread(f.image.string(), cv::IMREAD_COLOR);   // OpenCV decodes; dlib gets a view
+    const cv::Mat image = cv::imread(f.image.string(), cv::IMREAD_COLOR);  // OpenCV decodes; dlib gets a view
     if (image.empty()) {
       std::cerr << "bench_detect: " << f.image.string() << ": cannot be read\n";
       return 1;
@@ -222,8 +222,8 @@ int main(int argc, char** argv) {
         for (auto _ : state) {
           for (const cv::Mat& im : cp->images) benchmark::DoNotOptimize(d->detect(im));
         }
-        state.counters["per_image"] = benchmark::Counter(static_cast<double>(cp->images.size()),
-                                                         benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+        state.counters["per_image"] =
+            benchmark::Counter(static_cast<double>(cp->images.size()), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
       })->Unit(benchmark::kMillisecond);
     }
   }
@@ -253,8 +253,8 @@ int main(int argc, char** argv) {
     }
     for (std::size_t k = 0; k < vs.size(); ++k) {
       std::cout << "  " << std::left << std::setw(34) << (vs[k].name + "/" + c.name) << std::right << std::fixed << std::setprecision(2)
-                << std::setw(9) << ms[k] << " ms   x" << ms[k] / ms[1] << "   (best " << best[k] << " ms, x" << best[k] / best[1]
-                << ")   faces in " << found[k] << " of " << c.images.size() << "\n";
+                << std::setw(9) << ms[k] << " ms   x" << ms[k] / ms[1] << "   (best " << best[k] << " ms, x" << best[k] / best[1] << ")   faces in "
+                << found[k] << " of " << c.images.size() << "\n";
     }
   }
   return 0;

@@ -62,7 +62,7 @@ class DlibShapePredictor {
   friend struct DlibTraining;
   struct Impl;
   DlibShapePredictor() = default;
-  std::shared_ptr<const Impl> impl_;   // never null
+  std::shared_ptr<const Impl> impl_;  // never null
 };
 
 // One training face: an 8-bit gray image, the face box the predictor will be given at test time,
@@ -74,12 +74,11 @@ struct DlibTrainSample {
 };
 
 struct DlibTrainOptions {
-  int threads = 0;   // dlib's default, 0: train in the calling thread (the result does not depend on it)
+  int threads = 0;  // dlib's default, 0: train in the calling thread (the result does not depend on it)
 };
 
 // dlib::shape_predictor_trainer with default settings on the samples (every sample the same point
 // count, at least one). Fails (kInvalid) on bad samples or when dlib refuses them.
-Result<DlibShapePredictor> train_dlib_shape_predictor(const std::vector<DlibTrainSample>& samples,
-                                                      const DlibTrainOptions& options = {});
+Result<DlibShapePredictor> train_dlib_shape_predictor(const std::vector<DlibTrainSample>& samples, const DlibTrainOptions& options = {});
 
 }  // namespace avateer::bench

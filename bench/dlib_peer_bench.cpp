@@ -124,8 +124,8 @@ void register_benchmarks(std::vector<Face>& faces, const DlibShapePredictor& sp)
       for (const Face* f : found) benchmark::DoNotOptimize(sp.predict(f->bgr, *f->box));
     }
     // CPU seconds per face (printed with an SI prefix, e.g. 1.9m = 1.9 ms).
-    state.counters["per_face"] = benchmark::Counter(static_cast<double>(found.size()),
-                                                    benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+    state.counters["per_face"] =
+        benchmark::Counter(static_cast<double>(found.size()), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
   })->Unit(benchmark::kMillisecond);
 }
 

@@ -20,7 +20,7 @@ Result<LoadedFaces> load_faces(const std::vector<std::filesystem::path>& inputs)
     f.name = lf.name;
     f.group = lf.group;
     f.bgr = cv::imread(lf.image.string(), cv::IMREAD_COLOR);
-    if (f.bgr.empty()) {   // decoded once by the loader: only a file changed since
+    if (f.bgr.empty()) {  // decoded once by the loader: only a file changed since
       out.problems.push_back(Error(ErrorKind::kIo, lf.image.string(), "image", "OpenCV cannot read the image"));
       continue;
     }
@@ -70,15 +70,15 @@ void detect_face(DlibDetector& detector, Face& face) {
   cv::resize(face.bgr, big, cv::Size(), 2.0, 2.0, cv::INTER_LINEAR);
   std::vector<cv::Rect> found = detector.detect(big);
   for (cv::Rect& r : found) {
-    r = cv::Rect(static_cast<int>(std::lround(r.x / 2.0)), static_cast<int>(std::lround(r.y / 2.0)),
-                 static_cast<int>(std::lround(r.width / 2.0)), static_cast<int>(std::lround(r.height / 2.0)));
+    r = cv::Rect(static_cast<int>(std::lround(r.x / 2.0)), static_cast<int>(std::lround(r.y / 2.0)), static_cast<int>(std::lround(r.width / 2.0)),
+                 static_cast<int>(std::lround(r.height / 2.0)));
   }
   face.box = best_match(found, truth_box);
   face.box_from_2x = face.box.has_value();
 }
 
 Eigen::MatrixX2d mirror_points(const Eigen::MatrixX2d& p, int width) {
-  return trainer::flip_shape(p, width, asm_core::ibug68_mirror()).value();   // 68 points: cannot fail
+  return trainer::flip_shape(p, width, asm_core::ibug68_mirror()).value();  // 68 points: cannot fail
 }
 
 cv::Rect mirror_box(const cv::Rect& b, int width) { return {width - b.x - b.width, b.y, b.width, b.height}; }
@@ -87,8 +87,8 @@ cv::Rect BoxFromPoints::apply(const Eigen::MatrixX2d& points) const {
   const cv::Rect b = bounding_box(points);
   const double cx = b.x + 0.5 * b.width + dx * b.width, cy = b.y + 0.5 * b.height + dy * b.height;
   const double w = sw * b.width, h = sh * b.height;
-  return {static_cast<int>(std::lround(cx - 0.5 * w)), static_cast<int>(std::lround(cy - 0.5 * h)),
-          static_cast<int>(std::lround(w)), static_cast<int>(std::lround(h))};
+  return {static_cast<int>(std::lround(cx - 0.5 * w)), static_cast<int>(std::lround(cy - 0.5 * h)), static_cast<int>(std::lround(w)),
+          static_cast<int>(std::lround(h))};
 }
 
 BoxFromPoints calibrate_boxes(const std::vector<Face>& faces, const std::vector<int>& items) {

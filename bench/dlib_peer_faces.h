@@ -34,13 +34,13 @@ namespace avateer::bench {
 inline constexpr double kMinMatchIou = 0.25;
 
 struct Face {
-  std::string name;            // relative image path, e.g. "helen/18489332_4.jpg" (trainer::LabelledFace::name)
-  std::string group;           // trainer::fold_group_of(name) (the folds' own groups: dlib_peer_folds.h)
-  cv::Mat bgr;                 // the photo
-  cv::Mat gray;                // the same, cv::COLOR_BGR2GRAY
-  Eigen::MatrixX2d truth;      // 68 x 2, 0-based pixels
-  std::optional<cv::Rect> box; // dlib's detection, or none (a miss)
-  bool box_from_2x = false;    // found only on the 2x copy
+  std::string name;             // relative image path, e.g. "helen/18489332_4.jpg" (trainer::LabelledFace::name)
+  std::string group;            // trainer::fold_group_of(name) (the folds' own groups: dlib_peer_folds.h)
+  cv::Mat bgr;                  // the photo
+  cv::Mat gray;                 // the same, cv::COLOR_BGR2GRAY
+  Eigen::MatrixX2d truth;       // 68 x 2, 0-based pixels
+  std::optional<cv::Rect> box;  // dlib's detection, or none (a miss)
+  bool box_from_2x = false;     // found only on the 2x copy
 };
 
 // The faces of `inputs` as avateer-eval loads them without a template (trainer::load_labelled_data:
@@ -50,7 +50,7 @@ struct Face {
 // Fails as load_labelled_data does (no usable face in an input, ...).
 struct LoadedFaces {
   std::vector<Face> faces;
-  std::vector<trainer::LabelledFace> labelled;   // faces[i] is labelled[i]
+  std::vector<trainer::LabelledFace> labelled;  // faces[i] is labelled[i]
   std::vector<Error> problems;
 };
 Result<LoadedFaces> load_faces(const std::vector<std::filesystem::path>& inputs);
@@ -74,7 +74,7 @@ cv::Rect mirror_box(const cv::Rect& box, int width);
 // of the detector's kind, so that every training face is used.
 struct BoxFromPoints {
   double dx = 0, dy = 0, sw = 1, sh = 1;
-  int faces = 0;   // how many detections it averages (0: the identity)
+  int faces = 0;  // how many detections it averages (0: the identity)
   cv::Rect apply(const Eigen::MatrixX2d& points) const;
 };
 BoxFromPoints calibrate_boxes(const std::vector<Face>& faces, const std::vector<int>& items);

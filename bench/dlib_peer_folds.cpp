@@ -19,8 +19,7 @@ double seconds_since(Clock::time_point t0) { return std::chrono::duration<double
 
 // The fold's training samples: every training face and its mirror (each sample's cv::Mat shares,
 // and so keeps alive, the pixels dlib trains on).
-std::vector<DlibTrainSample> training_samples(const std::vector<Face>& faces, const std::vector<int>& items,
-                                              int& placed_boxes) {
+std::vector<DlibTrainSample> training_samples(const std::vector<Face>& faces, const std::vector<int>& items, int& placed_boxes) {
   const BoxFromPoints placement = calibrate_boxes(faces, items);
   std::vector<DlibTrainSample> samples;
   placed_boxes = 0;
@@ -71,8 +70,8 @@ int run_folds(LoadedFaces& data, const FoldsRun& run) {
     Result<DlibShapePredictor> sp = train_dlib_shape_predictor(samples, {.threads = run.threads});
     if (!sp) return sp.error();
     train_seconds.push_back(seconds_since(t0));
-    std::printf("fold %d: trained on %zu samples (%zu faces + mirrors, %d boxes placed from points) in %.1f s\n", fold,
-                samples.size(), items.size(), placed, train_seconds.back());
+    std::printf("fold %d: trained on %zu samples (%zu faces + mirrors, %d boxes placed from points) in %.1f s\n", fold, samples.size(), items.size(),
+                placed, train_seconds.back());
     std::fflush(stdout);
     return trainer::Predictor([&faces, model = std::move(*sp)](int item) -> Result<std::optional<Eigen::MatrixX2d>> {
       const Face& f = faces[static_cast<std::size_t>(item)];
@@ -81,11 +80,10 @@ int run_folds(LoadedFaces& data, const FoldsRun& run) {
     });
   };
   const auto t_cv = Clock::now();
-  Result<trainer::CrossValidation> cv =
-      trainer::cross_validate(truth, *folds, train, [](int fold, int k, const trainer::EvaluationSummary& s) {
-        std::printf("fold %d/%d: %s\n", fold, k, s.report().c_str());
-        std::fflush(stdout);
-      });
+  Result<trainer::CrossValidation> cv = trainer::cross_validate(truth, *folds, train, [](int fold, int k, const trainer::EvaluationSummary& s) {
+    std::printf("fold %d/%d: %s\n", fold, k, s.report().c_str());
+    std::fflush(stdout);
+  });
   if (!cv) {
     std::cerr << cv.error().message() << "\n";
     return 1;
@@ -112,14 +110,13 @@ int run_folds(LoadedFaces& data, const FoldsRun& run) {
   if (faces.size() <= kMaxFaceLines) std::printf("\n%-28s %-16s %4s %-5s %8s %8s\n", "face", "group", "fold", "box", "cv_nme", "300w_nme");
   for (std::size_t i = 0; i < faces.size() && faces.size() <= kMaxFaceLines; ++i) {
     const Face& f = faces[i];
-    std::printf("%-28s %-16s %4d %-5s %8s %8s\n", f.name.c_str(), f.group.c_str(), (*folds)[i],
-                !f.box ? "miss" : (f.box_from_2x ? "2x" : "1x"), nme_text(cv->faces[i]).c_str(),
-                nme_text(ref_eval->faces[i]).c_str());
+    std::printf("%-28s %-16s %4d %-5s %8s %8s\n", f.name.c_str(), f.group.c_str(), (*folds)[i], !f.box ? "miss" : (f.box_from_2x ? "2x" : "1x"),
+                nme_text(cv->faces[i]).c_str(), nme_text(ref_eval->faces[i]).c_str());
   }
   double total_train = 0;
   for (double s : train_seconds) total_train += s;
-  std::printf("\ndlib shape_predictor_trainer (defaults), %d-fold CV, seed %llu, faces + mirrors, dlib HOG boxes:\n  %s\n",
-              run.folds, static_cast<unsigned long long>(run.seed), cv->summary.report().c_str());
+  std::printf("\ndlib shape_predictor_trainer (defaults), %d-fold CV, seed %llu, faces + mirrors, dlib HOG boxes:\n  %s\n", run.folds,
+              static_cast<unsigned long long>(run.seed), cv->summary.report().c_str());
   std::printf("  training %.1f s in all (%.1f s per fold), cross-validation %.1f s\n", total_train,
               total_train / static_cast<double>(train_seconds.size()), cv_seconds);
   std::printf("dlib 300-W model (trained on 300-W, which holds the HELEN, LFPW and AFW photos), all faces, same boxes:\n  %s\n",
@@ -150,8 +147,7 @@ int run_folds(LoadedFaces& data, const FoldsRun& run) {
         return 1;
       }
     }
-    std::printf("wrote %s/{dlib_trained_cv.json,dlib_300w.json,dlib_trained_cv_faces.json,dlib_300w_faces.json,ced.png}\n",
-                run.out.string().c_str());
+    std::printf("wrote %s/{dlib_trained_cv.json,dlib_300w.json,dlib_trained_cv_faces.json,dlib_300w_faces.json,ced.png}\n", run.out.string().c_str());
   }
   return 0;
 }
@@ -168,8 +164,7 @@ int run_train_test(LoadedFaces& train, LoadedFaces& test, const FoldsRun& run) {
     return 1;
   }
   const double train_s = seconds_since(t0);
-  std::printf("trained on %zu samples (%zu faces + mirrors, %d boxes placed from points) in %.1f s\n", samples.size(), items.size(), placed,
-              train_s);
+  std::printf("trained on %zu samples (%zu faces + mirrors, %d boxes placed from points) in %.1f s\n", samples.size(), items.size(), placed, train_s);
   Result<DlibShapePredictor> ref = DlibShapePredictor::load(run.predictor_300w);
   if (!ref) {
     std::cerr << ref.error().message() << "\n";
@@ -199,11 +194,12 @@ int run_train_test(LoadedFaces& train, LoadedFaces& test, const FoldsRun& run) {
     std::error_code ec;
     std::filesystem::create_directories(run.out, ec);
     trainer::RunReport report{"dlib trainer, trained on all", 0, run.seed, {}, trained->summary, {}, {}};
-    for (std::size_t i = 0; i < test.faces.size(); ++i) report.faces.push_back({test.faces[i].name, test.faces[i].group, -1, trained->faces[i], test.labelled[i].face});
+    for (std::size_t i = 0; i < test.faces.size(); ++i)
+      report.faces.push_back({test.faces[i].name, test.faces[i].group, -1, trained->faces[i], test.labelled[i].face});
     for (Status s : {trainer::write_summary_json(run.out / "dlib_trained_test.json", trained->summary),
                      trainer::write_run_json(run.out / "dlib_trained_test_faces.json", report),
-                     trainer::write_ced_png(run.out / "ced_test.png",
-                                            {trainer::ced_curve("dlib trainer", trained->faces), trainer::ced_curve("dlib 300-W model (seen)", seen->faces)})}) {
+                     trainer::write_ced_png(run.out / "ced_test.png", {trainer::ced_curve("dlib trainer", trained->faces),
+                                                                       trainer::ced_curve("dlib 300-W model (seen)", seen->faces)})}) {
       if (!s) {
         std::cerr << s.error().message() << "\n";
         return 1;

@@ -32,11 +32,11 @@ inline constexpr std::size_t kMaxFaceLines = 100;
 
 struct FoldsRun {
   int folds = 5;
-  std::string data_label = "faces68";     // the data's name in titles
+  std::string data_label = "faces68";  // the data's name in titles
   std::uint64_t seed = 1;
-  int threads = 0;                        // dlib trainer threads (0: dlib's default, one)
-  std::filesystem::path predictor_300w;   // the 300-W model file
-  std::filesystem::path out;              // empty: print only
+  int threads = 0;                       // dlib trainer threads (0: dlib's default, one)
+  std::filesystem::path predictor_300w;  // the 300-W model file
+  std::filesystem::path out;             // empty: print only
 };
 
 // Returns the process exit code (0 on success); prints progress and results to stdout, errors to stderr.

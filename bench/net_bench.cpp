@@ -77,8 +77,8 @@ struct Pair {
 
 // 1. Latency of one message type, ours against raw, `blocks` interleaved blocks of `per_block`.
 template <class Frame, class Publish, class Subscribe>
-Pair latency(const std::string& url, const std::string& subject, Frame frame, const std::vector<std::uint8_t>& encoded,
-             Publish publish, Subscribe subscribe, int blocks, int per_block) {
+Pair latency(const std::string& url, const std::string& subject, Frame frame, const std::vector<std::uint8_t>& encoded, Publish publish,
+             Subscribe subscribe, int blocks, int per_block) {
   std::vector<double> ours, raw;
   auto pub = net::Client::connect(url).value();
   auto sub = net::Client::connect(url).value();
@@ -101,14 +101,17 @@ Pair latency(const std::string& url, const std::string& subject, Frame frame, co
     std::size_t next = 0;
   } rs{&sent, &raw, &got};
   natsSubscription* raw_s = nullptr;
-  natsConnection_Subscribe(&raw_s, raw_sub, (subject + ".raw").c_str(), [](natsConnection*, natsSubscription*, natsMsg* m, void* c) {
-    auto* s = static_cast<RawState*>(c);
-    const auto now = Clock::now();
-    if (s->next < s->sent->size()) s->out->push_back(ms_since((*s->sent)[s->next], now));
-    ++s->next;
-    s->got->fetch_add(1);
-    natsMsg_Destroy(m);
-  }, &rs);
+  natsConnection_Subscribe(
+      &raw_s, raw_sub, (subject + ".raw").c_str(),
+      [](natsConnection*, natsSubscription*, natsMsg* m, void* c) {
+        auto* s = static_cast<RawState*>(c);
+        const auto now = Clock::now();
+        if (s->next < s->sent->size()) s->out->push_back(ms_since((*s->sent)[s->next], now));
+        ++s->next;
+        s->got->fetch_add(1);
+        natsMsg_Destroy(m);
+      },
+      &rs);
   (void)sub.flush(std::chrono::milliseconds(2000));
   natsConnection_Flush(raw_sub);
   const auto period = std::chrono::microseconds(2000);  // 500 Hz
@@ -167,8 +170,8 @@ int main(int argc, char** argv) {
       return c.subscribe_face({"bench"}, [on](const net::Channel&, schema::FaceFrame fr) { on(fr.sequence); }).value();
     };
     const Pair p = latency(url, "avateer.bench.u0.face", f, bytes, publish, subscribe, 4, 500);
-    std::printf("%-34s %8.3f %8.3f %8.3f %8.3f %8.2fx %8zu\n", "FaceFrame, default template (1386)", p.ours.p50_ms, p.raw.p50_ms,
-                p.ours.p99_ms, p.raw.p99_ms, p.ours.p99_ms / p.raw.p99_ms, bytes.size());
+    std::printf("%-34s %8.3f %8.3f %8.3f %8.3f %8.2fx %8zu\n", "FaceFrame, default template (1386)", p.ours.p50_ms, p.raw.p50_ms, p.ours.p99_ms,
+                p.raw.p99_ms, p.ours.p99_ms / p.raw.p99_ms, bytes.size());
   }
   {
     const schema::SkeletonFrame f = skeleton_frame();
@@ -178,8 +181,8 @@ int main(int argc, char** argv) {
       return c.subscribe_body({"bench"}, [on](const net::Channel&, schema::SkeletonFrame fr) { on(fr.sequence); }).value();
     };
     const Pair p = latency(url, "avateer.bench.u0.body", f, bytes, publish, subscribe, 4, 500);
-    std::printf("%-34s %8.3f %8.3f %8.3f %8.3f %8.2fx %8zu\n", "SkeletonFrame (17 joints)", p.ours.p50_ms, p.raw.p50_ms, p.ours.p99_ms,
-                p.raw.p99_ms, p.ours.p99_ms / p.raw.p99_ms, bytes.size());
+    std::printf("%-34s %8.3f %8.3f %8.3f %8.3f %8.2fx %8zu\n", "SkeletonFrame (17 joints)", p.ours.p50_ms, p.raw.p50_ms, p.ours.p99_ms, p.raw.p99_ms,
+                p.ours.p99_ms / p.raw.p99_ms, bytes.size());
   }
 
   std::printf("\n== 3. bytes per FaceFrame (quantised to at most 0.05 px RMS per coordinate)\n");
@@ -202,8 +205,8 @@ int main(int argc, char** argv) {
     std::printf("%-6s %10s %10s %8s %8s %8s %8s\n", "", "expected", "received", "lost", "skipped", "p50 ms", "p99 ms");
     for (const auto& [name, r] : {std::pair{"ours", ours}, std::pair{"raw", raw}}) {
       std::printf("%-6s %10llu %10llu %8llu %8llu %8.3f %8.3f\n", name, static_cast<unsigned long long>(r.expected),
-                  static_cast<unsigned long long>(r.received), static_cast<unsigned long long>(r.lost),
-                  static_cast<unsigned long long>(r.skipped), r.latency.p50_ms, r.latency.p99_ms);
+                  static_cast<unsigned long long>(r.received), static_cast<unsigned long long>(r.lost), static_cast<unsigned long long>(r.skipped),
+                  r.latency.p50_ms, r.latency.p99_ms);
     }
     std::printf("p99 ratio ours / raw: %.2fx\n", ours.latency.p99_ms / raw.latency.p99_ms);
   }

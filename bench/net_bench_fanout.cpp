@@ -57,11 +57,12 @@ FanoutResult fanout_ours(const std::string& url, const schema::FaceFrame& frame,
     net::StreamStats* st = stats[static_cast<std::size_t>(s)].get();
     auto* box = boxes[static_cast<std::size_t>(s)].get();
     handles.push_back(subs[static_cast<std::size_t>(s)]
-                          .subscribe_face({"fan"}, [st, box](const net::Channel& ch, schema::FaceFrame f) {
-                            st->on_frame(ch, f.sequence, f.capture_time_ns, net::monotonic_ns(), 0);
-                            const net::Channel c = ch;
-                            if (box->put(c, std::move(f))) st->on_skip(c);
-                          })
+                          .subscribe_face({"fan"},
+                                          [st, box](const net::Channel& ch, schema::FaceFrame f) {
+                                            st->on_frame(ch, f.sequence, f.capture_time_ns, net::monotonic_ns(), 0);
+                                            const net::Channel c = ch;
+                                            if (box->put(c, std::move(f))) st->on_skip(c);
+                                          })
                           .value());
     (void)subs[static_cast<std::size_t>(s)].flush(std::chrono::milliseconds(2000));
   }
@@ -132,19 +133,22 @@ FanoutResult fanout_raw(const std::string& url, const std::vector<std::uint8_t>&
     sub->times = sent.get();
     sub->latencies.reserve(1 << 20);
     natsConnection_ConnectTo(&sub->nc, url.c_str());
-    natsConnection_Subscribe(&sub->sub, sub->nc, "avateer.fan.*.face", [](natsConnection*, natsSubscription*, natsMsg* m, void* c) {
-      auto* s = static_cast<Sub*>(c);
-      const std::int64_t now = net::monotonic_ns();
-      const char* subject = natsMsg_GetSubject(m);  // avateer.fan.u<k>.face
-      const int ch = std::atoi(subject + 13);
-      if (ch >= 0 && ch < kFanoutChannels) {
-        const std::uint64_t seq = ++s->count[static_cast<std::size_t>(ch)];
-        const std::int64_t t0 = (*s->times)[static_cast<std::size_t>(ch)][seq % kRing].load();
-        if (t0 > 0 && s->latencies.size() < s->latencies.capacity()) s->latencies.push_back(static_cast<double>(now - t0) * 1e-6);
-      }
-      ++s->received;
-      natsMsg_Destroy(m);
-    }, sub.get());
+    natsConnection_Subscribe(
+        &sub->sub, sub->nc, "avateer.fan.*.face",
+        [](natsConnection*, natsSubscription*, natsMsg* m, void* c) {
+          auto* s = static_cast<Sub*>(c);
+          const std::int64_t now = net::monotonic_ns();
+          const char* subject = natsMsg_GetSubject(m);  // avateer.fan.u<k>.face
+          const int ch = std::atoi(subject + 13);
+          if (ch >= 0 && ch < kFanoutChannels) {
+            const std::uint64_t seq = ++s->count[static_cast<std::size_t>(ch)];
+            const std::int64_t t0 = (*s->times)[static_cast<std::size_t>(ch)][seq % kRing].load();
+            if (t0 > 0 && s->latencies.size() < s->latencies.capacity()) s->latencies.push_back(static_cast<double>(now - t0) * 1e-6);
+          }
+          ++s->received;
+          natsMsg_Destroy(m);
+        },
+        sub.get());
     natsConnection_Flush(sub->nc);
     subs.push_back(std::move(sub));
   }

@@ -50,8 +50,10 @@ void skin(benchmark::State& state, const Avatar* avatar, What what) {
     for (std::size_t k = 0; k < avatar->parts.size(); ++k) {
       const SkinnedPart& p = avatar->parts[k];
       const auto m = part_joint_matrices(pose, p);
-      if (what == What::kNormals) skin_normals(p, m, {}, out[k]);
-      else skin_positions(p, m, what == What::kMorphedPositions ? std::span<const float>(morphs[k]) : std::span<const float>(), out[k]);
+      if (what == What::kNormals)
+        skin_normals(p, m, {}, out[k]);
+      else
+        skin_positions(p, m, what == What::kMorphedPositions ? std::span<const float>(morphs[k]) : std::span<const float>(), out[k]);
     }
     benchmark::DoNotOptimize(out.data());
     benchmark::ClobberMemory();

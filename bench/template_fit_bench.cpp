@@ -38,8 +38,8 @@
 #include "avateer/data_schema/ibug_pts.h"
 #include "avateer/tracker/landmark_source.h"
 #include "avateer/tracker/sparse_to_dense.h"
-#include "template_fit_metrics.h"
 #include "shared_data.h"
+#include "template_fit_metrics.h"
 
 namespace fs = std::filesystem;
 using namespace avateer;
@@ -61,7 +61,7 @@ struct Fit {
   double ms = 0;
 };
 
-face::FitAnnotationOptions g_options;   // the fit's options: defaults, or --tolerance
+face::FitAnnotationOptions g_options;  // the fit's options: defaults, or --tolerance
 
 Result<Fit> fit(const face::FaceTemplate& t, const Eigen::MatrixX2d& pts68, int w, int h) {
   auto pts = face::ibug68_points(t, pts68);
@@ -139,12 +139,18 @@ int main(int argc, char** argv) {
   bool do_franck = true, do_video = true;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--limit" && i + 1 < argc) limit = std::atoi(argv[++i]);
-    else if (a == "--warm-frames" && i + 1 < argc) warm_frames = std::atoi(argv[++i]);
-    else if (a == "--worst" && i + 1 < argc) worst_k = std::atoi(argv[++i]);
-    else if (a == "--no-franck") do_franck = false;
-    else if (a == "--tolerance" && i + 1 < argc) g_options.function_tolerance = std::atof(argv[++i]);
-    else if (a == "--no-video") do_video = false;
+    if (a == "--limit" && i + 1 < argc)
+      limit = std::atoi(argv[++i]);
+    else if (a == "--warm-frames" && i + 1 < argc)
+      warm_frames = std::atoi(argv[++i]);
+    else if (a == "--worst" && i + 1 < argc)
+      worst_k = std::atoi(argv[++i]);
+    else if (a == "--no-franck")
+      do_franck = false;
+    else if (a == "--tolerance" && i + 1 < argc)
+      g_options.function_tolerance = std::atof(argv[++i]);
+    else if (a == "--no-video")
+      do_video = false;
     else {
       std::cerr << "usage: bench_template_fit [--limit N] [--no-franck] [--no-video] [--warm-frames N] [--worst K] [--tolerance T]\n";
       return 2;
@@ -221,17 +227,19 @@ int main(int argc, char** argv) {
     if ((i + 1) % 200 == 0) std::fprintf(stderr, "bench_template_fit: %zu / %zu photos\n", i + 1, photos.size());
   }
   const double n = static_cast<double>(photos.size());
-  std::printf("faces68-large: %zu photos + their mirrors, %ld fits, %.2f ms per fit (fit_annotation, default options)\n", photos.size(),
-              fits, ms_sum / static_cast<double>(fits));
-  std::printf("mirror gap, largest (mean): pitch %.3g (%.3g) deg, yaw %.3g (%.3g) deg, roll %.3g (%.3g) deg, identity %.3g (%.3g), "
-              "expression %.3g (%.3g)\n",
-              worst.pitch, mean.pitch / n, worst.yaw, mean.yaw / n, worst.roll, mean.roll / n, worst.identity, mean.identity / n,
-              worst.expression, mean.expression / n);
-  std::printf("photos beyond the criteria: pitch %ld, yaw %ld, roll %ld (> 2 deg), identity %ld (> 0.05); any %ld of %zu\n", over_pitch,
-              over_yaw, over_roll, over_identity, over_any, photos.size());
+  std::printf("faces68-large: %zu photos + their mirrors, %ld fits, %.2f ms per fit (fit_annotation, default options)\n", photos.size(), fits,
+              ms_sum / static_cast<double>(fits));
+  std::printf(
+      "mirror gap, largest (mean): pitch %.3g (%.3g) deg, yaw %.3g (%.3g) deg, roll %.3g (%.3g) deg, identity %.3g (%.3g), "
+      "expression %.3g (%.3g)\n",
+      worst.pitch, mean.pitch / n, worst.yaw, mean.yaw / n, worst.roll, mean.roll / n, worst.identity, mean.identity / n, worst.expression,
+      mean.expression / n);
+  std::printf("photos beyond the criteria: pitch %ld, yaw %ld, roll %ld (> 2 deg), identity %ld (> 0.05); any %ld of %zu\n", over_pitch, over_yaw,
+              over_roll, over_identity, over_any, photos.size());
   std::printf("fit_rms_px (before the landing): mean %.3f px, worst %.3f px (%s); NME (/ IOD 36-45) mean %.4f, worst %.4f\n",
               rms_sum / static_cast<double>(fits), rms_worst, worst_rms_name.c_str(), nme_sum / static_cast<double>(fits), nme_worst);
-  std::printf("mean |weight|: identity %.3f, expression %.3f\n", identity_abs / std::max(1L, identity_n), expression_abs / std::max(1L, expression_n));
+  std::printf("mean |weight|: identity %.3f, expression %.3f\n", identity_abs / std::max(1L, identity_n),
+              expression_abs / std::max(1L, expression_n));
   std::sort(rows.begin(), rows.end(), [](const Row& x, const Row& y) { return x.gap.identity > y.gap.identity; });
   for (int k = 0; k < worst_k && k < static_cast<int>(rows.size()); ++k) {
     const Row& r = rows[static_cast<std::size_t>(k)];
@@ -241,8 +249,8 @@ int main(int argc, char** argv) {
   std::sort(rows.begin(), rows.end(), [](const Row& x, const Row& y) { return x.gap.pitch > y.gap.pitch; });
   for (int k = 0; k < worst_k && k < static_cast<int>(rows.size()); ++k) {
     const Row& r = rows[static_cast<std::size_t>(k)];
-    std::printf("  worst pitch gap    %-24s %.3g deg  yaw %.3g roll %.3g identity %.3g  RMS %.2f px\n", r.name.c_str(), r.gap.pitch,
-                r.gap.yaw, r.gap.roll, r.gap.identity, r.rms_px);
+    std::printf("  worst pitch gap    %-24s %.3g deg  yaw %.3g roll %.3g identity %.3g  RMS %.2f px\n", r.name.c_str(), r.gap.pitch, r.gap.yaw,
+                r.gap.roll, r.gap.identity, r.rms_px);
   }
 
   // 1b. faces68 (21 photos, the fit_data_test set): the same fit's NME before the landing.
@@ -348,16 +356,18 @@ int main(int argc, char** argv) {
       for (double v : predict_ms) predict += v;
       warm /= std::max<std::size_t>(1, warm_ms.size());
       predict /= std::max<std::size_t>(1, predict_ms.size());
-      std::printf("per frame (franck.mp4, %zu tracked frames): warm fit %.3f ms (SparseToDense), cold %.2f ms, dlib predict %.3f ms; "
-                  "(predict + warm fit) / predict = %.2fx\n",
-                  warm_ms.size(), warm, cold_ms, predict, (predict + warm) / predict);
+      std::printf(
+          "per frame (franck.mp4, %zu tracked frames): warm fit %.3f ms (SparseToDense), cold %.2f ms, dlib predict %.3f ms; "
+          "(predict + warm fit) / predict = %.2fx\n",
+          warm_ms.size(), warm, cold_ms, predict, (predict + warm) / predict);
     }
   }
 
   // 3. Bounds.
-  std::printf("bounds over %ld weights of all fits: identity at +-1 %ld of %ld, expression at 1 %ld of %ld, expression at 0 %ld; "
-              "saturated (identity +-1, expression 1) %.2f%%, every bound (expression 0 too) %.2f%%\n",
-              bounds.weights(), bounds.identity_at_bound, bounds.identity, bounds.expression_at_upper, bounds.expression,
-              bounds.expression_at_lower, 100 * bounds.fraction_saturated(), 100 * bounds.fraction_all());
+  std::printf(
+      "bounds over %ld weights of all fits: identity at +-1 %ld of %ld, expression at 1 %ld of %ld, expression at 0 %ld; "
+      "saturated (identity +-1, expression 1) %.2f%%, every bound (expression 0 too) %.2f%%\n",
+      bounds.weights(), bounds.identity_at_bound, bounds.identity, bounds.expression_at_upper, bounds.expression, bounds.expression_at_lower,
+      100 * bounds.fraction_saturated(), 100 * bounds.fraction_all());
   return 0;
 }

@@ -31,6 +31,7 @@
 // full_level0, --iterations N its max_iterations (asm_core/search.h; profile models). --sweep also
 // replays case 1's and 2's raw trajectories (all clips) through other filter settings.
 // Times are CPU-bound and noisy on a shared machine: compare the ratios of the same run.
+#include <unistd.h>
 #include <Eigen/Core>
 #include <algorithm>
 #include <chrono>
@@ -40,7 +41,6 @@
 #include <iostream>
 #include <optional>
 #include <string>
-#include <unistd.h>
 #include <vector>
 
 #include "avateer/asm_core/model_io.h"
@@ -52,8 +52,8 @@
 #include "avateer/trainer/train.h"
 #include "avateer/trainer/training_data.h"
 #include "dlib_peer.h"
-#include "track_bench_report.h"
 #include "shared_data.h"
+#include "track_bench_report.h"
 
 namespace fs = std::filesystem;
 using namespace avateer;
@@ -111,7 +111,7 @@ struct Run {
   tracker::FaceTracker tracker;
   bench::CaseFigures fig;
   tracker::JitterMeter raw, filtered;
-  Trajectory* trajectory = nullptr;   // its last entry is this frame's raw 68 points (empty: no face)
+  Trajectory* trajectory = nullptr;  // its last entry is this frame's raw 68 points (empty: no face)
 };
 
 Eigen::MatrixX2d at68(const Eigen::MatrixX2d& dense, const std::vector<int>& map) {
@@ -162,7 +162,7 @@ void finish(Run& r, double predict_mean_ms, double seconds) {
   r.fig.triples_filtered = r.filtered.triples();
   r.fig.predict_mean_ms = predict_mean_ms;
   r.fig.seconds = seconds;
-  r.trajectory->raw68.emplace_back();   // the clip's end: no triple, the sweep's filter resets
+  r.trajectory->raw68.emplace_back();  // the clip's end: no triple, the sweep's filter resets
   r.trajectory->times.push_back(0);
 }
 
@@ -171,7 +171,7 @@ struct Setup {
   const face::FaceTemplate* tmpl = nullptr;
   fs::path model;
   asm_core::SearchOptions search;
-  std::vector<int> map;   // the template's 68 vertices
+  std::vector<int> map;  // the template's 68 vertices
   bench::DlibDetector* detector = nullptr;
   const bench::DlibShapePredictor* predictor = nullptr;
   long long max_frames = 0;
@@ -189,8 +189,7 @@ Result<Run> make_run(const Setup& setup, bool model, const std::string& clip, Tr
 }
 
 // One clip through the three cases: its rows (model, embedded default, dlib).
-Result<std::vector<bench::CaseFigures>> run_clip(const fs::path& video, const Setup& setup, Trajectory& model_track,
-                                                 Trajectory& embedded_track) {
+Result<std::vector<bench::CaseFigures>> run_clip(const fs::path& video, const Setup& setup, Trajectory& model_track, Trajectory& embedded_track) {
   const std::string clip = video.filename().string();
   auto dense = make_run(setup, true, clip, model_track);
   if (!dense) return dense.error();
@@ -282,7 +281,7 @@ int main(int argc, char** argv) {
   fs::path model, json;
   bool do_sweep = false, any_clip = false;
   Setup setup;
-  setup.search = tracker::live_search_options();   // what avateer-track uses
+  setup.search = tracker::live_search_options();  // what avateer-track uses
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     const bool has_value = i + 1 < argc;
@@ -302,14 +301,22 @@ int main(int argc, char** argv) {
       }
       videos.insert(videos.end(), clips.begin(), clips.end());
       any_clip = true;
-    } else if (a == "--frames" && has_value) setup.max_frames = std::atoll(argv[++i]);
-    else if (a == "--model" && has_value) model = argv[++i];
-    else if (a == "--json" && has_value) json = argv[++i];
-    else if (a == "--sweep") do_sweep = true;
-    else if (a == "--tracking-start-stage" && has_value) setup.search.tracking_start_stage = std::atoi(argv[++i]);
-    else if (a == "--stride" && has_value) setup.search.search_stride = std::atoi(argv[++i]);
-    else if (a == "--full-level0") setup.search.full_level0 = true;
-    else if (a == "--iterations" && has_value) setup.search.max_iterations = std::atoi(argv[++i]);
+    } else if (a == "--frames" && has_value)
+      setup.max_frames = std::atoll(argv[++i]);
+    else if (a == "--model" && has_value)
+      model = argv[++i];
+    else if (a == "--json" && has_value)
+      json = argv[++i];
+    else if (a == "--sweep")
+      do_sweep = true;
+    else if (a == "--tracking-start-stage" && has_value)
+      setup.search.tracking_start_stage = std::atoi(argv[++i]);
+    else if (a == "--stride" && has_value)
+      setup.search.search_stride = std::atoi(argv[++i]);
+    else if (a == "--full-level0")
+      setup.search.full_level0 = true;
+    else if (a == "--iterations" && has_value)
+      setup.search.max_iterations = std::atoi(argv[++i]);
     else {
       std::cerr << kUsage;
       return 2;
@@ -360,12 +367,13 @@ int main(int argc, char** argv) {
   setup.predictor = &*predictor;
 
   const asm_core::SearchOptions& so = setup.search;
-  std::printf("bench_track: model %s%s; search stride %d, iterations %d%s, tracking_start_stage %d; %zu clip(s)%s\n",
-              model.string().c_str(), trained_here ? " (trained here on faces68)" : "", so.search_stride, so.max_iterations,
-              so.full_level0 ? ", full level 0" : "", so.tracking_start_stage, videos.size(),
+  std::printf("bench_track: model %s%s; search stride %d, iterations %d%s, tracking_start_stage %d; %zu clip(s)%s\n", model.string().c_str(),
+              trained_here ? " (trained here on faces68)" : "", so.search_stride, so.max_iterations, so.full_level0 ? ", full level 0" : "",
+              so.tracking_start_stage, videos.size(),
               setup.max_frames > 0 ? (", at most " + std::to_string(setup.max_frames) + " frames each").c_str() : "");
-  std::printf("(fit: ms per frame, detection apart; xpredict: fit / dlib's predict on the clip; jitter, lag and the distance to dlib's"
-              " 68 points in %% of the IOD)\n");
+  std::printf(
+      "(fit: ms per frame, detection apart; xpredict: fit / dlib's predict on the clip; jitter, lag and the distance to dlib's"
+      " 68 points in %% of the IOD)\n");
   bench::print_table_header();
   std::fflush(stdout);
   Trajectory model_track{"model", {}, {}}, embedded_track{"embedded default", {}, {}};

@@ -88,7 +88,7 @@ const CaseFigures* no_loss_row(const std::vector<std::vector<CaseFigures>>& clip
 
 struct Targets {
   bool fit = false, to_dlib = false, jitter = false;
-  const CaseFigures* franck = nullptr;   // null: franck.mp4 not run
+  const CaseFigures* franck = nullptr;  // null: franck.mp4 not run
   bool franck_ok() const { return franck != nullptr && franck->found == franck->frames; }
 };
 
@@ -151,8 +151,8 @@ std::vector<CaseFigures> pool_over_clips(const std::vector<std::vector<CaseFigur
 }
 
 void print_table_header() {
-  std::printf("%-11s %-18s %11s %10s %17s %8s %7s %7s %6s %7s\n", "clip", "case", "face/frames", "loss/redet", "fit ms mean(p99)",
-              "xpredict", "jit raw", "jit flt", "lag", "to dlib");
+  std::printf("%-11s %-18s %11s %10s %17s %8s %7s %7s %6s %7s\n", "clip", "case", "face/frames", "loss/redet", "fit ms mean(p99)", "xpredict",
+              "jit raw", "jit flt", "lag", "to dlib");
 }
 
 void print_row(const CaseFigures& c) {
@@ -179,19 +179,19 @@ void print_summary(const std::vector<CaseFigures>& summary, const std::vector<st
   for (const CaseFigures& s : summary) {
     if (s.is_dlib) {
       const tracker::TimeSummary det = tracker::summarize_times(s.detect_ms);
-      std::printf("%-18s detect %.2f ms mean (p99 %.2f), predict %.2f ms mean\n", s.label.c_str(), det.mean_ms, det.p99_ms,
-                  s.fit_mean_ms());
+      std::printf("%-18s detect %.2f ms mean (p99 %.2f), predict %.2f ms mean\n", s.label.c_str(), det.mean_ms, det.p99_ms, s.fit_mean_ms());
     }
   }
-  std::printf("\ntargets (printed against, not used by the measurement): fit <= %.0fx dlib predict, distance to dlib <= %.0f%% IOD,"
-              " filtered jitter <= %.1f%% IOD, every frame of %s with a face\n",
-              kTargetFitRatio, kTargetToDlibPercent, kTargetJitterPercent, kNoLossClip);
+  std::printf(
+      "\ntargets (printed against, not used by the measurement): fit <= %.0fx dlib predict, distance to dlib <= %.0f%% IOD,"
+      " filtered jitter <= %.1f%% IOD, every frame of %s with a face\n",
+      kTargetFitRatio, kTargetToDlibPercent, kTargetJitterPercent, kNoLossClip);
   for (const CaseFigures& s : summary) {
     if (s.is_dlib) continue;
     const Targets t = check(s, clips);
-    std::printf("%-18s fit %sx: %s; to dlib %s%%: %s; filtered jitter %s%%: %s; %s: %s\n", s.label.c_str(),
-                fmt("%.2f", s.fit_ratio()).c_str(), verdict(t.fit), fmt("%.2f", s.to_dlib_percent()).c_str(), verdict(t.to_dlib),
-                fmt("%.3f", s.jitter_filtered).c_str(), verdict(t.jitter), kNoLossClip,
+    std::printf("%-18s fit %sx: %s; to dlib %s%%: %s; filtered jitter %s%%: %s; %s: %s\n", s.label.c_str(), fmt("%.2f", s.fit_ratio()).c_str(),
+                verdict(t.fit), fmt("%.2f", s.to_dlib_percent()).c_str(), verdict(t.to_dlib), fmt("%.3f", s.jitter_filtered).c_str(),
+                verdict(t.jitter), kNoLossClip,
                 t.franck == nullptr ? "not run"
                 : t.franck_ok()     ? "every frame with a face"
                                     : (std::to_string(t.franck->frames - t.franck->found) + " frames without a face: NO").c_str());

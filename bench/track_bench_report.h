@@ -22,26 +22,26 @@
 namespace avateer::bench {
 
 // The targets (printed against, not used by the measurement).
-inline constexpr double kTargetFitRatio = 1.0;       // fit time / dlib's predict time, at most
-inline constexpr double kTargetToDlibPercent = 4.0;  // mean distance to dlib's points, % IOD, at most
-inline constexpr double kTargetJitterPercent = 0.5;  // filtered jitter, % IOD, at most
-inline constexpr const char* kNoLossClip = "franck.mp4";   // every frame with a face on it
+inline constexpr double kTargetFitRatio = 1.0;            // fit time / dlib's predict time, at most
+inline constexpr double kTargetToDlibPercent = 4.0;       // mean distance to dlib's points, % IOD, at most
+inline constexpr double kTargetJitterPercent = 0.5;       // filtered jitter, % IOD, at most
+inline constexpr const char* kNoLossClip = "franck.mp4";  // every frame with a face on it
 
 struct CaseFigures {
-  std::string clip;    // file name, or "all clips"
-  std::string label;   // "model", "embedded default", "dlib per frame"
+  std::string clip;   // file name, or "all clips"
+  std::string label;  // "model", "embedded default", "dlib per frame"
   bool is_dlib = false;
   long long frames = 0, found = 0, losses = 0, redetections = 0, not_found = 0;
-  std::vector<double> fit_ms;     // per fit (dlib: its predict), detection apart
-  std::vector<double> detect_ms;  // dlib only: its detector, every frame
-  std::vector<double> solve_ms;   // head pose + weights, per frame with a face (trackers)
-  std::vector<double> lag;        // per frame with a face: mean |filtered - raw| / IOD, % (trackers)
-  double jitter_raw = NAN, jitter_filtered = NAN;   // % IOD; NaN: no triple (dlib: no filter)
+  std::vector<double> fit_ms;                      // per fit (dlib: its predict), detection apart
+  std::vector<double> detect_ms;                   // dlib only: its detector, every frame
+  std::vector<double> solve_ms;                    // head pose + weights, per frame with a face (trackers)
+  std::vector<double> lag;                         // per frame with a face: mean |filtered - raw| / IOD, % (trackers)
+  double jitter_raw = NAN, jitter_filtered = NAN;  // % IOD; NaN: no triple (dlib: no filter)
   long long triples_raw = 0, triples_filtered = 0;
-  double to_dlib_sum = 0;         // sum over frames of the mean |raw 68 - dlib 68| / dlib's IOD, %
+  double to_dlib_sum = 0;  // sum over frames of the mean |raw 68 - dlib 68| / dlib's IOD, %
   long long to_dlib_frames = 0;
-  double predict_mean_ms = 0;     // dlib's mean predict time over the same frames (the ratio's peer)
-  double seconds = 0;             // wall time of the clip (the three together); summary: summed
+  double predict_mean_ms = 0;  // dlib's mean predict time over the same frames (the ratio's peer)
+  double seconds = 0;          // wall time of the clip (the three together); summary: summed
 
   double to_dlib_percent() const { return to_dlib_frames > 0 ? to_dlib_sum / static_cast<double>(to_dlib_frames) : NAN; }
   double fit_mean_ms() const;

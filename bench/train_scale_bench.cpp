@@ -92,8 +92,8 @@ int train_child(const Args& a, const std::string& kind) {
   const double train_s = seconds_since(t1);
   if (Status s = asm_core::write_model(a.out / (kind + ".avtm"), *model); !s) return std::cerr << s.error().message() << "\n", 1;
   std::cout << "model " << kind << ": " << data->faces.size() << " faces + mirrors, " << model->landmark_count() << " landmarks, "
-            << model->shape.mode_count() << " modes; " << (kind == "dense" ? "load + densify " : "load ") << std::fixed
-            << std::setprecision(1) << load_s << " s, train " << train_s << " s\n";
+            << model->shape.mode_count() << " modes; " << (kind == "dense" ? "load + densify " : "load ") << std::fixed << std::setprecision(1)
+            << load_s << " s, train " << train_s << " s\n";
   return 0;
 }
 
@@ -115,7 +115,7 @@ Trained run_training(const Args& a, const std::string& kind) {
   rusage use{};
   if (pid < 0 || wait4(pid, &status, 0, &use) != pid) return t;
   t.wall_s = seconds_since(t0);
-  t.peak_gb = static_cast<double>(use.ru_maxrss) / (1024.0 * 1024.0);   // KiB -> GiB
+  t.peak_gb = static_cast<double>(use.ru_maxrss) / (1024.0 * 1024.0);  // KiB -> GiB
   t.ok = WIFEXITED(status) && WEXITSTATUS(status) == 0;
   return t;
 }
@@ -144,7 +144,7 @@ int compare_fits(const Args& a, const std::vector<Trained>& trained) {
     images.push_back(cv::imread(f.image.string(), cv::IMREAD_COLOR));
     std::vector<cv::Rect> found = dlib_detector.detect(images.back());
     cv::Rect best;
-    for (const cv::Rect& r : found) {   // the box whose centre is nearest the truth's
+    for (const cv::Rect& r : found) {  // the box whose centre is nearest the truth's
       const Eigen::Vector2d c(r.x + 0.5 * r.width, r.y + 0.5 * r.height);
       const Eigen::Vector2d t = f.truth68.colwise().mean().transpose();
       if (best.width == 0 || (c - t).norm() < (Eigen::Vector2d(best.x + 0.5 * best.width, best.y + 0.5 * best.height) - t).norm()) best = r;
@@ -174,7 +174,8 @@ int compare_fits(const Args& a, const std::vector<Trained>& trained) {
       auto f = lm->fit(images[static_cast<std::size_t>(i)], boxes[static_cast<std::size_t>(i)]);
       if (f) ours_nme += trainer::face_error(f->points68, (*test)[static_cast<std::size_t>(i)].truth68)->nme;
       dlib_nme += trainer::face_error(predictor->predict(images[static_cast<std::size_t>(i)], dlib_boxes[static_cast<std::size_t>(i)]),
-                                      (*test)[static_cast<std::size_t>(i)].truth68)->nme;
+                                      (*test)[static_cast<std::size_t>(i)].truth68)
+                      ->nme;
     }
     const int n = static_cast<int>(both.size());
     const double ours = median_ms(n, [&] {

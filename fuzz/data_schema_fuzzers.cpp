@@ -28,7 +28,7 @@ void roundtrip_text(std::string_view text, Parse parse, Format format) {
   auto a = parse(text, "fuzz");
   if (!a) return;
   auto t = format(a.value());
-  if (!t) return;   // e.g. a value the writer's stricter checks refuse
+  if (!t) return;  // e.g. a value the writer's stricter checks refuse
   auto b = parse(t.value(), "fuzz-again");
   if (!b) writer_reader_disagree();
 }

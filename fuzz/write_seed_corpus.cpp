@@ -48,7 +48,10 @@ int main(int argc, char** argv) {
   im.width = 640;
   im.height = 480;
   DlibBox b;
-  b.top = 10; b.left = 20; b.width = 100; b.height = 100;
+  b.top = 10;
+  b.left = 20;
+  b.width = 100;
+  b.height = 100;
   b.parts = points_as_parts(p68);
   im.boxes = {b, b};
   im.boxes[1].ignore = true;
@@ -73,7 +76,7 @@ int main(int argc, char** argv) {
   small.weights.clear();
   small.head_pose.reset();
   put(root / "face_frame", "68_partly_visible.bin", encode_face_frame(small).value());
-  FaceFrame faceless = small;   // a frame in which the capturer found no face
+  FaceFrame faceless = small;  // a frame in which the capturer found no face
   faceless.landmarks.resize(0, 2);
   faceless.visible.clear();
   faceless.fit_quality.reset();

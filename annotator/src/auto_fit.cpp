@@ -34,7 +34,8 @@ Result<AutoFitResult> fit_faces(const fs::path& image, const Photo& photo, const
   r.annotation.template_ref = {t.manifest.id, t.vertex_count()};
   for (std::size_t k = 0; k < faces68.size(); ++k) {
     auto fitted = face::densify_68(t, faces68[k], photo.bgr.cols, photo.bgr.rows);
-    if (!fitted) return Error(fitted.error().kind(), image.string(), "faces[" + std::to_string(k) + "]." + fitted.error().field(), fitted.error().what());
+    if (!fitted)
+      return Error(fitted.error().kind(), image.string(), "faces[" + std::to_string(k) + "]." + fitted.error().field(), fitted.error().what());
     r.annotation.faces.push_back(fitted->face);
     r.faces.push_back({faces68[k], fitted->fit_rms_px});
   }
@@ -65,7 +66,8 @@ fs::path pts_path_for_image(const fs::path& image) { return fs::path(image).repl
 Result<Eigen::MatrixX2d> read_pts68(const fs::path& pts) {
   auto p = schema::read_pts(pts);
   if (!p) return p.error();
-  if (p->rows() != 68) return Error(ErrorKind::kInvalid, pts.string(), "n_points", "expected the 68-point iBUG scheme, found " + std::to_string(p->rows()));
+  if (p->rows() != 68)
+    return Error(ErrorKind::kInvalid, pts.string(), "n_points", "expected the 68-point iBUG scheme, found " + std::to_string(p->rows()));
   return p;
 }
 

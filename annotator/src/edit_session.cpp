@@ -38,7 +38,7 @@ namespace {
 
 struct Snapshot {
   bool has_annotation = false;
-  schema::Annotation header;   // faces empty
+  schema::Annotation header;  // faces empty
   std::vector<FaceEdit> faces;
 };
 
@@ -59,7 +59,8 @@ Result<Snapshot> snapshot_of(const face::FaceTemplate& t, const schema::Annotati
   if (Status s = schema::validate(a); !s) return s.error().with_source(source);
   if (a.template_ref.vertex_count != t.vertex_count()) {
     return Error(ErrorKind::kInvalid, source, "template.vertex_count",
-                 "expected " + std::to_string(t.vertex_count()) + " (template \"" + t.manifest.id + "\"), found " + std::to_string(a.template_ref.vertex_count));
+                 "expected " + std::to_string(t.vertex_count()) + " (template \"" + t.manifest.id + "\"), found " +
+                     std::to_string(a.template_ref.vertex_count));
   }
   if (a.template_ref.id != t.manifest.id) {
     return Error(ErrorKind::kInvalid, source, "template.id", "expected \"" + t.manifest.id + "\", found \"" + a.template_ref.id + "\"");
@@ -84,16 +85,16 @@ struct EditSession::State {
   fs::path image, annotation, recovery;
 
   Snapshot current;
-  std::vector<schema::AnnotatedFace> posed;   // current.faces posed, as saved
+  std::vector<schema::AnnotatedFace> posed;  // current.faces posed, as saved
   std::deque<Snapshot> undo, redo;
-  std::optional<Snapshot> saved;              // what the annotation file holds, when known
+  std::optional<Snapshot> saved;  // what the annotation file holds, when known
 
   bool recovered = false;
   std::string recovery_note;
   int last_edited = 0;
-  bool recovery_stale = true;                 // edits since the recovery file was last written
-  bool recovery_on_disk = false;              // a recovery file exists (read at open, or written)
-  std::optional<Snapshot> pending;            // begin_edit()'s state, pushed by the first change
+  bool recovery_stale = true;       // edits since the recovery file was last written
+  bool recovery_on_disk = false;    // a recovery file exists (read at open, or written)
+  std::optional<Snapshot> pending;  // begin_edit()'s state, pushed by the first change
 
   std::optional<double> last_tick, last_active, last_save, last_recovery;
 
@@ -181,7 +182,7 @@ Result<EditSession> EditSession::open(const face::FaceTemplate& t, const fs::pat
         s->current = std::move(snap).value();
         s->recovered = true;
       }
-      s->recovery_on_disk = true;   // taken or not, removed once the session is clean
+      s->recovery_on_disk = true;  // taken or not, removed once the session is clean
     }
   }
   s->repose();
@@ -217,7 +218,7 @@ Status EditSession::set_face(int k, const FaceEdit& e) {
   edit.edit_seconds = s.current.faces[k].edit_seconds;
   FaceEdit unchanged = edit;
   unchanged.origin = s.current.faces[k].origin;
-  if (unchanged == s.current.faces[k]) return Ok{};   // nothing changes: no undo step, not dirty
+  if (unchanged == s.current.faces[k]) return Ok{};  // nothing changes: no undo step, not dirty
   edit.origin = schema::AnnotationOrigin::kHuman;
   auto posed = to_annotated_face(*s.t, edit);
   if (!posed) return Error(posed.error().kind(), s.annotation.string(), field + "." + posed.error().field(), posed.error().what());
@@ -259,7 +260,7 @@ bool EditSession::can_redo() const { return !state_->redo.empty(); }
 bool EditSession::undo() {
   State& s = *state_;
   s.pending.reset();
-  while (!s.undo.empty() && same_content(s.undo.back(), s.current)) s.undo.pop_back();   // empty steps
+  while (!s.undo.empty() && same_content(s.undo.back(), s.current)) s.undo.pop_back();  // empty steps
   if (s.undo.empty()) return false;
   s.redo.push_back(s.current);
   Snapshot back = std::move(s.undo.back());
@@ -291,7 +292,7 @@ Status EditSession::save() {
   }
   if (Status w = schema::write_annotation(s.annotation, s.annotation_now()); !w) return w;
   s.saved = s.current;
-  s.last_save = s.last_tick;   // nullopt before the first tick: autosave then counts from it
+  s.last_save = s.last_tick;  // nullopt before the first tick: autosave then counts from it
   std::error_code ec;
   fs::remove(s.recovery, ec);
   s.recovery_on_disk = false;
@@ -315,7 +316,7 @@ Status EditSession::tick(double now, bool user_active) {
   }
   s.last_tick = now;
   if (!s.dirty()) {
-    if (s.recovery_on_disk) {   // undone back to the saved state: the recovery file would bring edits back
+    if (s.recovery_on_disk) {  // undone back to the saved state: the recovery file would bring edits back
       std::error_code ec;
       fs::remove(s.recovery, ec);
       s.recovery_on_disk = false;
@@ -326,7 +327,7 @@ Status EditSession::tick(double now, bool user_active) {
     return save();
   }
   if (now - *s.last_save >= s.options.autosave_seconds) {
-    s.last_save = now;   // also when the save fails: retried after another autosave_seconds
+    s.last_save = now;  // also when the save fails: retried after another autosave_seconds
     return save();
   }
   if (s.recovery_stale && (!s.last_recovery || now - *s.last_recovery >= s.options.recovery_seconds)) {

@@ -8,8 +8,8 @@
 
 #include <algorithm>
 #include <cctype>
-#include <cmath>
 #include <chrono>
+#include <cmath>
 #include <opencv2/imgcodecs.hpp>
 #include <unordered_set>
 
@@ -61,16 +61,19 @@ Status save_screenshot(render::Device& device, const fs::path& path) {
 
 const char* to_string(PhotoStatus s) {
   switch (s) {
-    case PhotoStatus::kTodo: return "todo";
-    case PhotoStatus::kAutoFitted: return "auto-fitted";
-    case PhotoStatus::kEdited: return "edited";
-    case PhotoStatus::kFlipped: return "flipped";
+    case PhotoStatus::kTodo:
+      return "todo";
+    case PhotoStatus::kAutoFitted:
+      return "auto-fitted";
+    case PhotoStatus::kEdited:
+      return "edited";
+    case PhotoStatus::kFlipped:
+      return "flipped";
   }
   return "?";
 }
 
-App::App(const face::FaceTemplate& t, const AppOptions& o, render::Device d)
-    : tmpl(t), options(o), device(std::move(d)), overlay(&device) {
+App::App(const face::FaceTemplate& t, const AppOptions& o, render::Device d) : tmpl(t), options(o), device(std::move(d)), overlay(&device) {
   pivot = t.neutral.colwise().mean().transpose();
   shape_groups = shape_controls(t);
   template_width = std::max(t.neutral.col(0).maxCoeff() - t.neutral.col(0).minCoeff(), 1e-9);
@@ -107,8 +110,7 @@ const face::PosedFace* App::posed_geometry(int k) {
   posed_cache.resize(static_cast<std::size_t>(session->face_count()));
   std::optional<PosedCache>& c = posed_cache[static_cast<std::size_t>(k)];
   const face::FaceState& s = session->face(k).state;
-  const bool same = c && c->state.pose == s.pose && c->state.camera == s.camera && c->state.weights == s.weights &&
-                    c->state.offsets == s.offsets;
+  const bool same = c && c->state.pose == s.pose && c->state.camera == s.camera && c->state.weights == s.weights && c->state.offsets == s.offsets;
   if (!same) {
     auto posed = face::pose_face(tmpl, s);
     if (!posed) {
@@ -294,9 +296,12 @@ Result<AppReport> run_app(const face::FaceTemplate& t, const AppOptions& options
   }
   auto photos = gui::list_photos(options.input);
   if (!photos) return photos.error();
-  auto device = render::Device::create({.backend = render::Backend::kGlfwWindow, .width = options.width,
-                                        .height = options.height, .window_title = "avateer annotator",
-                                        .window_visible = options.visible, .vsync = !options.script});
+  auto device = render::Device::create({.backend = render::Backend::kGlfwWindow,
+                                        .width = options.width,
+                                        .height = options.height,
+                                        .window_title = "avateer annotator",
+                                        .window_visible = options.visible,
+                                        .vsync = !options.script});
   if (!device) return device.error();
   gui::App app(t, options, std::move(*device));
   app.photos = std::move(*photos);

@@ -36,11 +36,11 @@ struct Photo {
 struct Drag {
   enum class Kind { kNone, kRotate, kTranslate, kVertices, kPan };
   Kind kind = Kind::kNone;
-  Eigen::Vector2d start = Eigen::Vector2d::Zero();   // window point where it began
-  FaceEdit base;                                      // the face when it began
-  std::vector<int> vertices;                          // kVertices
+  Eigen::Vector2d start = Eigen::Vector2d::Zero();  // window point where it began
+  FaceEdit base;                                    // the face when it began
+  std::vector<int> vertices;                        // kVertices
   Eigen::Vector2d pivot_window = Eigen::Vector2d::Zero();
-  double radius_px = 1;                               // kRotate: the arcball's radius
+  double radius_px = 1;  // kRotate: the arcball's radius
   Eigen::Vector2d pan_start = Eigen::Vector2d::Zero();
   bool moved = false;
 };
@@ -48,7 +48,7 @@ struct Drag {
 // One frame's worth of scripted events, or an action to take.
 struct ScriptStep {
   std::vector<InputEvent> events;
-  int frames_after = 1;                 // frames to let pass after it
+  int frames_after = 1;  // frames to let pass after it
   std::optional<std::string> screenshot;
   bool quit = false;
 };
@@ -64,25 +64,25 @@ struct App {
   AppReport report;
 
   std::vector<Photo> photos;
-  int current = -1;                     // index into photos, -1 before the first is opened
+  int current = -1;  // index into photos, -1 before the first is opened
   std::optional<EditSession> session;
   int active_face = 0;
   cv::Mat photo_bgr;
-  std::unique_ptr<SparseSource> source; // made on the first auto-fit
+  std::unique_ptr<SparseSource> source;  // made on the first auto-fit
 
   View view;
-  bool fit_pending = false;             // fit the view to the photo once the canvas has its size
+  bool fit_pending = false;  // fit the view to the photo once the canvas has its size
   OverlayStyle style;
   DragOptions drag_options;
-  double falloff_fraction = 0.08;       // of the template's width
-  std::set<std::string> unlinked;       // one-sided shapes edited apart from their partner
+  double falloff_fraction = 0.08;  // of the template's width
+  std::set<std::string> unlinked;  // one-sided shapes edited apart from their partner
   std::vector<int> selection;
   int hover = -1;
   Drag drag;
   bool show_help = false;
   std::string status;
   Eigen::Vector3d pivot = Eigen::Vector3d::Zero();  // the template's centre (neutral centroid)
-  std::vector<ShapeGroupControls> shape_groups;      // the sliders, from the template once
+  std::vector<ShapeGroupControls> shape_groups;     // the sliders, from the template once
   // The posed geometry the overlay draws, per face: posed again only when the face's state
   // (pose, camera, weights, offsets) changes, not every frame.
   struct PosedCache {
@@ -98,12 +98,12 @@ struct App {
   std::deque<ScriptStep> pending;
   int wait_frames = 0;
   double sleep_until = 0;
-  double clock = 0;                     // seconds since the window opened, as of this frame
+  double clock = 0;  // seconds since the window opened, as of this frame
   std::optional<std::string> screenshot_path;
   bool quit = false;
   std::map<std::string, std::pair<Eigen::Vector2d, Eigen::Vector2d>> items;  // label -> window box
 
-  double last_key_edit_time = -1;       // coalesces held keys / wheel notches into one undo step
+  double last_key_edit_time = -1;  // coalesces held keys / wheel notches into one undo step
   int last_key_edit = -1;
 
   // gui_app.cpp
@@ -117,7 +117,7 @@ struct App {
   void script_frame(double now);
   void expand(const ScriptCommand& c);
   void check_expectation(const ScriptCommand& c);
-  void set_active(const FaceEdit& e);   // session->set_face(active_face, e), errors to the status bar
+  void set_active(const FaceEdit& e);            // session->set_face(active_face, e), errors to the status bar
   const face::PosedFace* posed_geometry(int k);  // face k's camera-space geometry (cached), or null
 
   // gui_panels.cpp

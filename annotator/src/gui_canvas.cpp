@@ -14,7 +14,7 @@
 namespace avateer::annotator::gui {
 namespace {
 
-constexpr double kPickRadiusPx = 8;     // window pixels
+constexpr double kPickRadiusPx = 8;  // window pixels
 constexpr double kKeyAngleDeg = 2;
 constexpr double kKeyMovePx = 2;
 constexpr double kKeyScale = 1.02;
@@ -203,8 +203,8 @@ void App::handle_keys() {
   if (edit) {
     // A held key (or quick presses of one key) is one undo step.
     int key = -1;
-    for (int k : {GLFW_KEY_LEFT, GLFW_KEY_RIGHT, GLFW_KEY_UP, GLFW_KEY_DOWN, GLFW_KEY_Q, GLFW_KEY_E, GLFW_KEY_EQUAL,
-                  GLFW_KEY_MINUS, GLFW_KEY_KP_ADD, GLFW_KEY_KP_SUBTRACT}) {
+    for (int k : {GLFW_KEY_LEFT, GLFW_KEY_RIGHT, GLFW_KEY_UP, GLFW_KEY_DOWN, GLFW_KEY_Q, GLFW_KEY_E, GLFW_KEY_EQUAL, GLFW_KEY_MINUS, GLFW_KEY_KP_ADD,
+                  GLFW_KEY_KP_SUBTRACT}) {
       if (ImGui::IsKeyDown(k)) key = k;
     }
     if (key < 0 || key != last_key_edit || clock - last_key_edit_time > 0.5) session->begin_edit();

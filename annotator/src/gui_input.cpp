@@ -13,24 +13,30 @@ namespace {
 
 InputQueue* queue_of(GLFWwindow* w) { return static_cast<InputQueue*>(glfwGetWindowUserPointer(w)); }
 
-void on_cursor(GLFWwindow* w, double x, double y) {
-  queue_of(w)->push({.kind = InputEvent::Kind::kMouseMove, .x = x, .y = y});
-}
+void on_cursor(GLFWwindow* w, double x, double y) { queue_of(w)->push({.kind = InputEvent::Kind::kMouseMove, .x = x, .y = y}); }
 void on_button(GLFWwindow* w, int button, int action, int) {
   if (button < 0 || button > 2) return;
   queue_of(w)->push({.kind = InputEvent::Kind::kMouseButton, .code = button, .down = action == GLFW_PRESS});
 }
-void on_scroll(GLFWwindow* w, double dx, double dy) {
-  queue_of(w)->push({.kind = InputEvent::Kind::kScroll, .x = dx, .y = dy});
-}
+void on_scroll(GLFWwindow* w, double dx, double dy) { queue_of(w)->push({.kind = InputEvent::Kind::kScroll, .x = dx, .y = dy}); }
 // Keys whose action repeats while held (turning, moving, scaling, paging); the others (flip,
 // auto-fit, help, ...) act once per press.
 bool repeats(int key) {
   switch (key) {
-    case GLFW_KEY_LEFT: case GLFW_KEY_RIGHT: case GLFW_KEY_UP: case GLFW_KEY_DOWN:
-    case GLFW_KEY_Q: case GLFW_KEY_E: case GLFW_KEY_EQUAL: case GLFW_KEY_MINUS:
-    case GLFW_KEY_KP_ADD: case GLFW_KEY_KP_SUBTRACT: case GLFW_KEY_PAGE_UP: case GLFW_KEY_PAGE_DOWN:
-    case GLFW_KEY_BACKSPACE: case GLFW_KEY_DELETE:
+    case GLFW_KEY_LEFT:
+    case GLFW_KEY_RIGHT:
+    case GLFW_KEY_UP:
+    case GLFW_KEY_DOWN:
+    case GLFW_KEY_Q:
+    case GLFW_KEY_E:
+    case GLFW_KEY_EQUAL:
+    case GLFW_KEY_MINUS:
+    case GLFW_KEY_KP_ADD:
+    case GLFW_KEY_KP_SUBTRACT:
+    case GLFW_KEY_PAGE_UP:
+    case GLFW_KEY_PAGE_DOWN:
+    case GLFW_KEY_BACKSPACE:
+    case GLFW_KEY_DELETE:
       return true;
     default:
       return false;
@@ -47,9 +53,7 @@ void on_key(GLFWwindow* w, int key, int, int action, int mods) {
   }
   queue_of(w)->push({.kind = InputEvent::Kind::kKey, .code = key, .down = action == GLFW_PRESS, .mods = mods});
 }
-void on_char(GLFWwindow* w, unsigned int c) {
-  queue_of(w)->push({.kind = InputEvent::Kind::kChar, .code = static_cast<int>(c)});
-}
+void on_char(GLFWwindow* w, unsigned int c) { queue_of(w)->push({.kind = InputEvent::Kind::kChar, .code = static_cast<int>(c)}); }
 
 void set_mods_from_keys(ImGuiIO& io) {
   io.KeyCtrl = io.KeysDown[GLFW_KEY_LEFT_CONTROL] || io.KeysDown[GLFW_KEY_RIGHT_CONTROL];
@@ -63,17 +67,28 @@ void set_mods_from_keys(ImGuiIO& io) {
 void InputQueue::map_keys() {
   ImGuiIO& io = ImGui::GetIO();
   const std::array<std::pair<ImGuiKey, int>, 22> map = {{
-      {ImGuiKey_Tab, GLFW_KEY_TAB},         {ImGuiKey_LeftArrow, GLFW_KEY_LEFT},
-      {ImGuiKey_RightArrow, GLFW_KEY_RIGHT}, {ImGuiKey_UpArrow, GLFW_KEY_UP},
-      {ImGuiKey_DownArrow, GLFW_KEY_DOWN},   {ImGuiKey_PageUp, GLFW_KEY_PAGE_UP},
-      {ImGuiKey_PageDown, GLFW_KEY_PAGE_DOWN}, {ImGuiKey_Home, GLFW_KEY_HOME},
-      {ImGuiKey_End, GLFW_KEY_END},          {ImGuiKey_Insert, GLFW_KEY_INSERT},
-      {ImGuiKey_Delete, GLFW_KEY_DELETE},    {ImGuiKey_Backspace, GLFW_KEY_BACKSPACE},
-      {ImGuiKey_Space, GLFW_KEY_SPACE},      {ImGuiKey_Enter, GLFW_KEY_ENTER},
-      {ImGuiKey_Escape, GLFW_KEY_ESCAPE},    {ImGuiKey_KeyPadEnter, GLFW_KEY_KP_ENTER},
-      {ImGuiKey_A, GLFW_KEY_A},              {ImGuiKey_C, GLFW_KEY_C},
-      {ImGuiKey_V, GLFW_KEY_V},              {ImGuiKey_X, GLFW_KEY_X},
-      {ImGuiKey_Y, GLFW_KEY_Y},              {ImGuiKey_Z, GLFW_KEY_Z},
+      {ImGuiKey_Tab, GLFW_KEY_TAB},
+      {ImGuiKey_LeftArrow, GLFW_KEY_LEFT},
+      {ImGuiKey_RightArrow, GLFW_KEY_RIGHT},
+      {ImGuiKey_UpArrow, GLFW_KEY_UP},
+      {ImGuiKey_DownArrow, GLFW_KEY_DOWN},
+      {ImGuiKey_PageUp, GLFW_KEY_PAGE_UP},
+      {ImGuiKey_PageDown, GLFW_KEY_PAGE_DOWN},
+      {ImGuiKey_Home, GLFW_KEY_HOME},
+      {ImGuiKey_End, GLFW_KEY_END},
+      {ImGuiKey_Insert, GLFW_KEY_INSERT},
+      {ImGuiKey_Delete, GLFW_KEY_DELETE},
+      {ImGuiKey_Backspace, GLFW_KEY_BACKSPACE},
+      {ImGuiKey_Space, GLFW_KEY_SPACE},
+      {ImGuiKey_Enter, GLFW_KEY_ENTER},
+      {ImGuiKey_Escape, GLFW_KEY_ESCAPE},
+      {ImGuiKey_KeyPadEnter, GLFW_KEY_KP_ENTER},
+      {ImGuiKey_A, GLFW_KEY_A},
+      {ImGuiKey_C, GLFW_KEY_C},
+      {ImGuiKey_V, GLFW_KEY_V},
+      {ImGuiKey_X, GLFW_KEY_X},
+      {ImGuiKey_Y, GLFW_KEY_Y},
+      {ImGuiKey_Z, GLFW_KEY_Z},
   }};
   for (const auto& [k, g] : map) io.KeyMap[k] = g;
 }
@@ -133,10 +148,19 @@ int key_code(std::string_view name) {
     if (ec == std::errc() && p == name.data() + name.size() && n >= 1 && n <= 12) return GLFW_KEY_F1 + n - 1;
   }
   static constexpr std::array<std::pair<std::string_view, int>, 14> named = {{
-      {"Left", GLFW_KEY_LEFT}, {"Right", GLFW_KEY_RIGHT}, {"Up", GLFW_KEY_UP}, {"Down", GLFW_KEY_DOWN},
-      {"PageUp", GLFW_KEY_PAGE_UP}, {"PageDown", GLFW_KEY_PAGE_DOWN}, {"Tab", GLFW_KEY_TAB},
-      {"Escape", GLFW_KEY_ESCAPE}, {"Enter", GLFW_KEY_ENTER}, {"Space", GLFW_KEY_SPACE},
-      {"Delete", GLFW_KEY_DELETE}, {"Plus", GLFW_KEY_EQUAL}, {"Minus", GLFW_KEY_MINUS},
+      {"Left", GLFW_KEY_LEFT},
+      {"Right", GLFW_KEY_RIGHT},
+      {"Up", GLFW_KEY_UP},
+      {"Down", GLFW_KEY_DOWN},
+      {"PageUp", GLFW_KEY_PAGE_UP},
+      {"PageDown", GLFW_KEY_PAGE_DOWN},
+      {"Tab", GLFW_KEY_TAB},
+      {"Escape", GLFW_KEY_ESCAPE},
+      {"Enter", GLFW_KEY_ENTER},
+      {"Space", GLFW_KEY_SPACE},
+      {"Delete", GLFW_KEY_DELETE},
+      {"Plus", GLFW_KEY_EQUAL},
+      {"Minus", GLFW_KEY_MINUS},
       {"Home", GLFW_KEY_HOME},
   }};
   for (const auto& [n, c] : named) {

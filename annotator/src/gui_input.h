@@ -21,10 +21,10 @@ namespace avateer::annotator::gui {
 struct InputEvent {
   enum class Kind { kMouseMove, kMouseButton, kScroll, kKey, kChar };
   Kind kind = Kind::kMouseMove;
-  double x = 0, y = 0;     // kMouseMove: the position; kScroll: the offsets
-  int code = 0;            // kMouseButton: 0 left, 1 right, 2 middle; kKey: GLFW key; kChar: codepoint
-  bool down = false;       // kMouseButton, kKey
-  int mods = 0;            // kKey: GLFW_MOD_* bits
+  double x = 0, y = 0;  // kMouseMove: the position; kScroll: the offsets
+  int code = 0;         // kMouseButton: 0 left, 1 right, 2 middle; kKey: GLFW key; kChar: codepoint
+  bool down = false;    // kMouseButton, kKey
+  int mods = 0;         // kKey: GLFW_MOD_* bits
 };
 
 class InputQueue {
@@ -48,29 +48,29 @@ void connect_window(void* window, InputQueue* queue);
 
 struct ScriptCommand {
   enum class Kind {
-    kFrames,      // frames N
-    kSleep,       // sleep SECONDS
-    kMove,        // move X Y
-    kPress,       // press BUTTON
-    kRelease,     // release BUTTON
-    kScroll,      // scroll DY
-    kKey,         // key NAME [ctrl] [shift] [alt]
-    kType,        // type TEXT
-    kDrag,        // drag X0 Y0 X1 Y1 [BUTTON]
-    kClickItem,   // click_item LABEL [FX [FY]]
-    kDragVertex,  // drag_vertex V DX DY [BUTTON]
-    kClickVertex, // click_vertex V [shift]
-    kScreenshot,  // screenshot PATH
-    kExpect,      // expect WHAT VALUE (a check the app reports on, see app.h)
-    kQuit,        // quit
+    kFrames,       // frames N
+    kSleep,        // sleep SECONDS
+    kMove,         // move X Y
+    kPress,        // press BUTTON
+    kRelease,      // release BUTTON
+    kScroll,       // scroll DY
+    kKey,          // key NAME [ctrl] [shift] [alt]
+    kType,         // type TEXT
+    kDrag,         // drag X0 Y0 X1 Y1 [BUTTON]
+    kClickItem,    // click_item LABEL [FX [FY]]
+    kDragVertex,   // drag_vertex V DX DY [BUTTON]
+    kClickVertex,  // click_vertex V [shift]
+    kScreenshot,   // screenshot PATH
+    kExpect,       // expect WHAT VALUE (a check the app reports on, see app.h)
+    kQuit,         // quit
   };
   Kind kind = Kind::kFrames;
   std::vector<double> numbers;
-  std::string text;      // LABEL, PATH, TEXT, key name, or expectation
+  std::string text;  // LABEL, PATH, TEXT, key name, or expectation
   int button = 0;
-  int mods = 0;          // GLFW_MOD_* for key / click_vertex
-  int key = 0;           // GLFW key code for kKey
-  int line = 0;          // 1-based line in the script
+  int mods = 0;  // GLFW_MOD_* for key / click_vertex
+  int key = 0;   // GLFW key code for kKey
+  int line = 0;  // 1-based line in the script
 };
 
 // Parses a script (format in app.h). Errors name `source`, the line and the token.

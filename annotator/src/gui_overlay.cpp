@@ -36,9 +36,12 @@ render::VertexPositions face_positions(const View& view, const OverlayFace& f) {
 
 const char* to_string(OverlayMode m) {
   switch (m) {
-    case OverlayMode::kPoints: return "points";
-    case OverlayMode::kWireframe: return "wireframe";
-    case OverlayMode::kSurface: return "surface";
+    case OverlayMode::kPoints:
+      return "points";
+    case OverlayMode::kWireframe:
+      return "wireframe";
+    case OverlayMode::kSurface:
+      return "surface";
   }
   return "?";
 }
@@ -116,8 +119,8 @@ Status Overlay::ensure_mesh(std::size_t k, int vertices, const Eigen::MatrixX3i&
   return Ok{};
 }
 
-Status Overlay::draw(const View& view, const std::vector<OverlayFace>& faces, const OverlayStyle& style,
-                     const std::vector<int>& selected, int hover, const Eigen::MatrixX3i& triangles) {
+Status Overlay::draw(const View& view, const std::vector<OverlayFace>& faces, const OverlayStyle& style, const std::vector<int>& selected, int hover,
+                     const Eigen::MatrixX3i& triangles) {
   const Eigen::Matrix4f proj = window_projection(view);
   const double ps = view.pixel_scale;
   device_->set_viewport({static_cast<int>(view.origin.x() * ps), static_cast<int>(view.origin.y() * ps),
@@ -208,7 +211,8 @@ Status Overlay::draw(const View& view, const std::vector<OverlayFace>& faces, co
       marks_ = *mesh;
       marks_count_ = count;
     }
-    if (Status s = device_->draw(marks_, unlit, {.mvp = proj, .point_size = std::max(5.0f, style.point_size + 3.0f), .depth_test = false, .depth_write = false});
+    if (Status s = device_->draw(marks_, unlit,
+                                 {.mvp = proj, .point_size = std::max(5.0f, style.point_size + 3.0f), .depth_test = false, .depth_write = false});
         !s) {
       return s;
     }

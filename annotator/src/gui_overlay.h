@@ -20,16 +20,12 @@ namespace avateer::annotator::gui {
 struct View {
   Eigen::Vector2d origin = Eigen::Vector2d::Zero();  // the canvas's top-left, window pixels
   Eigen::Vector2d size = Eigen::Vector2d(1, 1);      // the canvas's size, window pixels
-  double zoom = 1;                                    // window pixels per image pixel
-  Eigen::Vector2d pan = Eigen::Vector2d::Zero();      // window pixels
-  double pixel_scale = 1;   // framebuffer pixels per window pixel (HiDPI); only the viewport uses it
+  double zoom = 1;                                   // window pixels per image pixel
+  Eigen::Vector2d pan = Eigen::Vector2d::Zero();     // window pixels
+  double pixel_scale = 1;                            // framebuffer pixels per window pixel (HiDPI); only the viewport uses it
 
-  Eigen::Vector2d to_window(const Eigen::Vector2d& image) const {
-    return origin + pan + zoom * (image + Eigen::Vector2d::Constant(0.5));
-  }
-  Eigen::Vector2d to_image(const Eigen::Vector2d& window) const {
-    return (window - origin - pan) / zoom - Eigen::Vector2d::Constant(0.5);
-  }
+  Eigen::Vector2d to_window(const Eigen::Vector2d& image) const { return origin + pan + zoom * (image + Eigen::Vector2d::Constant(0.5)); }
+  Eigen::Vector2d to_image(const Eigen::Vector2d& window) const { return (window - origin - pan) / zoom - Eigen::Vector2d::Constant(0.5); }
   // Zoom and pan so the whole image fits the canvas, centred.
   void fit(int image_width, int image_height);
   // Zooms by `factor` keeping the image point under `window_point` where it is.
@@ -41,9 +37,9 @@ const char* to_string(OverlayMode m);
 
 struct OverlayStyle {
   OverlayMode mode = OverlayMode::kWireframe;
-  float opacity = 0.6f;       // in [0, 1]
-  float point_size = 3.0f;    // pixels
-  bool show_hidden = false;   // draw vertices the pose hides (in points mode)
+  float opacity = 0.6f;      // in [0, 1]
+  float point_size = 3.0f;   // pixels
+  bool show_hidden = false;  // draw vertices the pose hides (in points mode)
 };
 
 // One face to draw: its posed landmarks and camera-space points (for depth and shading), all
@@ -63,8 +59,8 @@ class Overlay {
   void clear_photo();  // no photo under the faces (e.g. after one failed to load)
   // Draws the photo and every face into the canvas's viewport. `selected` vertices (of the active
   // face) are drawn large and yellow, `hover` (if >= 0) white.
-  Status draw(const View& view, const std::vector<OverlayFace>& faces, const OverlayStyle& style,
-              const std::vector<int>& selected, int hover, const Eigen::MatrixX3i& triangles);
+  Status draw(const View& view, const std::vector<OverlayFace>& faces, const OverlayStyle& style, const std::vector<int>& selected, int hover,
+              const Eigen::MatrixX3i& triangles);
 
  private:
   Status ensure_mesh(std::size_t k, int vertices, const Eigen::MatrixX3i& triangles);

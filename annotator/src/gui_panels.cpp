@@ -40,15 +40,19 @@ namespace gui {
 namespace {
 
 constexpr float kListWidth = 250, kControlsWidth = 340, kStatusHeight = 26;
-constexpr ImGuiWindowFlags kPanel = ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse |
-                                    ImGuiWindowFlags_NoSavedSettings;
+constexpr ImGuiWindowFlags kPanel =
+    ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse | ImGuiWindowFlags_NoSavedSettings;
 
 ImVec4 colour_of(PhotoStatus s) {
   switch (s) {
-    case PhotoStatus::kTodo: return {0.75f, 0.75f, 0.75f, 1};
-    case PhotoStatus::kAutoFitted: return {0.55f, 0.8f, 1.0f, 1};
-    case PhotoStatus::kEdited: return {0.45f, 1.0f, 0.5f, 1};
-    case PhotoStatus::kFlipped: return {1.0f, 0.8f, 0.4f, 1};
+    case PhotoStatus::kTodo:
+      return {0.75f, 0.75f, 0.75f, 1};
+    case PhotoStatus::kAutoFitted:
+      return {0.55f, 0.8f, 1.0f, 1};
+    case PhotoStatus::kEdited:
+      return {0.45f, 1.0f, 0.5f, 1};
+    case PhotoStatus::kFlipped:
+      return {1.0f, 0.8f, 0.4f, 1};
   }
   return {1, 1, 1, 1};
 }
@@ -131,15 +135,15 @@ void App::draw_panels() {
   if (editable && ImGui::CollapsingHeader("Pose", ImGuiTreeNodeFlags_DefaultOpen)) {
     FaceEdit e = session->face(active_face);
     Euler eu = euler_of(e.state.pose.rotation);
-    double values[7] = {eu.yaw, eu.pitch, eu.roll, e.state.pose.translation.x(), e.state.pose.translation.y(),
-                        e.state.pose.translation.z(), e.state.pose.scale};
+    double values[7] = {
+        eu.yaw, eu.pitch, eu.roll, e.state.pose.translation.x(), e.state.pose.translation.y(), e.state.pose.translation.z(), e.state.pose.scale};
     const char* names[7] = {"yaw", "pitch", "roll", "x", "y", "z", "scale"};
     const double t_step = template_width * 0.002, s_step = std::max(e.state.pose.scale * 0.002, 1e-9);
     const double steps[7] = {0.2, 0.2, 0.2, t_step, t_step, t_step, s_step};
     bool changed = false, turned = false;
     for (int i = 0; i < 7; ++i) {
-      const bool c = ImGui::DragScalar(names[i], ImGuiDataType_Double, &values[i], static_cast<float>(steps[i]), nullptr,
-                                       nullptr, i < 3 ? "%.2f deg" : "%.5g");
+      const bool c =
+          ImGui::DragScalar(names[i], ImGuiDataType_Double, &values[i], static_cast<float>(steps[i]), nullptr, nullptr, i < 3 ? "%.2f deg" : "%.5g");
       remember_item(names[i], true);
       if (ImGui::IsItemActivated()) session->begin_edit();
       changed = changed || c;
@@ -182,7 +186,8 @@ void App::draw_panels() {
   if (editable) {
     for (const ShapeGroupControls& g : shape_groups) {
       ImGui::PushID(g.label.c_str());
-      const bool open = ImGui::CollapsingHeader(g.label.c_str(), g.group == schema::BlendshapeGroup::kExpression ? ImGuiTreeNodeFlags_DefaultOpen : 0);
+      const bool open =
+          ImGui::CollapsingHeader(g.label.c_str(), g.group == schema::BlendshapeGroup::kExpression ? ImGuiTreeNodeFlags_DefaultOpen : 0);
       if (open) {
         if (ImGui::Button("Reset group")) {
           session->begin_edit();
@@ -230,9 +235,9 @@ void App::draw_panels() {
   ImGui::Begin("##status", nullptr, kPanel | ImGuiWindowFlags_NoTitleBar | ImGuiWindowFlags_NoScrollbar);
   if (current >= 0) {
     const double secs = editable ? session->face(active_face).edit_seconds : 0;
-    ImGui::Text("%d/%zu  %s  |  %d face(s)  |  edit %.0f s  |  %s  |  zoom %.0f%%  |  F1 help  |  %s", current + 1,
-                photos.size(), to_string(photos[static_cast<std::size_t>(current)].status), session ? session->face_count() : 0,
-                secs, session && session->dirty() ? "unsaved" : "saved", view.zoom * 100, status.c_str());
+    ImGui::Text("%d/%zu  %s  |  %d face(s)  |  edit %.0f s  |  %s  |  zoom %.0f%%  |  F1 help  |  %s", current + 1, photos.size(),
+                to_string(photos[static_cast<std::size_t>(current)].status), session ? session->face_count() : 0, secs,
+                session && session->dirty() ? "unsaved" : "saved", view.zoom * 100, status.c_str());
   } else {
     ImGui::Text("%s", status.c_str());
   }

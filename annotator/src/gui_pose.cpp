@@ -20,14 +20,11 @@ Eigen::Vector3d on_sphere(const Eigen::Vector2d& centre, double radius, const Ei
   return v;
 }
 
-Eigen::Vector3d camera_of(const schema::Pose& pose, const Eigen::Vector3d& p) {
-  return pose.scale * (pose.rotation * p) + pose.translation;
-}
+Eigen::Vector3d camera_of(const schema::Pose& pose, const Eigen::Vector3d& p) { return pose.scale * (pose.rotation * p) + pose.translation; }
 
 }  // namespace
 
-Eigen::Quaterniond arcball(const Eigen::Vector2d& centre, double radius, const Eigen::Vector2d& from,
-                           const Eigen::Vector2d& to) {
+Eigen::Quaterniond arcball(const Eigen::Vector2d& centre, double radius, const Eigen::Vector2d& from, const Eigen::Vector2d& to) {
   if (!(radius > 0)) return Eigen::Quaterniond::Identity();
   return Eigen::Quaterniond::FromTwoVectors(on_sphere(centre, radius, from), on_sphere(centre, radius, to)).normalized();
 }
@@ -43,8 +40,7 @@ schema::Pose rotate_about(const schema::Pose& pose, const Eigen::Quaterniond& q,
 schema::Pose translate_in_image(const schema::Pose& pose, const schema::Camera& camera, const Eigen::Vector3d& pivot,
                                 const Eigen::Vector2d& delta_px) {
   schema::Pose out = pose;
-  const double per_px = camera.model == schema::CameraModel::kPinhole ? -camera_of(pose, pivot).z() / camera.focal_px
-                                                                      : 1.0 / camera.focal_px;
+  const double per_px = camera.model == schema::CameraModel::kPinhole ? -camera_of(pose, pivot).z() / camera.focal_px : 1.0 / camera.focal_px;
   out.translation.x() += delta_px.x() * per_px;
   out.translation.y() -= delta_px.y() * per_px;
   return out;

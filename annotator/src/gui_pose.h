@@ -15,8 +15,7 @@ namespace avateer::annotator::gui {
 
 // Shoemake's arcball: the rotation (camera space) that takes the sphere point under `from` to the
 // one under `to`, for a ball of `radius` window pixels centred at `centre`. Window y is down.
-Eigen::Quaterniond arcball(const Eigen::Vector2d& centre, double radius, const Eigen::Vector2d& from,
-                           const Eigen::Vector2d& to);
+Eigen::Quaterniond arcball(const Eigen::Vector2d& centre, double radius, const Eigen::Vector2d& from, const Eigen::Vector2d& to);
 
 // `q` (camera space) applied to the pose about the template point `pivot`, which stays in place.
 schema::Pose rotate_about(const schema::Pose& pose, const Eigen::Quaterniond& q, const Eigen::Vector3d& pivot);

@@ -59,11 +59,11 @@ Result<int> button_of(const std::string& token, const std::string& where) {
 struct Shape {
   std::string_view name;
   ScriptCommand::Kind kind;
-  std::size_t numbers;     // required numbers after the name (or after the text, for items)
-  bool text_first;         // a text token comes before the numbers
-  std::size_t optional;    // how many numbers may follow the required ones
-  bool button = false;     // takes a button word: left, right, middle
-  bool mods = false;       // takes modifier words: ctrl, shift, alt
+  std::size_t numbers;   // required numbers after the name (or after the text, for items)
+  bool text_first;       // a text token comes before the numbers
+  std::size_t optional;  // how many numbers may follow the required ones
+  bool button = false;   // takes a button word: left, right, middle
+  bool mods = false;     // takes modifier words: ctrl, shift, alt
 };
 
 }  // namespace
@@ -136,8 +136,8 @@ Result<std::vector<ScriptCommand>> parse_script(std::string_view text, const std
     if (c.numbers.size() < shape->numbers || c.numbers.size() > shape->numbers + shape->optional) {
       return Error(ErrorKind::kParse, where, std::string(shape->name),
                    "takes " + std::to_string(shape->numbers) +
-                       (shape->optional ? " to " + std::to_string(shape->numbers + shape->optional) : std::string()) +
-                       " numbers, found " + std::to_string(c.numbers.size()));
+                       (shape->optional ? " to " + std::to_string(shape->numbers + shape->optional) : std::string()) + " numbers, found " +
+                       std::to_string(c.numbers.size()));
     }
     if (c.kind == K::kKey) {
       c.key = key_code(c.text);
@@ -146,8 +146,7 @@ Result<std::vector<ScriptCommand>> parse_script(std::string_view text, const std
     if ((c.kind == K::kFrames || c.kind == K::kSleep) && c.numbers[0] < 0) {
       return Error(ErrorKind::kParse, where, std::string(shape->name), "must not be negative");
     }
-    if ((c.kind == K::kDragVertex || c.kind == K::kClickVertex) &&
-        (c.numbers[0] < 0 || c.numbers[0] != std::floor(c.numbers[0]))) {
+    if ((c.kind == K::kDragVertex || c.kind == K::kClickVertex) && (c.numbers[0] < 0 || c.numbers[0] != std::floor(c.numbers[0]))) {
       return Error(ErrorKind::kParse, where, "vertex", "must be a whole number >= 0");
     }
     out.push_back(std::move(c));

@@ -72,7 +72,8 @@ Result<std::vector<schema::Annotation>> import_dlib_annotations(const schema::Dl
       if (n < 0) n = static_cast<int>(box.parts.size());
       auto pts = schema::parts_as_points(box, n);
       if (!pts) {
-        return Error(pts.error().kind(), "dlib dataset", "images[" + std::to_string(i) + "].box[" + std::to_string(b) + "]." + pts.error().field(), pts.error().what());
+        return Error(pts.error().kind(), "dlib dataset", "images[" + std::to_string(i) + "].box[" + std::to_string(b) + "]." + pts.error().field(),
+                     pts.error().what());
       }
       a.faces.push_back(imported_face(*pts, a.image));
     }

@@ -33,7 +33,7 @@ namespace {
 bool is_within(const fs::path& inner, const fs::path& outer) {
   auto i = inner.begin();
   for (auto o = outer.begin(); o != outer.end(); ++o, ++i) {
-    if (o->empty() && std::next(o) == outer.end()) break;   // a trailing separator
+    if (o->empty() && std::next(o) == outer.end()) break;  // a trailing separator
     if (i == inner.end() || *i != *o) return false;
   }
   return true;

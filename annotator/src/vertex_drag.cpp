@@ -25,7 +25,7 @@
 namespace avateer::annotator {
 namespace {
 
-constexpr double kMaxPixelCoordinate = 1e6;   // the annotation format's limit on a landmark coordinate
+constexpr double kMaxPixelCoordinate = 1e6;  // the annotation format's limit on a landmark coordinate
 
 Error invalid(const std::string& source, const std::string& field, const std::string& what) {
   return Error(ErrorKind::kInvalid, source, field, what);
@@ -41,10 +41,12 @@ Status check_edit(const face::FaceTemplate& t, const FaceEdit& e, const std::str
   if (!p.translation.allFinite()) return invalid(source, "pose.translation", "not finite");
   if (!std::isfinite(p.scale) || p.scale <= 0) return invalid(source, "pose.scale", "expected a finite number > 0, found " + std::to_string(p.scale));
   const schema::Camera& c = e.state.camera;
-  if (!std::isfinite(c.focal_px) || c.focal_px <= 0) return invalid(source, "camera.focal_px", "expected a finite number > 0, found " + std::to_string(c.focal_px));
+  if (!std::isfinite(c.focal_px) || c.focal_px <= 0)
+    return invalid(source, "camera.focal_px", "expected a finite number > 0, found " + std::to_string(c.focal_px));
   if (!c.principal_px.allFinite()) return invalid(source, "camera.principal_px", "not finite");
   for (const auto& [name, w] : e.state.weights) {
-    if (!t.manifest.find_blendshape(name)) return invalid(source, "weights." + name, "template \"" + t.manifest.id + "\" has no blendshape of that name");
+    if (!t.manifest.find_blendshape(name))
+      return invalid(source, "weights." + name, "template \"" + t.manifest.id + "\" has no blendshape of that name");
     if (!std::isfinite(w) || std::abs(w) > 100) return invalid(source, "weights." + name, "expected a finite weight within [-100, 100]");
   }
   int previous = -1;
@@ -52,7 +54,10 @@ Status check_edit(const face::FaceTemplate& t, const FaceEdit& e, const std::str
     const schema::VertexOffset& o = e.state.offsets[k];
     const std::string f = "offsets[" + std::to_string(k) + "]";
     if (o.vertex < 0 || o.vertex >= n) return invalid(source, f, "vertex " + std::to_string(o.vertex) + " is outside 0.." + std::to_string(n - 1));
-    if (o.vertex <= previous) return invalid(source, f, "offsets must be sorted by vertex, each vertex once (vertex " + std::to_string(o.vertex) + " after " + std::to_string(previous) + ")");
+    if (o.vertex <= previous)
+      return invalid(
+          source, f,
+          "offsets must be sorted by vertex, each vertex once (vertex " + std::to_string(o.vertex) + " after " + std::to_string(previous) + ")");
     if (!o.delta.allFinite()) return invalid(source, f, "offset is not finite");
     previous = o.vertex;
   }
@@ -73,16 +78,20 @@ double falloff(double d, double radius) {
 
 struct Source {
   int vertex = 0;
-  Eigen::Vector3d delta = Eigen::Vector3d::Zero();   // template units and axes
+  Eigen::Vector3d delta = Eigen::Vector3d::Zero();  // template units and axes
   bool mirrored = false;
 };
 
 const char* group_label(schema::BlendshapeGroup g) {
   switch (g) {
-    case schema::BlendshapeGroup::kAnthropometric: return "Anthropometric";
-    case schema::BlendshapeGroup::kExpression: return "Expression (FACS AU)";
-    case schema::BlendshapeGroup::kFap: return "MPEG-4 FAP";
-    case schema::BlendshapeGroup::kCaricature: return "Caricature";
+    case schema::BlendshapeGroup::kAnthropometric:
+      return "Anthropometric";
+    case schema::BlendshapeGroup::kExpression:
+      return "Expression (FACS AU)";
+    case schema::BlendshapeGroup::kFap:
+      return "MPEG-4 FAP";
+    case schema::BlendshapeGroup::kCaricature:
+      return "Caricature";
   }
   return "";
 }
@@ -98,15 +107,15 @@ void put_weight(face::Weights& w, const std::string& name, double value) {
 }  // namespace
 
 bool FaceEdit::operator==(const FaceEdit& o) const {
-  return state.pose == o.state.pose && state.camera == o.state.camera && state.weights == o.state.weights &&
-         state.offsets == o.state.offsets && visibility_marks == o.visibility_marks && flipped_from == o.flipped_from &&
-         origin == o.origin && edit_seconds == o.edit_seconds;
+  return state.pose == o.state.pose && state.camera == o.state.camera && state.weights == o.state.weights && state.offsets == o.state.offsets &&
+         visibility_marks == o.visibility_marks && flipped_from == o.flipped_from && origin == o.origin && edit_seconds == o.edit_seconds;
 }
 
 Result<FaceEdit> edit_from_face(const face::FaceTemplate& t, const schema::AnnotatedFace& f) {
   const int n = t.vertex_count();
   if (f.landmarks.rows() != n) {
-    return invalid("", "landmarks", "expected " + std::to_string(n) + " landmarks (template \"" + t.manifest.id + "\"), found " + std::to_string(f.landmarks.rows()));
+    return invalid("", "landmarks",
+                   "expected " + std::to_string(n) + " landmarks (template \"" + t.manifest.id + "\"), found " + std::to_string(f.landmarks.rows()));
   }
   if (f.visible.size() != static_cast<std::size_t>(n)) {
     return invalid("", "landmarks", "expected " + std::to_string(n) + " visibility flags, found " + std::to_string(f.visible.size()));
@@ -151,18 +160,20 @@ Result<schema::AnnotatedFace> to_annotated_face(const face::FaceTemplate& t, con
   return f;
 }
 
-Result<FaceEdit> drag_vertices(const face::FaceTemplate& t, const FaceEdit& e, const std::vector<int>& vertices,
-                               const Eigen::Vector2d& image_delta, const DragOptions& options) {
+Result<FaceEdit> drag_vertices(const face::FaceTemplate& t, const FaceEdit& e, const std::vector<int>& vertices, const Eigen::Vector2d& image_delta,
+                               const DragOptions& options) {
   const std::string source = "drag_vertices";
   const int n = t.vertex_count();
   if (vertices.empty()) return invalid(source, "vertices", "no vertex to drag");
   for (std::size_t k = 0; k < vertices.size(); ++k) {
     if (vertices[k] < 0 || vertices[k] >= n) {
-      return invalid(source, "vertices[" + std::to_string(k) + "]", "vertex " + std::to_string(vertices[k]) + " is outside 0.." + std::to_string(n - 1));
+      return invalid(source, "vertices[" + std::to_string(k) + "]",
+                     "vertex " + std::to_string(vertices[k]) + " is outside 0.." + std::to_string(n - 1));
     }
   }
   if (!image_delta.allFinite()) return invalid(source, "image_delta", "not finite");
-  if (!std::isfinite(options.radius) || options.radius < 0) return invalid(source, "options.radius", "expected a finite number >= 0, found " + std::to_string(options.radius));
+  if (!std::isfinite(options.radius) || options.radius < 0)
+    return invalid(source, "options.radius", "expected a finite number >= 0, found " + std::to_string(options.radius));
   if (Status s = check_edit(t, e, source); !s) return s.error();
   auto posed = face::pose_face(t, e.state, {.backface_test = false, .depth_test = false});
   if (!posed) return posed.error();
@@ -174,13 +185,13 @@ Result<FaceEdit> drag_vertices(const face::FaceTemplate& t, const FaceEdit& e, c
   const std::set<int> dragged(vertices.begin(), vertices.end());
   std::vector<Source> sources;
   for (int v : dragged) {
-    double per_px = 1.0 / cam.focal_px;   // camera units per pixel
+    double per_px = 1.0 / cam.focal_px;  // camera units per pixel
     if (cam.model == schema::CameraModel::kPinhole) {
       const double depth = -posed->camera_points(v, 2);
       if (!(depth > 0)) return invalid(source, "vertices", "vertex " + std::to_string(v) + " is at or behind the camera plane");
       per_px = depth / cam.focal_px;
     }
-    const Eigen::Vector3d camera_delta(image_delta.x() * per_px, -image_delta.y() * per_px, 0);   // image y down, camera y up
+    const Eigen::Vector3d camera_delta(image_delta.x() * per_px, -image_delta.y() * per_px, 0);  // image y down, camera y up
     sources.push_back({v, to_template * camera_delta, false});
   }
   const auto& sym = t.manifest.symmetry;
@@ -218,7 +229,7 @@ Result<FaceEdit> drag_vertices(const face::FaceTemplate& t, const FaceEdit& e, c
   }
   if (symmetric) {
     for (auto& [v, d] : added) {
-      if (sym[v] && *sym[v] == v) d.x() = 0;   // the midline stays on the midline
+      if (sym[v] && *sym[v] == v) d.x() = 0;  // the midline stays on the midline
     }
   }
 
@@ -259,15 +270,14 @@ FaceEdit mark_visibility(const FaceEdit& e, const std::vector<int>& vertices, st
   return out;
 }
 
-std::optional<int> pick_vertex(const schema::AnnotatedFace& posed, const Eigen::Vector2d& image_point,
-                               double max_distance_px, bool include_hidden) {
+std::optional<int> pick_vertex(const schema::AnnotatedFace& posed, const Eigen::Vector2d& image_point, double max_distance_px, bool include_hidden) {
   std::optional<int> best;
   double best_d2 = max_distance_px * max_distance_px;
   for (Eigen::Index i = 0; i < posed.landmarks.rows(); ++i) {
     if (!include_hidden && static_cast<std::size_t>(i) < posed.visible.size() && !posed.visible[i]) continue;
     const double d2 = (posed.landmarks.row(i).transpose() - image_point).squaredNorm();
     if (d2 <= best_d2) {
-      if (best && d2 == best_d2) continue;   // the lower index wins a tie
+      if (best && d2 == best_d2) continue;  // the lower index wins a tie
       best_d2 = d2;
       best = static_cast<int>(i);
     }
@@ -277,8 +287,8 @@ std::optional<int> pick_vertex(const schema::AnnotatedFace& posed, const Eigen::
 
 std::vector<ShapeGroupControls> shape_controls(const face::FaceTemplate& t) {
   std::vector<ShapeGroupControls> out;
-  for (schema::BlendshapeGroup g : {schema::BlendshapeGroup::kAnthropometric, schema::BlendshapeGroup::kExpression,
-                                    schema::BlendshapeGroup::kFap, schema::BlendshapeGroup::kCaricature}) {
+  for (schema::BlendshapeGroup g : {schema::BlendshapeGroup::kAnthropometric, schema::BlendshapeGroup::kExpression, schema::BlendshapeGroup::kFap,
+                                    schema::BlendshapeGroup::kCaricature}) {
     ShapeGroupControls group;
     group.group = g;
     group.label = group_label(g);

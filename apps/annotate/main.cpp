@@ -29,8 +29,8 @@
 #include "avateer/annotator/auto_fit.h"
 #include "avateer/annotator/flip_folder.h"
 #include "avateer/annotator/import_export.h"
-#include "avateer/data_schema/ibug_pts.h"
 #include "avateer/annotator/photo_folder.h"
+#include "avateer/data_schema/ibug_pts.h"
 
 namespace fs = std::filesystem;
 using namespace avateer;
@@ -138,7 +138,8 @@ int auto_fit(const AutoArgs& a) {
     }
     return detector.get();
   };
-  apps::ProgressBar bar("auto-fit (" + (a.source.empty() ? std::string("pts where a .pts is, else ") + (a.model.empty() ? "dlib" : "model") : a.source) + ")");
+  apps::ProgressBar bar("auto-fit (" +
+                        (a.source.empty() ? std::string("pts where a .pts is, else ") + (a.model.empty() ? "dlib" : "model") : a.source) + ")");
   int written = 0, kept = 0, faces = 0, from_pts = 0, from_detector = 0;
   std::vector<std::string> problems;
   double fit_seconds = 0, rms_sum = 0, rms_worst = -1;
@@ -185,13 +186,14 @@ int auto_fit(const AutoArgs& a) {
   }
   bar.update(static_cast<int>(photos->size()), static_cast<int>(photos->size()));
   bar.finish();
-  std::cout << "auto-fit: " << written << " annotations written (" << faces << " faces; " << from_pts << " from their .pts, "
-            << from_detector << " from " << (a.model.empty() ? "dlib" : "the model") << ") into " << (*out ? (*out)->string() : a.dir)
-            << ", " << kept << " kept (already annotated; --force refits them), " << problems.size() << " problems\n";
+  std::cout << "auto-fit: " << written << " annotations written (" << faces << " faces; " << from_pts << " from their .pts, " << from_detector
+            << " from " << (a.model.empty() ? "dlib" : "the model") << ") into " << (*out ? (*out)->string() : a.dir) << ", " << kept
+            << " kept (already annotated; --force refits them), " << problems.size() << " problems\n";
   if (faces > 0) {
-    std::printf("auto-fit: %.3f s per face (reading, the sparse points and the template fit); densify_rms_px (the fit's RMS at the 68 "
-                "points before the landing): mean %.3f, worst %.3f (%s)\n",
-                fit_seconds / faces, rms_sum / faces, rms_worst, worst.c_str());
+    std::printf(
+        "auto-fit: %.3f s per face (reading, the sparse points and the template fit); densify_rms_px (the fit's RMS at the 68 "
+        "points before the landing): mean %.3f, worst %.3f (%s)\n",
+        fit_seconds / faces, rms_sum / faces, rms_worst, worst.c_str());
   }
   if (!problems.empty()) {
     std::cerr << problems.size() << " problem" << (problems.size() == 1 ? "" : "s") << " (photos left without an annotation):\n";
@@ -257,7 +259,8 @@ int export_68(const fs::path& dir, const fs::path& out, bool pts, bool all_faces
     std::cout << "exported " << as68.size() << " images with " << d.face_count() << " faces (68 points each) to " << out.string() << "\n";
     return 0;
   }
-  std::cout << "exported " << written << " .pts files to " << out.string() << (skipped ? ", " + std::to_string(skipped) + " kept (exist; --force overwrites)" : "") << "\n";
+  std::cout << "exported " << written << " .pts files to " << out.string()
+            << (skipped ? ", " + std::to_string(skipped) + " kept (exist; --force overwrites)" : "") << "\n";
   return 0;
 }
 
@@ -268,9 +271,9 @@ int flip_dir(const fs::path& dir, const std::string& out_dir, const std::string&
   if (!out) return fail(out.error());
   auto r = annotator::flip_folder(dir, *t, force, *out);
   if (!r) return fail(r.error());
-  std::cout << "flip: " << r->written << " mirrored photos and annotations written" << (*out ? " into " + (*out)->string() : std::string())
-            << ", " << r->existed << " already there (--force rewrites), " << r->unannotated << " photos without an annotation, "
-            << r->problems.size() << " problems\n";
+  std::cout << "flip: " << r->written << " mirrored photos and annotations written" << (*out ? " into " + (*out)->string() : std::string()) << ", "
+            << r->existed << " already there (--force rewrites), " << r->unannotated << " photos without an annotation, " << r->problems.size()
+            << " problems\n";
   for (const Error& e : r->problems) std::cerr << "problem: " << e.message() << "\n";
   return r->problems.empty() ? 0 : 1;
 }
@@ -363,9 +366,11 @@ int main(int argc, char** argv) {
   lst->add_option("dir", list_dir, "Folder of photos")->required();
   auto* au = app.add_subcommand("auto", "Auto-fit the template to every photo of a folder, with no window");
   au->add_option("dir", auto_args.dir, "The folder of photos")->required();
-  au->add_option("--out", auto_args.out, "Write the annotations into this folder (made if needed; image paths relative to it), not beside the photos");
-  au->add_option("--source", auto_args.source,
-                 "The 68 sparse points: pts (the photo's own .pts), dlib, or model (--model); default: pts where a photo has a .pts, else dlib or --model")
+  au->add_option("--out", auto_args.out,
+                 "Write the annotations into this folder (made if needed; image paths relative to it), not beside the photos");
+  au->add_option(
+        "--source", auto_args.source,
+        "The 68 sparse points: pts (the photo's own .pts), dlib, or model (--model); default: pts where a photo has a .pts, else dlib or --model")
       ->check(CLI::IsMember({"pts", "dlib", "model"}));
   au->add_option("--model", auto_args.model, "A trained avateer model as the sparse source (default: dlib's 68-point predictor)");
   au->add_option("--template", auto_args.template_path, "The face template (manifest or mesh; default: the embedded default)");
@@ -385,7 +390,10 @@ int main(int argc, char** argv) {
     if (!out_dir.empty()) fs::create_directories(out_dir);
     if (!pts_dir.empty()) return import_pts_folder(pts_dir, out_dir.empty() ? std::nullopt : std::optional<fs::path>(out_dir));
     if (!dlib_xml.empty()) {
-      if (out_dir.empty()) { std::cerr << "import --dlib needs --out\n"; return 2; }
+      if (out_dir.empty()) {
+        std::cerr << "import --dlib needs --out\n";
+        return 2;
+      }
       return import_dlib(dlib_xml, out_dir);
     }
     std::cerr << "import needs --pts DIR or --dlib FILE\n";

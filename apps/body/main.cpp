@@ -76,7 +76,8 @@ Result<std::unique_ptr<avatar::BodySource>> open_source(const Inputs& in) {
     return s;
   }
   if (!in.kinect.empty()) {
-    if (in.kinect_format.empty()) return Error(ErrorKind::kInvalid, "avateer-body", "--kinect-format", "needed with --kinect: msrc12, utkinect or msr3d");
+    if (in.kinect_format.empty())
+      return Error(ErrorKind::kInvalid, "avateer-body", "--kinect-format", "needed with --kinect: msrc12, utkinect or msr3d");
     auto f = avatar::parse_kinect_format(in.kinect_format);
     if (!f) return f.error();
     return avatar::open_kinect_source(in.kinect, *f, {.fps = in.fps}, so);
@@ -105,7 +106,8 @@ int main(int argc, char** argv) {
   app.add_option("--joint-map", in.joint_map, "With --bvh: a JSON file naming the BVH joint of each of the 17 ({\"torso\": \"Hips\", ...})");
   app.add_option("--turn", in.turn, "With --bvh: turn the clip about +Y by this many degrees (180: a +Z-facing character faces the sensor)");
   app.add_option("--kinect-format", in.kinect_format, "With --kinect: msrc12, utkinect or msr3d");
-  app.add_option("--fps", in.fps, "With --kinect utkinect / msr3d: the frame rate the frame numbers count (default 30 / 15)")->check(CLI::Range(0.0, 1000.0));
+  app.add_option("--fps", in.fps, "With --kinect utkinect / msr3d: the frame rate the frame numbers count (default 30 / 15)")
+      ->check(CLI::Range(0.0, 1000.0));
   app.add_option("--replay-user", in.replay_user, "With --replay: whose body (needed when the recording holds several users')");
   app.add_option("--user", user, "Your user name (the channel avateer.<room>.<user>.body)");
   app.add_option("--room", room, "The room");
@@ -118,7 +120,8 @@ int main(int argc, char** argv) {
   app.add_flag("--quiet", quiet, "Only the summary (and the guessed units)");
   CLI11_PARSE(app, argc, argv);
 
-  if (!offline && (user.empty() || room.empty())) return fail(Error(ErrorKind::kInvalid, "avateer-body", "--user/--room", "both are needed to publish (or --offline)"));
+  if (!offline && (user.empty() || room.empty()))
+    return fail(Error(ErrorKind::kInvalid, "avateer-body", "--user/--room", "both are needed to publish (or --offline)"));
   if (user.empty()) user = "me";
   if (room.empty()) room = "local";
   auto subject = net::channel_subject(room, user, net::Stream::kBody);
@@ -196,7 +199,7 @@ int main(int argc, char** argv) {
     if (mirror) f = avatar::mirror_skeleton(f);
     f.user = user;
     f.sequence = static_cast<std::uint64_t>(frames);
-    f.capture_time_ns = start_ns + clip_ns;   // this machine's monotonic clock
+    f.capture_time_ns = start_ns + clip_ns;  // this machine's monotonic clock
     auto bytes = schema::encode_skeleton_frame(f);
     if (!bytes) {
       run_error = bytes.error().with_source(body.description() + ", frame " + std::to_string(frames));
@@ -221,8 +224,10 @@ int main(int argc, char** argv) {
   if (recording) {
     if (Status s = recording->finish(); !s && !run_error) run_error = s.error();
   }
-  std::printf("frames %lld  seconds %.2f  fps %.1f  source fps %.1f", frames, seconds, seconds > 0 ? static_cast<double>(frames) / seconds : 0.0, body.fps());
-  if (client) std::printf("  published %llu bytes on %s, %lld refused", static_cast<unsigned long long>(bytes_sent), subject->c_str(), publish_failed);
+  std::printf("frames %lld  seconds %.2f  fps %.1f  source fps %.1f", frames, seconds, seconds > 0 ? static_cast<double>(frames) / seconds : 0.0,
+              body.fps());
+  if (client)
+    std::printf("  published %llu bytes on %s, %lld refused", static_cast<unsigned long long>(bytes_sent), subject->c_str(), publish_failed);
   if (!record.empty() && !run_error) std::printf("  recorded to %s", record.c_str());
   std::printf("\n");
   std::fflush(stdout);

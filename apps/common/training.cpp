@@ -5,9 +5,11 @@
 namespace avateer::apps {
 
 void add_training_options(CLI::App& app, TrainingSettings& s, const std::string& when) {
-  app.add_option("--search", s.search, when + "The search trained for: cascade (the regression cascade, the default) or profiles (the classic ASM profile search)")
+  app.add_option("--search", s.search,
+                 when + "The search trained for: cascade (the regression cascade, the default) or profiles (the classic ASM profile search)")
       ->check(CLI::IsMember({"cascade", "profiles"}));
-  app.add_option("--ridge", s.ridge, when + "Cascade: the regressions' ridge, relative to the descriptors' mean variance")->check(CLI::Range(1e-6, 1e6));
+  app.add_option("--ridge", s.ridge, when + "Cascade: the regressions' ridge, relative to the descriptors' mean variance")
+      ->check(CLI::Range(1e-6, 1e6));
   app.add_option("--starts", s.starts, when + "Cascade: perturbed starts per training face")->check(CLI::Range(1, 100));
   app.add_option("--stages", s.stages, when + "Cascade: how many of the default stages (coarse to fine)")
       ->check(CLI::Range(1, static_cast<int>(trainer::CascadeTrainOptions{}.stages.size())));
@@ -19,9 +21,12 @@ void add_training_options(CLI::App& app, TrainingSettings& s, const std::string&
   app.add_option("--shrinkage", s.shrinkage, when + "Profile covariance shrinkage toward its diagonal, 0..1")->check(CLI::Range(0.0, 1.0));
   app.add_flag("--interior-2d", s.interior_2d, when + "2D descriptors for interior landmarks, where a 1D profile has no edge (levels 0-1)");
   app.add_option("--detector", s.detector,
-                 when + "The face detector the box placement is learned for, and that the model then runs: dlib (dlib's HOG frontal "
-                        "detector), haar (" + std::string(asm_core::kDefaultCascadePath) + ") or a Haar cascade FILE.xml (the model records its name; "
-                        "avateer-fit and avateer-track look for NAME.xml in opencv-data's folder)")
+                 when +
+                     "The face detector the box placement is learned for, and that the model then runs: dlib (dlib's HOG frontal "
+                     "detector), haar (" +
+                     std::string(asm_core::kDefaultCascadePath) +
+                     ") or a Haar cascade FILE.xml (the model records its name; "
+                     "avateer-fit and avateer-track look for NAME.xml in opencv-data's folder)")
       ->check([](const std::string& v) -> std::string {
         if (v == "dlib" || v == "haar") return {};
         std::error_code ec;

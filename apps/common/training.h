@@ -9,9 +9,9 @@
 #include <string>
 #include <vector>
 
-#include "template_arg.h"
 #include "avateer/trainer/dense.h"
 #include "avateer/trainer/train.h"
+#include "template_arg.h"
 
 namespace avateer::apps {
 
@@ -20,9 +20,9 @@ struct TrainingSettings {
   std::uint64_t seed = 1;
   // levels and shrinkage chosen by 7-fold cross-validation on faces68 (tests/trainer/train_faces68_data_test.cpp).
   int levels = 3;
-  double clamp_sigmas = 3.0;   // the classic +-3 sqrt(lambda); 1.5 scored better on faces68 (README)
+  double clamp_sigmas = 3.0;  // the classic +-3 sqrt(lambda); 1.5 scored better on faces68 (README)
   double shrinkage = 0.5;
-  bool interior_2d = false;    // 2D descriptors for interior landmarks (levels 0-1)
+  bool interior_2d = false;  // 2D descriptors for interior landmarks (levels 0-1)
   // The detector whose boxes the placement is learned for, and that the model then runs:
   // "dlib" (dlib's HOG detector), "haar" (opencv-data's haarcascade_frontalface_alt2), or a Haar
   // cascade file (FILE.xml).
@@ -30,9 +30,9 @@ struct TrainingSettings {
   // The search: "cascade" (the regression cascade, asm_core/cascade.h; the default) or "profiles"
   // (the classic profile search: --levels, --shrinkage, --interior-2d apply to it only).
   std::string search = "cascade";
-  double ridge = trainer::CascadeTrainOptions{}.ridge;     // the cascade's regressions (cascade_training.h)
-  int starts = trainer::CascadeTrainOptions{}.starts;      // perturbed starts per training face
-  int stages = static_cast<int>(trainer::CascadeTrainOptions{}.stages.size());   // 1..5: the first K of the default stages
+  double ridge = trainer::CascadeTrainOptions{}.ridge;                          // the cascade's regressions (cascade_training.h)
+  int starts = trainer::CascadeTrainOptions{}.starts;                           // perturbed starts per training face
+  int stages = static_cast<int>(trainer::CascadeTrainOptions{}.stages.size());  // 1..5: the first K of the default stages
   int threads = trainer::CascadeTrainOptions{}.threads;
 };
 

@@ -54,11 +54,11 @@ using avateer::apps::fail;
 // model's off-face test (quality below 0.5) against the truth (NME above 25%: off the face).
 struct OffFaceCounts {
   int fits = 0, wrong_box_fits = 0;
-  int true_off = 0, false_off = 0, missed_off = 0;   // predicted off and off; predicted off but on; off but not predicted
+  int true_off = 0, false_off = 0, missed_off = 0;  // predicted off and off; predicted off but on; off but not predicted
   void add(double quality, double nme, bool wrong_box) {
     ++fits;
     wrong_box_fits += wrong_box ? 1 : 0;
-    const bool predicted = quality < 0.5, off = nme > trainer::kOffFaceNme;
+    const bool predicted = quality<0.5, off = nme> trainer::kOffFaceNme;
     true_off += predicted && off;
     false_off += predicted && !off;
     missed_off += !predicted && off;
@@ -80,8 +80,12 @@ struct OffFaceCounts {
 asm_core::FaceBox wrong_box(asm_core::FaceBox b, int k) {
   const Eigen::Vector2d c = b.centre();
   switch (k % 4) {
-    case 0: b.x += 1.2 * b.width; break;
-    case 1: b.y += 1.2 * b.height; break;
+    case 0:
+      b.x += 1.2 * b.width;
+      break;
+    case 1:
+      b.y += 1.2 * b.height;
+      break;
     default: {
       const double f = k % 4 == 2 ? 0.4 : 2.5;
       b.width *= f;
@@ -124,8 +128,7 @@ trainer::Predictor predictor(std::shared_ptr<asm_core::Landmarker> lm, const std
 
 void print_problems(const std::vector<Error>& problems) {
   if (problems.empty()) return;
-  std::cerr << "avateer-eval: " << problems.size() << " file" << (problems.size() == 1 ? "" : "s")
-            << " or faces left out (bad input):\n";
+  std::cerr << "avateer-eval: " << problems.size() << " file" << (problems.size() == 1 ? "" : "s") << " or faces left out (bad input):\n";
   for (const Error& e : problems) std::cerr << "  " << e.message() << "\n";
 }
 
@@ -136,7 +139,7 @@ int main(int argc, char** argv) {
   std::string model_path, template_path, mesh, ced = "avateer-eval-ced.png", faces_json;
   int folds = 0;
   bool json = false;
-  apps::TrainingSettings settings;   // avateer-train's defaults
+  apps::TrainingSettings settings;  // avateer-train's defaults
   std::vector<std::string> data, data_opt;
   app.add_option("--model", model_path, "A trained model to evaluate");
   app.add_option("--folds", folds, "Cross-validate: train and test within K folds (the dataset's one assignment, folds.h)")
@@ -154,12 +157,14 @@ int main(int argc, char** argv) {
   app.add_option("--data", data_opt, "The data (as DATA): folders, dlib XML files or .dataset.json manifests");
   std::vector<std::string> plot;
   std::string title;
-  app.add_option("--plot", plot, "Draw the CED curves of saved runs (--faces-json files, or bench_dlib_peer's *_faces.json) into --ced, "
-                                 "and print their summaries; no model is run");
+  app.add_option("--plot", plot,
+                 "Draw the CED curves of saved runs (--faces-json files, or bench_dlib_peer's *_faces.json) into --ced, "
+                 "and print their summaries; no model is run");
   app.add_option("--title", title, "With --plot: the figure's title");
   std::vector<std::string> labels;
-  app.add_option("--label", labels, "The run's name in the CED legend and in --faces-json (default \"avateer ASM, K-fold\" or the model's "
-                                    "stem); with --plot, one per RUN.json in order (default: each run's own name)");
+  app.add_option("--label", labels,
+                 "The run's name in the CED legend and in --faces-json (default \"avateer ASM, K-fold\" or the model's "
+                 "stem); with --plot, one per RUN.json in order (default: each run's own name)");
   app.add_option("data", data, "Folders of images with .pts / .avateer.json, dlib XML files, or .dataset.json manifests");
   CLI11_PARSE(app, argc, argv);
   data.insert(data.end(), data_opt.begin(), data_opt.end());
@@ -258,8 +263,8 @@ int main(int argc, char** argv) {
       if (!lm) return lm.error();
       return predictor(std::make_shared<asm_core::Landmarker>(std::move(lm).value()), faces, &*all_samples, off_face ? &off_counts : nullptr);
     };
-    auto cv = trainer::cross_validate(truth, plan->fold, train_fold,
-                                      [&](int fold, int k, const trainer::EvaluationSummary&) { bar.update(fold + 1, k); });
+    auto cv =
+        trainer::cross_validate(truth, plan->fold, train_fold, [&](int fold, int k, const trainer::EvaluationSummary&) { bar.update(fold + 1, k); });
     bar.finish();
     if (!cv) return fail(cv.error());
     report.summary = cv->summary;
@@ -267,9 +272,9 @@ int main(int argc, char** argv) {
     outcomes = cv->faces;
   }
 
-  const std::string name = !labels.empty() ? labels[0]
-                           : model_path.empty()  ? "avateer ASM, " + std::to_string(folds) + "-fold"
-                                                 : fs::path(model_path).stem().string();
+  const std::string name = !labels.empty()      ? labels[0]
+                           : model_path.empty() ? "avateer ASM, " + std::to_string(folds) + "-fold"
+                                                : fs::path(model_path).stem().string();
   if (Status s = trainer::write_ced_png(ced, {trainer::ced_curve(name, outcomes)}); !s) return fail(s.error());
   if (!faces_json.empty()) {
     report.landmarker = name;

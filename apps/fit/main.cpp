@@ -30,7 +30,7 @@ namespace {
 schema::Annotation dense_annotation(const asm_core::AsmModel& m, const fs::path& image, const cv::Mat& pixels, const std::string& sha,
                                     const std::vector<asm_core::LandmarkedFace>& faces, bool all) {
   schema::Annotation a;
-  a.image = {fs::absolute(image).lexically_normal().string(), pixels.cols, pixels.rows, sha};   // the annotation lives elsewhere
+  a.image = {fs::absolute(image).lexically_normal().string(), pixels.cols, pixels.rows, sha};  // the annotation lives elsewhere
   a.template_ref = {m.template_link ? m.template_link->id : std::string("ibug68"), m.landmark_count()};
   for (std::size_t k = 0; k < faces.size() && (all || k == 0); ++k) {
     schema::AnnotatedFace f;
@@ -62,9 +62,10 @@ Status write_overlay(const fs::path& path, cv::Mat image, const std::vector<asm_
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"avateer-fit: fit a trained Active Shape Model to photos. Every face the model's detector finds is fitted; "
-               "<stem>.pts holds one face per image, chosen by the rule \"largest box\" (the largest detection box); "
-               "--all-faces writes every face"};
+  CLI::App app{
+      "avateer-fit: fit a trained Active Shape Model to photos. Every face the model's detector finds is fitted; "
+      "<stem>.pts holds one face per image, chosen by the rule \"largest box\" (the largest detection box); "
+      "--all-faces writes every face"};
   std::string model_path, out;
   bool overlay = false, all_faces = false;
   std::vector<std::string> images;

@@ -7,13 +7,13 @@
 //   avateer-net replay FILE [--room R] [--speed X] [--loop]  publish a recording with its timing
 // Every command but `serve --config` takes --url URL; without it, it joins (or starts) the shared
 // local nats-server of this machine (net/shared_server.h).
-#include <CLI/CLI.hpp>
 #include <unistd.h>
+#include <CLI/CLI.hpp>
 
 #include <chrono>
 #include <cstdio>
-#include <iostream>
 #include <functional>
+#include <iostream>
 #include <map>
 #include <mutex>
 #include <optional>
@@ -114,13 +114,13 @@ int who(const std::string& url, const std::string& room, double timeout) {
 }
 
 void print_stats(const net::StreamStats& stats) {
-  std::printf("%-24s %-8s %8s %8s %6s %6s %6s %8s %8s %8s\n", "user", "stream", "frames", "rate Hz", "lost", "reord", "skip",
-              "p50 ms", "p99 ms", "max ms");
+  std::printf("%-24s %-8s %8s %8s %6s %6s %6s %8s %8s %8s\n", "user", "stream", "frames", "rate Hz", "lost", "reord", "skip", "p50 ms", "p99 ms",
+              "max ms");
   for (const net::ChannelStatistics& s : stats.snapshot()) {
     std::printf("%-24s %-8s %8llu %8.1f %6llu %6llu %6llu %8.2f %8.2f %8.2f\n", s.channel.user.c_str(), net::to_string(s.channel.stream),
                 static_cast<unsigned long long>(s.frames), s.rate_hz, static_cast<unsigned long long>(s.lost),
-                static_cast<unsigned long long>(s.reordered), static_cast<unsigned long long>(s.skipped), s.latency.p50_ms,
-                s.latency.p99_ms, s.latency.max_ms);
+                static_cast<unsigned long long>(s.reordered), static_cast<unsigned long long>(s.skipped), s.latency.p50_ms, s.latency.p99_ms,
+                s.latency.max_ms);
   }
   std::fflush(stdout);
 }
@@ -144,9 +144,11 @@ int stats(const std::string& url, const std::string& room, double seconds) {
     offsets[ch.user] = a.wall_clock_offset_ns;
   });
   if (!announces) return fail(announces.error());
-  auto bodies = c->client->subscribe_body({room}, [](const net::Channel&, schema::SkeletonFrame) {}, o);
+  auto bodies = c->client->subscribe_body(
+      {room}, [](const net::Channel&, schema::SkeletonFrame) {}, o);
   if (!bodies) return fail(bodies.error());
-  auto faces = c->client->subscribe_face({room}, [](const net::Channel&, schema::FaceFrame) {}, o);
+  auto faces = c->client->subscribe_face(
+      {room}, [](const net::Channel&, schema::FaceFrame) {}, o);
   if (!faces) return fail(faces.error());
   const net::StreamStats& stats = *o.channel_stats;
   wait_for(seconds, [&] { print_stats(stats); });

@@ -41,14 +41,14 @@ Result<std::string> check(const fs::path& path) {
   if (ends_with(name, ".avateer.json")) {
     auto a = read_annotation(path);
     if (!a) return a.error();
-    return "annotation, " + std::to_string(a->faces.size()) + " faces of " + std::to_string(a->template_ref.vertex_count) +
-           " landmarks (template " + a->template_ref.id + ")";
+    return "annotation, " + std::to_string(a->faces.size()) + " faces of " + std::to_string(a->template_ref.vertex_count) + " landmarks (template " +
+           a->template_ref.id + ")";
   }
   if (ends_with(name, ".manifest.json")) {
     auto m = read_template_manifest(path);
     if (!m) return m.error();
-    return "template manifest \"" + m->id + "\", " + std::to_string(m->vertex_count) + " vertices, " +
-           std::to_string(m->blendshapes.size()) + " blendshapes";
+    return "template manifest \"" + m->id + "\", " + std::to_string(m->vertex_count) + " vertices, " + std::to_string(m->blendshapes.size()) +
+           " blendshapes";
   }
   if (ends_with(name, ".dataset.json")) {
     auto d = read_dataset(path);
@@ -60,11 +60,28 @@ Result<std::string> check(const fs::path& path) {
   if (!bytes) return bytes.error();
   const std::span<const std::uint8_t> b(reinterpret_cast<const std::uint8_t*>(bytes->data()), bytes->size());
   switch (identify_message(b)) {
-    case MessageKind::kSkeletonFrame: { auto f = decode_skeleton_frame(b, path.string()); if (!f) return f.error(); return "SkeletonFrame of " + f->user; }
-    case MessageKind::kFaceFrame: { auto f = decode_face_frame(b, path.string()); if (!f) return f.error(); return "FaceFrame of " + f->user + ", " + std::to_string(f->landmarks.rows()) + " landmarks"; }
-    case MessageKind::kTextureFrame: { auto f = decode_texture_frame(b, path.string()); if (!f) return f.error(); return "TextureFrame of " + f->user; }
-    case MessageKind::kChannelAnnounce: { auto f = decode_channel_announce(b, path.string()); if (!f) return f.error(); return "ChannelAnnounce of " + f->user + " in " + f->room; }
-    case MessageKind::kUnknown: break;
+    case MessageKind::kSkeletonFrame: {
+      auto f = decode_skeleton_frame(b, path.string());
+      if (!f) return f.error();
+      return "SkeletonFrame of " + f->user;
+    }
+    case MessageKind::kFaceFrame: {
+      auto f = decode_face_frame(b, path.string());
+      if (!f) return f.error();
+      return "FaceFrame of " + f->user + ", " + std::to_string(f->landmarks.rows()) + " landmarks";
+    }
+    case MessageKind::kTextureFrame: {
+      auto f = decode_texture_frame(b, path.string());
+      if (!f) return f.error();
+      return "TextureFrame of " + f->user;
+    }
+    case MessageKind::kChannelAnnounce: {
+      auto f = decode_channel_announce(b, path.string());
+      if (!f) return f.error();
+      return "ChannelAnnounce of " + f->user + " in " + f->room;
+    }
+    case MessageKind::kUnknown:
+      break;
   }
   auto c = decode_container(b, path.string());
   if (!c) return c.error();
@@ -89,27 +106,48 @@ int run_check(const std::vector<std::string>& files) {
 int run_convert(const fs::path& in, const fs::path& out) {
   if (in.extension() == ".pts" && out.extension() == ".xml") {
     auto p = read_pts(in);
-    if (!p) { std::cerr << p.error().message() << "\n"; return 1; }
+    if (!p) {
+      std::cerr << p.error().message() << "\n";
+      return 1;
+    }
     DlibDataset d;
     d.name = "converted from " + in.filename().string();
     DlibImage im;
     im.file = in.stem().string() + ".jpg";
     DlibBox box;
     const Eigen::RowVector2d lo = p->colwise().minCoeff(), hi = p->colwise().maxCoeff();
-    box.left = lo.x(); box.top = lo.y(); box.width = hi.x() - lo.x() + 1; box.height = hi.y() - lo.y() + 1;
+    box.left = lo.x();
+    box.top = lo.y();
+    box.width = hi.x() - lo.x() + 1;
+    box.height = hi.y() - lo.y() + 1;
     box.parts = points_as_parts(*p);
     im.boxes.push_back(box);
     d.images.push_back(im);
-    if (Status s = write_dlib_xml(out, d, {.integer_coordinates = false}); !s) { std::cerr << s.error().message() << "\n"; return 1; }
+    if (Status s = write_dlib_xml(out, d, {.integer_coordinates = false}); !s) {
+      std::cerr << s.error().message() << "\n";
+      return 1;
+    }
   } else if (in.extension() == ".xml" && out.extension() == ".pts") {
     auto d = read_dlib_xml(in);
-    if (!d) { std::cerr << d.error().message() << "\n"; return 1; }
-    if (d->face_count() != 1) { std::cerr << in.string() << ": holds " << d->face_count() << " faces; convert needs exactly one\n"; return 1; }
+    if (!d) {
+      std::cerr << d.error().message() << "\n";
+      return 1;
+    }
+    if (d->face_count() != 1) {
+      std::cerr << in.string() << ": holds " << d->face_count() << " faces; convert needs exactly one\n";
+      return 1;
+    }
     for (const auto& im : d->images) {
       for (const auto& b : im.boxes) {
         auto p = parts_as_points(b, static_cast<int>(b.parts.size()));
-        if (!p) { std::cerr << in.string() << ": " << p.error().message() << "\n"; return 1; }
-        if (Status s = write_pts(out, *p); !s) { std::cerr << s.error().message() << "\n"; return 1; }
+        if (!p) {
+          std::cerr << in.string() << ": " << p.error().message() << "\n";
+          return 1;
+        }
+        if (Status s = write_pts(out, *p); !s) {
+          std::cerr << s.error().message() << "\n";
+          return 1;
+        }
       }
     }
   } else {
@@ -126,7 +164,8 @@ int main(int argc, char** argv) {
   CLI::App app{"avateer-schema: check and convert files of the avateer formats (see data-schema/docs/)"};
   app.require_subcommand(1);
   std::vector<std::string> files;
-  auto* check_cmd = app.add_subcommand("check", "Validate files: .pts, dlib .xml, .avateer.json, .manifest.json, .dataset.json, wire messages, model containers");
+  auto* check_cmd =
+      app.add_subcommand("check", "Validate files: .pts, dlib .xml, .avateer.json, .manifest.json, .dataset.json, wire messages, model containers");
   check_cmd->add_option("files", files, "Files to check")->required();
   std::string in, out;
   auto* convert_cmd = app.add_subcommand("convert", "Convert one face between iBUG .pts and dlib XML");

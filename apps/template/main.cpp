@@ -67,8 +67,8 @@ int generate_template(const fs::path& out, const std::string& from, const std::s
     t = std::move(shaped).value();
   }
   if (Status s = face::save_template(t, out); !s) return fail(s.error());
-  std::cout << "wrote " << out.string() << " and " << schema::manifest_path_for_mesh(out).string() << ": " << t.vertex_count()
-            << " vertices, " << t.triangles.rows() << " triangles, " << t.manifest.blendshapes.size() << " blendshapes\n";
+  std::cout << "wrote " << out.string() << " and " << schema::manifest_path_for_mesh(out).string() << ": " << t.vertex_count() << " vertices, "
+            << t.triangles.rows() << " triangles, " << t.manifest.blendshapes.size() << " blendshapes\n";
   return 0;
 }
 
@@ -84,8 +84,7 @@ int inspect(const face::FaceTemplate& t, bool json) {
   // No residual without a mirror plane or without a pair (null in JSON, "n/a" in text).
   std::optional<double> residual;
   if (sym && paired > 0) {
-    residual = t.manifest.symmetry.empty() ? sym->residual
-                                           : map_residual(t.neutral, t.manifest.symmetry, sym->plane_normal, sym->plane_offset);
+    residual = t.manifest.symmetry.empty() ? sym->residual : map_residual(t.neutral, t.manifest.symmetry, sym->plane_normal, sym->plane_offset);
   }
   nlohmann::ordered_json shapes = nlohmann::ordered_json::object();
   for (const char* g : {"anthropometric", "expression", "fap", "caricature"}) shapes[g] = nlohmann::ordered_json::array();
@@ -107,8 +106,8 @@ int inspect(const face::FaceTemplate& t, bool json) {
     std::cout << j.dump(1) << "\n";
     return 0;
   }
-  std::cout << "template \"" << t.manifest.id << "\": " << n << " vertices, " << t.triangles.rows() << " triangles, units "
-            << t.manifest.units << "\n";
+  std::cout << "template \"" << t.manifest.id << "\": " << n << " vertices, " << t.triangles.rows() << " triangles, units " << t.manifest.units
+            << "\n";
   std::cout << "groups (" << groups.size() << "):";
   for (const auto& [name, count] : groups.items()) std::cout << " " << name << "(" << count << ")";
   std::cout << "\nsymmetry: " << paired << " of " << n << " vertices paired (" << ratio * 100 << "%), residual ";
@@ -117,8 +116,8 @@ int inspect(const face::FaceTemplate& t, bool json) {
   } else {
     std::cout << "n/a\n";
   }
-  std::cout << "68-point map: " << (t.manifest.ibug68.empty() ? "none" : "yes") << ", chin anchor: "
-            << (t.manifest.chin_anchor ? std::to_string(*t.manifest.chin_anchor) : "none") << "\n";
+  std::cout << "68-point map: " << (t.manifest.ibug68.empty() ? "none" : "yes")
+            << ", chin anchor: " << (t.manifest.chin_anchor ? std::to_string(*t.manifest.chin_anchor) : "none") << "\n";
   for (const auto& [group, names] : shapes.items()) {
     std::cout << group << " (" << names.size() << "):";
     for (const auto& name : names) std::cout << " " << name.get<std::string>();
@@ -127,8 +126,8 @@ int inspect(const face::FaceTemplate& t, bool json) {
   return 0;
 }
 
-int preview(const face::FaceTemplate& t, const fs::path& out, const std::string& pose, const std::vector<std::string>& weights,
-            int size, bool wireframe) {
+int preview(const face::FaceTemplate& t, const fs::path& out, const std::string& pose, const std::vector<std::string>& weights, int size,
+            bool wireframe) {
   apps::PreviewOptions o;
   o.width = o.height = size;
   o.wireframe = wireframe;
@@ -176,7 +175,8 @@ int main(int argc, char** argv) {
   bool json = false, wireframe = false;
   int size = 512;
   std::vector<std::string> weights;
-  auto* gen = app.add_subcommand("generate", "Write the default template (or, --from, another with generated blendshapes): OUT.glb and OUT.manifest.json");
+  auto* gen =
+      app.add_subcommand("generate", "Write the default template (or, --from, another with generated blendshapes): OUT.glb and OUT.manifest.json");
   gen->add_option("out", out, "The .glb to write")->required();
   gen->add_option("--from", from, "A template with semantic groups (manifest or mesh): add the generated shape set to it");
   gen->add_option("--mesh", mesh, "With --from: the mesh of the given manifest, when it is not where the manifest says");

@@ -29,11 +29,11 @@ Result<cv::Mat> render_preview(const face::FaceTemplate& t, const PreviewOptions
   if (!handle) return handle.error();
 
   const double deg = M_PI / 180;
-  const Eigen::Matrix3f r = (Eigen::AngleAxisd(o.yaw_deg * deg, Eigen::Vector3d::UnitY()) *
-                             Eigen::AngleAxisd(o.pitch_deg * deg, Eigen::Vector3d::UnitX()) *
-                             Eigen::AngleAxisd(o.roll_deg * deg, Eigen::Vector3d::UnitZ()))
-                                .toRotationMatrix()
-                                .cast<float>();
+  const Eigen::Matrix3f r =
+      (Eigen::AngleAxisd(o.yaw_deg * deg, Eigen::Vector3d::UnitY()) * Eigen::AngleAxisd(o.pitch_deg * deg, Eigen::Vector3d::UnitX()) *
+       Eigen::AngleAxisd(o.roll_deg * deg, Eigen::Vector3d::UnitZ()))
+          .toRotationMatrix()
+          .cast<float>();
   Eigen::Matrix4f model = Eigen::Matrix4f::Identity();
   model.topLeftCorner<3, 3>() = r;
   const float fovy = static_cast<float>(25 * deg);

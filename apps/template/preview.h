@@ -17,7 +17,7 @@ struct PreviewOptions {
   // R = R_yaw * R_pitch * R_roll.
   double yaw_deg = 0, pitch_deg = 0, roll_deg = 0;
   face::Weights weights;
-  bool wireframe = false;    // draw the triangle edges over the shading
+  bool wireframe = false;  // draw the triangle edges over the shading
 };
 
 // Renders with an EGL surfaceless device (Mesa llvmpipe works). Returns a BGR image, row 0 at the

@@ -23,7 +23,6 @@
 #include <iostream>
 #include <optional>
 
-#include "common/cli.h"
 #include "avateer/blendshapes/reconstruct_face.h"
 #include "avateer/net/client.h"
 #include "avateer/net/server.h"
@@ -32,6 +31,7 @@
 #include "avateer/tracker/frame_source.h"
 #include "avateer/tracker/model_path.h"
 #include "avateer/tracker/track_metrics.h"
+#include "common/cli.h"
 #include "common/template_arg.h"
 #include "track/dump.h"
 #include "track/preview.h"
@@ -76,16 +76,21 @@ int main(int argc, char** argv) {
   inputs->require_option(1);
   std::string replay_user;
   app.add_option("--replay-user", replay_user, "With --replay: whose textures (needed when the recording holds several users')");
-  app.add_option("--model", model, "A trained avateer model (avateer-train); default: the model at the default path (--print-model-path) if present, else dlib's 68 points + the template fit");
-  app.add_flag_callback("--print-model-path", [] {
-    const std::filesystem::path p = tracker::default_face_model_path();
-    if (p.empty()) {
-      std::cerr << "avateer-track: no default model path: set AVATEER_FACE_MODEL or HOME\n";
-      throw CLI::RuntimeError(1);
-    }
-    std::cout << p.string() << "\n";
-    throw CLI::Success();
-  }, "Print the path where a model is used without --model (tracker/model_path.h; the file need not exist), and exit");
+  app.add_option("--model", model,
+                 "A trained avateer model (avateer-train); default: the model at the default path (--print-model-path) if present, else dlib's 68 "
+                 "points + the template fit");
+  app.add_flag_callback(
+      "--print-model-path",
+      [] {
+        const std::filesystem::path p = tracker::default_face_model_path();
+        if (p.empty()) {
+          std::cerr << "avateer-track: no default model path: set AVATEER_FACE_MODEL or HOME\n";
+          throw CLI::RuntimeError(1);
+        }
+        std::cout << p.string() << "\n";
+        throw CLI::Success();
+      },
+      "Print the path where a model is used without --model (tracker/model_path.h; the file need not exist), and exit");
   app.add_option("--template", template_arg, "The face template (manifest or mesh, or \"default\")");
   app.add_option("--user", user, "Your user name (the channel avateer.<room>.<user>.face)");
   app.add_option("--room", room, "The room");
@@ -99,7 +104,8 @@ int main(int argc, char** argv) {
   app.add_option("--min-cutoff", topt.filter.min_cutoff_hz, "One Euro per landmark: the cutoff of a still face, Hz")->capture_default_str();
   app.add_option("--beta", topt.filter.beta, "One Euro per landmark: cutoff increase per IOD/s of speed")->capture_default_str();
   app.add_option("--d-cutoff", topt.filter.derivative_cutoff_hz, "One Euro: the speed estimate's cutoff, Hz")->capture_default_str();
-  app.add_option("--head-min-cutoff", topt.head_filter.min_cutoff_hz, "One Euro on the head's 2D similarity: still cutoff, Hz")->capture_default_str();
+  app.add_option("--head-min-cutoff", topt.head_filter.min_cutoff_hz, "One Euro on the head's 2D similarity: still cutoff, Hz")
+      ->capture_default_str();
   app.add_option("--head-beta", topt.head_filter.beta, "One Euro on the head's 2D similarity: cutoff increase per IOD/s")->capture_default_str();
   bool no_stabilise = false;
   app.add_flag("--no-stabilise", no_stabilise, "Filter each landmark as it is (no separate head filter)");
@@ -110,15 +116,20 @@ int main(int argc, char** argv) {
   app.add_flag("--quiet", quiet, "Only the summary");
   asm_core::SearchOptions search = tracker::live_search_options();
   app.add_option("--search-stride", search.search_stride, "With --model: search every k-th landmark (plus the 68), the shape model places the rest")
-      ->check(CLI::Range(1, 1000))->capture_default_str();
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
   app.add_option("--search-iterations", search.max_iterations, "With --model: search iterations per pyramid level")
-      ->check(CLI::Range(1, 100))->capture_default_str();
-  app.add_option("--tracking-start-stage", search.tracking_start_stage,
-                 "With a regression-cascade --model: the first stage run when tracking from the previous frame's shape (the stages before it are skipped)")
-      ->check(CLI::Range(0, 1000))->capture_default_str();
+      ->check(CLI::Range(1, 100))
+      ->capture_default_str();
+  app.add_option(
+         "--tracking-start-stage", search.tracking_start_stage,
+         "With a regression-cascade --model: the first stage run when tracking from the previous frame's shape (the stages before it are skipped)")
+      ->check(CLI::Range(0, 1000))
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
 
-  if (!offline && (user.empty() || room.empty())) return fail(Error(ErrorKind::kInvalid, "avateer-track", "--user/--room", "both are needed to publish (or --offline)"));
+  if (!offline && (user.empty() || room.empty()))
+    return fail(Error(ErrorKind::kInvalid, "avateer-track", "--user/--room", "both are needed to publish (or --offline)"));
   if (user.empty()) user = "me";
   if (room.empty()) room = "local";
   topt.filter_enabled = !no_filter;
@@ -214,7 +225,7 @@ int main(int argc, char** argv) {
   install_stop_signals();
 
   const auto start = std::chrono::steady_clock::now();
-  std::optional<Error> source_error, run_error;   // the source broke; something else broke
+  std::optional<Error> source_error, run_error;  // the source broke; something else broke
   std::int64_t processed = 0;
   auto last_report = start;
   while (!stop_requested().load() && (max_frames <= 0 || processed < max_frames)) {
@@ -285,12 +296,13 @@ int main(int argc, char** argv) {
   const tracker::TrackerStats& st = tracker_->stats();
   const tracker::TimeSummary fit = tracker::summarize_times(st.fit_ms);
   std::printf("frames %lld  found %lld  fps %.1f  fit %.2f ms mean  %.2f ms p99  losses %lld  re-detections %lld  no-face %lld\n",
-              static_cast<long long>(st.frames), static_cast<long long>(st.found), seconds > 0 ? st.frames / seconds : 0.0, fit.mean_ms,
-              fit.p99_ms, static_cast<long long>(st.losses), static_cast<long long>(st.redetections), static_cast<long long>(st.not_found));
+              static_cast<long long>(st.frames), static_cast<long long>(st.found), seconds > 0 ? st.frames / seconds : 0.0, fit.mean_ms, fit.p99_ms,
+              static_cast<long long>(st.losses), static_cast<long long>(st.redetections), static_cast<long long>(st.not_found));
   if (!quiet && done) {
     std::printf("published %llu face frames, %llu texture frames, %llu bytes%s; %llu refused by the connection\n",
                 static_cast<unsigned long long>(done->face_frames), static_cast<unsigned long long>(done->texture_frames),
-                static_cast<unsigned long long>(done->bytes), offline ? " (offline: not sent)" : "", static_cast<unsigned long long>(done->publish_failed));
+                static_cast<unsigned long long>(done->bytes), offline ? " (offline: not sent)" : "",
+                static_cast<unsigned long long>(done->publish_failed));
   }
   std::fflush(stdout);
   if (run_error) return fail(*run_error);

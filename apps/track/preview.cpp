@@ -85,9 +85,8 @@ render::ProgramSource face_program_source(bool lit) {
   std::string fragment = kFaceFragmentHead;
   if (lit) {
     const auto& l = render::kLambertLightDirectionEye;
-    cv::String light = cv::format("const vec3 kLight = vec3(%.9g, %.9g, %.9g);\nconst float kAmbient = %.9g;\n",
-                                  static_cast<double>(l[0]), static_cast<double>(l[1]), static_cast<double>(l[2]),
-                                  static_cast<double>(render::kLambertAmbient));
+    cv::String light = cv::format("const vec3 kLight = vec3(%.9g, %.9g, %.9g);\nconst float kAmbient = %.9g;\n", static_cast<double>(l[0]),
+                                  static_cast<double>(l[1]), static_cast<double>(l[2]), static_cast<double>(render::kLambertAmbient));
     fragment += light;
     fragment += kFaceFragmentLit;
   } else {
@@ -153,9 +152,7 @@ bool quit_key_pressed(void* native_window) {
   return w != nullptr && (glfwGetKey(w, GLFW_KEY_ESCAPE) == GLFW_PRESS || glfwGetKey(w, GLFW_KEY_Q) == GLFW_PRESS);
 }
 
-std::string dims(const Eigen::Index rows, const Eigen::Index cols) {
-  return std::to_string(rows) + " x " + std::to_string(cols);
-}
+std::string dims(const Eigen::Index rows, const Eigen::Index cols) { return std::to_string(rows) + " x " + std::to_string(cols); }
 
 template <class M>
 Status check_rows(const M& m, Eigen::Index n, const std::string& field) {
@@ -189,9 +186,7 @@ TrackPreviewLayout track_preview_layout(int width, int height, int image_width, 
   return l;
 }
 
-FaceView frontal_face_view(const face::FaceTemplate& t, double aspect) {
-  return face_view(framing_of(t.neutral), aspect);
-}
+FaceView frontal_face_view(const face::FaceTemplate& t, double aspect) { return face_view(framing_of(t.neutral), aspect); }
 
 struct TrackPreview::State {
   explicit State(render::Device d) : device(std::move(d)) {}
@@ -263,8 +258,7 @@ Status draw_scene(TrackPreview::State& st) {
 
   // Left half: edge coordinates (x right, y down) to NDC. Overlays ignore and keep the depth.
   d.set_viewport({0, 0, l.left_width, l.height});
-  const Eigen::Matrix4f ortho =
-      render::orthographic(0, static_cast<float>(l.left_width), static_cast<float>(l.height), 0, -1, 1);
+  const Eigen::Matrix4f ortho = render::orthographic(0, static_cast<float>(l.left_width), static_cast<float>(l.height), 0, -1, 1);
   const render::ProgramHandle textured = d.builtin_program(render::BuiltinProgram::kTextured);
   const render::ProgramHandle unlit = d.builtin_program(render::BuiltinProgram::kUnlitColor);
   render::DrawParams flat{.depth_test = false, .depth_write = false};
@@ -364,8 +358,7 @@ Result<TrackPreview> TrackPreview::open(const face::FaceTemplate& t, const Track
   if (o.width < 2 || o.width > render::kMaxFramebufferSide || o.height < 1 || o.height > render::kMaxFramebufferSide) {
     return Error(ErrorKind::kInvalid, kOpenSource, "options.width, options.height",
                  "expected a width in [2, " + std::to_string(render::kMaxFramebufferSide) + "] and a height in [1, " +
-                     std::to_string(render::kMaxFramebufferSide) + "], found " + std::to_string(o.width) + " x " +
-                     std::to_string(o.height));
+                     std::to_string(render::kMaxFramebufferSide) + "], found " + std::to_string(o.width) + " x " + std::to_string(o.height));
   }
   if (Status s = check_template(t); !s) return s.error();
   auto made = render::Device::create({.backend = o.offscreen ? render::Backend::kEglSurfaceless : render::Backend::kGlfwWindow,

@@ -67,8 +67,8 @@ namespace avateer::apps {
 
 // Drawing constants. Colours are RGBA in [0, 1].
 inline constexpr std::array<float, 4> kTrackBackgroundColor = {0.12f, 0.13f, 0.15f, 1.0f};  // as avateer-template preview
-inline constexpr std::array<float, 4> kLandmarkColor = {1.0f, 1.0f, 1.0f, 1.0f};           // white
-inline constexpr std::array<float, 4> kCorrespondenceColor = {1.0f, 0.0f, 1.0f, 1.0f};     // magenta: no skin tone
+inline constexpr std::array<float, 4> kLandmarkColor = {1.0f, 1.0f, 1.0f, 1.0f};            // white
+inline constexpr std::array<float, 4> kCorrespondenceColor = {1.0f, 0.0f, 1.0f, 1.0f};      // magenta: no skin tone
 inline constexpr float kLandmarkPointSize = 2.0f;        // pixels: a dense template's points must not hide the face
 inline constexpr float kCorrespondencePointSize = 6.0f;  // pixels: the 68 stand out
 // The status bar: the top kStatusBarHeight rows of the left half, a translucent dark band (the
@@ -82,27 +82,27 @@ inline constexpr std::array<float, 4> kLostColor = {0.9f, 0.2f, 0.2f, 1.0f};
 
 // One frame to show. Every pointer is borrowed for the call only.
 struct TrackPreviewFrame {
-  const cv::Mat* image = nullptr;        // the camera frame, BGR, CV_8UC3, any size the GL allows
-  bool found = false;                    // a face is tracked in this frame
-  Eigen::MatrixX2d landmarks;            // N x 2 image pixels (x right, y down, 0-based) when found;
-                                         // ignored (may be empty) when not
+  const cv::Mat* image = nullptr;                 // the camera frame, BGR, CV_8UC3, any size the GL allows
+  bool found = false;                             // a face is tracked in this frame
+  Eigen::MatrixX2d landmarks;                     // N x 2 image pixels (x right, y down, 0-based) when found;
+                                                  // ignored (may be empty) when not
   const face::ReconstructedFace* face = nullptr;  // Algorithm 2's face (N vertices); null: none drawn
-  std::string status;                    // the status text after the marker (ASCII; others show as '?')
+  std::string status;                             // the status text after the marker (ASCII; others show as '?')
 };
 
 struct TrackPreviewOptions {
-  int width = 1280, height = 480;   // the window's client area (or framebuffer), pixels; width >= 2, height >= 1
-  bool offscreen = false;           // true: EGL surfaceless (tests, --preview without a display)
+  int width = 1280, height = 480;  // the window's client area (or framebuffer), pixels; width >= 2, height >= 1
+  bool offscreen = false;          // true: EGL surfaceless (tests, --preview without a display)
   std::string title = "avateer-track";
-  bool lit = true;                  // the face lit (Lambert times texture) or the frame's colours unlit
+  bool lit = true;  // the face lit (Lambert times texture) or the frame's colours unlit
 };
 
 // Where things go in a window of width x height pixels showing an image of image_width x
 // image_height pixels (see the header comment for the conventions).
 struct TrackPreviewLayout {
-  int left_width = 0;    // the left half: columns [0, left_width)
-  int right_width = 0;   // the right half: columns [left_width, left_width + right_width)
-  int height = 0;        // both halves: rows [0, height)
+  int left_width = 0;               // the left half: columns [0, left_width)
+  int right_width = 0;              // the right half: columns [left_width, left_width + right_width)
+  int height = 0;                   // both halves: rows [0, height)
   double image_x = 0, image_y = 0;  // edge coordinates of the image's top-left corner
   double image_scale = 0;           // window pixels per image pixel (s)
 

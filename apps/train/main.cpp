@@ -20,7 +20,9 @@ int main(int argc, char** argv) {
   app.require_subcommand(0, 1);
   apps::TrainCommand train;
   app.add_option("--out", train.out, "The model file to write (training)");
-  app.add_option("--template", train.template_path, "Train a dense model of this template (manifest or mesh, or \"default\" for the embedded one); 68-point .pts are densified by its fit");
+  app.add_option(
+      "--template", train.template_path,
+      "Train a dense model of this template (manifest or mesh, or \"default\" for the embedded one); 68-point .pts are densified by its fit");
   app.add_option("--mesh", train.mesh, "With --template: the manifest's mesh, when it is not where the manifest says");
   app.add_option("--report", train.report, "Write a JSON report of the training");
   apps::add_training_options(app, train.settings);
@@ -49,25 +51,43 @@ int main(int argc, char** argv) {
     const fs::path out_path(out);
     const fs::path dir = out_path.has_parent_path() ? out_path.parent_path() : fs::path(".");
     auto d = trainer::import_ibug_folder(ibug, dir, opts);
-    if (!d) { std::cerr << d.error().message() << "\n"; return 1; }
-    if (Status s = schema::write_dataset(out_path, *d); !s) { std::cerr << s.error().message() << "\n"; return 1; }
+    if (!d) {
+      std::cerr << d.error().message() << "\n";
+      return 1;
+    }
+    if (Status s = schema::write_dataset(out_path, *d); !s) {
+      std::cerr << s.error().message() << "\n";
+      return 1;
+    }
     std::cout << "wrote " << out << ": " << d->items.size() << " images in " << d->split.size() << " groups, "
               << d->items_in(schema::Split::kTrain).size() << " train / " << d->items_in(schema::Split::kTest).size() << " test\n";
     return 0;
   }
   auto d = schema::read_dataset(dataset_path);
-  if (!d) { std::cerr << d.error().message() << "\n"; return 1; }
+  if (!d) {
+    std::cerr << d.error().message() << "\n";
+    return 1;
+  }
   const fs::path dir = fs::path(dataset_path).parent_path();
   std::vector<Eigen::MatrixX2d> shapes;
   for (const auto& it : d->items) {
-    if (fs::path(it.annotation).extension() != ".pts") { std::cerr << it.annotation << ": align reads .pts annotations only for now\n"; return 1; }
+    if (fs::path(it.annotation).extension() != ".pts") {
+      std::cerr << it.annotation << ": align reads .pts annotations only for now\n";
+      return 1;
+    }
     auto p = schema::read_pts(dir / it.annotation);
-    if (!p) { std::cerr << p.error().message() << "\n"; return 1; }
+    if (!p) {
+      std::cerr << p.error().message() << "\n";
+      return 1;
+    }
     shapes.push_back(*p);
   }
   auto g = trainer::align_shapes(shapes);
-  if (!g) { std::cerr << g.error().message() << "\n"; return 1; }
-  std::cout << "aligned " << shapes.size() << " shapes of " << g->mean.rows() << " points in " << g->iterations
-            << " iterations; RMS residual " << g->rms_residual << " (units of the mean's RMS radius)\n";
+  if (!g) {
+    std::cerr << g.error().message() << "\n";
+    return 1;
+  }
+  std::cout << "aligned " << shapes.size() << " shapes of " << g->mean.rows() << " points in " << g->iterations << " iterations; RMS residual "
+            << g->rms_residual << " (units of the mean's RMS radius)\n";
   return 0;
 }

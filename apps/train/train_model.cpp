@@ -1,5 +1,5 @@
-#include "../common/cli.h"
 #include "train_model.h"
+#include "../common/cli.h"
 
 #include <chrono>
 #include <iostream>
@@ -69,7 +69,7 @@ int run_train(const TrainCommand& c) {
     nlohmann::ordered_json j;
     j["model"] = c.out;
     j["faces"] = faces->size();
-    j["left_out"] = loaded->problems.size();   // files or faces of bad input
+    j["left_out"] = loaded->problems.size();  // files or faces of bad input
     j["flip"] = c.settings.flip;
     j["seed"] = c.settings.seed;
     j["landmarks"] = model->landmark_count();

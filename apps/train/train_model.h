@@ -9,10 +9,10 @@
 namespace avateer::apps {
 
 struct TrainCommand {
-  std::string out;                 // the model file
-  std::string template_path;       // dense: a manifest or mesh, or "default"; empty: 68 points
-  std::string mesh;                // the template manifest's mesh, when elsewhere
-  std::string report;              // JSON report path, or empty
+  std::string out;            // the model file
+  std::string template_path;  // dense: a manifest or mesh, or "default"; empty: 68 points
+  std::string mesh;           // the template manifest's mesh, when elsewhere
+  std::string report;         // JSON report path, or empty
   TrainingSettings settings;
   std::vector<std::string> data;
 };

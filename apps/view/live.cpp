@@ -15,8 +15,8 @@
 #include <thread>
 
 #include "avateer/blendshapes/default_template.h"
-#include "avateer/data_schema/files.h"
 #include "avateer/blendshapes/template_io.h"
+#include "avateer/data_schema/files.h"
 #include "avateer/net/assets.h"
 #include "avateer/net/client.h"
 #include "avateer/net/presence.h"
@@ -38,15 +38,13 @@ struct Inbox {
   net::LatestWins<schema::FaceFrame> faces;
   net::LatestWins<schema::TextureFrame> textures;
   std::mutex mu;
-  std::vector<std::string> left;                    // presence's on_leave, not yet handled
-  std::map<std::string, std::int64_t> offsets;      // wall_clock_offset_ns per user (announces)
+  std::vector<std::string> left;                // presence's on_leave, not yet handled
+  std::map<std::string, std::int64_t> offsets;  // wall_clock_offset_ns per user (announces)
 };
 
 constexpr double kMaxPlausibleLatencyMs = 60'000;
 
-double now_seconds() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
+double now_seconds() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
 
 avatar::StreamStatsView view_of(const net::ChannelStatistics& c) {
   avatar::StreamStatsView v;
@@ -82,8 +80,7 @@ Result<fs::path> cached_asset(net::Client& client, const ViewOptions& o, const f
 
 class LiveView {
  public:
-  LiveView(const ViewOptions& o, net::Client& client, Inbox& inbox)
-      : o_(o), client_(client), inbox_(inbox), scene_(scene_options(o)) {
+  LiveView(const ViewOptions& o, net::Client& client, Inbox& inbox) : o_(o), client_(client), inbox_(inbox), scene_(scene_options(o)) {
     cache_ = o.asset_cache.empty() ? fs::temp_directory_path() / "avateer-view-assets" : o.asset_cache;
   }
 
@@ -301,9 +298,11 @@ int run_live(const ViewOptions& o) {
     return it != inbox.offsets.end() ? it->second : net::wall_clock_offset_ns();
   };
   const net::ChannelFilter filter{o.room, o.users};
-  auto bodies = client->subscribe_body(filter, [&](const net::Channel& ch, schema::SkeletonFrame f) { inbox.bodies.put(ch, std::move(f)); }, so);
+  auto bodies = client->subscribe_body(
+      filter, [&](const net::Channel& ch, schema::SkeletonFrame f) { inbox.bodies.put(ch, std::move(f)); }, so);
   if (!bodies) return fail(bodies.error());
-  auto faces = client->subscribe_face(filter, [&](const net::Channel& ch, schema::FaceFrame f) { inbox.faces.put(ch, std::move(f)); }, so);
+  auto faces = client->subscribe_face(
+      filter, [&](const net::Channel& ch, schema::FaceFrame f) { inbox.faces.put(ch, std::move(f)); }, so);
   if (!faces) return fail(faces.error());
   auto textures = client->subscribe_texture(filter, [&](const net::Channel& ch, schema::TextureFrame f) { inbox.textures.put(ch, std::move(f)); });
   if (!textures) return fail(textures.error());
@@ -358,8 +357,7 @@ int run_live(const ViewOptions& o) {
   const double seconds = now_seconds() - start;
   auto written = output->close();
   if (!written) return fail(written.error());
-  std::printf("frames %lld  written %lld  fps %.1f  users %zu\n", frame, *written, seconds > 0 ? frame / seconds : 0.0,
-              view.scene().user_count());
+  std::printf("frames %lld  written %lld  fps %.1f  users %zu\n", frame, *written, seconds > 0 ? frame / seconds : 0.0, view.scene().user_count());
   return 0;
 }
 

@@ -65,10 +65,12 @@ int main(int argc, char** argv) {
   app.add_option("--nats", o.nats_url, "Live: a NATS server URL; default: the shared local server of this machine");
   app.add_flag("--window", o.window, "Draw in a window (GLFW; needs a display)");
   app.add_option("--offscreen", offscreen, "Draw offscreen (EGL) and write numbered PNG frames into this folder (created if needed)");
-  app.add_option("--frames", o.frames, "Frames to draw (offline: default all of the clip; live: default until stopped)")->check(CLI::NonNegativeNumber);
+  app.add_option("--frames", o.frames, "Frames to draw (offline: default all of the clip; live: default until stopped)")
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--size", size, "The picture's size, WIDTHxHEIGHT")->capture_default_str();
   app.add_option("--fps", o.fps, "Live: frames drawn per second; also the video's rate")->check(CLI::Range(1.0, 240.0))->capture_default_str();
-  app.add_option("--avatar", avatar_file, "An avatar file (.glb, .gltf, .vrm) for every user without one of their own, or \"capsule\" (the capsule man made in code)");
+  app.add_option("--avatar", avatar_file,
+                 "An avatar file (.glb, .gltf, .vrm) for every user without one of their own, or \"capsule\" (the capsule man made in code)");
   app.add_option("--bone-map", bone_map, "The avatar's bone-map JSON (default: the repository's bone-maps/<avatar name>.json)");
   app.add_option("--template", o.template_arg, "The face template for every user (manifest or mesh, or \"default\"); default: each announce's");
   app.add_option("--video", video, "Also write an MJPG video (.avi)");
@@ -78,13 +80,15 @@ int main(int argc, char** argv) {
   app.add_flag("--cpu-skinning", o.cpu_skinning, "Skin on the CPU (skinning.h) instead of the GPU");
   app.add_option("--seconds", o.seconds, "Live: stop after this many seconds (0: never)")->check(CLI::NonNegativeNumber);
   app.add_option("--timeout", o.user_timeout, "Live: remove a user after this many seconds with no message and no announce")
-      ->check(CLI::PositiveNumber)->capture_default_str();
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   app.add_option("--asset-cache", cache, "Live: where fetched avatars and templates are kept (default: <temp>/avateer-view-assets)");
   app.add_option("--bvh", bvh, "Offline: a BVH clip");
   app.add_option("--kinect", kinect, "Offline: a Kinect v1 skeleton recording (with --kinect-format)");
   app.add_option("--kinect-format", o.kinect_format, "msrc12, utkinect or msr3d");
   app.add_option("--units", o.units, "Offline BVH: the file's units (m, cm, mm, inch, cmu); default: guessed from the figure's height");
-  auto* turn_opt = app.add_option("--turn", turn, "Offline: turn the clip about +Y by this many degrees (default: 180 for BVH, whose shared clips face +Z; 0 for Kinect)");
+  auto* turn_opt = app.add_option(
+      "--turn", turn, "Offline: turn the clip about +Y by this many degrees (default: 180 for BVH, whose shared clips face +Z; 0 for Kinect)");
   app.add_flag("--mirror", o.mirror, "Offline: swap left and right");
   app.add_option("--face-recording", face_recording, "Offline: an avateer recording whose FaceFrames / TextureFrames drive the face");
   app.add_option("--user", o.user, "Offline: the user's name on the HUD")->capture_default_str();
@@ -115,7 +119,8 @@ int main(int argc, char** argv) {
   if (o.window && !offscreen.empty()) return bad("--window/--offscreen", "give one output, not both");
   if (offline) {
     if (!o.room.empty()) return bad("--room", "a live option; offline mode (--bvh / --kinect) uses no network");
-    if (!o.window && offscreen.empty() && video.empty() && sheet.empty()) return bad("--offscreen", "offline mode needs an output folder (or --window, --video, --contact-sheet)");
+    if (!o.window && offscreen.empty() && video.empty() && sheet.empty())
+      return bad("--offscreen", "offline mode needs an output folder (or --window, --video, --contact-sheet)");
   } else {
     if (o.room.empty()) return bad("--room", "needed for live mode (or --bvh / --kinect for offline)");
     if (!face_recording.empty()) return bad("--face-recording", "an offline option (with --bvh / --kinect)");

@@ -61,7 +61,7 @@ Result<FaceTrack> read_face_track(const fs::path& path) {
         auto f = schema::decode_face_frame(m.payload, source);
         if (!f) return f.error();
         if (user.empty()) user = f->user;
-        if (f->user != user) continue;   // the first face user's only
+        if (f->user != user) continue;  // the first face user's only
         if (track.template_id.empty()) track.template_id = f->template_id;
         track.items.push_back({t, std::move(f).value(), std::nullopt});
         break;
@@ -74,7 +74,7 @@ Result<FaceTrack> read_face_track(const fs::path& path) {
         break;
       }
       default:
-        break;   // bodies, announces: not this track's
+        break;  // bodies, announces: not this track's
     }
   }
   if (track.items.empty()) return Error(ErrorKind::kInvalid, path.string(), "messages", "the recording holds no FaceFrame or TextureFrame");
@@ -84,7 +84,7 @@ Result<FaceTrack> read_face_track(const fs::path& path) {
   // such a time (a texture whose face is not in the recording) keep their arrival offsets, moved
   // onto the capture clock of the first face.
   std::map<std::uint64_t, double> face_time;
-  std::optional<double> clock_shift;   // capture seconds - arrival seconds, of the first face
+  std::optional<double> clock_shift;  // capture seconds - arrival seconds, of the first face
   for (auto& item : track.items) {
     if (!item.face) continue;
     const double capture = static_cast<double>(item.face->capture_time_ns) * 1e-9;
@@ -97,8 +97,7 @@ Result<FaceTrack> read_face_track(const fs::path& path) {
     auto found = face_time.find(item.texture->face_sequence);
     item.seconds = found != face_time.end() ? found->second : item.seconds + clock_shift.value_or(0.0);
   }
-  std::stable_sort(track.items.begin(), track.items.end(),
-                   [](const FaceTrack::Item& a, const FaceTrack::Item& b) { return a.seconds < b.seconds; });
+  std::stable_sort(track.items.begin(), track.items.end(), [](const FaceTrack::Item& a, const FaceTrack::Item& b) { return a.seconds < b.seconds; });
   // Times from the first face message.
   const double first = track.items.front().seconds;
   for (auto& item : track.items) item.seconds -= first;

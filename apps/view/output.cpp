@@ -57,8 +57,7 @@ std::optional<fs::path> bone_map_for(const fs::path& avatar, const fs::path& giv
   return std::nullopt;
 }
 
-Result<std::shared_ptr<const avatar::Avatar>> load_view_avatar(avatar::AvatarLibrary& library, const ViewOptions& o,
-                                                               const fs::path& file) {
+Result<std::shared_ptr<const avatar::Avatar>> load_view_avatar(avatar::AvatarLibrary& library, const ViewOptions& o, const fs::path& file) {
   fs::path path = file.empty() ? o.avatar : file;
   if (path == "capsule") return library.capsule_man();
   if (path.empty()) {
@@ -70,8 +69,7 @@ Result<std::shared_ptr<const avatar::Avatar>> load_view_avatar(avatar::AvatarLib
   return library.load(path, ao);
 }
 
-avatar::SceneCamera framed_camera(Eigen::AlignedBox3f box, float aspect, int hud_height, int frame_height,
-                                  const avatar::SceneOptions& options) {
+avatar::SceneCamera framed_camera(Eigen::AlignedBox3f box, float aspect, int hud_height, int frame_height, const avatar::SceneOptions& options) {
   if (!box.isEmpty() && hud_height > 0 && frame_height > hud_height) {
     const float f = static_cast<float>(hud_height) / static_cast<float>(frame_height);
     box.max().y() += box.sizes().y() * f / (1 - f);
@@ -198,7 +196,8 @@ Result<long long> FrameOutput::close() {
       encoded = false;
     }
     if (!encoded) return Error(ErrorKind::kIo, o_->contact_sheet.string(), "--contact-sheet", "cannot encode the sheet as PNG");
-    if (Status s = schema::write_file_atomic(o_->contact_sheet, std::string_view(reinterpret_cast<const char*>(png.data()), png.size())); !s) return s.error();
+    if (Status s = schema::write_file_atomic(o_->contact_sheet, std::string_view(reinterpret_cast<const char*>(png.data()), png.size())); !s)
+      return s.error();
   }
   return written_;
 }

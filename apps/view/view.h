@@ -5,9 +5,9 @@
 #include <cstdint>
 #include <filesystem>
 #include <memory>
-#include <optional>
 #include <opencv2/core/mat.hpp>
 #include <opencv2/videoio.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -23,32 +23,32 @@ namespace avateer::apps::view {
 struct ViewOptions {
   // Output.
   bool window = false;
-  std::filesystem::path offscreen_dir;      // numbered PNG frames (frame_00000.png, ...)
-  long long frames = 0;                     // frames to render; 0: all (offline) / until stopped (live)
+  std::filesystem::path offscreen_dir;  // numbered PNG frames (frame_00000.png, ...)
+  long long frames = 0;                 // frames to render; 0: all (offline) / until stopped (live)
   int width = 960, height = 540;
-  std::filesystem::path video;              // MJPG .avi
-  std::filesystem::path contact_sheet;      // a grid of sheet_frames frames
+  std::filesystem::path video;          // MJPG .avi
+  std::filesystem::path contact_sheet;  // a grid of sheet_frames frames
   int sheet_frames = 12;
-  double fps = 30;                          // live: frames per second drawn; video: its rate
+  double fps = 30;  // live: frames per second drawn; video: its rate
   bool hud = true;
   bool cpu_skinning = false;
   bool quiet = false;
   // Avatars and faces.
-  std::filesystem::path avatar;             // empty: the default avatar (see resolve_default_avatar)
+  std::filesystem::path avatar;  // empty: the default avatar (see resolve_default_avatar)
   std::filesystem::path bone_map;
-  std::string template_arg;                 // empty: the announce's, else the default template
+  std::string template_arg;  // empty: the announce's, else the default template
   // Live.
   std::string room, nats_url;
   std::vector<std::string> users;
-  double user_timeout = 5.0;                // seconds without a message and without presence
-  double seconds = 0;                       // stop after this long (0: never)
-  std::filesystem::path asset_cache;        // fetched assets; empty: <temp>/avateer-view-assets
+  double user_timeout = 5.0;          // seconds without a message and without presence
+  double seconds = 0;                 // stop after this long (0: never)
+  std::filesystem::path asset_cache;  // fetched assets; empty: <temp>/avateer-view-assets
   // Offline.
   std::filesystem::path bvh, kinect;
   std::string kinect_format;
   std::filesystem::path face_recording;
-  std::optional<double> turn_degrees;       // unset: 180 for BVH (the shared clips face +Z), 0 for Kinect
-  std::string units;                        // BVH units ("cm", ...); empty: guessed
+  std::optional<double> turn_degrees;  // unset: 180 for BVH (the shared clips face +Z), 0 for Kinect
+  std::string units;                   // BVH units ("cm", ...); empty: guessed
   bool mirror = false;
   std::string user = "clip";
 };
@@ -85,15 +85,14 @@ class FrameOutput {
   const ViewOptions* o_ = nullptr;
   std::unique_ptr<render::Device> device_;
   std::optional<cv::VideoWriter> video_;
-  std::vector<std::pair<long long, cv::Mat>> sheet_;   // (index, frame) candidates
+  std::vector<std::pair<long long, cv::Mat>> sheet_;  // (index, frame) candidates
   long long written_ = 0;
   long long planned_ = 0;
 };
 
 // The scene's framing (frame_box) of `box`, with the box grown upward so that a HUD image of
 // `hud_height` pixels at the top of a `frame_height` pixel picture does not cover the heads.
-avatar::SceneCamera framed_camera(Eigen::AlignedBox3f box, float aspect, int hud_height, int frame_height,
-                                  const avatar::SceneOptions& options);
+avatar::SceneCamera framed_camera(Eigen::AlignedBox3f box, float aspect, int hud_height, int frame_height, const avatar::SceneOptions& options);
 
 int run_live(const ViewOptions& o);
 int run_offline(const ViewOptions& o);

@@ -13,12 +13,11 @@ namespace {
 
 // Each joint's designated child: the far end of the bone that starts at it (retarget.h), -1 for
 // the root (its rotation comes from the torso frame) and the tips (head, wrists, feet).
-constexpr std::array<int, kJointCount> kDesignatedChild = {
-    -1, 2, -1,         // torso, neck -> head, head
-    4, 5, 6, -1,       // left collar -> shoulder -> elbow -> wrist
-    8, 9, 10, -1,      // right
-    12, 13, -1,        // left hip -> knee -> foot
-    15, 16, -1};       // right
+constexpr std::array<int, kJointCount> kDesignatedChild = {-1, 2,  -1,      // torso, neck -> head, head
+                                                           4,  5,  6,  -1,  // left collar -> shoulder -> elbow -> wrist
+                                                           8,  9,  10, -1,  // right
+                                                           12, 13, -1,      // left hip -> knee -> foot
+                                                           15, 16, -1};     // right
 
 // Where 1 + d_i . s_i falls below this (theta_i within about 0.08 degrees of 180), m_i is too
 // short to give the axis: the half-turn about a stable axis is used instead.
@@ -28,18 +27,12 @@ constexpr float kOrientationTolerance = 1e-2f;
 
 constexpr int at(Joint j) { return static_cast<int>(j); }
 
-Error rig_error(const std::string& field, const std::string& what) {
-  return Error(ErrorKind::kInvalid, "retarget rig", field, what);
-}
+Error rig_error(const std::string& field, const std::string& what) { return Error(ErrorKind::kInvalid, "retarget rig", field, what); }
 
-std::string joint_field(const char* array, int j) {
-  return std::string(array) + "[" + schema::joint_name(static_cast<Joint>(j)) + "]";
-}
+std::string joint_field(const char* array, int j) { return std::string(array) + "[" + schema::joint_name(static_cast<Joint>(j)) + "]"; }
 
 // Camera space -> avatar space (retarget.h, "Spaces"): T = diag(-1, 1, -1), exactly.
-Eigen::Vector3f to_avatar(const Eigen::Vector3f& v, bool face_viewer) {
-  return face_viewer ? Eigen::Vector3f(-v.x(), v.y(), -v.z()) : v;
-}
+Eigen::Vector3f to_avatar(const Eigen::Vector3f& v, bool face_viewer) { return face_viewer ? Eigen::Vector3f(-v.x(), v.y(), -v.z()) : v; }
 Eigen::Matrix3f to_avatar(const Eigen::Matrix3f& r, bool face_viewer) {
   if (!face_viewer) return r;
   Eigen::Matrix3f t = r;
@@ -79,14 +72,13 @@ float tracked_leg_length(const std::array<std::optional<Eigen::Vector3f>, kJoint
 // sin(theta_i / 2) m_i / |m_i|), so normalising that 4-vector gives q_lo (and the identity for
 // d = s). `last_axis` (io): the bone's last m_i (unnormalised, |m_i| > 1e-3), zero before one;
 // its direction, else `stable_axis`, is the axis of the half-turn when d = -s.
-Eigen::Quaternionf bone_rotation(const Eigen::Vector3f& d, const Eigen::Vector3f& s, const Eigen::Vector3f& stable_axis,
-                                 Eigen::Vector3f& last_axis) {
-  const Eigen::Vector3f m = d.cross(s);   // m_i
-  const float cos_theta = d.dot(s);       // cos theta_i
+Eigen::Quaternionf bone_rotation(const Eigen::Vector3f& d, const Eigen::Vector3f& s, const Eigen::Vector3f& stable_axis, Eigen::Vector3f& last_axis) {
+  const Eigen::Vector3f m = d.cross(s);  // m_i
+  const float cos_theta = d.dot(s);      // cos theta_i
   if (1.0f + cos_theta > kAntiParallel) {
     Eigen::Quaternionf q_lo(1.0f + cos_theta, m.x(), m.y(), m.z());
     q_lo.normalize();
-    if (m.squaredNorm() > 1e-6f) last_axis = m;   // |m_i| = sin theta_i > 1e-3: kept unnormalised
+    if (m.squaredNorm() > 1e-6f) last_axis = m;  // |m_i| = sin theta_i > 1e-3: kept unnormalised
     return q_lo;
   }
   // Anti-parallel: the half-turn about an axis perpendicular to d (the last axis is: m_i is), then
@@ -116,13 +108,13 @@ Result<RetargetModel> prepare_retarget(const RetargetRig& rig) {
   }
   const Joint up = rig.bind_positions[at(Joint::kNeck)] ? Joint::kNeck : Joint::kHead;
   if (!rig.bind_positions[at(up)]) {
-    return rig_error(joint_field("bind_positions", at(Joint::kNeck)),
-                     "missing, and no head either (the torso frame's up axis needs one of them)");
+    return rig_error(joint_field("bind_positions", at(Joint::kNeck)), "missing, and no head either (the torso frame's up axis needs one of them)");
   }
   const std::optional<Eigen::Matrix3f> frame = torso_frame(rig.bind_positions, up);
   if (!frame) {
-    return rig_error("bind_positions", "the bind pose's torso frame is degenerate (hips or shoulders coincident, or the neck "
-                                       "not above the torso)");
+    return rig_error("bind_positions",
+                     "the bind pose's torso frame is degenerate (hips or shoulders coincident, or the neck "
+                     "not above the torso)");
   }
 
   RetargetModel m;
@@ -138,7 +130,7 @@ Result<RetargetModel> prepare_retarget(const RetargetRig& rig) {
   for (int i = 1; i < kJointCount; ++i) {
     if (!b[i]) continue;
     int c = kDesignatedChild[i];
-    int last_absent = -1;   // the deepest joint of the chain the avatar lacks
+    int last_absent = -1;  // the deepest joint of the chain the avatar lacks
     while (c >= 0 && !b[c]) {
       last_absent = c;
       c = kDesignatedChild[c];
@@ -151,15 +143,15 @@ Result<RetargetModel> prepare_retarget(const RetargetRig& rig) {
       m.tracked_child[i] = c;
     } else if (rig.bind_tips[i]) {
       bone = *rig.bind_tips[i] - *b[i];
-      m.tracked_child[i] = last_absent;   // -1 for a real tip: a rest axis for the twist only
+      m.tracked_child[i] = last_absent;  // -1 for a real tip: a rest axis for the twist only
     }
-    const float length = bone.norm();   // L_i
+    const float length = bone.norm();  // L_i
     if (length > kMinBindBone) {
       m.bone_length[i] = length;
-      m.rest_direction[i] = bone / length;   // d_i
+      m.rest_direction[i] = bone / length;  // d_i
       m.stable_axis[i] = detail::any_perpendicular(m.rest_direction[i]);
     } else {
-      m.tracked_child[i] = -1;   // coincident with its child: no direction
+      m.tracked_child[i] = -1;  // coincident with its child: no direction
     }
   }
   // The avatar's leg (hip -> knee -> foot along the bones) and spine, for the root motion's scale.
@@ -222,14 +214,14 @@ RetargetedPose Retargeter::retarget(const schema::SkeletonFrame& frame, double s
   const RetargetModel& m = model_;
   const RetargetOptions& o = options_;
   const detail::OneEuroStep step = filter_step(seconds);  // extra: the filter's time step
-  const Tracked t = tracked_joints(frame);                 // P, in avatar space
+  const Tracked t = tracked_joints(frame);                // P, in avatar space
   RetargetedPose out;
   retarget_root(t, step, out);  // extra: G_root from the torso frame or its sensor; the root motion
 
   std::array<Eigen::Vector3f, kJointCount> u;  // u_i = q_lo d_i, the bone's retargeted direction
   for (int i = 1; i < kJointCount; ++i) {
     const Eigen::Quaternionf& q_pa = out.global[parent_[i]];  // the parent's global rotation
-    if (!aims_a_bone(i)) {                                   // no tracked bone: follows its parent
+    if (!aims_a_bone(i)) {                                    // no tracked bone: follows its parent
       follow_parent(i, t, out);
       continue;
     }
@@ -241,7 +233,7 @@ RetargetedPose Retargeter::retarget(const schema::SkeletonFrame& frame, double s
     const Eigen::Vector3f s_i = o.cones ? within_cone(i, *s, out, u) : *s;  // extra: the joint's cone
     // m_i = d_i x s_i, theta_i = acos(d_i . s_i), q_lo = the turn by theta_i about m_i: q_lo d_i = s_i.
     Eigen::Quaternionf q_lo = bone_rotation(m.rest_direction[i], s_i, m.stable_axis[i], last_axis_[i]);
-    if (o.twist) q_lo = twisted(q_lo, i, t);  // extra: the twist about s_i, from the sensor
+    if (o.twist) q_lo = twisted(q_lo, i, t);                                                            // extra: the twist about s_i, from the sensor
     if (o.filter) q_lo = detail::one_euro(q_lo, step, o.filter_min_cutoff, o.filter_beta, filter_[i]);  // extra
     u[i] = o.filter ? Eigen::Vector3f(q_lo * m.rest_direction[i]) : s_i;
     out.global[i] = q_lo;

@@ -18,7 +18,7 @@ inline const char* name_of(int joint) { return schema::joint_name(static_cast<Jo
 // field "joints.<joint>") on a name no node has, or one that several nodes have and not exactly
 // one of them is a skin joint; ("expressions[k].target") on a target no mesh has.
 Result<JointNodes> joints_from_bone_map(const BoneMap& map, const gltf::Document& doc, const std::string& map_source,
-                                       const std::string& avatar_source);
+                                        const std::string& avatar_source);
 
 // Rule 2: the VRM humanoid. kNone when the document has neither extension.
 enum class VrmVersion { kNone, k0, k1 };

@@ -60,8 +60,10 @@ gltf::Vectors3 face_normals(const gltf::Vectors3& positions, const std::vector<s
   }
   for (Eigen::Index v = 0; v < n.rows(); ++v) {
     const float len = n.row(v).norm();
-    if (len > 0.0f && std::isfinite(len)) n.row(v) /= len;
-    else n.row(v) << 0.0f, 0.0f, 1.0f;
+    if (len > 0.0f && std::isfinite(len))
+      n.row(v) /= len;
+    else
+      n.row(v) << 0.0f, 0.0f, 1.0f;
   }
   return n;
 }
@@ -106,15 +108,13 @@ SkinnedPart make_part(const gltf::Document& doc, std::size_t node, std::size_t k
     p.weights.col(0).setOnes();
   }
   p.indices = prim.indices;
-  const bool any_normals = std::any_of(prim.targets.begin(), prim.targets.end(), [](const gltf::MorphTarget& t) {
-    return t.normal_deltas.has_value();
-  });
+  const bool any_normals =
+      std::any_of(prim.targets.begin(), prim.targets.end(), [](const gltf::MorphTarget& t) { return t.normal_deltas.has_value(); });
   for (std::size_t t = 0; t < prim.targets.size(); ++t) {
     p.target_names.push_back(t < mesh.target_names.size() ? mesh.target_names[t] : std::to_string(t));
     p.target_deltas.push_back(prim.targets[t].position_deltas);
     if (any_normals) {
-      p.target_normal_deltas.push_back(prim.targets[t].normal_deltas ? *prim.targets[t].normal_deltas
-                                                                     : gltf::Vectors3::Zero(rows, 3));
+      p.target_normal_deltas.push_back(prim.targets[t].normal_deltas ? *prim.targets[t].normal_deltas : gltf::Vectors3::Zero(rows, 3));
     }
   }
   p.default_weights = gltf::morph_weights(doc, node);
@@ -147,8 +147,7 @@ Result<Avatar> load_avatar(const std::filesystem::path& path, const AvatarOption
     }
   }
   if (!skinned) {
-    return Error(ErrorKind::kInvalid, a.source, "nodes",
-                 "no node of the default scene has both a mesh and a skin (an avatar needs a skinned mesh)");
+    return Error(ErrorKind::kInvalid, a.source, "nodes", "no node of the default scene has both a mesh and a skin (an avatar needs a skinned mesh)");
   }
 
   BoneMap map;
@@ -189,8 +188,7 @@ Result<Avatar> load_avatar(const std::filesystem::path& path, const AvatarOption
   return a;
 }
 
-std::vector<float> expression_weights(const Avatar& avatar, const SkinnedPart& part,
-                                      std::span<const schema::NamedWeight> weights) {
+std::vector<float> expression_weights(const Avatar& avatar, const SkinnedPart& part, std::span<const schema::NamedWeight> weights) {
   std::vector<float> out = part.default_weights;
   out.resize(part.target_names.size(), 0.0f);
   std::vector<float> sum(out.size(), 0.0f);

@@ -20,8 +20,7 @@ std::string fixed(double v, int digits) {
 
 class ClipSource final : public BodySource {
  public:
-  ClipSource(std::vector<schema::SkeletonFrame> frames, ClipSourceOptions options)
-      : frames_(std::move(frames)), options_(std::move(options)) {
+  ClipSource(std::vector<schema::SkeletonFrame> frames, ClipSourceOptions options) : frames_(std::move(frames)), options_(std::move(options)) {
     const std::int64_t last = frames_.back().capture_time_ns;
     fps_ = frames_.size() > 1 ? static_cast<double>(frames_.size() - 1) / (static_cast<double>(last) * 1e-9) : 0.0;
     // One pass lasts the last frame's time plus one mean period (a one-frame clip: 1/30 s).
@@ -75,8 +74,9 @@ Result<std::unique_ptr<BodySource>> clip_source(std::vector<schema::SkeletonFram
   const std::int64_t t0 = frames.front().capture_time_ns;
   for (std::size_t i = 0; i < frames.size(); ++i) {
     if (i > 0 && frames[i].capture_time_ns <= frames[i - 1].capture_time_ns) {
-      return Error(ErrorKind::kInvalid, options.description, "frames[" + std::to_string(i) + "].capture_time_ns",
-                   "times must rise strictly: " + std::to_string(frames[i].capture_time_ns) + " after " + std::to_string(frames[i - 1].capture_time_ns));
+      return Error(
+          ErrorKind::kInvalid, options.description, "frames[" + std::to_string(i) + "].capture_time_ns",
+          "times must rise strictly: " + std::to_string(frames[i].capture_time_ns) + " after " + std::to_string(frames[i - 1].capture_time_ns));
     }
   }
   for (schema::SkeletonFrame& f : frames) f.capture_time_ns -= t0;
@@ -90,7 +90,8 @@ Result<std::unique_ptr<BodySource>> open_bvh_source(const std::filesystem::path&
   ClipSourceOptions co;
   co.loop = options.loop;
   co.joint_map = clip->joint_map;
-  co.description = "BVH " + path.string() + ": " + std::to_string(clip->frames.size()) + " frames at " + fixed(clip->fps, 1) + " fps; units: " + clip->units.reason;
+  co.description = "BVH " + path.string() + ": " + std::to_string(clip->frames.size()) + " frames at " + fixed(clip->fps, 1) +
+                   " fps; units: " + clip->units.reason;
   return clip_source(std::move(clip->frames), co);
 }
 
@@ -117,7 +118,8 @@ Result<std::unique_ptr<BodySource>> open_replay_source(const std::filesystem::pa
   for (const schema::RecordedMessage& m : rec->messages) {
     if (auto u = body_user(m.subject)) users.insert(*u);
   }
-  if (users.empty()) return Error(ErrorKind::kInvalid, source, "messages", "the recording holds no body frames (no subject avateer.<room>.<user>.body)");
+  if (users.empty())
+    return Error(ErrorKind::kInvalid, source, "messages", "the recording holds no body frames (no subject avateer.<room>.<user>.body)");
   std::string user = options.user;
   if (user.empty()) {
     if (users.size() > 1) {
@@ -153,7 +155,8 @@ Result<std::unique_ptr<BodySource>> open_replay_source(const std::filesystem::pa
   ClipSourceOptions co;
   co.loop = options.loop;
   JointMap identity;
-  for (int i = 0; i < schema::kSkeletonJointCount; ++i) identity.joints[i] = JointMap::Entry{schema::joint_name(static_cast<schema::SkeletonJoint>(i)), i};
+  for (int i = 0; i < schema::kSkeletonJointCount; ++i)
+    identity.joints[i] = JointMap::Entry{schema::joint_name(static_cast<schema::SkeletonJoint>(i)), i};
   co.joint_map = identity;
   co.description = "replay " + source + ": " + std::to_string(frames.size()) + " body frames of " + user + " (" + times + ")";
   return clip_source(std::move(frames), co);

@@ -23,27 +23,27 @@ constexpr const char* kSource = "synthetic walk";
 // Segment lengths and offsets as fractions of the height (Winter, "Biomechanics and Motor Control
 // of Human Movement", segment lengths as fractions of height H, rounded; the joint spacings are
 // joint centres, a little inside Winter's outer widths).
-constexpr double kThigh = 0.245;          // hip joint to knee (0.530 H - 0.285 H)
-constexpr double kShank = 0.245;          // knee to ankle (0.285 H - 0.039 H)
-constexpr double kHipHalfSpacing = 0.055; // hip centre to each hip joint, sideways
-constexpr double kHipDrop = 0.03;         // hip centre above the hip joints
-constexpr double kSpine = 0.258;          // hip centre to the shoulder centre (neck): 0.818 H - 0.56 H
-constexpr double kNeckToHead = 0.10;      // shoulder centre to the head joint (the head's centre)
+constexpr double kThigh = 0.245;               // hip joint to knee (0.530 H - 0.285 H)
+constexpr double kShank = 0.245;               // knee to ankle (0.285 H - 0.039 H)
+constexpr double kHipHalfSpacing = 0.055;      // hip centre to each hip joint, sideways
+constexpr double kHipDrop = 0.03;              // hip centre above the hip joints
+constexpr double kSpine = 0.258;               // hip centre to the shoulder centre (neck): 0.818 H - 0.56 H
+constexpr double kNeckToHead = 0.10;           // shoulder centre to the head joint (the head's centre)
 constexpr double kShoulderHalfSpacing = 0.10;  // shoulder centre to each shoulder joint
 constexpr double kUpperArm = 0.186;
 constexpr double kForearm = 0.146;
 
 // The gait (angles in degrees; phase p of a leg is 0 at mid-swing's start of flexion, the leg
 // swings forward while cos(p) > 0).
-constexpr double kHipMean = 7.5, kHipAmplitude = 17.5;      // hip flexion -10 .. +25
-constexpr double kKneeStance = 5, kKneeSwing = 55;          // knee flexion 5 .. 60
-constexpr double kKneeLead = 0.35;                          // the knee's peak leads mid-swing (radians)
-constexpr double kArmMean = 3, kArmAmplitude = 18;          // shoulder flexion -15 .. +21
-constexpr double kElbowMin = 12, kElbowSwing = 18;          // elbow flexion 12 .. 30
-constexpr double kArmAbduction = 6;                         // the arms hang a little out
-constexpr double kPelvisYaw = 4, kShoulderYaw = 6;          // counter-rotation amplitudes
-constexpr double kSpineLean = 3, kHeadLean = 5;             // forward leans from vertical
-constexpr double kSwayFraction = 0.012;                     // pelvis sway over the stance leg, / H
+constexpr double kHipMean = 7.5, kHipAmplitude = 17.5;  // hip flexion -10 .. +25
+constexpr double kKneeStance = 5, kKneeSwing = 55;      // knee flexion 5 .. 60
+constexpr double kKneeLead = 0.35;                      // the knee's peak leads mid-swing (radians)
+constexpr double kArmMean = 3, kArmAmplitude = 18;      // shoulder flexion -15 .. +21
+constexpr double kElbowMin = 12, kElbowSwing = 18;      // elbow flexion 12 .. 30
+constexpr double kArmAbduction = 6;                     // the arms hang a little out
+constexpr double kPelvisYaw = 4, kShoulderYaw = 6;      // counter-rotation amplitudes
+constexpr double kSpineLean = 3, kHeadLean = 5;         // forward leans from vertical
+constexpr double kSwayFraction = 0.012;                 // pelvis sway over the stance leg, / H
 
 std::string fixed(double v, int digits) {
   char buf[64];
@@ -55,8 +55,8 @@ Status check_range(const char* field, double v, double lo, double hi, bool lo_op
   const bool ok = std::isfinite(v) && (lo_open ? v > lo : v >= lo) && v <= hi;
   if (ok) return Ok{};
   return Error(ErrorKind::kInvalid, kSource, field,
-               std::string("expected ") + (lo_open ? "more than " + fixed(lo, 0) + " and up to " : fixed(lo, 1) + "..") + fixed(hi, 1) +
-                   ", found " + fixed(v, 3));
+               std::string("expected ") + (lo_open ? "more than " + fixed(lo, 0) + " and up to " : fixed(lo, 1) + "..") + fixed(hi, 1) + ", found " +
+                   fixed(v, 3));
 }
 
 class SyntheticWalk final : public BodySource {
@@ -65,7 +65,7 @@ class SyntheticWalk final : public BodySource {
     frames_ = o.loop ? 0 : std::max<long long>(1, std::llround(o.seconds * o.fps));
     for (int i = 0; i < schema::kSkeletonJointCount; ++i) {
       const auto j = static_cast<schema::SkeletonJoint>(i);
-      if (j == schema::SkeletonJoint::kLeftCollar || j == schema::SkeletonJoint::kRightCollar) continue;   // synthesised
+      if (j == schema::SkeletonJoint::kLeftCollar || j == schema::SkeletonJoint::kRightCollar) continue;  // synthesised
       map_.joints[i] = JointMap::Entry{std::string("synthetic ") + schema::joint_name(j), i};
     }
   }
@@ -91,7 +91,7 @@ class SyntheticWalk final : public BodySource {
     using J = schema::SkeletonJoint;
     const double h = o_.height;
     const double t = static_cast<double>(i) / o_.fps;
-    const double phase = 2 * kPi * std::fmod(t / o_.cycle_seconds, 1.0);   // the left leg's
+    const double phase = 2 * kPi * std::fmod(t / o_.cycle_seconds, 1.0);  // the left leg's
     const Eigen::Vector3d up = Eigen::Vector3d::UnitY(), forward = -Eigen::Vector3d::UnitZ(), left = up.cross(forward);
 
     // Legs: hip and knee flexion per side (0 left, 1 right, half a cycle apart).
@@ -101,7 +101,7 @@ class SyntheticWalk final : public BodySource {
       hip[s] = (kHipMean + kHipAmplitude * std::sin(p)) * kDeg;
       const double c = std::max(0.0, std::cos(p + kKneeLead));
       knee[s] = (kKneeStance + kKneeSwing * c * c) * kDeg;
-      drop[s] = h * (kThigh * std::cos(hip[s]) + kShank * std::cos(hip[s] - knee[s]));   // hip joint above the ankle
+      drop[s] = h * (kThigh * std::cos(hip[s]) + kShank * std::cos(hip[s] - knee[s]));  // hip joint above the ankle
     }
     // The lower ankle stays at its height above the floor: the body rises and falls with the legs.
     const double floor = -o_.sensor_height;
@@ -128,13 +128,13 @@ class SyntheticWalk final : public BodySource {
     at(J::kTorso) = pelvis_centre;
     const J hips[2] = {J::kLeftHip, J::kRightHip}, knees[2] = {J::kLeftKnee, J::kRightKnee}, feet[2] = {J::kLeftFoot, J::kRightFoot};
     for (int s = 0; s < 2; ++s) {
-      const double side = s == 0 ? 1.0 : -1.0;   // +1: along the left axis
+      const double side = s == 0 ? 1.0 : -1.0;  // +1: along the left axis
       at(hips[s]) = pelvis_centre + side * kHipHalfSpacing * h * pelvis_left - kHipDrop * h * up;
       at(knees[s]) = at(hips[s]) + kThigh * h * down(hip[s], pelvis_forward);
       at(feet[s]) = at(knees[s]) + kShank * h * down(hip[s] - knee[s], pelvis_forward);
     }
     // Spine, head, shoulders.
-    auto lean = [&](double a) -> Eigen::Vector3d { return up * std::cos(a) + forward * std::sin(a); };   // up, tilted forward
+    auto lean = [&](double a) -> Eigen::Vector3d { return up * std::cos(a) + forward * std::sin(a); };  // up, tilted forward
     at(J::kNeck) = pelvis_centre + kSpine * h * lean(kSpineLean * kDeg);
     at(J::kHead) = at(J::kNeck) + kNeckToHead * h * lean(kHeadLean * kDeg);
     const J shoulders[2] = {J::kLeftShoulder, J::kRightShoulder}, elbows[2] = {J::kLeftElbow, J::kRightElbow};

@@ -11,8 +11,8 @@
 namespace avateer::avatar {
 namespace {
 
-using nlohmann::json;
 using detail::name_of;
+using nlohmann::json;
 
 constexpr std::size_t kMaxBoneMapBytes = std::size_t{1} << 20;
 constexpr int kBoneMapVersion = 1;
@@ -67,8 +67,7 @@ Status read_expressions(const json& list, const std::string& source, BoneMap& ma
         }
         (it.key() == "weight" ? x.weight : x.target) = it.value().get<std::string>();
       } else if (it.key() == "gain") {
-        if (!it.value().is_number() || !std::isfinite(it.value().get<double>()) ||
-            std::abs(it.value().get<double>()) > 1e6) {
+        if (!it.value().is_number() || !std::isfinite(it.value().get<double>()) || std::abs(it.value().get<double>()) > 1e6) {
           return invalid(source, f, "expected a finite number (|gain| <= 1e6)");
         }
         x.gain = it.value().get<float>();
@@ -144,7 +143,7 @@ Result<BoneMap> read_bone_map(const std::filesystem::path& path) {
 namespace detail {
 
 Result<JointNodes> joints_from_bone_map(const BoneMap& map, const gltf::Document& doc, const std::string& map_source,
-                                       const std::string& avatar_source) {
+                                        const std::string& avatar_source) {
   std::set<std::size_t> joints;
   for (const gltf::Skin& s : doc.skins) joints.insert(s.joints.begin(), s.joints.end());
   JointNodes out{};
@@ -164,8 +163,9 @@ Result<JointNodes> joints_from_bone_map(const BoneMap& map, const gltf::Document
     } else if (found_joints.size() == 1) {
       out[static_cast<std::size_t>(j)] = found_joints[0];
     } else {
-      return invalid(map_source, field, std::to_string(found.size()) + " nodes of " + avatar_source + " are named '" +
-                                            *name + "', and not exactly one of them is a skin joint");
+      return invalid(
+          map_source, field,
+          std::to_string(found.size()) + " nodes of " + avatar_source + " are named '" + *name + "', and not exactly one of them is a skin joint");
     }
   }
   for (std::size_t k = 0; k < map.expressions.size(); ++k) {

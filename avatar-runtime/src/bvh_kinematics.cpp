@@ -46,9 +46,15 @@ Eigen::Matrix3d channel_rotation(BvhChannel channel, double degrees) {
   const double s = std::sin(a);
   Eigen::Matrix3d r;
   switch (axis_of(channel)) {
-    case 0: r << 1, 0, 0, 0, c, -s, 0, s, c; break;
-    case 1: r << c, 0, s, 0, 1, 0, -s, 0, c; break;
-    default: r << c, -s, 0, s, c, 0, 0, 0, 1; break;
+    case 0:
+      r << 1, 0, 0, 0, c, -s, 0, s, c;
+      break;
+    case 1:
+      r << c, 0, s, 0, 1, 0, -s, 0, c;
+      break;
+    default:
+      r << c, -s, 0, s, c, 0, 0, 0, 1;
+      break;
   }
   return r;
 }
@@ -76,7 +82,8 @@ void pose_from_channels(const BvhMotion& motion, std::span<const double> row, Po
     const Eigen::Vector3d t_local = local_translation_unchecked(joint, row);
     if (joint.parent) {
       const auto p = static_cast<std::size_t>(*joint.parent);
-      AVATEER_CHECK(p < j) << "avateer::avatar::pose_from_channels: joint " << j << " has parent " << p << ": parents must come before their children";
+      AVATEER_CHECK(p < j) << "avateer::avatar::pose_from_channels: joint " << j << " has parent " << p
+                           << ": parents must come before their children";
       out.positions[j] = out.positions[p] + out.rotations[p] * t_local;
       out.rotations[j] = out.rotations[p] * r_local;
     } else {

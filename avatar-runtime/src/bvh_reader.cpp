@@ -29,8 +29,8 @@ bool equals_ignoring_case(std::string_view a, std::string_view b) {
 }
 
 std::optional<BvhChannel> channel_from_name(std::string_view s) {
-  for (BvhChannel c : {BvhChannel::kXposition, BvhChannel::kYposition, BvhChannel::kZposition,
-                       BvhChannel::kXrotation, BvhChannel::kYrotation, BvhChannel::kZrotation}) {
+  for (BvhChannel c : {BvhChannel::kXposition, BvhChannel::kYposition, BvhChannel::kZposition, BvhChannel::kXrotation, BvhChannel::kYrotation,
+                       BvhChannel::kZrotation}) {
     if (equals_ignoring_case(s, to_string(c))) return c;
   }
   return std::nullopt;
@@ -38,9 +38,9 @@ std::optional<BvhChannel> channel_from_name(std::string_view s) {
 
 // A ROOT, JOINT or End Site whose '{' has been read and whose '}' has not.
 struct Open {
-  int joint = 0;            // index in joints; for an End Site, the joint it ends
+  int joint = 0;  // index in joints; for an End Site, the joint it ends
   bool end_site = false;
-  int line = 0;             // line of its keyword
+  int line = 0;  // line of its keyword
   bool has_offset = false;
   bool has_channels = false;
   bool has_children = false;
@@ -48,8 +48,7 @@ struct Open {
 
 class Parser {
  public:
-  Parser(std::string_view text, const std::string& source, const BvhReadOptions& options)
-      : cursor_(text), source_(source), options_(options) {
+  Parser(std::string_view text, const std::string& source, const BvhReadOptions& options) : cursor_(text), source_(source), options_(options) {
     motion_.metres_per_unit = options.metres_per_unit;
   }
 
@@ -90,8 +89,7 @@ class Parser {
 Status Parser::parse_hierarchy() {
   const Token first = cursor_.next();
   if (first.text != "HIERARCHY") {
-    return fail(ErrorKind::kParse, first.line, "HIERARCHY",
-                "expected the keyword HIERARCHY at the start of a BVH file, found " + describe(first));
+    return fail(ErrorKind::kParse, first.line, "HIERARCHY", "expected the keyword HIERARCHY at the start of a BVH file, found " + describe(first));
   }
   while (true) {
     const Token t = cursor_.next();
@@ -104,19 +102,16 @@ Status Parser::parse_hierarchy() {
                   motion_.joints.empty() ? "the input ends before any ROOT and before its MOTION section"
                                          : "the input ends after the hierarchy: the MOTION section is missing");
     } else if (t.text == "JOINT" || t.text == "}" || t.text == "{") {
-      return fail(ErrorKind::kParse, t.line, "HIERARCHY",
-                  "found " + describe(t) + " outside any ROOT: expected ROOT or MOTION (an extra '}'?)");
+      return fail(ErrorKind::kParse, t.line, "HIERARCHY", "found " + describe(t) + " outside any ROOT: expected ROOT or MOTION (an extra '}'?)");
     } else {
-      return fail(ErrorKind::kParse, t.line, "HIERARCHY",
-                  "unknown keyword " + describe(t) + ": expected ROOT or MOTION");
+      return fail(ErrorKind::kParse, t.line, "HIERARCHY", "unknown keyword " + describe(t) + ": expected ROOT or MOTION");
     }
   }
   if (motion_.joints.empty()) {
     return fail(ErrorKind::kInvalid, cursor_.line(), "HIERARCHY", "the hierarchy has no ROOT");
   }
   if (motion_.channel_count == 0) {
-    return fail(ErrorKind::kInvalid, cursor_.line(), "HIERARCHY",
-                "no joint has channels: a motion needs at least one channel");
+    return fail(ErrorKind::kInvalid, cursor_.line(), "HIERARCHY", "no joint has channels: a motion needs at least one channel");
   }
   return Ok{};
 }
@@ -145,8 +140,8 @@ Status Parser::open_joint(const Token& keyword, std::optional<int> parent, std::
   }
   if (const auto it = joint_by_name_.find(name); it != joint_by_name_.end()) {
     return fail(ErrorKind::kInvalid, keyword.line, std::string(keyword.text) + " " + quote(name, 80),
-                "duplicate joint name: joint " + std::to_string(it->second) + " at line " +
-                    std::to_string(motion_.joints[it->second].line) + " has it already");
+                "duplicate joint name: joint " + std::to_string(it->second) + " at line " + std::to_string(motion_.joints[it->second].line) +
+                    " has it already");
   }
   const Token brace = cursor_.next();
   if (brace.text != "{") {
@@ -171,7 +166,8 @@ Status Parser::read_offset(const Open& o, int line, Eigen::Vector3d& out) {
     const std::string field = open_field(o, "OFFSET");
     const std::string which = "value " + std::to_string(i + 1) + " of 3";
     switch (n.status) {
-      case detail::NumberStatus::kOk: break;
+      case detail::NumberStatus::kOk:
+        break;
       case detail::NumberStatus::kNotANumber:
         return fail(ErrorKind::kParse, line, field, which + ": expected a number, found " + describe(t));
       case detail::NumberStatus::kNotFinite:
@@ -190,8 +186,7 @@ Status Parser::read_channels(const Open& o, int line) {
   bool overflow = false;
   const auto count = detail::parse_count(count_token.text, 6, &overflow);
   if (!count) {
-    return fail(ErrorKind::kInvalid, line, field,
-                "expected a channel count from 0 to 6, found " + describe(count_token));
+    return fail(ErrorKind::kInvalid, line, field, "expected a channel count from 0 to 6, found " + describe(count_token));
   }
   BvhJoint& joint = motion_.joints[o.joint];
   for (std::int64_t i = 0; i < *count; ++i) {
@@ -211,9 +206,9 @@ Status Parser::read_channels(const Open& o, int line) {
     joint.channels.push_back(*channel);
   }
   if (const Token extra = cursor_.peek(); channel_from_name(extra.text)) {
-    return fail(ErrorKind::kInvalid, line, field,
-                "declares " + std::to_string(*count) + " channels but lists more: found " + describe(extra) +
-                    " as channel " + std::to_string(*count + 1));
+    return fail(
+        ErrorKind::kInvalid, line, field,
+        "declares " + std::to_string(*count) + " channels but lists more: found " + describe(extra) + " as channel " + std::to_string(*count + 1));
   }
   joint.first_column = motion_.channel_count;
   motion_.channel_count += static_cast<int>(*count);
@@ -221,8 +216,7 @@ Status Parser::read_channels(const Open& o, int line) {
 }
 
 Status Parser::check_before_child(const Open& o, const Token& child) {
-  const std::string what = " before its first child (" + std::string(child.text) + " at line " +
-                           std::to_string(child.line) + ")";
+  const std::string what = " before its first child (" + std::string(child.text) + " at line " + std::to_string(child.line) + ")";
   if (!o.has_offset) return fail(ErrorKind::kInvalid, o.line, joint_field(o.joint, "OFFSET"), "missing" + what);
   if (!o.has_channels) return fail(ErrorKind::kInvalid, o.line, joint_field(o.joint, "CHANNELS"), "missing" + what);
   return Ok{};
@@ -262,12 +256,11 @@ Status Parser::parse_tree(const Token& root) {
       if (Status s = check_before_child(top, t); !s) return s;
       top.has_children = true;
       const int parent = top.joint;
-      if (Status s = open_joint(t, parent, stack); !s) return s;   // invalidates `top`
+      if (Status s = open_joint(t, parent, stack); !s) return s;  // invalidates `top`
     } else if (t.text == "End" && !top.end_site) {
       const Token site = cursor_.next();
       if (!equals_ignoring_case(site.text, "Site")) {
-        return fail(ErrorKind::kParse, site.line, joint_field(top.joint, "End Site"),
-                    "expected \"Site\" after \"End\", found " + describe(site));
+        return fail(ErrorKind::kParse, site.line, joint_field(top.joint, "End Site"), "expected \"Site\" after \"End\", found " + describe(site));
       }
       if (Status s = check_before_child(top, t); !s) return s;
       if (motion_.joints[top.joint].end_site) {
@@ -275,8 +268,7 @@ Status Parser::parse_tree(const Token& root) {
       }
       const Token brace = cursor_.next();
       if (brace.text != "{") {
-        return fail(ErrorKind::kParse, brace.line, joint_field(top.joint, "End Site"),
-                    "expected '{' after End Site, found " + describe(brace));
+        return fail(ErrorKind::kParse, brace.line, joint_field(top.joint, "End Site"), "expected '{' after End Site, found " + describe(brace));
       }
       if (static_cast<int>(stack.size()) >= options_.max_depth) {
         return fail(ErrorKind::kTooLarge, t.line, joint_field(top.joint, "End Site"),
@@ -289,22 +281,18 @@ Status Parser::parse_tree(const Token& root) {
       stack.push_back(Open{.joint = joint, .end_site = true, .line = t.line});
     } else if (t.text == "}") {
       if (!top.has_offset) {
-        return fail(ErrorKind::kInvalid, top.line, open_field(top, "OFFSET"),
-                    "missing (the block closes at line " + std::to_string(t.line) + ")");
+        return fail(ErrorKind::kInvalid, top.line, open_field(top, "OFFSET"), "missing (the block closes at line " + std::to_string(t.line) + ")");
       }
       if (!top.end_site && !top.has_channels) {
-        return fail(ErrorKind::kInvalid, top.line, open_field(top, "CHANNELS"),
-                    "missing (the block closes at line " + std::to_string(t.line) + ")");
+        return fail(ErrorKind::kInvalid, top.line, open_field(top, "CHANNELS"), "missing (the block closes at line " + std::to_string(t.line) + ")");
       }
       stack.pop_back();
     } else if (t.end()) {
       return fail(ErrorKind::kParse, t.line, open_field(top, ""),
-                  "the input ends inside this block (opened at line " + std::to_string(top.line) +
-                      "): expected '}'; the hierarchy is truncated");
+                  "the input ends inside this block (opened at line " + std::to_string(top.line) + "): expected '}'; the hierarchy is truncated");
     } else if (t.text == "ROOT" || t.text == "MOTION" || t.text == "HIERARCHY" || t.text == "{") {
       return fail(ErrorKind::kParse, t.line, open_field(top, ""),
-                  "found " + describe(t) + " inside this block (opened at line " + std::to_string(top.line) +
-                      "): a '}' is missing");
+                  "found " + describe(t) + " inside this block (opened at line " + std::to_string(top.line) + "): a '}' is missing");
     } else {
       return fail(ErrorKind::kParse, t.line, open_field(top, ""),
                   "unknown keyword " + describe(t) + ": expected " +
@@ -329,7 +317,7 @@ Result<Token> Parser::read_label(std::initializer_list<std::string_view> words, 
   } else {
     return fail(ErrorKind::kParse, t.line, label, "expected \"" + label + "\", found " + describe(t));
   }
-  if (rest.empty()) {          // "Frames" ":" ...
+  if (rest.empty()) {  // "Frames" ":" ...
     const Token colon = cursor_.next();
     if (colon.text.empty() || colon.text.front() != ':') {
       return fail(ErrorKind::kParse, colon.line, label, "expected ':' after \"" + std::string(last) + "\", found " + describe(colon));
@@ -352,12 +340,10 @@ Status Parser::parse_motion() {
   bool overflow = false;
   const auto frames = detail::parse_count(ft.text, options_.max_frames, &overflow);
   if (overflow) {
-    return fail(ErrorKind::kTooLarge, ft.line, "Frames", "found " + describe(ft) + ", more than max_frames = " +
-                                                             std::to_string(options_.max_frames));
+    return fail(ErrorKind::kTooLarge, ft.line, "Frames", "found " + describe(ft) + ", more than max_frames = " + std::to_string(options_.max_frames));
   }
   if (!frames) {
-    return fail(ErrorKind::kInvalid, ft.line, "Frames",
-                "expected a whole number of frames >= 0, found " + describe(ft));
+    return fail(ErrorKind::kInvalid, ft.line, "Frames", "expected a whole number of frames >= 0, found " + describe(ft));
   }
   motion_.frame_count = static_cast<int>(*frames);
 
@@ -367,8 +353,7 @@ Status Parser::parse_motion() {
   const Token& tt = time_token.value();
   const detail::Number time = detail::parse_number(tt.text, kMaxBvhAbsValue);
   if (time.status != detail::NumberStatus::kOk || !(time.value > 0.0)) {
-    return fail(ErrorKind::kInvalid, tt.line, "Frame Time",
-                "expected a finite number of seconds > 0, found " + describe(tt));
+    return fail(ErrorKind::kInvalid, tt.line, "Frame Time", "expected a finite number of seconds > 0, found " + describe(tt));
   }
   motion_.frame_time = time.value;
   if (!cursor_.rest_of_line_blank()) {
@@ -382,15 +367,15 @@ Status Parser::parse_motion() {
   const std::int64_t count = *frames * channels;
   if (count > options_.max_values) {
     return fail(ErrorKind::kTooLarge, ft.line, "Frames",
-                std::to_string(*frames) + " frames x " + std::to_string(channels) + " channels = " +
-                    std::to_string(count) + " values, more than max_values = " + std::to_string(options_.max_values));
+                std::to_string(*frames) + " frames x " + std::to_string(channels) + " channels = " + std::to_string(count) +
+                    " values, more than max_values = " + std::to_string(options_.max_values));
   }
   const std::int64_t needed = 2 * count - 1;
   if (count > 0 && static_cast<std::int64_t>(cursor_.remaining()) < needed) {
     return fail(ErrorKind::kParse, ft.line, "Frames",
-                "declares " + std::to_string(*frames) + " frames of " + std::to_string(channels) +
-                    " values, which need at least " + std::to_string(needed) + " bytes, but only " +
-                    std::to_string(cursor_.remaining()) + " follow: the data is truncated or the count is wrong");
+                "declares " + std::to_string(*frames) + " frames of " + std::to_string(channels) + " values, which need at least " +
+                    std::to_string(needed) + " bytes, but only " + std::to_string(cursor_.remaining()) +
+                    " follow: the data is truncated or the count is wrong");
   }
   motion_.values.assign(static_cast<std::size_t>(count), 0.0);
 
@@ -399,16 +384,15 @@ Status Parser::parse_motion() {
     const auto line = cursor_.next_nonblank_line(&line_number);
     if (!line) {
       return fail(ErrorKind::kParse, ft.line, "Frames",
-                  "declares " + std::to_string(*frames) + " frames but the input ends after " + std::to_string(f) +
-                      " rows (at line " + std::to_string(cursor_.line()) + ")");
+                  "declares " + std::to_string(*frames) + " frames but the input ends after " + std::to_string(f) + " rows (at line " +
+                      std::to_string(cursor_.line()) + ")");
     }
     if (Status s = parse_row(*line, line_number, f, motion_.values.data() + f * channels); !s) return s;
   }
   int extra_line = 0;
   if (cursor_.next_nonblank_line(&extra_line)) {
     return fail(ErrorKind::kInvalid, extra_line, "MOTION",
-                "more data after the " + std::to_string(*frames) + " frames that \"Frames:\" declares (line " +
-                    std::to_string(ft.line) + ")");
+                "more data after the " + std::to_string(*frames) + " frames that \"Frames:\" declares (line " + std::to_string(ft.line) + ")");
   }
   return Ok{};
 }
@@ -427,7 +411,7 @@ Status Parser::parse_row(std::string_view line, int line_number, int frame, doub
     const std::string_view token = line.substr(start, i - start);
     if (column >= channels) {
       int found = column;
-      for (std::size_t k = start; k < line.size();) {   // count the rest, for the message
+      for (std::size_t k = start; k < line.size();) {  // count the rest, for the message
         while (k < line.size() && detail::is_blank(line[k])) ++k;
         if (k < line.size()) ++found;
         while (k < line.size() && !detail::is_blank(line[k])) ++k;
@@ -439,9 +423,8 @@ Status Parser::parse_row(std::string_view line, int line_number, int frame, doub
     const BvhChannel channel = motion_.joints[joint].channels[column - motion_.joints[joint].first_column];
     const detail::Number n = detail::parse_number(token, kMaxBvhAbsValue);
     if (n.status != detail::NumberStatus::kOk) {
-      const std::string field = row_field + ": column " + std::to_string(column + 1) + " (" +
-                                joint_field(joint, to_string(channel)) + ")";
-      const char* expected = n.status == detail::NumberStatus::kNotANumber ? "expected a number"
+      const std::string field = row_field + ": column " + std::to_string(column + 1) + " (" + joint_field(joint, to_string(channel)) + ")";
+      const char* expected = n.status == detail::NumberStatus::kNotANumber  ? "expected a number"
                              : n.status == detail::NumberStatus::kNotFinite ? "expected a finite number"
                                                                             : "expected a magnitude <= 1e12";
       return fail(ErrorKind::kInvalid, line_number, field, std::string(expected) + ", found " + quote(token));
@@ -457,9 +440,7 @@ Status Parser::parse_row(std::string_view line, int line_number, int frame, doub
 }
 
 Status check_options(const BvhReadOptions& o, const std::string& source) {
-  auto bad = [&](const char* field, const std::string& what) {
-    return Error(ErrorKind::kInvalid, source, std::string("options.") + field, what);
-  };
+  auto bad = [&](const char* field, const std::string& what) { return Error(ErrorKind::kInvalid, source, std::string("options.") + field, what); };
   if (!(o.metres_per_unit > 0.0 && o.metres_per_unit <= 1000.0)) {
     return bad("metres_per_unit", "expected a finite factor in (0, 1000], found " + std::to_string(o.metres_per_unit));
   }
@@ -476,8 +457,7 @@ Result<BvhMotion> parse_bvh(std::string_view text, const std::string& source, co
   if (Status s = check_options(options, source); !s) return s.error();
   if (text.size() > options.max_file_bytes) {
     return Error(ErrorKind::kTooLarge, source, "",
-                 std::to_string(text.size()) + " bytes, more than max_file_bytes = " +
-                     std::to_string(options.max_file_bytes));
+                 std::to_string(text.size()) + " bytes, more than max_file_bytes = " + std::to_string(options.max_file_bytes));
   }
   constexpr std::string_view kByteOrderMark = "\xEF\xBB\xBF";
   if (text.substr(0, kByteOrderMark.size()) == kByteOrderMark) text.remove_prefix(kByteOrderMark.size());

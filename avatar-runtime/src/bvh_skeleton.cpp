@@ -59,8 +59,9 @@ Result<UnitChoice> guess_bvh_units(const BvhMotion& motion, const JointMap& map,
   const double first = motion.frame_count > 0 ? vertical_extent(pose_at(motion, 0), map) * file_scale : 0.0;
   const double extent = std::max(rest, first);
   if (!(extent > 0) || !std::isfinite(extent)) {
-    return Error(ErrorKind::kInvalid, source, "units",
-                 format("the head is not above the feet in the rest pose (%.3g units) or frame 0 (%.3g units): give the units (--units)", rest, first));
+    return Error(
+        ErrorKind::kInvalid, source, "units",
+        format("the head is not above the feet in the rest pose (%.3g units) or frame 0 (%.3g units): give the units (--units)", rest, first));
   }
   const UnitCandidate* best = &kUnits[0];
   double best_score = 1e300;

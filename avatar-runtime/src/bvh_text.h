@@ -12,8 +12,8 @@
 namespace avateer::avatar::detail {
 
 struct Token {
-  std::string_view text;   // empty at the end of the input
-  int line = 0;            // 1-based line on which the token starts
+  std::string_view text;  // empty at the end of the input
+  int line = 0;           // 1-based line on which the token starts
   bool end() const { return text.empty(); }
 };
 
@@ -23,8 +23,8 @@ class TextCursor {
  public:
   explicit TextCursor(std::string_view text);
 
-  Token next();                 // the next token, consuming it
-  Token peek();                 // the next token, not consuming it
+  Token next();  // the next token, consuming it
+  Token peek();  // the next token, not consuming it
   int line() const { return line_; }
   std::size_t remaining() const { return text_.size() - pos_; }
 
@@ -36,13 +36,13 @@ class TextCursor {
   std::optional<std::string_view> next_nonblank_line(int* line_number);
 
  private:
-  void skip_blanks();           // whitespace, counting lines
+  void skip_blanks();  // whitespace, counting lines
   std::string_view text_;
   std::size_t pos_ = 0;
   int line_ = 1;
 };
 
-bool is_blank(char c);          // whitespace, including line ends
+bool is_blank(char c);  // whitespace, including line ends
 
 // The whole of s as a decimal or scientific number.
 enum class NumberStatus { kOk, kNotANumber, kNotFinite, kTooLarge };

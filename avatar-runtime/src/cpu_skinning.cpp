@@ -14,7 +14,8 @@ void skin(const SkinnedPart& part, std::span<const Eigen::Matrix4f> m, std::span
   const Eigen::Index n = part.positions.rows();
   const gltf::Vectors3& base = kNormals ? part.normals : part.positions;
   const std::vector<gltf::Vectors3>& deltas = kNormals ? part.target_normal_deltas : part.target_deltas;
-  AVATEER_CHECK(static_cast<long>(out.size()) == 3 * static_cast<long>(n)) << "avateer skinning: output size is not 3N (" << out.size() << " vs " << 3 * n << ")";
+  AVATEER_CHECK(static_cast<long>(out.size()) == 3 * static_cast<long>(n))
+      << "avateer skinning: output size is not 3N (" << out.size() << " vs " << 3 * n << ")";
   AVATEER_CHECK(morph.empty() || morph.size() == part.target_deltas.size())
       << "avateer skinning: morph weight count differs from the target count (" << morph.size() << " vs " << part.target_deltas.size() << ")";
   AVATEER_CHECK(base.rows() == n && part.weights.rows() == n && part.joints.rows() == n)
@@ -51,25 +52,23 @@ void skin(const SkinnedPart& part, std::span<const Eigen::Matrix4f> m, std::span
 
 }  // namespace
 
-void skin_positions(const SkinnedPart& part, std::span<const Eigen::Matrix4f> joint_matrices,
-                    std::span<const float> morph_weights, std::span<float> out) {
+void skin_positions(const SkinnedPart& part, std::span<const Eigen::Matrix4f> joint_matrices, std::span<const float> morph_weights,
+                    std::span<float> out) {
   skin<false>(part, joint_matrices, morph_weights, out);
 }
 
-void skin_normals(const SkinnedPart& part, std::span<const Eigen::Matrix4f> joint_matrices,
-                  std::span<const float> morph_weights, std::span<float> out) {
+void skin_normals(const SkinnedPart& part, std::span<const Eigen::Matrix4f> joint_matrices, std::span<const float> morph_weights,
+                  std::span<float> out) {
   skin<true>(part, joint_matrices, morph_weights, out);
 }
 
-gltf::Vectors3 skin_positions(const SkinnedPart& part, std::span<const Eigen::Matrix4f> joint_matrices,
-                              std::span<const float> morph_weights) {
+gltf::Vectors3 skin_positions(const SkinnedPart& part, std::span<const Eigen::Matrix4f> joint_matrices, std::span<const float> morph_weights) {
   gltf::Vectors3 out(part.positions.rows(), 3);
   skin_positions(part, joint_matrices, morph_weights, std::span<float>(out.data(), static_cast<std::size_t>(out.size())));
   return out;
 }
 
-gltf::Vectors3 skin_normals(const SkinnedPart& part, std::span<const Eigen::Matrix4f> joint_matrices,
-                            std::span<const float> morph_weights) {
+gltf::Vectors3 skin_normals(const SkinnedPart& part, std::span<const Eigen::Matrix4f> joint_matrices, std::span<const float> morph_weights) {
   gltf::Vectors3 out(part.positions.rows(), 3);
   skin_normals(part, joint_matrices, morph_weights, std::span<float>(out.data(), static_cast<std::size_t>(out.size())));
   return out;

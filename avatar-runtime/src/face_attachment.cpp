@@ -172,16 +172,16 @@ float head_clearance(const Avatar& avatar, const face::FaceTemplate& t, const Fa
   return clearance;
 }
 
-FacePlacement face_placement(const Avatar& avatar, const AvatarPose& pose, const face::FaceTemplate& t,
-                             const FaceAttachmentOptions& options, float clearance) {
+FacePlacement face_placement(const Avatar& avatar, const AvatarPose& pose, const face::FaceTemplate& t, const FaceAttachmentOptions& options,
+                             float clearance) {
   FacePlacement out;
   out.scale = face_scale(avatar, t, options);
   Eigen::Vector3f anchor = Eigen::Vector3f::Zero();
   if (t.manifest.chin_anchor && *t.manifest.chin_anchor < t.neutral.rows()) {
     anchor = t.neutral.row(static_cast<Eigen::Index>(*t.manifest.chin_anchor)).transpose().cast<float>();
   }
-  const Eigen::Matrix3f r = nearest_rotation(pose.chin_anchor.topLeftCorner<3, 3>()) *
-                            nearest_rotation(avatar.chin_anchor_bind.topLeftCorner<3, 3>()).transpose();
+  const Eigen::Matrix3f r =
+      nearest_rotation(pose.chin_anchor.topLeftCorner<3, 3>()) * nearest_rotation(avatar.chin_anchor_bind.topLeftCorner<3, 3>()).transpose();
   const Eigen::Vector3f at = pose.chin_anchor.topRightCorner<3, 1>() + (options.forward_offset + clearance) * (r * Eigen::Vector3f::UnitZ());
   out.template_to_avatar.setIdentity();
   out.template_to_avatar.topLeftCorner<3, 3>() = r * out.scale;
@@ -195,17 +195,17 @@ struct FaceAttachment::State {
   std::vector<std::uint32_t> indices;
 
   // CPU side.
-  std::optional<face::ReconstructedFace> face;   // the last good reconstruction
+  std::optional<face::ReconstructedFace> face;  // the last good reconstruction
   bool visible = false;
   std::uint64_t face_sequence = 0;
   struct Remembered {
     std::uint64_t sequence = 0;
-    render::VertexUvs uvs;   // v down
+    render::VertexUvs uvs;  // v down
   };
   std::deque<Remembered> history;
-  render::VertexUvs uvs;                         // in use with `texture`
-  cv::Mat texture;                               // BGR, in use
-  std::optional<std::pair<std::uint64_t, cv::Mat>> pending;   // a texture waiting for its face frame
+  render::VertexUvs uvs;                                     // in use with `texture`
+  cv::Mat texture;                                           // BGR, in use
+  std::optional<std::pair<std::uint64_t, cv::Mat>> pending;  // a texture waiting for its face frame
   bool texture_dirty = false, uvs_dirty = false;
 
   // GPU side, on `device`.
@@ -213,11 +213,11 @@ struct FaceAttachment::State {
   render::MeshHandle mesh;
   render::TextureHandle gpu_texture;
   render::ProgramHandle program;
-  bool gpu_textured = false;                     // the GPU texture is a frame (not the plain colour)
+  bool gpu_textured = false;  // the GPU texture is a frame (not the plain colour)
   render::VertexPositions positions;
   render::VertexColors colors;
 
-  const Avatar* clearance_avatar = nullptr;       // the avatar `clearance_value` is for
+  const Avatar* clearance_avatar = nullptr;  // the avatar `clearance_value` is for
   float clearance_value = 0;
 
   void use_texture(cv::Mat image, const render::VertexUvs& with) {
@@ -273,12 +273,12 @@ Status FaceAttachment::set_face(const schema::FaceFrame& frame) {
       s.use_texture(std::move(s.pending->second), uvs);
       s.pending.reset();
     } else if (frame.sequence > s.pending->first + 1) {
-      s.use_texture(std::move(s.pending->second), uvs);   // its frame never came: the newest coordinates
+      s.use_texture(std::move(s.pending->second), uvs);  // its frame never came: the newest coordinates
       s.pending.reset();
     }
   }
   if (s.texture.empty()) {
-    s.uvs = uvs;   // before any texture: coordinates follow the face (drawn in one colour anyway)
+    s.uvs = uvs;  // before any texture: coordinates follow the face (drawn in one colour anyway)
     s.uvs_dirty = true;
   }
   return Ok{};
@@ -288,8 +288,8 @@ Status FaceAttachment::set_texture(const schema::TextureFrame& frame) {
   State& s = *state_;
   cv::Mat image;
   try {
-    if (!frame.jpeg.empty()) image = cv::imdecode(cv::Mat(1, static_cast<int>(frame.jpeg.size()), CV_8UC1, const_cast<std::uint8_t*>(frame.jpeg.data())),
-                         cv::IMREAD_COLOR);
+    if (!frame.jpeg.empty())
+      image = cv::imdecode(cv::Mat(1, static_cast<int>(frame.jpeg.size()), CV_8UC1, const_cast<std::uint8_t*>(frame.jpeg.data())), cv::IMREAD_COLOR);
   } catch (const cv::Exception&) {
     image.release();
   }
@@ -347,11 +347,11 @@ void FaceAttachment::release(render::Device& device) {
   s.device = nullptr;
 }
 
-Status FaceAttachment::draw(render::Device& device, const FacePlacement& placement, const Eigen::Matrix4f& model,
-                            const Eigen::Matrix4f& view, const Eigen::Matrix4f& projection) {
+Status FaceAttachment::draw(render::Device& device, const FacePlacement& placement, const Eigen::Matrix4f& model, const Eigen::Matrix4f& view,
+                            const Eigen::Matrix4f& projection) {
   State& s = *state_;
   if (!visible()) return Ok{};
-  if (s.device != &device) {   // first draw on this Device: nothing of ours lives there yet
+  if (s.device != &device) {  // first draw on this Device: nothing of ours lives there yet
     s.device = &device;
     s.mesh = {};
     s.gpu_texture = {};

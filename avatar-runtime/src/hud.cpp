@@ -133,7 +133,7 @@ struct Hud::State {
   render::Device* device = nullptr;
   render::MeshHandle quad;
   render::TextureHandle texture;
-  std::vector<std::string> lines;   // what the texture shows
+  std::vector<std::string> lines;  // what the texture shows
   cv::Size image_size;
 };
 
@@ -162,13 +162,13 @@ Status Hud::draw(render::Device& device, const std::vector<std::string>& lines) 
     s.lines.clear();
   }
   const render::Size fb = device.framebuffer_size();
-  if (fb.width < 1 || fb.height < 1) return Ok{};   // a minimised window
+  if (fb.width < 1 || fb.height < 1) return Ok{};  // a minimised window
   if (!device.alive(s.quad)) {
     render::MeshData q;
     q.positions.resize(4, 3);
     q.positions << 0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0;
     q.uvs.resize(4, 2);
-    q.uvs << 0, 0, 1, 0, 1, 1, 0, 1;   // v down: the image's top row at y = 0
+    q.uvs << 0, 0, 1, 0, 1, 1, 0, 1;  // v down: the image's top row at y = 0
     q.indices = {0, 1, 2, 0, 2, 3};
     auto m = device.create_mesh(q);
     if (!m) return m.error();

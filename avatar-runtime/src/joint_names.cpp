@@ -17,7 +17,7 @@ enum class Side { kNone, kLeft, kRight };
 struct Rule {
   SkeletonJoint joint;
   Side side;
-  std::vector<std::string> bases;   // normalised, in priority order
+  std::vector<std::string> bases;  // normalised, in priority order
 };
 
 // The order of this table is the order joints choose in (see bvh_skeleton.h): the shoulders
@@ -30,10 +30,12 @@ const std::vector<Rule>& rules() {
         {SkeletonJoint::kHead, Side::kNone, {"head"}},
     };
     const std::pair<Side, std::array<SkeletonJoint, 7>> sides[] = {
-        {Side::kLeft, {SkeletonJoint::kLeftShoulder, SkeletonJoint::kLeftCollar, SkeletonJoint::kLeftElbow, SkeletonJoint::kLeftWrist,
-                       SkeletonJoint::kLeftHip, SkeletonJoint::kLeftKnee, SkeletonJoint::kLeftFoot}},
-        {Side::kRight, {SkeletonJoint::kRightShoulder, SkeletonJoint::kRightCollar, SkeletonJoint::kRightElbow, SkeletonJoint::kRightWrist,
-                        SkeletonJoint::kRightHip, SkeletonJoint::kRightKnee, SkeletonJoint::kRightFoot}},
+        {Side::kLeft,
+         {SkeletonJoint::kLeftShoulder, SkeletonJoint::kLeftCollar, SkeletonJoint::kLeftElbow, SkeletonJoint::kLeftWrist, SkeletonJoint::kLeftHip,
+          SkeletonJoint::kLeftKnee, SkeletonJoint::kLeftFoot}},
+        {Side::kRight,
+         {SkeletonJoint::kRightShoulder, SkeletonJoint::kRightCollar, SkeletonJoint::kRightElbow, SkeletonJoint::kRightWrist,
+          SkeletonJoint::kRightHip, SkeletonJoint::kRightKnee, SkeletonJoint::kRightFoot}},
     };
     const std::vector<std::string> bases[7] = {
         {"upperarm", "arm", "humerus", "shoulder"},
@@ -102,9 +104,9 @@ Result<JointMap> match_bvh_joints(const BvhMotion& motion, const std::string& so
       }
       if (hit) break;
     }
-    if (!hit && rule.joint == SkeletonJoint::kTorso && !motion.joints.empty()) hit = 0;   // the first ROOT
+    if (!hit && rule.joint == SkeletonJoint::kTorso && !motion.joints.empty()) hit = 0;  // the first ROOT
     if (!hit) {
-      if (is_collar(rule.joint)) continue;   // synthesised
+      if (is_collar(rule.joint)) continue;  // synthesised
       std::string tried;
       for (const std::string& b : rule.bases) tried += (tried.empty() ? "" : ", ") + b;
       return Error(ErrorKind::kInvalid, source, std::string("joint \"") + schema::joint_name(rule.joint) + "\"",
@@ -139,7 +141,8 @@ Result<JointMap> resolve_joint_map(const JointMap& map, const BvhMotion& motion,
       out.joints[i] = JointMap::Entry{e->name, *j};
     } else {
       if (e->index < 0 || e->index >= n) {
-        return Error(ErrorKind::kInvalid, source, key, "joint index " + std::to_string(e->index) + " out of range (the file has " + std::to_string(n) + " joints)");
+        return Error(ErrorKind::kInvalid, source, key,
+                     "joint index " + std::to_string(e->index) + " out of range (the file has " + std::to_string(n) + " joints)");
       }
       out.joints[i] = JointMap::Entry{motion.joints[e->index].name, e->index};
     }

@@ -11,8 +11,8 @@ namespace avateer::avatar {
 namespace {
 
 constexpr const char* kSdkNames[kKinectJointCount] = {
-    "HipCenter", "Spine", "ShoulderCenter", "Head", "ShoulderLeft", "ElbowLeft", "WristLeft", "HandLeft", "ShoulderRight", "ElbowRight",
-    "WristRight", "HandRight", "HipLeft", "KneeLeft", "AnkleLeft", "FootLeft", "HipRight", "KneeRight", "AnkleRight", "FootRight"};
+    "HipCenter",  "Spine",     "ShoulderCenter", "Head",     "ShoulderLeft", "ElbowLeft", "WristLeft", "HandLeft",  "ShoulderRight", "ElbowRight",
+    "WristRight", "HandRight", "HipLeft",        "KneeLeft", "AnkleLeft",    "FootLeft",  "HipRight",  "KneeRight", "AnkleRight",    "FootRight"};
 
 // One line of the text: its 1-based number and its fields (numbers as text).
 struct Line {
@@ -102,13 +102,15 @@ class Parser {
   Result<double> coordinate(const Line& line, std::size_t column, const std::string& what_col) const {
     auto v = number(line, column, what_col);
     if (v && std::abs(*v) > kMaxKinectCoordinate) {
-      return error(ErrorKind::kInvalid, line, column, what_col, "a coordinate beyond " + std::to_string(static_cast<int>(kMaxKinectCoordinate)) + " m: " + quoted(line.fields[column]));
+      return error(ErrorKind::kInvalid, line, column, what_col,
+                   "a coordinate beyond " + std::to_string(static_cast<int>(kMaxKinectCoordinate)) + " m: " + quoted(line.fields[column]));
     }
     return v;
   }
   Result<double> unit_interval(const Line& line, std::size_t column, const std::string& what_col) const {
     auto v = number(line, column, what_col);
-    if (v && (*v < 0 || *v > 1)) return error(ErrorKind::kInvalid, line, column, what_col, "expected a confidence 0..1, found " + quoted(line.fields[column]));
+    if (v && (*v < 0 || *v > 1))
+      return error(ErrorKind::kInvalid, line, column, what_col, "expected a confidence 0..1, found " + quoted(line.fields[column]));
     return v;
   }
   Status columns(const Line& line, std::size_t expected, const std::string& layout) const {
@@ -127,8 +129,8 @@ std::string axis_name(int sdk, int axis) { return std::string(kSdkNames[sdk]) + 
 struct RawFrame {
   std::array<Eigen::Vector3f, kKinectJointCount> positions{};
   std::array<float, kKinectJointCount> confidence{};
-  double seconds = 0;     // before rebasing
-  int line = 0;           // first line, for errors
+  double seconds = 0;  // before rebasing
+  int line = 0;        // first line, for errors
 };
 
 bool all_zero(const RawFrame& f) {
@@ -160,7 +162,7 @@ Result<std::vector<RawFrame>> parse_rows(std::string_view text, KinectFormat for
   LineReader reader(text);
   if (format == KinectFormat::kMsrAction3d) {
     RawFrame raw;
-    int k = 0;   // joint line within the frame
+    int k = 0;  // joint line within the frame
     int last_line = 0;
     while (const Line* line = reader.next()) {
       last_line = line->number;
@@ -195,7 +197,8 @@ Result<std::vector<RawFrame>> parse_rows(std::string_view text, KinectFormat for
     auto t = p.number(*line, 0, msrc ? "timestamp_usec" : "frameNo");
     if (!t) return t.error();
     if (*t < 0 || *t > 1e15 || std::floor(*t) != *t) {
-      return p.error(ErrorKind::kInvalid, *line, 0, msrc ? "timestamp_usec" : "frameNo", "expected a whole number >= 0, found " + quoted(line->fields[0]));
+      return p.error(ErrorKind::kInvalid, *line, 0, msrc ? "timestamp_usec" : "frameNo",
+                     "expected a whole number >= 0, found " + quoted(line->fields[0]));
     }
     raw.seconds = msrc ? *t * 1e-6 : *t / fps;
     for (int j = 0; j < kKinectJointCount; ++j) {
@@ -210,9 +213,12 @@ Result<std::vector<RawFrame>> parse_rows(std::string_view text, KinectFormat for
 
 const char* to_string(KinectFormat format) {
   switch (format) {
-    case KinectFormat::kMsrc12: return "msrc12";
-    case KinectFormat::kUtKinect: return "utkinect";
-    case KinectFormat::kMsrAction3d: return "msr3d";
+    case KinectFormat::kMsrc12:
+      return "msrc12";
+    case KinectFormat::kUtKinect:
+      return "utkinect";
+    case KinectFormat::kMsrAction3d:
+      return "msr3d";
   }
   return "?";
 }
@@ -273,10 +279,10 @@ Result<KinectClip> parse_kinect(std::string_view text, KinectFormat format, cons
     if (!kept.empty()) {
       if (r.seconds < kept.back()->seconds) {
         return Error(ErrorKind::kInvalid, source, "line " + std::to_string(r.line) + ": column 1",
-                     std::string(format == KinectFormat::kMsrc12 ? "the timestamp" : "the frame number") + " goes back in time (the previous frame is on line " +
-                         std::to_string(kept.back()->line) + ")");
+                     std::string(format == KinectFormat::kMsrc12 ? "the timestamp" : "the frame number") +
+                         " goes back in time (the previous frame is on line " + std::to_string(kept.back()->line) + ")");
       }
-      if (r.seconds == kept.back()->seconds) {   // the later row wins
+      if (r.seconds == kept.back()->seconds) {  // the later row wins
         kept.back() = &r;
         ++clip.duplicates_dropped;
         continue;

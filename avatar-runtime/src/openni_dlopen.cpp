@@ -18,20 +18,29 @@ namespace {
 
 // --- NiTE 2.2 C types (NiteCTypes.h, NiteCEnums.h).
 using NiteUserId = short;
-struct NitePoint3f { float x, y, z; };
-struct NiteQuaternion { float x, y, z, w; };
+struct NitePoint3f {
+  float x, y, z;
+};
+struct NiteQuaternion {
+  float x, y, z, w;
+};
 struct NiteSkeletonJoint {
-  int jointType;   // NiteJointType
+  int jointType;  // NiteJointType
   NitePoint3f position;
   float positionConfidence;
   NiteQuaternion orientation;
   float orientationConfidence;
 };
-struct NiteBoundingBox { NitePoint3f min, max; };
-struct NitePoseData { int type; int state; };
+struct NiteBoundingBox {
+  NitePoint3f min, max;
+};
+struct NitePoseData {
+  int type;
+  int state;
+};
 struct NiteSkeleton {
   NiteSkeletonJoint joints[kNiteJointCount];
-  int state;   // NiteSkeletonState
+  int state;  // NiteSkeletonState
 };
 struct NiteUserData {
   NiteUserId id;
@@ -41,27 +50,32 @@ struct NiteUserData {
   NiteSkeleton skeleton;
   NitePoseData poses[2];
 };
-struct NiteUserMap { NiteUserId* pixels; int width, height, stride; };
-struct NitePlane { NitePoint3f point, normal; };
+struct NiteUserMap {
+  NiteUserId* pixels;
+  int width, height, stride;
+};
+struct NitePlane {
+  NitePoint3f point, normal;
+};
 struct NiteUserTrackerFrame {
   int userCount;
   NiteUserData* pUser;
   NiteUserMap userMap;
   void* pDepthFrame;
-  unsigned long long timestamp;   // microseconds
+  unsigned long long timestamp;  // microseconds
   int frameIndex;
   float floorConfidence;
   NitePlane floor;
 };
 using NiteUserTrackerHandle = void*;
 constexpr int kNiteStatusOk = 0;
-constexpr int kSkeletonNone = 0;      // NITE_SKELETON_NONE: tracking not requested
-constexpr int kSkeletonTracked = 2;   // NITE_SKELETON_TRACKED
-constexpr int kOniApiVersion = 2 * 1000 + 2;   // ONI_API_VERSION of OpenNI 2.2
+constexpr int kSkeletonNone = 0;              // NITE_SKELETON_NONE: tracking not requested
+constexpr int kSkeletonTracked = 2;           // NITE_SKELETON_TRACKED
+constexpr int kOniApiVersion = 2 * 1000 + 2;  // ONI_API_VERSION of OpenNI 2.2
 
-constexpr const char* kNiteNames[kNiteJointCount] = {"HEAD", "NECK", "LEFT_SHOULDER", "RIGHT_SHOULDER", "LEFT_ELBOW",
-                                                     "RIGHT_ELBOW", "LEFT_HAND", "RIGHT_HAND", "TORSO", "LEFT_HIP",
-                                                     "RIGHT_HIP", "LEFT_KNEE", "RIGHT_KNEE", "LEFT_FOOT", "RIGHT_FOOT"};
+constexpr const char* kNiteNames[kNiteJointCount] = {"HEAD",        "NECK",      "LEFT_SHOULDER", "RIGHT_SHOULDER", "LEFT_ELBOW",
+                                                     "RIGHT_ELBOW", "LEFT_HAND", "RIGHT_HAND",    "TORSO",          "LEFT_HIP",
+                                                     "RIGHT_HIP",   "LEFT_KNEE", "RIGHT_KNEE",    "LEFT_FOOT",      "RIGHT_FOOT"};
 
 Error missing(const std::string& what) { return Error(ErrorKind::kUnsupported, "openni", "", std::string(kNiteMissing) + ": " + what); }
 
@@ -183,7 +197,7 @@ class OpenNiSource final : public BodySource {
       lib_->release_user_tracker_frame(tracker_, frame);
       if (out) return advance(std::move(*out));
       if (std::chrono::steady_clock::now() >= deadline) {
-        schema::SkeletonFrame nobody;   // every confidence 0: no one tracked
+        schema::SkeletonFrame nobody;  // every confidence 0: no one tracked
         nobody.capture_time_ns = *last_time;
         return advance(std::move(nobody));
       }

@@ -21,9 +21,8 @@ using detail::JointNodes;
 
 bool is_limb(int j) {
   const auto joint = static_cast<Joint>(j);
-  return joint == Joint::kLeftElbow || joint == Joint::kLeftWrist || joint == Joint::kRightElbow ||
-         joint == Joint::kRightWrist || joint == Joint::kLeftKnee || joint == Joint::kLeftFoot ||
-         joint == Joint::kRightKnee || joint == Joint::kRightFoot;
+  return joint == Joint::kLeftElbow || joint == Joint::kLeftWrist || joint == Joint::kRightElbow || joint == Joint::kRightWrist ||
+         joint == Joint::kLeftKnee || joint == Joint::kLeftFoot || joint == Joint::kRightKnee || joint == Joint::kRightFoot;
 }
 
 std::optional<int> parent_joint(int j) {
@@ -74,8 +73,10 @@ void prepare_posing(Avatar& a) {
   std::vector<std::vector<std::size_t>> kids(n);
   std::vector<std::size_t> stack;
   for (std::size_t i = 0; i < n; ++i) {
-    if (a.follows[i]) kids[*a.follows[i]].push_back(i);
-    else stack.push_back(i);
+    if (a.follows[i])
+      kids[*a.follows[i]].push_back(i);
+    else
+      stack.push_back(i);
   }
   a.pose_order.clear();
   std::reverse(stack.begin(), stack.end());
@@ -113,8 +114,7 @@ void prepare_posing(Avatar& a) {
 
 }  // namespace detail
 
-void pose_avatar(const Avatar& a, const RetargetedPose& pose, const std::optional<Eigen::Quaternionf>& head_rotation,
-                 AvatarPose& out) {
+void pose_avatar(const Avatar& a, const RetargetedPose& pose, const std::optional<Eigen::Quaternionf>& head_rotation, AvatarPose& out) {
   const std::size_t n = a.bind_world.size();
   AVATEER_CHECK(a.pose_order.size() == n && a.follows.size() == n && a.node_joint.size() == n)
       << "pose_avatar: the Avatar was not made by load_avatar (" << n << " nodes, " << a.pose_order.size() << " in pose_order)";

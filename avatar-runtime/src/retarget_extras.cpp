@@ -19,8 +19,8 @@ Eigen::Vector3f any_perpendicular(const Eigen::Vector3f& v) {
   return v.cross(e).normalized();
 }
 
-Eigen::Quaternionf apply_twist(const Eigen::Quaternionf& base, const Eigen::Vector3f& rest_axis,
-                               const Eigen::Matrix3f* sensor, Retargeter::Twist& state) {
+Eigen::Quaternionf apply_twist(const Eigen::Quaternionf& base, const Eigen::Vector3f& rest_axis, const Eigen::Matrix3f* sensor,
+                               Retargeter::Twist& state) {
   if (sensor) {
     const Eigen::Matrix3f b = base.toRotationMatrix();
     if (!state.started) {
@@ -29,23 +29,21 @@ Eigen::Quaternionf apply_twist(const Eigen::Quaternionf& base, const Eigen::Vect
       state.started = true;
     } else {
       const Eigen::Matrix3f e = b.transpose() * (*sensor * state.sensor0_inverse_base0);
-      const float w4 = 1.0f + e.trace();   // 4 w^2
-      const Eigen::Vector3f skew(e(2, 1) - e(1, 2), e(0, 2) - e(2, 0), e(1, 0) - e(0, 1));   // 4 w v
+      const float w4 = 1.0f + e.trace();                                                    // 4 w^2
+      const Eigen::Vector3f skew(e(2, 1) - e(1, 2), e(0, 2) - e(2, 0), e(1, 0) - e(0, 1));  // 4 w v
       const float along = skew.dot(rest_axis);
       const float n2 = w4 * w4 + along * along;
       if (n2 > 1e-10f) {
         const float inv = 1.0f / std::sqrt(n2);
-        state.rest_twist = Eigen::Quaternionf(w4 * inv, along * inv * rest_axis.x(), along * inv * rest_axis.y(),
-                                              along * inv * rest_axis.z());
+        state.rest_twist = Eigen::Quaternionf(w4 * inv, along * inv * rest_axis.x(), along * inv * rest_axis.y(), along * inv * rest_axis.z());
       } else {
         // A half-turn, E = 2 a a^T - I: d^T E d = 2 (a . d)^2 - 1.
-        state.rest_twist = rest_axis.dot(e * rest_axis) > 0
-                               ? Eigen::Quaternionf(0.0f, rest_axis.x(), rest_axis.y(), rest_axis.z())
-                               : Eigen::Quaternionf::Identity();
+        state.rest_twist =
+            rest_axis.dot(e * rest_axis) > 0 ? Eigen::Quaternionf(0.0f, rest_axis.x(), rest_axis.y(), rest_axis.z()) : Eigen::Quaternionf::Identity();
       }
     }
   }
-  return base * state.rest_twist;   // unit: both are
+  return base * state.rest_twist;  // unit: both are
 }
 
 Eigen::Vector3f clamp_to_cone(const Eigen::Vector3f& s, const Eigen::Vector3f& r, float cos_cone, float sin_cone) {
@@ -77,8 +75,7 @@ OneEuroStep one_euro_step(float dt) {
   return s;
 }
 
-Eigen::Quaternionf one_euro(const Eigen::Quaternionf& q, const OneEuroStep& step, float min_cutoff, float beta,
-                            Retargeter::OneEuro& state) {
+Eigen::Quaternionf one_euro(const Eigen::Quaternionf& q, const OneEuroStep& step, float min_cutoff, float beta, Retargeter::OneEuro& state) {
   Eigen::Vector4f x = q.coeffs();
   if (!state.started) {
     state.value = x;
@@ -86,7 +83,7 @@ Eigen::Quaternionf one_euro(const Eigen::Quaternionf& q, const OneEuroStep& step
     state.started = true;
     return q;
   }
-  if (x.dot(state.value) < 0) x = -x;   // q and -q are the same rotation: filter on one side
+  if (x.dot(state.value) < 0) x = -x;  // q and -q are the same rotation: filter on one side
   const Eigen::Vector4f rate = (x - state.value) * step.inv_dt;
   state.derivative = step.alpha_derivative * rate + (1 - step.alpha_derivative) * state.derivative;
   const float a = alpha(step.two_pi_dt, min_cutoff + beta * state.derivative.norm());

@@ -25,8 +25,8 @@ Eigen::Vector3f any_perpendicular(const Eigen::Vector3f& v);
 // normalise(1 + tr E, (skew(E) . d) d), no square root but the last; for a half-turn (w = 0) the
 // twist is the half-turn about d when E's axis is nearer d than not, else the identity. Without a
 // sensor, the last t.
-Eigen::Quaternionf apply_twist(const Eigen::Quaternionf& base, const Eigen::Vector3f& rest_axis,
-                               const Eigen::Matrix3f* sensor, Retargeter::Twist& state);
+Eigen::Quaternionf apply_twist(const Eigen::Quaternionf& base, const Eigen::Vector3f& rest_axis, const Eigen::Matrix3f* sensor,
+                               Retargeter::Twist& state);
 
 // s (unit) clamped to within the cone of half-angle acos(cos_cone) around r (unit): s itself when
 // inside, else the direction at the cone's edge in the plane of r and s (for s = -r: towards
@@ -46,8 +46,7 @@ OneEuroStep one_euro_step(float dt);
 // One step of the One Euro filter on a rotation: q sign-aligned to the previous value, filtered as
 // a 4-vector with cutoff min_cutoff + beta |derivative| (Hz), renormalised. The first call returns
 // q and starts the state.
-Eigen::Quaternionf one_euro(const Eigen::Quaternionf& q, const OneEuroStep& step, float min_cutoff, float beta,
-                            Retargeter::OneEuro& state);
+Eigen::Quaternionf one_euro(const Eigen::Quaternionf& q, const OneEuroStep& step, float min_cutoff, float beta, Retargeter::OneEuro& state);
 
 // Makes the filter continue from q (a value shown without filtering: a held rotation), with a zero
 // derivative.

@@ -59,11 +59,13 @@ std::vector<std::string> tokens(const std::string& name) {
   return out;
 }
 
-bool is_number(const std::string& t) { return std::all_of(t.begin(), t.end(), [](unsigned char c) { return std::isdigit(c); }); }
+bool is_number(const std::string& t) {
+  return std::all_of(t.begin(), t.end(), [](unsigned char c) { return std::isdigit(c); });
+}
 
 std::optional<NodeKey> key_of(const std::string& name) {
-  static const std::set<std::string> kFiller = {"mixamorig", "mixamo", "j", "bip", "bip01", "c", "def", "org", "mch",
-                                                "drv", "armature", "skeleton", "joint", "jnt", "bone", "b", "sk"};
+  static const std::set<std::string> kFiller = {"mixamorig", "mixamo",   "j",        "bip",   "bip01", "c",    "def", "org", "mch",
+                                                "drv",       "armature", "skeleton", "joint", "jnt",   "bone", "b",   "sk"};
   static const std::set<std::string> kHelper = {"end", "nub", "tip", "twist", "roll", "pole", "target", "ik", "ctrl"};
   NodeKey k;
   for (const std::string& t : tokens(name)) {
@@ -132,8 +134,9 @@ JointNodes joints_from_names(const gltf::Document& doc) {
     const J hip = left ? J::kLeftHip : J::kRightHip;
     const J knee = left ? J::kLeftKnee : J::kRightKnee;
     const int h = assign({hip, s, {"upperleg", "upleg", "thigh", "hip"}});
-    assign({knee, s, h >= 0 ? std::vector<std::string>{"lowerleg", "shin", "calf", "knee", "leg"}
-                            : std::vector<std::string>{"lowerleg", "shin", "calf", "knee"}});
+    assign({knee, s,
+            h >= 0 ? std::vector<std::string>{"lowerleg", "shin", "calf", "knee", "leg"}
+                   : std::vector<std::string>{"lowerleg", "shin", "calf", "knee"}});
     if (h < 0) assign({hip, s, {"leg"}});
     assign({left ? J::kLeftFoot : J::kRightFoot, s, {"foot", "ankle"}});
   }

@@ -13,9 +13,7 @@ namespace {
 
 constexpr const char* kSource = "AvatarScene";
 
-Error unknown_user(const std::string& name) {
-  return Error(ErrorKind::kInvalid, kSource, "user", "no user \"" + name + "\" in the scene");
-}
+Error unknown_user(const std::string& name) { return Error(ErrorKind::kInvalid, kSource, "user", "no user \"" + name + "\" in the scene"); }
 
 bool iequal(const std::string& a, const std::string& b) {
   if (a.size() != b.size()) return false;
@@ -128,7 +126,7 @@ Status AvatarScene::add_user(const std::string& name, std::shared_ptr<const Avat
   u.morphed.assign(avatar->parts.size(), false);
   for (std::size_t p = 0; p < avatar->parts.size(); ++p) {
     const SkinnedPart& part = avatar->parts[p];
-    u.morph_weights[p] = part.default_weights;   // the file's own morph weights until a face says otherwise
+    u.morph_weights[p] = part.default_weights;  // the file's own morph weights until a face says otherwise
     u.morph_weights[p].resize(part.target_names.size(), 0.0f);
     u.morphed[p] = std::any_of(u.morph_weights[p].begin(), u.morph_weights[p].end(), [](float x) { return x != 0.0f; });
   }
@@ -210,8 +208,7 @@ Status AvatarScene::set_skeleton(const std::string& name, const schema::Skeleton
   return Ok{};
 }
 
-Status AvatarScene::set_face(const std::string& name, const schema::FaceFrame& frame, double receive_seconds,
-                             std::optional<double> latency_ms) {
+Status AvatarScene::set_face(const std::string& name, const schema::FaceFrame& frame, double receive_seconds, std::optional<double> latency_ms) {
   auto it = state_->users.find(name);
   if (it == state_->users.end()) return unknown_user(name);
   SceneUserState& u = it->second;
@@ -292,8 +289,7 @@ Eigen::AlignedBox3f AvatarScene::bounds() const {
 }
 
 SceneCamera AvatarScene::default_camera(float aspect) const {
-  return frame_box(bounds(), aspect > 0 && std::isfinite(aspect) ? aspect : 1.0f, state_->options.fovy_degrees,
-                   state_->options.framing_margin);
+  return frame_box(bounds(), aspect > 0 && std::isfinite(aspect) ? aspect : 1.0f, state_->options.fovy_degrees, state_->options.framing_margin);
 }
 
 const SceneDrawStats& AvatarScene::last_draw() const { return state_->last; }

@@ -4,8 +4,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include "avateer/gltf_io/geometry.h"
 #include "avatar_internal.h"
+#include "avateer/gltf_io/geometry.h"
 #include "scene_state.h"
 
 namespace avateer::avatar {
@@ -13,23 +13,22 @@ namespace {
 
 using J = schema::SkeletonJoint;
 
-constexpr int kSegments = 14;       // around each capsule
-constexpr int kCapRings = 5;        // per hemisphere
-constexpr float kBlend = 0.2f;      // the fraction of a bone near its ends blended with its neighbour
+constexpr int kSegments = 14;   // around each capsule
+constexpr int kCapRings = 5;    // per hemisphere
+constexpr float kBlend = 0.2f;  // the fraction of a bone near its ends blended with its neighbour
 
 // Bind positions (metres, +Y up, facing +Z, the figure's left at +X), in DESIGN.md joint order.
 const Eigen::Vector3f kJointPositions[kJointCount] = {
-    {0.0f, 0.95f, 0.0f},                                                                       // torso (hips)
-    {0.0f, 1.45f, 0.0f},   {0.0f, 1.55f, 0.0f},                                                 // neck, head
-    {0.04f, 1.42f, 0.0f},  {0.19f, 1.42f, 0.0f},  {0.46f, 1.42f, 0.0f},  {0.70f, 1.42f, 0.0f},  // left arm
-    {-0.04f, 1.42f, 0.0f}, {-0.19f, 1.42f, 0.0f}, {-0.46f, 1.42f, 0.0f}, {-0.70f, 1.42f, 0.0f}, // right arm
+    {0.0f, 0.95f, 0.0f},                                                                         // torso (hips)
+    {0.0f, 1.45f, 0.0f},   {0.0f, 1.55f, 0.0f},                                                  // neck, head
+    {0.04f, 1.42f, 0.0f},  {0.19f, 1.42f, 0.0f},  {0.46f, 1.42f, 0.0f},  {0.70f, 1.42f, 0.0f},   // left arm
+    {-0.04f, 1.42f, 0.0f}, {-0.19f, 1.42f, 0.0f}, {-0.46f, 1.42f, 0.0f}, {-0.70f, 1.42f, 0.0f},  // right arm
     {0.09f, 0.92f, 0.0f},  {0.09f, 0.50f, 0.0f},  {0.09f, 0.08f, 0.0f},                          // left leg
     {-0.09f, 0.92f, 0.0f}, {-0.09f, 0.50f, 0.0f}, {-0.09f, 0.08f, 0.0f},                         // right leg
 };
 const char* const kNodeNames[kJointCount] = {
-    "Hips",          "Neck",          "Head",          "LeftShoulder",  "LeftUpperArm",  "LeftLowerArm",
-    "LeftHand",      "RightShoulder", "RightUpperArm", "RightLowerArm", "RightHand",     "LeftUpperLeg",
-    "LeftLowerLeg",  "LeftFoot",      "RightUpperLeg", "RightLowerLeg", "RightFoot",
+    "Hips",          "Neck",      "Head",         "LeftShoulder", "LeftUpperArm", "LeftLowerArm",  "LeftHand",      "RightShoulder", "RightUpperArm",
+    "RightLowerArm", "RightHand", "LeftUpperLeg", "LeftLowerLeg", "LeftFoot",     "RightUpperLeg", "RightLowerLeg", "RightFoot",
 };
 // The head's chin anchor from the head joint (metres, avatar axes): at the bottom front of the head.
 const Eigen::Vector3f kChinOffset{0.0f, 0.0f, 0.095f};
@@ -56,8 +55,8 @@ struct Builder {
       // Rings 0..kCapRings: the hemisphere at a (from its pole to the equator); then the one at b.
       const bool at_b = k > kCapRings;
       const int i = at_b ? k - (kCapRings + 1) : k;
-      const float theta = static_cast<float>(M_PI) * (at_b ? 0.5f + 0.5f * static_cast<float>(i) / kCapRings
-                                                           : 0.5f * static_cast<float>(i) / kCapRings);
+      const float theta =
+          static_cast<float>(M_PI) * (at_b ? 0.5f + 0.5f * static_cast<float>(i) / kCapRings : 0.5f * static_cast<float>(i) / kCapRings);
       const Eigen::Vector3f centre = at_b ? b : a;
       for (int j = 0; j <= kSegments; ++j) {
         const float phi = 2.0f * static_cast<float>(M_PI) * static_cast<float>(j) / kSegments;
@@ -91,7 +90,7 @@ struct Builder {
     }
     // Counter-clockwise seen from outside: check one non-degenerate triangle, flip all if needed.
     for (std::size_t t = start; t + 2 < indices.size(); t += 3) {
-      const Eigen::Vector3f& p0 = positions[indices[t]], &p1 = positions[indices[t + 1]], &p2 = positions[indices[t + 2]];
+      const Eigen::Vector3f &p0 = positions[indices[t]], &p1 = positions[indices[t + 1]], &p2 = positions[indices[t + 2]];
       const Eigen::Vector3f c = (p1 - p0).cross(p2 - p0);
       if (c.norm() < 1e-9f) continue;
       if (c.dot(normals[indices[t]] + normals[indices[t + 1]] + normals[indices[t + 2]]) < 0) {
@@ -118,7 +117,11 @@ Avatar capsule_man_avatar() {
   b.capsule(at(J::kHead) + Eigen::Vector3f(0, 0.095f, -0.02f), at(J::kHead) + Eigen::Vector3f(0, 0.105f, -0.02f), 0.1f, idx(J::kHead));
   b.capsule(at(J::kHead) + Eigen::Vector3f(0, 0.075f, 0.06f), at(J::kHead) + Eigen::Vector3f(0, 0.075f, 0.07f), 0.016f, idx(J::kHead));
   // Arms and legs: joint -> child, skinned to the joint, blended into its parent and child.
-  struct Bone { J from, to; float radius; int before, after; };
+  struct Bone {
+    J from, to;
+    float radius;
+    int before, after;
+  };
   const Bone bones[] = {
       {J::kLeftCollar, J::kLeftShoulder, 0.05f, -1, idx(J::kLeftShoulder)},
       {J::kLeftShoulder, J::kLeftElbow, 0.05f, idx(J::kLeftCollar), idx(J::kLeftElbow)},
@@ -183,7 +186,7 @@ Avatar capsule_man_avatar() {
 
   Avatar a;
   a.source = "capsule-man";
-  a.bind_world = gltf::world_matrices(doc).value();   // a tree built above: cannot fail
+  a.bind_world = gltf::world_matrices(doc).value();  // a tree built above: cannot fail
   SkinnedPart part;
   part.node = kJointCount;
   part.mesh = 0;
@@ -205,7 +208,7 @@ Avatar capsule_man_avatar() {
   a.bind_bounds.setEmpty();
   for (const Eigen::Vector3f& p : b.positions) a.bind_bounds.extend(p);
   a.document = std::move(doc);
-  detail::prepare_posing(a);   // pose_order, follows, node_joint, root_node, bind_joint_matrices: as load_avatar
+  detail::prepare_posing(a);  // pose_order, follows, node_joint, root_node, bind_joint_matrices: as load_avatar
   return a;
 }
 

@@ -79,7 +79,7 @@ Status AvatarScene::draw(render::Device& device, const SceneCamera& camera) {
     return st.ok();
   };
 
-  if (s.device != &device) {   // a new Device: nothing of ours lives there
+  if (s.device != &device) {  // a new Device: nothing of ours lives there
     s.device = &device;
     s.assets.clear();
     s.graveyard.clear();
@@ -123,7 +123,7 @@ Status AvatarScene::draw(render::Device& device, const SceneCamera& camera) {
       const SkinnedPart& part = avatar.parts[p];
       // Every part is skinned: a rigid one by the one matrix world[node] (avatar.h).
       const std::span<const Eigen::Matrix4f> bones = part_joint_matrices(u.pose, part);
-      if (bones.empty()) continue;   // a skin the pose does not have: nothing sensible to draw
+      if (bones.empty()) continue;  // a skin the pose does not have: nothing sensible to draw
       const bool gpu = s.options.gpu_skinning && bones.size() <= render::kMaxBones;
       const bool morph = u.morphed[p];
       render::DrawParams& params = s.params;
@@ -174,7 +174,7 @@ Status AvatarScene::draw(render::Device& device, const SceneCamera& camera) {
         mesh = own.mesh;
         if (morph) ++stats.morphed;
       } else {
-        if (own.mesh.valid()) {   // no longer morphed: back to the shared mesh
+        if (own.mesh.valid()) {  // no longer morphed: back to the shared mesh
           if (device.alive(own.mesh)) (void)device.destroy(own.mesh);
           own = {};
         }
@@ -193,7 +193,7 @@ Status AvatarScene::draw(render::Device& device, const SceneCamera& camera) {
       render::ProgramHandle program = lambert;
       if (gpu) {
         program = skinned;
-        params.bones.assign(bones.begin(), bones.end());   // reuses the vector's storage
+        params.bones.assign(bones.begin(), bones.end());  // reuses the vector's storage
         stats.max_bones = std::max(stats.max_bones, bones.size());
       }
       if (!note(device.draw(mesh, program, params))) continue;
@@ -206,8 +206,8 @@ Status AvatarScene::draw(render::Device& device, const SceneCamera& camera) {
       if (!part.skin) ++stats.rigid;
     }
     if (s.options.draw_faces && u.face_attachment && u.face_attachment->visible()) {
-      const FacePlacement placed = face_placement(avatar, u.pose, u.face_attachment->face_template(), s.options.face,
-                                                  u.face_attachment->clearance(avatar));
+      const FacePlacement placed =
+          face_placement(avatar, u.pose, u.face_attachment->face_template(), s.options.face, u.face_attachment->clearance(avatar));
       if (note(u.face_attachment->draw(device, placed, placement, camera.view, camera.projection))) ++stats.faces;
     }
   }

@@ -23,11 +23,11 @@ struct SceneUserState {
   bool face_fresh = false;
   std::optional<RetargetedPose> retargeted;
   AvatarPose pose;
-  std::uint64_t pose_version = 1;              // bumped whenever `pose` changes
+  std::uint64_t pose_version = 1;  // bumped whenever `pose` changes
 
-  std::vector<std::vector<float>> morph_weights;   // per part, K each
-  std::vector<bool> morphed;                       // per part: some weight is not zero
-  std::uint64_t morph_version = 1;                 // bumped whenever the weights change
+  std::vector<std::vector<float>> morph_weights;  // per part, K each
+  std::vector<bool> morphed;                      // per part: some weight is not zero
+  std::uint64_t morph_version = 1;                // bumped whenever the weights change
 
   std::shared_ptr<const face::FaceTemplate> face_template;
   std::optional<FaceAttachment> face_attachment;
@@ -38,9 +38,9 @@ struct SceneUserState {
   // GPU, per part: the user's own copy (morphed and/or CPU-skinned), or none.
   struct OwnMesh {
     render::MeshHandle mesh;
-    bool skinned_on_gpu = false;                // has joints/weights (a morphed copy the GPU skins)
-    std::uint64_t morph_version = 0;            // of the positions uploaded
-    std::uint64_t pose_version = 0;             // CPU-skinned: of the pose uploaded
+    bool skinned_on_gpu = false;      // has joints/weights (a morphed copy the GPU skins)
+    std::uint64_t morph_version = 0;  // of the positions uploaded
+    std::uint64_t pose_version = 0;   // CPU-skinned: of the pose uploaded
   };
   std::vector<OwnMesh> own;
 };
@@ -54,10 +54,10 @@ struct AvatarScene::State {
   render::Device* device = nullptr;
   struct AssetMeshes {
     std::weak_ptr<const Avatar> avatar;
-    std::vector<render::MeshHandle> parts;       // the bind meshes (skinned parts with their skin)
+    std::vector<render::MeshHandle> parts;  // the bind meshes (skinned parts with their skin)
   };
   std::map<const Avatar*, AssetMeshes> assets;
-  std::vector<render::MeshHandle> graveyard;     // meshes of removed users, destroyed at the next draw
+  std::vector<render::MeshHandle> graveyard;  // meshes of removed users, destroyed at the next draw
   SceneDrawStats last;
   // Reused by every draw, so that the per-frame loop does not allocate once sizes are reached.
   render::DrawParams params;

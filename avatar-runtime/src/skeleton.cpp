@@ -59,7 +59,7 @@ SkeletonFrame mirror_skeleton(const SkeletonFrame& frame) {
   for (int i = 0; i < kCount; ++i) {
     schema::JointSample j = frame.joints[i];
     j.position.x() = -j.position.x();
-    if (j.orientation) j.orientation = (s * *j.orientation * s).eval();   // exact: only signs change
+    if (j.orientation) j.orientation = (s * *j.orientation * s).eval();  // exact: only signs change
     out.joints[kMirror[i]] = j;
   }
   return out;
@@ -110,7 +110,8 @@ std::string describe(const JointMap& map) {
 
 Result<JointMap> parse_joint_map(std::string_view text, const std::string& source) {
   if (text.size() > kMaxJointMapBytes) {
-    return Error(ErrorKind::kTooLarge, source, "", "a joint map is at most " + std::to_string(kMaxJointMapBytes) + " bytes, found " + std::to_string(text.size()));
+    return Error(ErrorKind::kTooLarge, source, "",
+                 "a joint map is at most " + std::to_string(kMaxJointMapBytes) + " bytes, found " + std::to_string(text.size()));
   }
   nlohmann::json doc;
   try {
@@ -118,7 +119,8 @@ Result<JointMap> parse_joint_map(std::string_view text, const std::string& sourc
   } catch (const nlohmann::json::exception& e) {
     return Error(ErrorKind::kParse, source, "", std::string("not JSON: ") + e.what());
   }
-  if (!doc.is_object()) return Error(ErrorKind::kInvalid, source, "", std::string("expected a JSON object {\"torso\": \"Hips\", ...}, found ") + doc.type_name());
+  if (!doc.is_object())
+    return Error(ErrorKind::kInvalid, source, "", std::string("expected a JSON object {\"torso\": \"Hips\", ...}, found ") + doc.type_name());
   JointMap map;
   std::array<bool, kCount> seen{};
   for (const auto& [key, value] : doc.items()) {

@@ -22,11 +22,17 @@ std::optional<Eigen::Matrix3f> torso_frame(const std::array<std::optional<Eigen:
   const auto& rh = p[at(Joint::kRightHip)];
   const auto& ls = p[at(Joint::kLeftShoulder)];
   const auto& rs = p[at(Joint::kRightShoulder)];
-  if (lh && rh) { left += *lh - *rh; any_pair = true; }
-  if (ls && rs) { left += *ls - *rs; any_pair = true; }
+  if (lh && rh) {
+    left += *lh - *rh;
+    any_pair = true;
+  }
+  if (ls && rs) {
+    left += *ls - *rs;
+    any_pair = true;
+  }
   if (!any_pair) return std::nullopt;
   const float left_norm = left.norm();
-  if (!(left_norm > kMinAxis)) return std::nullopt;   // also rejects NaN
+  if (!(left_norm > kMinAxis)) return std::nullopt;  // also rejects NaN
   const Eigen::Vector3f x = left / left_norm;
   const Eigen::Vector3f up = *neck - *torso;
   const Eigen::Vector3f y_raw = up - up.dot(x) * x;

@@ -12,16 +12,23 @@ namespace {
 using nlohmann::json;
 
 std::optional<Joint> joint_of_bone(const std::string& bone) {
-  static const std::pair<const char*, Joint> kBones[] = {
-      {"hips", Joint::kTorso},           {"neck", Joint::kNeck},
-      {"head", Joint::kHead},            {"leftShoulder", Joint::kLeftCollar},
-      {"leftUpperArm", Joint::kLeftShoulder}, {"leftLowerArm", Joint::kLeftElbow},
-      {"leftHand", Joint::kLeftWrist},   {"rightShoulder", Joint::kRightCollar},
-      {"rightUpperArm", Joint::kRightShoulder}, {"rightLowerArm", Joint::kRightElbow},
-      {"rightHand", Joint::kRightWrist}, {"leftUpperLeg", Joint::kLeftHip},
-      {"leftLowerLeg", Joint::kLeftKnee}, {"leftFoot", Joint::kLeftFoot},
-      {"rightUpperLeg", Joint::kRightHip}, {"rightLowerLeg", Joint::kRightKnee},
-      {"rightFoot", Joint::kRightFoot}};
+  static const std::pair<const char*, Joint> kBones[] = {{"hips", Joint::kTorso},
+                                                         {"neck", Joint::kNeck},
+                                                         {"head", Joint::kHead},
+                                                         {"leftShoulder", Joint::kLeftCollar},
+                                                         {"leftUpperArm", Joint::kLeftShoulder},
+                                                         {"leftLowerArm", Joint::kLeftElbow},
+                                                         {"leftHand", Joint::kLeftWrist},
+                                                         {"rightShoulder", Joint::kRightCollar},
+                                                         {"rightUpperArm", Joint::kRightShoulder},
+                                                         {"rightLowerArm", Joint::kRightElbow},
+                                                         {"rightHand", Joint::kRightWrist},
+                                                         {"leftUpperLeg", Joint::kLeftHip},
+                                                         {"leftLowerLeg", Joint::kLeftKnee},
+                                                         {"leftFoot", Joint::kLeftFoot},
+                                                         {"rightUpperLeg", Joint::kRightHip},
+                                                         {"rightLowerLeg", Joint::kRightKnee},
+                                                         {"rightFoot", Joint::kRightFoot}};
   for (const auto& [name, joint] : kBones) {
     if (bone == name) return joint;
   }
@@ -37,8 +44,7 @@ Status put(JointNodes& out, const std::string& bone, const json& node, const glt
            const std::string& field) {
   const auto joint = joint_of_bone(bone);
   if (!joint) return Ok{};
-  if (!node.is_number_integer() || node.get<std::int64_t>() < 0 ||
-      static_cast<std::uint64_t>(node.get<std::int64_t>()) >= doc.nodes.size()) {
+  if (!node.is_number_integer() || node.get<std::int64_t>() < 0 || static_cast<std::uint64_t>(node.get<std::int64_t>()) >= doc.nodes.size()) {
     return invalid(source, field, "expected a node index below " + std::to_string(doc.nodes.size()) + ", found " + node.dump());
   }
   const auto n = static_cast<std::size_t>(node.get<std::int64_t>());

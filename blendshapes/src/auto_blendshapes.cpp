@@ -22,7 +22,7 @@ Error invalid(const std::string& field, const std::string& what) { return Error(
 // sided control the parts get the control's side suffix.
 struct Fap {
   const char* name;
-  int number;        // the left (or only) FAP's number; the right one is number + 1
+  int number;  // the left (or only) FAP's number; the right one is number + 1
   bool sided;
   std::vector<std::pair<const char*, double>> parts;
 };
@@ -85,7 +85,8 @@ Result<FaceTemplate> generate_blendshapes(const FaceTemplate& base, const Blends
   if (options.caricature_smoothing < 1 || options.caricature_smoothing > 1000) {
     return invalid("options.caricature_smoothing", "expected 1..1000 passes, found " + std::to_string(options.caricature_smoothing));
   }
-  if (options.faps && !options.expressions) return invalid("options.faps", "the FAP controls combine the expression shapes: enable options.expressions");
+  if (options.faps && !options.expressions)
+    return invalid("options.faps", "the FAP controls combine the expression shapes: enable options.expressions");
   if (Status s = validate(base); !s) return s.error().with_source("generate_blendshapes: " + s.error().source());
   Result<Face> read = autoshape::read_face(base);
   if (!read) return read.error();

@@ -21,15 +21,15 @@ constexpr double kPi = 3.14159265358979323846;
 // Lids: where a closing lid's margin stands in front of the straight line between the margins
 // (the cornea bulges), as a share of the gap.
 constexpr double kCorneaBulge = 0.15;
-constexpr double kBlinkMeet = 0.25;      // AU45: the lids meet a quarter of the way up the gap
-constexpr double kClosedMeet = 0.2;      // AU43: relaxed, a little lower
+constexpr double kBlinkMeet = 0.25;  // AU45: the lids meet a quarter of the way up the gap
+constexpr double kClosedMeet = 0.2;  // AU43: relaxed, a little lower
 // On a mesh closed over the eye (no hole), the closed lids stop this share of the gap apart, so the
 // triangles across the eye are flattened but keep their orientation.
 constexpr double kMembraneGap = 0.1;
-constexpr double kRoom = 0.5;            // a compressing margin moves at most this share of its distance to the group's edge
-constexpr double kJawDrop = 0.10;        // AU26, radians about the jaw pivot (the chin comes down about 0.18 L)
-constexpr double kMouthStretch = 0.22;   // AU27, radians (the chin comes down about 0.4 L)
-constexpr int kHarmonicSweeps = 4000;     // Gauss-Seidel sweeps for the jaw weight (converges far sooner)
+constexpr double kRoom = 0.5;           // a compressing margin moves at most this share of its distance to the group's edge
+constexpr double kJawDrop = 0.10;       // AU26, radians about the jaw pivot (the chin comes down about 0.18 L)
+constexpr double kMouthStretch = 0.22;  // AU27, radians (the chin comes down about 0.4 L)
+constexpr int kHarmonicSweeps = 4000;   // Gauss-Seidel sweeps for the jaw weight (converges far sooner)
 
 std::string s(std::string_view v) { return std::string(v); }
 std::string named(std::string_view left, Side side) { return side == Side::kLeft ? s(left) : mirror_group_name(left); }
@@ -165,8 +165,8 @@ Field au25(const Face& f, Side) {
          lip_margins(f, false, [&](int) -> V3 { return V3(0, -0.045, 0) * f.scale; });
 }
 Field au17(const Face& f, Side) {
-  Field d = tapered(f, radial(f, f.pogonion, 0.55 * f.scale, f.scale * V3(0, 0.06, 0.02)),
-                    {s(groups::kChin), s(groups::kJaw), s(groups::kLowerLip)}, 0.1);
+  Field d =
+      tapered(f, radial(f, f.pogonion, 0.55 * f.scale, f.scale * V3(0, 0.06, 0.02)), {s(groups::kChin), s(groups::kJaw), s(groups::kLowerLip)}, 0.1);
   return d + lip_margins(f, false, [&](int) -> V3 { return V3(0, 0, 0.035) * f.scale; });
 }
 // AU23: the red of the lips narrows toward the mouth line and rolls back; the corners draw in.

@@ -392,9 +392,8 @@ Result<Face> read_face(const FaceTemplate& t) {
   }
   f.scale = (f.eye_centre[0] - f.eye_centre[1]).norm();
   if (!(f.eye_centre[0].x() > f.eye_centre[1].x()) || !(f.scale > 0)) {
-    return invalid("groups.left_eye", "the left eye (centre x = " + std::to_string(f.eye_centre[0].x()) +
-                                          ") must lie on +X of the right eye (x = " + std::to_string(f.eye_centre[1].x()) +
-                                          "): the template is not in template space (+X the face's own left)");
+    return invalid("groups.left_eye", "the left eye (centre x = " + std::to_string(f.eye_centre[0].x()) + ") must lie on +X of the right eye (x = " +
+                                          std::to_string(f.eye_centre[1].x()) + "): the template is not in template space (+X the face's own left)");
   }
   const double L = f.scale;
   if (!f.mirror.empty()) {
@@ -461,9 +460,8 @@ Result<Face> read_face(const FaceTemplate& t) {
   f.nasion = has68 ? ib(27) : f.at(argmax_in(f, nm, [&](int i) { return f.v(i, 1); }));
   f.nose_base = has68 ? ib(33) : f.at(argmax_in(f, nm, [&](int i) { return -f.v(i, 1); }));
   for (Side s : {Side::kLeft, Side::kRight}) {
-    f.nose_wing[index(s)] = has68 ? ib(s == Side::kLeft ? 35 : 31) : f.at(argmax_in(f, nose, [&](int i) {
-      return f.v(i, 1) < f.nose_tip.y() ? outward_x(i, s) : -kInfinity;
-    }));
+    f.nose_wing[index(s)] = has68 ? ib(s == Side::kLeft ? 35 : 31)
+                                  : f.at(argmax_in(f, nose, [&](int i) { return f.v(i, 1) < f.nose_tip.y() ? outward_x(i, s) : -kInfinity; }));
   }
 
   // Chin, jaw angles, cheekbones, the jaw joint.

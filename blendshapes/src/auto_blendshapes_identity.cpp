@@ -16,9 +16,9 @@ constexpr Side kSides[] = {Side::kLeft, Side::kRight};
 // Share of the face's half-width the sides move out by in face_width (at the ears; the centre
 // stays and the eyes move a little: the move grows with the square of the distance from the midline).
 constexpr double kFaceWidth = 0.08;
-constexpr double kFaceHeight = 0.07;     // vertical stretch about the eye line
-constexpr double kEyeSize = 0.15;        // scale of the eye region about its centre
-constexpr double kTaper = 0.1;           // region edge taper width, in L
+constexpr double kFaceHeight = 0.07;  // vertical stretch about the eye line
+constexpr double kEyeSize = 0.15;     // scale of the eye region about its centre
+constexpr double kTaper = 0.1;        // region edge taper width, in L
 
 std::string s(std::string_view v) { return std::string(v); }
 

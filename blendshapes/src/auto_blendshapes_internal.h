@@ -19,9 +19,9 @@
 
 namespace avateer::face::autoshape {
 
-using Mask = std::vector<char>;       // N flags
-using Field = Eigen::MatrixX3d;       // N x 3 displacements
-using Weights1 = std::vector<double>; // N scalars
+using Mask = std::vector<char>;        // N flags
+using Field = Eigen::MatrixX3d;        // N x 3 displacements
+using Weights1 = std::vector<double>;  // N scalars
 
 // The face's own left (+X) and right; index 0 and 1 of the per-side arrays below.
 enum class Side { kLeft = 0, kRight = 1 };
@@ -43,19 +43,19 @@ struct Opening {
 // What the generator knows about a template: its graph, groups and anchors. Points are 3D
 // positions on (or at vertices of) the neutral mesh.
 struct Face {
-  Eigen::MatrixX3d v;                                       // N x 3 neutral
-  Eigen::MatrixX3d normals;                                 // N x 3 unit, area-weighted (zero when undefined)
+  Eigen::MatrixX3d v;        // N x 3 neutral
+  Eigen::MatrixX3d normals;  // N x 3 unit, area-weighted (zero when undefined)
   int n = 0;
-  std::vector<std::vector<std::pair<int, double>>> edges;   // neighbour, edge length
-  std::vector<std::vector<int>> rim;                        // neighbours along boundary edges (empty inside)
+  std::vector<std::vector<std::pair<int, double>>> edges;  // neighbour, edge length
+  std::vector<std::vector<int>> rim;                       // neighbours along boundary edges (empty inside)
   std::map<std::string, Mask, std::less<>> groups;
-  std::vector<int> mirror;                                  // a complete symmetry map, or empty
-  double scale = 1;                                         // L: distance between the eye centres
-  double x_mid = 0;                                         // the mid-plane x = x_mid
+  std::vector<int> mirror;  // a complete symmetry map, or empty
+  double scale = 1;         // L: distance between the eye centres
+  double x_mid = 0;         // the mid-plane x = x_mid
   Opening eye[2], mouth;
   Eigen::Vector3d eye_inner[2], eye_outer[2], eye_centre[2];
   Eigen::Vector3d brow_inner[2], brow_outer[2], brow_centre[2];
-  Eigen::Vector3d mouth_corner[2];   // outer lip corners (iBUG 54 / 48)
+  Eigen::Vector3d mouth_corner[2];  // outer lip corners (iBUG 54 / 48)
   double mouth_width = 0;
   Eigen::Vector3d nasion, nose_tip, nose_base, nose_wing[2];
   Eigen::Vector3d chin, pogonion, gonion[2], cheekbone[2], jaw_pivot;

@@ -6,8 +6,8 @@
 #include <cstdlib>
 
 #include "avateer/blendshapes/auto_blendshapes.h"
-#include "default_template_internal.h"
 #include "avateer/data_schema/check.h"
+#include "default_template_internal.h"
 
 namespace avateer::face {
 namespace {

@@ -19,26 +19,26 @@ namespace avateer::face::default_face {
 namespace {
 
 // Group bounds (metres), read with the proportions in default_template.h.
-constexpr double kForeheadBottomY = 0.031;   // above the brows
-constexpr double kGlabellaHalfWidth = 0.011; // the forehead reaches down between the brows...
-constexpr double kGlabellaBottomY = 0.009;   // ...to just above the nasion
-constexpr double kLipHalfWidth = 0.028;      // lips and their skin, a little past the corners
-constexpr double kUpperLipTopY = -0.046;     // the nose base
-constexpr double kLowerLipBottomY = -0.090;  // the fold under the lower lip
+constexpr double kForeheadBottomY = 0.031;    // above the brows
+constexpr double kGlabellaHalfWidth = 0.011;  // the forehead reaches down between the brows...
+constexpr double kGlabellaBottomY = 0.009;    // ...to just above the nasion
+constexpr double kLipHalfWidth = 0.028;       // lips and their skin, a little past the corners
+constexpr double kUpperLipTopY = -0.046;      // the nose base
+constexpr double kLowerLipBottomY = -0.090;   // the fold under the lower lip
 constexpr double kChinTopY = -0.089;
 constexpr double kChinHalfWidth = 0.033;
-constexpr double kJawLineSlope = 0.9;        // the jaw's upper edge rises from the mouth corner toward the ear lobe
-constexpr double kUpperLidHeight = 0.0105;   // grid rows of the upper lid fold above the eye row
+constexpr double kJawLineSlope = 0.9;       // the jaw's upper edge rises from the mouth corner toward the ear lobe
+constexpr double kUpperLidHeight = 0.0105;  // grid rows of the upper lid fold above the eye row
 constexpr double kLowerLidHeight = 0.0075;
 
 // iBUG points on the face's left half and their mirrors on the right (0-based 300-W order).
 constexpr std::array<std::pair<int, int>, 29> kIbugPairs = {{
-    {16, 0}, {15, 1}, {14, 2}, {13, 3}, {12, 4}, {11, 5}, {10, 6}, {9, 7},  // jaw
-    {26, 17}, {25, 18}, {24, 19}, {23, 20}, {22, 21},                        // brows
-    {35, 31}, {34, 32},                                                      // nostril base
-    {45, 36}, {44, 37}, {43, 38}, {42, 39}, {47, 40}, {46, 41},              // eyes
-    {54, 48}, {53, 49}, {52, 50}, {55, 59}, {56, 58},                        // outer lip
-    {64, 60}, {63, 61}, {65, 67},                                            // inner lip
+    {16, 0},  {15, 1},  {14, 2},  {13, 3},  {12, 4},  {11, 5},  {10, 6}, {9, 7},  // jaw
+    {26, 17}, {25, 18}, {24, 19}, {23, 20}, {22, 21},                             // brows
+    {35, 31}, {34, 32},                                                           // nostril base
+    {45, 36}, {44, 37}, {43, 38}, {42, 39}, {47, 40}, {46, 41},                   // eyes
+    {54, 48}, {53, 49}, {52, 50}, {55, 59}, {56, 58},                             // outer lip
+    {64, 60}, {63, 61}, {65, 67},                                                 // inner lip
 }};
 
 struct Picker {
@@ -87,9 +87,7 @@ schema::TemplateManifest build_manifest(const Mesh& mesh) {
     return dx * dx + dy * dy <= 1;
   };
   auto upper_lip = [&](int v) { return ax(v) <= kLipHalfWidth && !below_mouth(v) && ideal(v) <= kUpperLipTopY + 1e-9; };
-  auto lower_lip = [&](int v) {
-    return ax(v) <= kLipHalfWidth && (below_mouth(v) || mouth_corner(v)) && ideal(v) >= kLowerLipBottomY - 1e-9;
-  };
+  auto lower_lip = [&](int v) { return ax(v) <= kLipHalfWidth && (below_mouth(v) || mouth_corner(v)) && ideal(v) >= kLowerLipBottomY - 1e-9; };
 
   // Symmetric groups: predicates of |x|.
   const std::vector<std::pair<std::string_view, std::function<bool(int)>>> both = {
@@ -99,21 +97,21 @@ schema::TemplateManifest build_manifest(const Mesh& mesh) {
       {groups::kUpperLip, upper_lip},
       {groups::kLowerLip, lower_lip},
       {groups::kMouth, [&](int v) { return upper_lip(v) || lower_lip(v) || ellipse(v, 0, 0.037, -0.068, 0.027); }},
-      {groups::kJaw, [&](int v) {
-         return below_mouth(v) && !mouth_corner(v) && y(v) <= -0.068 + kJawLineSlope * std::max(0.0, ax(v) - 0.025);
-       }},
+      {groups::kJaw, [&](int v) { return below_mouth(v) && !mouth_corner(v) && y(v) <= -0.068 + kJawLineSlope * std::max(0.0, ax(v) - 0.025); }},
       {groups::kChin, [&](int v) { return below_mouth(v) && y(v) <= kChinTopY && ax(v) <= kChinHalfWidth; }},
   };
   // Left groups (x > 0); the right ones are their mirrors.
   const std::vector<std::pair<std::pair<std::string_view, std::string_view>, std::function<bool(int)>>> sided = {
       {{groups::kLeftBrow, groups::kRightBrow}, [&](int v) { return ellipse(v, 0.034, 0.031, 0.025, 0.016); }},
       {{groups::kLeftEye, groups::kRightEye}, [&](int v) { return ellipse(v, 0.031, 0.025, 0.0015, 0.017); }},
-      {{groups::kLeftUpperLid, groups::kRightUpperLid}, [&](int v) {
+      {{groups::kLeftUpperLid, groups::kRightUpperLid},
+       [&](int v) {
          if (!in_eye_cols(v)) return false;
          if (mesh.grid[v].row == l.eye_row) return !below_cut(v);
          return ideal(v) > 0 && ideal(v) <= kUpperLidHeight + 1e-9;
        }},
-      {{groups::kLeftLowerLid, groups::kRightLowerLid}, [&](int v) {
+      {{groups::kLeftLowerLid, groups::kRightLowerLid},
+       [&](int v) {
          if (!in_eye_cols(v)) return false;
          if (mesh.grid[v].row == l.eye_row) return below_cut(v) || eye_corner(v);
          return ideal(v) < 0 && ideal(v) >= -kLowerLidHeight - 1e-9;
@@ -197,7 +195,9 @@ schema::TemplateManifest build_manifest(const Mesh& mesh) {
   ib[62] = mesh.vertex(l.mouth_row, 0, Copy::kMain);
   ib[66] = mesh.vertex(l.mouth_row, 0, Copy::kBelowCut);
   auto lip_margin = [&](bool lower) {
-    return [&, lower](int v) { return mesh.grid[v].row == l.mouth_row && mesh.grid[v].col > 0 && below_cut(v) == lower && !mouth_corner(v) && col(v) < l.mouth_inner_col; };
+    return [&, lower](int v) {
+      return mesh.grid[v].row == l.mouth_row && mesh.grid[v].col > 0 && below_cut(v) == lower && !mouth_corner(v) && col(v) < l.mouth_inner_col;
+    };
   };
   const double lip_mid = x(ib[64]) / 2;
   ib[63] = pick.nearest(lip_mid, -0.068, lip_margin(false));

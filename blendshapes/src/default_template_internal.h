@@ -16,8 +16,8 @@ namespace avateer::face::default_face {
 enum class Copy { kMain, kBelowCut };
 
 struct GridVertex {
-  int row = 0;   // 0 = the chin row (the bottom boundary, the jaw line) .. rows - 1 = forehead top
-  int col = 0;   // -half .. half; 0 is the midline, positive columns on the face's left (+X)
+  int row = 0;  // 0 = the chin row (the bottom boundary, the jaw line) .. rows - 1 = forehead top
+  int col = 0;  // -half .. half; 0 is the midline, positive columns on the face's left (+X)
   Copy copy = Copy::kMain;
 };
 
@@ -30,21 +30,21 @@ struct Layout {
   int mouth_row = 0;              // the row the mouth is cut along
   int eye_inner_col = 0;          // the eye corners (on the +X side; mirrored on -X)
   int eye_outer_col = 0;
-  int mouth_inner_col = 0;        // where the mouth cut ends (iBUG 60/64, inner lip corner)
-  int mouth_outer_col = 0;        // the outer lip corner (iBUG 48/54)
+  int mouth_inner_col = 0;  // where the mouth cut ends (iBUG 60/64, inner lip corner)
+  int mouth_outer_col = 0;  // the outer lip corner (iBUG 48/54)
   int rows() const { return static_cast<int>(row_y.size()); }
   int cols() const { return 2 * half + 1; }
 };
 
 struct Mesh {
   Layout layout;
-  Eigen::MatrixX3d positions;     // N x 3, metres
-  Eigen::MatrixX3i triangles;     // F x 3, counter-clockwise from outside
-  std::vector<GridVertex> grid;   // N: where each vertex comes from
-  std::vector<int> mirror;        // N: the vertex at (row, -col) with the same copy
+  Eigen::MatrixX3d positions;    // N x 3, metres
+  Eigen::MatrixX3i triangles;    // F x 3, counter-clockwise from outside
+  std::vector<GridVertex> grid;  // N: where each vertex comes from
+  std::vector<int> mirror;       // N: the vertex at (row, -col) with the same copy
   // -1 when the node has no such vertex (a kBelowCut copy outside the cuts).
   int vertex(int row, int col, Copy copy = Copy::kMain) const;
-  std::vector<int> index;         // rows x cols x 2 lookup behind vertex()
+  std::vector<int> index;  // rows x cols x 2 lookup behind vertex()
 };
 
 // requires: density in [0.5, 3].

@@ -17,8 +17,8 @@
 #include <initializer_list>
 #include <utility>
 
-#include "default_template_internal.h"
 #include "avateer/data_schema/check.h"
+#include "default_template_internal.h"
 
 namespace avateer::face::default_face {
 namespace {
@@ -26,19 +26,19 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 
 // --- Landmark levels (metres; see default_template.h for the proportions) ---
-constexpr double kChinY = -0.115;      // menton, the bottom of the chin
+constexpr double kChinY = -0.115;         // menton, the bottom of the chin
 constexpr double kLabiomentalY = -0.088;  // the fold under the lower lip
-constexpr double kMouthY = -0.068;     // stomion, where the lips meet
-constexpr double kNoseBaseY = -0.046;  // subnasale
-constexpr double kNoseTipY = -0.034;   // pronasale
-constexpr double kEyeY = 0.0;          // the eye corners (the origin's height)
-constexpr double kBrowY = 0.022;       // the brows
-constexpr double kBrowTopY = 0.035;    // the top of the brows
-constexpr double kTopY = 0.075;        // the top of the forehead (hairline)
-constexpr double kEyeInnerX = 0.016;   // inner eye corner (intercanthal width 0.032)
-constexpr double kEyeOuterX = 0.046;   // outer eye corner (eye fissure 0.030 long)
-constexpr double kMouthInnerX = 0.021; // where the lips stop touching (inner lip corner)
-constexpr double kMouthOuterX = 0.025; // outer lip corner (mouth 0.050 wide)
+constexpr double kMouthY = -0.068;        // stomion, where the lips meet
+constexpr double kNoseBaseY = -0.046;     // subnasale
+constexpr double kNoseTipY = -0.034;      // pronasale
+constexpr double kEyeY = 0.0;             // the eye corners (the origin's height)
+constexpr double kBrowY = 0.022;          // the brows
+constexpr double kBrowTopY = 0.035;       // the top of the brows
+constexpr double kTopY = 0.075;           // the top of the forehead (hairline)
+constexpr double kEyeInnerX = 0.016;      // inner eye corner (intercanthal width 0.032)
+constexpr double kEyeOuterX = 0.046;      // outer eye corner (eye fissure 0.030 long)
+constexpr double kMouthInnerX = 0.021;    // where the lips stop touching (inner lip corner)
+constexpr double kMouthOuterX = 0.025;    // outer lip corner (mouth 0.050 wide)
 
 // --- The eye opening: how far the lid margins stand from the eye row, and how far the rows
 // around follow them (each radius > 2 x its opening so the rows never cross) ---
@@ -46,14 +46,14 @@ constexpr double kUpperLidOpening = 0.0068;  // palpebral fissure height 0.0104 
 constexpr double kLowerLidOpening = 0.0036;
 constexpr double kUpperLidReach = 0.016;
 constexpr double kLowerLidReach = 0.010;
-constexpr double kUpperLidPeak = 0.45;       // the upper lid is highest a little toward the nose
-constexpr double kLowerLidPeak = 0.58;       // the lower lid lowest a little toward the ear
-constexpr double kLipGap = 0.0004;           // lips at rest: touching, kept apart by 0.4 mm
+constexpr double kUpperLidPeak = 0.45;  // the upper lid is highest a little toward the nose
+constexpr double kLowerLidPeak = 0.58;  // the lower lid lowest a little toward the ear
+constexpr double kLipGap = 0.0004;      // lips at rest: touching, kept apart by 0.4 mm
 
 // Grid cells between consecutive landmark levels at density 1 (about 4-5 mm around the features,
 // 9 mm on the forehead and toward the ears).
 constexpr int kRowCells[] = {5, 5, 6, 3, 7, 5, 3, 4};  // chin-fold-mouth-nose base-tip-eyes-brows-brow top-top
-constexpr int kColCells[] = {3, 2, 1, 4, 7};      // midline-eye inner-mouth inner-outer-eye outer-ear
+constexpr int kColCells[] = {3, 2, 1, 4, 7};           // midline-eye inner-mouth inner-outer-eye outer-ear
 
 // A monotone cubic (Fritsch-Carlson) through (x, y) knots with increasing x, clamped outside.
 class Profile {
@@ -86,8 +86,7 @@ class Profile {
     while (x > k_[i + 1].first) ++i;
     const double h = k_[i + 1].first - k_[i].first, t = (x - k_[i].first) / h;
     const double t2 = t * t, t3 = t2 * t;
-    return (2 * t3 - 3 * t2 + 1) * k_[i].second + (t3 - 2 * t2 + t) * h * m_[i] + (-2 * t3 + 3 * t2) * k_[i + 1].second +
-           (t3 - t2) * h * m_[i + 1];
+    return (2 * t3 - 3 * t2 + 1) * k_[i].second + (t3 - 2 * t2 + t) * h * m_[i] + (-2 * t3 + 3 * t2) * k_[i + 1].second + (t3 - t2) * h * m_[i + 1];
   }
 
  private:
@@ -104,15 +103,14 @@ double smoothstep(double e0, double e1, double x) {
 // The head's shape: half-width to the ears A(y), depth in front of the ears B(y), front flattening
 // k(y), and the jaw line (the bottom boundary's height by angle fraction u = angle / (pi/2)).
 struct Head {
-  Profile width{{-0.115, 0.052}, {-0.085, 0.057}, {-0.06, 0.064}, {-0.035, 0.071}, {-0.01, 0.073},
-                {0.02, 0.068}, {0.045, 0.064}, {0.075, 0.058}};
+  Profile width{{-0.115, 0.052}, {-0.085, 0.057}, {-0.06, 0.064}, {-0.035, 0.071}, {-0.01, 0.073}, {0.02, 0.068}, {0.045, 0.064}, {0.075, 0.058}};
   Profile depth{{-0.115, 0.089}, {-0.105, 0.097}, {-0.095, 0.098}, {-0.08, 0.099}, {-0.065, 0.101}, {-0.05, 0.099},
-                {-0.03, 0.096}, {0.0, 0.094}, {0.025, 0.096}, {0.05, 0.094}, {0.075, 0.086}};
+                {-0.03, 0.096},  {0.0, 0.094},    {0.025, 0.096},  {0.05, 0.094},  {0.075, 0.086}};
   Profile flat{{-0.09, 0.10}, {-0.06, 0.14}, {-0.02, 0.34}, {0.075, 0.36}};
   Profile jaw{{0.0, -0.115}, {0.2, -0.112}, {0.4, -0.102}, {0.6, -0.087}, {0.72, -0.072}, {0.85, -0.045}, {1.0, -0.015}};
   // The nose ridge: height above the cheeks and half-width along the midline.
-  Profile ridge{{-0.050, 0.0}, {-0.046, 0.002}, {-0.041, 0.012}, {-0.036, 0.0215}, {-0.031, 0.022}, {-0.02, 0.0165},
-                {-0.005, 0.0095}, {0.006, 0.0035}, {0.014, 0.0}};
+  Profile ridge{{-0.050, 0.0},   {-0.046, 0.002},  {-0.041, 0.012}, {-0.036, 0.0215}, {-0.031, 0.022},
+                {-0.02, 0.0165}, {-0.005, 0.0095}, {0.006, 0.0035}, {0.014, 0.0}};
   Profile ridge_width{{-0.045, 0.0135}, {-0.033, 0.0115}, {-0.02, 0.0095}, {0.01, 0.0075}};
 };
 
@@ -194,8 +192,9 @@ Mesh build_mesh(double density) {
   l.eye_row = index_of(l.row_y, kEyeY);
   l.mouth_row = index_of(l.row_y, kMouthY);
   const double a_eye = head.width(kEyeY), a_mouth = head.width(kMouthY);
-  const std::vector<double> col_levels = {0.0, std::asin(kEyeInnerX / a_eye), std::asin(kMouthInnerX / a_mouth),
-                                          std::asin(kMouthOuterX / a_mouth), std::asin(kEyeOuterX / a_eye), kPi / 2};
+  const std::vector<double> col_levels = {
+      0.0,    std::asin(kEyeInnerX / a_eye), std::asin(kMouthInnerX / a_mouth), std::asin(kMouthOuterX / a_mouth), std::asin(kEyeOuterX / a_eye),
+      kPi / 2};
   l.col_angle = subdivide(col_levels, kColCells, density);
   l.half = static_cast<int>(l.col_angle.size()) - 1;
   l.eye_inner_col = index_of(l.col_angle, col_levels[1]);
@@ -251,7 +250,8 @@ Mesh build_mesh(double density) {
     mesh.positions.row(v) << x, y, z;
   }
   for (int v = 0; v < n; ++v) {
-    if (mesh.grid[v].col < 0) mesh.positions.row(v) << -mesh.positions(mesh.mirror[v], 0), mesh.positions(mesh.mirror[v], 1), mesh.positions(mesh.mirror[v], 2);
+    if (mesh.grid[v].col < 0)
+      mesh.positions.row(v) << -mesh.positions(mesh.mirror[v], 0), mesh.positions(mesh.mirror[v], 1), mesh.positions(mesh.mirror[v], 2);
   }
 
   // Triangles: each quad of the +X half split along its shorter diagonal, then mirrored (order

@@ -1,7 +1,7 @@
 // Expression weights by bounded least squares on the linearised projection (expression_weights.h):
 // Gauss-Newton outside, an exact active-set solve of the bounded K x K quadratic inside. Eigen only.
-#include "avateer/blendshapes/vertex_selection.h"
 #include "avateer/blendshapes/expression_weights.h"
+#include "avateer/blendshapes/vertex_selection.h"
 
 #include <Eigen/Cholesky>
 #include <Eigen/Geometry>
@@ -31,7 +31,7 @@ Error invalid(const std::string& field, const std::string& what) { return Error(
 
 struct BoxQpSolution {
   Eigen::VectorXd x;
-  int steps = 0;   // variables held or freed
+  int steps = 0;  // variables held or freed
 };
 
 enum class Bound : char { kFree, kLower, kUpper };
@@ -46,7 +46,7 @@ BoxQpSolution solve_box_qp(const Eigen::MatrixXd& a, const Eigen::VectorXd& g, d
   }
   const double scale = std::max({1.0, g.cwiseAbs().maxCoeff(), a.diagonal().maxCoeff()});
   const double kkt_tol = 1e-12 * scale;
-  const int max_steps = 10 * static_cast<int>(k) + 20;   // a guard; the method ends in far fewer
+  const int max_steps = 10 * static_cast<int>(k) + 20;  // a guard; the method ends in far fewer
   std::vector<Eigen::Index> free_set;
   free_set.reserve(static_cast<std::size_t>(k));
   Eigen::VectorXd x = out.x;
@@ -65,7 +65,7 @@ BoxQpSolution solve_box_qp(const Eigen::MatrixXd& a, const Eigen::VectorXd& g, d
       const Eigen::VectorXd rhs = g(free_set) - ax(free_set) + a_ff * x(free_set);
       const Eigen::VectorXd z = a_ff.llt().solve(rhs);
       double alpha = 1.0;
-      Eigen::Index blocking = -1;   // the variable whose bound stops the step
+      Eigen::Index blocking = -1;  // the variable whose bound stops the step
       for (std::size_t f = 0; f < free_set.size(); ++f) {
         const Eigen::Index j = free_set[f];
         const double xj = x(j), zj = z(static_cast<Eigen::Index>(f));
@@ -126,8 +126,8 @@ Result<std::vector<int>> chosen_vertices(int n, const ExpressionOptions& o) {
   return out;
 }
 
-Status validate_solve(const ExpressionBasis& b, const Eigen::MatrixX2d& landmarks, const schema::Pose& pose,
-                      const schema::Camera& camera, const ExpressionOptions& o) {
+Status validate_solve(const ExpressionBasis& b, const Eigen::MatrixX2d& landmarks, const schema::Pose& pose, const schema::Camera& camera,
+                      const ExpressionOptions& o) {
   const Eigen::Index n = b.base.rows(), k = b.shape_count();
   if (n == 0) return invalid("basis.base", "empty basis (make it with make_expression_basis)");
   for (const Eigen::MatrixXd* d : {&b.dx, &b.dy, &b.dz}) {
@@ -144,7 +144,8 @@ Status validate_solve(const ExpressionBasis& b, const Eigen::MatrixX2d& landmark
   }
   if (!camera.principal_px.allFinite()) return invalid("camera.principal_px", "not finite");
   if (!(o.upper > 0)) return invalid("options.upper", "expected > 0 (or +infinity), found " + std::to_string(o.upper));
-  if (!std::isfinite(o.ridge_px) || o.ridge_px < 0) return invalid("options.ridge_px", "expected a finite value >= 0, found " + std::to_string(o.ridge_px));
+  if (!std::isfinite(o.ridge_px) || o.ridge_px < 0)
+    return invalid("options.ridge_px", "expected a finite value >= 0, found " + std::to_string(o.ridge_px));
   if (o.max_iterations < 1) return invalid("options.max_iterations", "expected >= 1, found " + std::to_string(o.max_iterations));
   if (!std::isfinite(o.tolerance) || o.tolerance <= 0) return invalid("options.tolerance", "expected a finite value > 0");
   if (o.initial.size() != 0 && o.initial.size() != k) {
@@ -165,10 +166,10 @@ struct State {
 // What the solve holds fixed for one frame.
 struct Frame {
   const ExpressionBasis& basis;
-  const std::vector<int>& idx;   // the chosen vertices (P)
-  Eigen::Matrix3d sr;            // scale * R
+  const std::vector<int>& idx;  // the chosen vertices (P)
+  Eigen::Matrix3d sr;           // scale * R
   Eigen::Vector3d t;
-  Eigen::MatrixX2d observed;     // P x 2 pixels
+  Eigen::MatrixX2d observed;  // P x 2 pixels
   bool pinhole = true;
   double f = 1, cx = 0, cy = 0, ridge2 = 0;
 };
@@ -176,7 +177,7 @@ struct Frame {
 State evaluate(const Frame& fr, const Eigen::VectorXd& x) {
   const ExpressionBasis& b = fr.basis;
   const Eigen::Index p = static_cast<Eigen::Index>(fr.idx.size());
-  Eigen::VectorXd ox, oy, oz;   // N: the expression's offsets, template units
+  Eigen::VectorXd ox, oy, oz;  // N: the expression's offsets, template units
   if (x.size() > 0) {
     ox.noalias() = b.dx * x;
     oy.noalias() = b.dy * x;
@@ -191,7 +192,7 @@ State evaluate(const Frame& fr, const Eigen::VectorXd& x) {
     if (x.size() > 0) q += Eigen::Vector3d(ox(v), oy(v), oz(v));
     const Eigen::Vector3d c = fr.sr * q + fr.t;
     s.c.row(j) = c.transpose();
-    const double d = fr.pinhole ? std::max(std::abs(c.z()), 1e-12) : 1.0;   // projection.h
+    const double d = fr.pinhole ? std::max(std::abs(c.z()), 1e-12) : 1.0;  // projection.h
     s.residual(j, 0) = fr.cx + fr.f * c.x() / d - fr.observed(j, 0);
     s.residual(j, 1) = fr.cy - fr.f * c.y() / d - fr.observed(j, 1);
   }
@@ -201,8 +202,8 @@ State evaluate(const Frame& fr, const Eigen::VectorXd& x) {
 }
 
 struct NormalEquations {
-  Eigen::MatrixXd jtj;   // K x K, J^T J
-  Eigen::VectorXd jtr;   // K, J^T r
+  Eigen::MatrixXd jtj;  // K x K, J^T J
+  Eigen::VectorXd jtr;  // K, J^T r
 };
 
 // J^T J and J^T r at state s, J the 2P x K Jacobian of the pixels with respect to the weights:
@@ -322,9 +323,8 @@ std::vector<schema::NamedWeight> ExpressionFit::named_weights() const {
   return out;
 }
 
-Result<ExpressionFit> solve_expression_weights(const ExpressionBasis& basis, const Eigen::MatrixX2d& landmarks,
-                                               const schema::Pose& pose, const schema::Camera& camera,
-                                               const ExpressionOptions& options) {
+Result<ExpressionFit> solve_expression_weights(const ExpressionBasis& basis, const Eigen::MatrixX2d& landmarks, const schema::Pose& pose,
+                                               const schema::Camera& camera, const ExpressionOptions& options) {
   if (Status s = validate_solve(basis, landmarks, pose, camera, options); !s) return s.error();
   Result<std::vector<int>> chosen = chosen_vertices(basis.vertex_count(), options);
   if (!chosen) return chosen.error();
@@ -350,8 +350,8 @@ Result<ExpressionFit> solve_expression_weights(const ExpressionBasis& basis, con
     // At the start shape (the held shape for a cold start) every chosen vertex must be in front.
     for (Eigen::Index j = 0; j < p; ++j) {
       if (!(st.c(j, 2) < 0)) {
-        return invalid("pose", "vertex " + std::to_string(idx[static_cast<std::size_t>(j)]) + " is at or behind the camera (c.z = " +
-                                   std::to_string(st.c(j, 2)) + "; the camera looks down -Z)");
+        return invalid("pose", "vertex " + std::to_string(idx[static_cast<std::size_t>(j)]) +
+                                   " is at or behind the camera (c.z = " + std::to_string(st.c(j, 2)) + "; the camera looks down -Z)");
       }
     }
   }
@@ -362,7 +362,7 @@ Result<ExpressionFit> solve_expression_weights(const ExpressionBasis& basis, con
     // (J^T J + ridge^2 I) x' = J^T J x - J^T r, a bounded quadratic in x'.
     NormalEquations ne = normal_equations(fr, st);
     const Eigen::VectorXd g = ne.jtj * x - ne.jtr;
-    const double eps = 1e-12 * std::max(1.0, ne.jtj.trace() / static_cast<double>(k));   // keeps A_FF definite
+    const double eps = 1e-12 * std::max(1.0, ne.jtj.trace() / static_cast<double>(k));  // keeps A_FF definite
     ne.jtj.diagonal().array() += fr.ridge2 + eps;
     const BoxQpSolution qp = solve_box_qp(ne.jtj, g, options.upper, x);
     out.active_set_steps += qp.steps;
@@ -375,7 +375,7 @@ Result<ExpressionFit> solve_expression_weights(const ExpressionBasis& basis, con
       step *= 0.5;
       next = evaluate(fr, x + step);
     }
-    if (next.cost > st.cost) break;   // no descent left: x is the answer
+    if (next.cost > st.cost) break;  // no descent left: x is the answer
     x += step;
     st = std::move(next);
     // Weak perspective: the problem is exactly this quadratic, solved.
@@ -389,8 +389,7 @@ Result<ExpressionFit> solve_expression_weights(const ExpressionBasis& basis, con
 }
 
 Result<ExpressionFit> solve_expression_weights(const FaceTemplate& t, const Weights& held, const Eigen::MatrixX2d& landmarks,
-                                               const schema::Pose& pose, const schema::Camera& camera,
-                                               const ExpressionOptions& options) {
+                                               const schema::Pose& pose, const schema::Camera& camera, const ExpressionOptions& options) {
   Result<ExpressionBasis> basis = make_expression_basis(t, held);
   if (!basis) return basis.error();
   return solve_expression_weights(*basis, landmarks, pose, camera, options);

@@ -104,7 +104,7 @@ Result<Eigen::MatrixX2d> per_vertex_uvs(const FaceTemplate& t, double tolerance)
     }
   }
   for (int v = 0; v < n; ++v) {
-    if (std::isnan(out(v, 0))) out.row(v).setZero();   // a vertex on no triangle
+    if (std::isnan(out(v, 0))) out.row(v).setZero();  // a vertex on no triangle
   }
   return out;
 }

@@ -22,9 +22,9 @@ double tps_kernel(double r2) { return r2 > 0 ? 0.5 * r2 * std::log(r2) : 0.0; }
 
 // A 2D -> 2D thin-plate spline through (centres_j -> values_j), coordinates divided by `unit`.
 struct Spline {
-  Eigen::MatrixX2d centres;   // K x 2, in units
-  Eigen::MatrixX2d w;         // K x 2 kernel weights
-  Eigen::Matrix<double, 3, 2> a;   // affine part: [1 x y] a
+  Eigen::MatrixX2d centres;       // K x 2, in units
+  Eigen::MatrixX2d w;             // K x 2 kernel weights
+  Eigen::Matrix<double, 3, 2> a;  // affine part: [1 x y] a
   double unit = 1;
 
   // The spline at each row of p_px (N x 2 pixels), and each row's squared distance to its nearest
@@ -107,7 +107,8 @@ Result<FittedAnnotation> fit_annotation(const FaceTemplate& t, const std::vector
                                         const FitAnnotationOptions& options) {
   if (width < 1) return invalid("width", "expected >= 1 pixel, found " + std::to_string(width));
   if (height < 1) return invalid("height", "expected >= 1 pixel, found " + std::to_string(height));
-  for (const auto& [field, value] : {std::pair{"options.identity_prior", options.identity_prior}, {"options.expression_prior", options.expression_prior}}) {
+  for (const auto& [field, value] :
+       {std::pair{"options.identity_prior", options.identity_prior}, {"options.expression_prior", options.expression_prior}}) {
     if (!(value >= 0) || !std::isfinite(value)) return invalid(field, "expected a finite value >= 0, found " + std::to_string(value));
   }
   if (!(options.function_tolerance > 0) || !std::isfinite(options.function_tolerance)) {

@@ -27,8 +27,6 @@ bool finite_positive(double v) { return std::isfinite(v) && v > 0; }
 // Solves of FitOptions::hold_bound_weights: on real faces the held set settles after one or two.
 constexpr int kHoldRounds = 4;
 
-
-
 // The cost of every point at once (no robust loss): one block of 2P residuals over the fit's
 // parameter blocks (rotation 3, translation 3, scale 1, focal 1, and the K weights when K > 0),
 // with fit_cost's analytic derivatives, so that the rotation is formed once per evaluation.
@@ -45,7 +43,7 @@ class AllPointsCost final : public ceres::CostFunction {
   }
 
  private:
-  const fit_cost::Points* points_;   // owned by fit_sparse's frame, outlives the problem
+  const fit_cost::Points* points_;  // owned by fit_sparse's frame, outlives the problem
 };
 
 // The cost of one point (with a robust loss, which applies to each point's squared error).
@@ -88,16 +86,16 @@ class WeightPriorCost final : public ceres::CostFunction {
   }
 
  private:
-  Eigen::VectorXd mean_;       // K prior means
-  Eigen::VectorXd strength_;   // K strengths, pixels per unit weight
+  Eigen::VectorXd mean_;      // K prior means
+  Eigen::VectorXd strength_;  // K strengths, pixels per unit weight
 };
 
 struct SolvedShape {
   std::string name;
-  Eigen::MatrixX3d delta;   // P x 3: the delta at each point's vertex (a combination: its parts', combined)
+  Eigen::MatrixX3d delta;  // P x 3: the delta at each point's vertex (a combination: its parts', combined)
   WeightBounds bounds;
   double mean = 0;
-  double strength = 0;      // prior strength, pixels per unit weight
+  double strength = 0;  // prior strength, pixels per unit weight
   double start = 0;
 };
 
@@ -107,7 +105,8 @@ Result<Eigen::MatrixX3d> morph_at(const FaceTemplate& t, const std::string& name
   const Morph* m = t.find_morph(name);
   if (!m) return invalid("template.morphs", "template \"" + t.manifest.id + "\" has no morph target \"" + name + "\"");
   if (m->deltas.rows() != t.vertex_count()) {
-    return invalid("template.morphs." + name, "expected " + std::to_string(t.vertex_count()) + " x 3 deltas, found " + std::to_string(m->deltas.rows()) + " rows");
+    return invalid("template.morphs." + name,
+                   "expected " + std::to_string(t.vertex_count()) + " x 3 deltas, found " + std::to_string(m->deltas.rows()) + " rows");
   }
   Eigen::MatrixX3d d(static_cast<Eigen::Index>(vertices.size()), 3);
   for (std::size_t j = 0; j < vertices.size(); ++j) d.row(static_cast<Eigen::Index>(j)) = m->deltas.row(vertices[j]);
@@ -152,8 +151,8 @@ Result<std::vector<SolvedShape>> select_shapes(const FaceTemplate& t, const FitO
       s.delta = Eigen::MatrixX3d::Zero(static_cast<Eigen::Index>(vertices.size()), 3);
       for (const auto& [part, c] : b.combination) {
         if (chosen.count(part)) {
-          return invalid("options.shapes", "\"" + b.name + "\" is a combination of \"" + part +
-                                               "\", which is also solved for: the two are not separable");
+          return invalid("options.shapes",
+                         "\"" + b.name + "\" is a combination of \"" + part + "\", which is also solved for: the two are not separable");
         }
         auto d = morph_at(t, part, vertices);
         if (!d) return d.error();
@@ -203,7 +202,8 @@ Status validate_points(const std::vector<SparsePoint>& points, int vertex_count)
 }
 
 Status validate_pose(const schema::Pose& pose) {
-  if (!pose.rotation.coeffs().allFinite() || !(pose.rotation.norm() > 0)) return invalid("options.initial_pose.rotation", "expected a finite, non-zero quaternion");
+  if (!pose.rotation.coeffs().allFinite() || !(pose.rotation.norm() > 0))
+    return invalid("options.initial_pose.rotation", "expected a finite, non-zero quaternion");
   if (!pose.translation.allFinite()) return invalid("options.initial_pose.translation", "not finite");
   if (!finite_positive(pose.scale)) return invalid("options.initial_pose.scale", "expected a finite value > 0");
   return Ok{};
@@ -218,8 +218,7 @@ struct Evaluation {
 };
 
 // `x` holds each point's vertex (P x 3, row j for point j).
-Evaluation evaluate(const Eigen::MatrixX3d& x, const std::vector<SparsePoint>& points, const schema::Pose& pose,
-                    const schema::Camera& camera) {
+Evaluation evaluate(const Eigen::MatrixX3d& x, const std::vector<SparsePoint>& points, const schema::Pose& pose, const schema::Camera& camera) {
   const Eigen::Index n = static_cast<Eigen::Index>(points.size());
   const Projection proj = project(x, pose, camera);
   Evaluation e;
@@ -243,10 +242,14 @@ Eigen::MatrixX3d shape_at(const Eigen::MatrixX3d& base, const std::vector<Solved
 
 WeightBounds default_bounds(schema::BlendshapeGroup g) {
   switch (g) {
-    case schema::BlendshapeGroup::kExpression: return {0.0, 1.0};
-    case schema::BlendshapeGroup::kAnthropometric: return {-1.0, 1.0};
-    case schema::BlendshapeGroup::kFap: return {-1.0, 1.0};
-    case schema::BlendshapeGroup::kCaricature: return {0.0, 1.0};
+    case schema::BlendshapeGroup::kExpression:
+      return {0.0, 1.0};
+    case schema::BlendshapeGroup::kAnthropometric:
+      return {-1.0, 1.0};
+    case schema::BlendshapeGroup::kFap:
+      return {-1.0, 1.0};
+    case schema::BlendshapeGroup::kCaricature:
+      return {0.0, 1.0};
   }
   return {0.0, 1.0};
 }
@@ -273,7 +276,8 @@ Status validate(const FitOptions& o) {
   }
   for (const auto& [name, b] : o.bounds) {
     if (!std::isfinite(b.lower) || !std::isfinite(b.upper) || b.lower > b.upper) {
-      return invalid("options.bounds." + name, "expected finite lower <= upper, found [" + std::to_string(b.lower) + ", " + std::to_string(b.upper) + "]");
+      return invalid("options.bounds." + name,
+                     "expected finite lower <= upper, found [" + std::to_string(b.lower) + ", " + std::to_string(b.upper) + "]");
     }
   }
   if (o.initial_pose) return validate_pose(*o.initial_pose);
@@ -283,17 +287,15 @@ Status validate(const FitOptions& o) {
 std::string FitResult::report() const {
   std::ostringstream s;
   s.precision(4);
-  s << "fit_sparse: " << (converged ? "converged" : "not converged") << " after " << iterations << " iterations; RMS "
-    << rms_px << " px (start " << initial_rms_px << " px) over " << residuals_px.size() << " points; " << solved.size()
-    << " shapes; " << (camera.model == schema::CameraModel::kPinhole ? "pinhole" : "weak perspective") << " f "
-    << camera.focal_px << " px";
+  s << "fit_sparse: " << (converged ? "converged" : "not converged") << " after " << iterations << " iterations; RMS " << rms_px << " px (start "
+    << initial_rms_px << " px) over " << residuals_px.size() << " points; " << solved.size() << " shapes; "
+    << (camera.model == schema::CameraModel::kPinhole ? "pinhole" : "weak perspective") << " f " << camera.focal_px << " px";
   if (behind_camera > 0) s << "; " << behind_camera << " points behind the camera";
   s << "; " << termination;
   return s.str();
 }
 
-Result<FitResult> fit_sparse(const FaceTemplate& t, const std::vector<SparsePoint>& points, const schema::Camera& camera,
-                             const FitOptions& options) {
+Result<FitResult> fit_sparse(const FaceTemplate& t, const std::vector<SparsePoint>& points, const schema::Camera& camera, const FitOptions& options) {
   // --- Validation: nothing below reaches Ceres unchecked. Of the template, what the fit reads is
   // checked (the neutral and the morphs it uses, at the observed vertices), not all of validate(t).
   if (Status s = validate(options); !s) return s.error();
@@ -309,7 +311,7 @@ Result<FitResult> fit_sparse(const FaceTemplate& t, const std::vector<SparsePoin
     return invalid("options.solve_focal", "a weak-perspective focal length is not separable from the scale");
   }
   std::vector<int> vertices(points.size());
-  std::vector<SparsePoint> local = points;   // the same points, vertex j = point j of the P x 3 arrays below
+  std::vector<SparsePoint> local = points;  // the same points, vertex j = point j of the P x 3 arrays below
   for (std::size_t j = 0; j < points.size(); ++j) {
     vertices[j] = points[j].vertex;
     local[j].vertex = static_cast<int>(j);
@@ -328,7 +330,7 @@ Result<FitResult> fit_sparse(const FaceTemplate& t, const std::vector<SparsePoin
   for (const SolvedShape& s : shapes) held.erase(s.name);
   auto base_shape = held_shape_at(t, held, vertices);
   if (!base_shape) return base_shape.error();
-  const Eigen::MatrixX3d& base = *base_shape;   // P x 3
+  const Eigen::MatrixX3d& base = *base_shape;  // P x 3
 
   // --- The start.
   std::vector<double> w(shapes.size());
@@ -361,7 +363,7 @@ Result<FitResult> fit_sparse(const FaceTemplate& t, const std::vector<SparsePoin
   data.base = base.transpose();
   data.deltas.resize(3 * n_points, k_count);
   for (int k = 0; k < k_count; ++k) {
-    data.deltas.col(k) = shapes[static_cast<std::size_t>(k)].delta.transpose().reshaped();   // x0 y0 z0 x1 ...
+    data.deltas.col(k) = shapes[static_cast<std::size_t>(k)].delta.transpose().reshaped();  // x0 y0 z0 x1 ...
   }
   data.observed.resize(2, n_points);
   data.sqrt_weight.resize(n_points);
@@ -384,9 +386,9 @@ Result<FitResult> fit_sparse(const FaceTemplate& t, const std::vector<SparsePoin
     if (strength.maxCoeff() > 0) problem.AddResidualBlock(new WeightPriorCost(mean, strength), nullptr, w.data());
   }
   if (pinhole) {
-    problem.SetParameterBlockConstant(&scale);   // not observable with the depth free
+    problem.SetParameterBlockConstant(&scale);  // not observable with the depth free
   } else {
-    problem.SetManifold(translation, new ceres::SubsetManifold(3, {2}));   // t.z changes nothing
+    problem.SetManifold(translation, new ceres::SubsetManifold(3, {2}));  // t.z changes nothing
     problem.SetParameterLowerBound(&scale, 0, 1e-6 * scale);
   }
   if (options.solve_focal) {
@@ -471,10 +473,10 @@ Result<FitResult> fit_sparse(const FaceTemplate& t, const std::vector<SparsePoin
     if (initial_cost < 0) initial_cost = summary.initial_cost;
     iterations += summary.num_successful_steps + summary.num_unsuccessful_steps;
     if (!hold || !update_held()) break;
-    summary.termination_type = ceres::NO_CONVERGENCE;   // the held set changed: not a solution yet
+    summary.termination_type = ceres::NO_CONVERGENCE;  // the held set changed: not a solution yet
     summary.message += " (then the weights held on their bounds changed, after " + std::to_string(round + 1) + " solves)";
   }
-  if (initial_cost < 0) {   // no solve: the start
+  if (initial_cost < 0) {  // no solve: the start
     double cost = 0;
     problem.Evaluate(ceres::Problem::EvaluateOptions{}, &cost, nullptr, nullptr, nullptr);
     initial_cost = summary.final_cost = cost;

@@ -9,8 +9,7 @@
 
 namespace avateer::face::fit_cost {
 
-void evaluate(const Points& points, Eigen::Index first, Eigen::Index count, double const* const* params, double* residuals,
-              double** jacobians) {
+void evaluate(const Points& points, Eigen::Index first, Eigen::Index count, double const* const* params, double* residuals, double** jacobians) {
   const Eigen::Index k = points.shapes();
   const double* aa = params[0];
   const Eigen::Map<const Eigen::Vector3d> t(params[1]);
@@ -52,7 +51,7 @@ void evaluate(const Points& points, Eigen::Index first, Eigen::Index count, doub
     Eigen::Matrix<double, 2, 3> dpix_dc = Eigen::Matrix<double, 2, 3>::Zero();
     if (pinhole) {
       const double depth = std::abs(c.z());
-      const bool clamped = depth < 1e-12;   // projection.h: max(|depth|, 1e-12)
+      const bool clamped = depth < 1e-12;  // projection.h: max(|depth|, 1e-12)
       const double d = clamped ? 1e-12 : depth;
       const double dd_dcz = clamped ? 0.0 : (c.z() > 0 ? 1.0 : -1.0);
       pixel << cx + f * c.x() / d, cy - f * c.y() / d;
@@ -73,11 +72,12 @@ void evaluate(const Points& points, Eigen::Index first, Eigen::Index count, doub
     if (!want) continue;
     const Eigen::Matrix<double, 2, 3> p = w * dpix_dc;
     if (jacobians[0] != nullptr) {
-      Eigen::Matrix3d drx;   // d(R x) / d aa, column i
+      Eigen::Matrix3d drx;  // d(R x) / d aa, column i
       for (int i = 0; i < 3; ++i) drx.col(i) = dr[i] * x;
       Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>>(jacobians[0], rows, 3).middleRows<2>(2 * n) = s * p * drx;
     }
-    if (jacobians[1] != nullptr) Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>>(jacobians[1], rows, 3).middleRows<2>(2 * n) = p;
+    if (jacobians[1] != nullptr)
+      Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>>(jacobians[1], rows, 3).middleRows<2>(2 * n) = p;
     if (jacobians[2] != nullptr) {
       const Eigen::Vector2d js = p * rx;
       jacobians[2][2 * n] = js.x();

@@ -17,11 +17,11 @@ namespace avateer::face::fit_cost {
 
 // The observed points with their vertices' data, restricted to what the fit reads.
 struct Points {
-  Eigen::Matrix3Xd base;           // 3 x P: each point's vertex in the held shape (template units)
-  Eigen::MatrixXd deltas;          // 3P x K: rows 3j..3j+2 are point j's vertex delta per solved shape
-  Eigen::Matrix2Xd observed;       // 2 x P pixels, x right, y down
-  Eigen::VectorXd sqrt_weight;     // P
-  schema::Camera camera;           // model and principal point (the focal is a parameter)
+  Eigen::Matrix3Xd base;        // 3 x P: each point's vertex in the held shape (template units)
+  Eigen::MatrixXd deltas;       // 3P x K: rows 3j..3j+2 are point j's vertex delta per solved shape
+  Eigen::Matrix2Xd observed;    // 2 x P pixels, x right, y down
+  Eigen::VectorXd sqrt_weight;  // P
+  schema::Camera camera;        // model and principal point (the focal is a parameter)
 
   Eigen::Index size() const { return base.cols(); }
   Eigen::Index shapes() const { return deltas.cols(); }
@@ -32,7 +32,6 @@ struct Points {
 //   params[0] rotation, angle-axis (3)     params[1] translation (3)
 //   params[2] scale (1)                    params[3] focal, pixels (1)
 //   params[4] weights (K), only when K > 0
-void evaluate(const Points& points, Eigen::Index first, Eigen::Index count, double const* const* params, double* residuals,
-              double** jacobians);
+void evaluate(const Points& points, Eigen::Index first, Eigen::Index count, double const* const* params, double* residuals, double** jacobians);
 
 }  // namespace avateer::face::fit_cost

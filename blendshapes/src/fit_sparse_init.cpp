@@ -15,9 +15,7 @@
 namespace avateer::face {
 namespace {
 
-Error invalid(const std::string& field, const std::string& what) {
-  return Error(ErrorKind::kInvalid, "estimate_initial_pose", field, what);
-}
+Error invalid(const std::string& field, const std::string& what) { return Error(ErrorKind::kInvalid, "estimate_initial_pose", field, what); }
 
 std::string point_field(std::size_t j, const char* member) { return "points[" + std::to_string(j) + "]." + member; }
 
@@ -38,8 +36,8 @@ struct Candidate {
   double k;
 };
 
-schema::Pose make_pose(const Candidate& c, const Eigen::Vector3d& xbar, const Eigen::Vector2d& abar,
-                       const schema::Camera& camera, double pinhole_scale) {
+schema::Pose make_pose(const Candidate& c, const Eigen::Vector3d& xbar, const Eigen::Vector2d& abar, const schema::Camera& camera,
+                       double pinhole_scale) {
   schema::Pose pose;
   pose.rotation = Eigen::Quaterniond(c.rotation).normalized();
   const Eigen::Vector3d rx = c.rotation * xbar;
@@ -59,8 +57,8 @@ schema::Pose make_pose(const Candidate& c, const Eigen::Vector3d& xbar, const Ei
 
 }  // namespace
 
-Result<schema::Pose> estimate_initial_pose(const Eigen::MatrixX3d& shape, const std::vector<SparsePoint>& points,
-                                           const schema::Camera& camera, double pinhole_scale) {
+Result<schema::Pose> estimate_initial_pose(const Eigen::MatrixX3d& shape, const std::vector<SparsePoint>& points, const schema::Camera& camera,
+                                           double pinhole_scale) {
   if (!(std::isfinite(camera.focal_px) && camera.focal_px > 0)) {
     return invalid("camera.focal_px", "expected a finite value > 0, found " + std::to_string(camera.focal_px));
   }
@@ -93,8 +91,8 @@ Result<schema::Pose> estimate_initial_pose(const Eigen::MatrixX3d& shape, const 
   const Eigen::MatrixX2d ac = a.rowwise() - abar.transpose();
   const double image_spread = (ac.rowwise().squaredNorm().array() * w.array()).sum();
   const double template_spread = (xc.leftCols<2>().rowwise().squaredNorm().array() * w.array()).sum();
-  const double pixel_magnitude = a.cwiseAbs().maxCoeff() + std::abs(camera.principal_px.x() / camera.focal_px) +
-                                 std::abs(camera.principal_px.y() / camera.focal_px);
+  const double pixel_magnitude =
+      a.cwiseAbs().maxCoeff() + std::abs(camera.principal_px.x() / camera.focal_px) + std::abs(camera.principal_px.y() / camera.focal_px);
   if (!(std::sqrt(image_spread / wsum) > kMinRelativeSpread * pixel_magnitude)) return invalid("points", "all points are at one pixel");
   if (!(std::sqrt(template_spread / wsum) > kMinRelativeSpread * x.cwiseAbs().maxCoeff())) {
     return invalid("shape", "the template points have no spread in x, y");
@@ -118,7 +116,7 @@ Result<schema::Pose> estimate_initial_pose(const Eigen::MatrixX3d& shape, const 
   if (n >= 4) {
     const Eigen::Matrix3d scatter = xc.transpose() * w.asDiagonal() * xc;
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(scatter);
-    const Eigen::Vector3d ev = eig.eigenvalues();   // ascending
+    const Eigen::Vector3d ev = eig.eigenvalues();  // ascending
     if (ev(2) > 0 && ev(0) > kMinScatterRatio * ev(2)) {
       const Eigen::Matrix<double, 3, 2> cross = xc.transpose() * w.asDiagonal() * ac;
       const Eigen::Matrix<double, 2, 3> m = scatter.ldlt().solve(cross).transpose();
@@ -157,11 +155,8 @@ Result<schema::Pose> estimate_initial_pose(const Eigen::MatrixX3d& shape, const 
   return best;
 }
 
-Result<std::vector<SparsePoint>> ibug68_points(const FaceTemplate& t, const Eigen::MatrixX2d& points68,
-                                               const std::vector<double>& weights) {
-  const auto fail = [](const std::string& field, const std::string& what) {
-    return Error(ErrorKind::kInvalid, "ibug68_points", field, what);
-  };
+Result<std::vector<SparsePoint>> ibug68_points(const FaceTemplate& t, const Eigen::MatrixX2d& points68, const std::vector<double>& weights) {
+  const auto fail = [](const std::string& field, const std::string& what) { return Error(ErrorKind::kInvalid, "ibug68_points", field, what); };
   if (t.manifest.ibug68.size() != static_cast<std::size_t>(schema::kIbug68Count)) {
     return fail("manifest.ibug68", "template \"" + t.manifest.id + "\" has no 68-point correspondence");
   }

@@ -42,8 +42,7 @@ Result<std::vector<int>> flip_map(const std::vector<std::optional<int>>& symmetr
     if (symmetry[i] && back != static_cast<int>(i)) {
       return invalid("symmetry[" + std::to_string(i) + "]",
                      "not an involution: symmetry[" + std::to_string(i) + "] = " + std::to_string(out[i]) + " but symmetry[" +
-                         std::to_string(out[i]) + "] = " + (back ? std::to_string(*back) : std::string("none")) + ", expected " +
-                         std::to_string(i));
+                         std::to_string(out[i]) + "] = " + (back ? std::to_string(*back) : std::string("none")) + ", expected " + std::to_string(i));
     }
   }
   if (!unmatched.empty() && !options.unmatched_to_self) {
@@ -75,8 +74,8 @@ std::map<std::string, double> flip_weights(const std::map<std::string, double>& 
   return out;
 }
 
-Result<schema::AnnotatedFace> flip_face(const schema::AnnotatedFace& face, const std::vector<std::optional<int>>& symmetry,
-                                        int image_width, const schema::FlipSource& source, const FlipOptions& options) {
+Result<schema::AnnotatedFace> flip_face(const schema::AnnotatedFace& face, const std::vector<std::optional<int>>& symmetry, int image_width,
+                                        const schema::FlipSource& source, const FlipOptions& options) {
   if (image_width < 1) return invalid("image_width", "expected >= 1 pixel, found " + std::to_string(image_width));
   Result<std::vector<int>> map = flip_map(symmetry, options);
   if (!map) return map.error();
@@ -118,8 +117,8 @@ Result<schema::AnnotatedFace> flip_face(const schema::AnnotatedFace& face, const
 }
 
 Result<schema::Annotation> flip_annotation(const schema::Annotation& annotation, const std::string& annotation_file,
-                                           const std::vector<std::optional<int>>& symmetry,
-                                           const std::string& flipped_image_sha256, const FlipOptions& options) {
+                                           const std::vector<std::optional<int>>& symmetry, const std::string& flipped_image_sha256,
+                                           const FlipOptions& options) {
   if (static_cast<std::size_t>(annotation.template_ref.vertex_count) != symmetry.size()) {
     return invalid("template.vertex_count", "the annotation's template has " + std::to_string(annotation.template_ref.vertex_count) +
                                                 " vertices, the symmetry map " + std::to_string(symmetry.size()));
@@ -128,8 +127,8 @@ Result<schema::Annotation> flip_annotation(const schema::Annotation& annotation,
   out.image.path = schema::flipped_image_path(annotation.image.path).string();
   out.image.sha256 = flipped_image_sha256;
   for (std::size_t k = 0; k < annotation.faces.size(); ++k) {
-    Result<schema::AnnotatedFace> f = flip_face(annotation.faces[k], symmetry, annotation.image.width,
-                                                schema::FlipSource{annotation_file, static_cast<int>(k)}, options);
+    Result<schema::AnnotatedFace> f =
+        flip_face(annotation.faces[k], symmetry, annotation.image.width, schema::FlipSource{annotation_file, static_cast<int>(k)}, options);
     if (!f) return prefixed(f.error(), "faces[" + std::to_string(k) + "]");
     out.faces[k] = std::move(*f);
   }

@@ -17,7 +17,7 @@ bool is_space(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\v' |
 
 // The statements the reader skips, and those it knows but refuses.
 constexpr std::array<std::string_view, 5> kIgnored = {"o", "g", "s", "usemtl", "mtllib"};
-constexpr std::array<std::string_view, 14> kUnsupported = {"l",    "p",     "vp",   "cstype", "deg", "bmat", "step",
+constexpr std::array<std::string_view, 14> kUnsupported = {"l",    "p",     "vp",   "cstype", "deg",  "bmat", "step",
                                                            "curv", "curv2", "surf", "parm",   "trim", "hole", "end"};
 
 template <std::size_t K>
@@ -30,7 +30,7 @@ bool one_of(std::string_view s, const std::array<std::string_view, K>& set) {
 
 // One line split into whitespace-separated tokens, comment removed. Tokens view the text.
 struct Line {
-  int number = 0;                       // 1-based
+  int number = 0;  // 1-based
   std::vector<std::string_view> tokens;
 };
 
@@ -89,13 +89,12 @@ std::string form_name(CornerForm f) {
 
 class Parser {
  public:
-  Parser(std::string_view text, const std::string& source, const ObjReadOptions& options)
-      : text_(text), source_(source), options_(options) {}
+  Parser(std::string_view text, const std::string& source, const ObjReadOptions& options) : text_(text), source_(source), options_(options) {}
 
   Result<ObjMesh> run() {
     if (text_.size() > options_.max_bytes) {
-      return Error(ErrorKind::kTooLarge, source_, "", std::to_string(text_.size()) + " bytes, over the limit of " +
-                                                          std::to_string(options_.max_bytes));
+      return Error(ErrorKind::kTooLarge, source_, "",
+                   std::to_string(text_.size()) + " bytes, over the limit of " + std::to_string(options_.max_bytes));
     }
     if (Status s = count(); !s) return s.error();
     if (Status s = parse(); !s) return s.error();
@@ -123,8 +122,8 @@ class Parser {
         ++n_vn_;
       } else if (key == "f") {
         if (line.tokens.size() < 4) {
-          return error(ErrorKind::kParse, line.number, "f", "a face needs at least 3 corners, found " +
-                                                                std::to_string(line.tokens.size() - 1) + " (truncated face?)");
+          return error(ErrorKind::kParse, line.number, "f",
+                       "a face needs at least 3 corners, found " + std::to_string(line.tokens.size() - 1) + " (truncated face?)");
         }
         triangles += static_cast<std::int64_t>(line.tokens.size()) - 3;
       } else if (!one_of(key, kIgnored)) {
@@ -146,8 +145,8 @@ class Parser {
 
   Status check_limit(std::int64_t n, int limit, const char* what, int line) const {
     if (n <= limit) return Ok{};
-    return error(ErrorKind::kTooLarge, line, what, std::string("more than ") + std::to_string(limit) + " " +
-                                                       (std::string(what) == "f" ? "triangles" : std::string(what) + " lines"));
+    return error(ErrorKind::kTooLarge, line, what,
+                 std::string("more than ") + std::to_string(limit) + " " + (std::string(what) == "f" ? "triangles" : std::string(what) + " lines"));
   }
 
   // Pass 2.
@@ -242,8 +241,7 @@ class Parser {
 
   // One OBJ index (1-based or negative) -> 0-based. `defined` elements precede this line,
   // `total` are in the file.
-  Result<int> index(const Line& line, std::string_view text, const std::string& field, int defined, int total,
-                    const char* kind) const {
+  Result<int> index(const Line& line, std::string_view text, const std::string& field, int defined, int total, const char* kind) const {
     std::int64_t i = 0;
     const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), i);
     if (text.empty() || ec != std::errc() || end != text.data() + text.size()) {
@@ -252,14 +250,14 @@ class Parser {
     if (i == 0) return error(ErrorKind::kInvalid, line.number, field, "index 0 is invalid (OBJ indices start at 1, or count back from -1)");
     if (i > 0) {
       if (i > total) {
-        return error(ErrorKind::kInvalid, line.number, field, "index " + std::to_string(i) + " is out of range: the file has " +
-                                                                  std::to_string(total) + " " + kind + " lines");
+        return error(ErrorKind::kInvalid, line.number, field,
+                     "index " + std::to_string(i) + " is out of range: the file has " + std::to_string(total) + " " + kind + " lines");
       }
       return static_cast<int>(i - 1);
     }
     if (-i > defined) {
-      return error(ErrorKind::kInvalid, line.number, field, "relative index " + std::to_string(i) + " is out of range: only " +
-                                                                std::to_string(defined) + " " + kind + " lines precede it");
+      return error(ErrorKind::kInvalid, line.number, field,
+                   "relative index " + std::to_string(i) + " is out of range: only " + std::to_string(defined) + " " + kind + " lines precede it");
     }
     return static_cast<int>(defined + i);
   }
@@ -291,8 +289,8 @@ class Parser {
         return error(ErrorKind::kParse, line.number, f, "expected v, v/vt, v//vn or v/vt/vn, found " + quoted(t));
       }
       if (face_form && !(*face_form == form)) {
-        return error(ErrorKind::kParse, line.number, f, "corner form " + form_name(form) + " differs from the face's first corner (" +
-                                                            form_name(*face_form) + ")");
+        return error(ErrorKind::kParse, line.number, f,
+                     "corner form " + form_name(form) + " differs from the face's first corner (" + form_name(*face_form) + ")");
       }
       face_form = form;
       Corner c;
@@ -317,9 +315,9 @@ class Parser {
       if (form_->uv) mesh_.uv_triangles.resize(n_f_, 3);
       if (form_->normal) mesh_.normal_triangles.resize(n_f_, 3);
     } else if (!(*form_ == *face_form)) {
-      return error(ErrorKind::kInvalid, line.number, "f", "this face is " + form_name(*face_form) + " but the face on line " +
-                                                              std::to_string(form_line_) + " is " + form_name(*form_) +
-                                                              ": texture and normal indices must be on every face or on none");
+      return error(ErrorKind::kInvalid, line.number, "f",
+                   "this face is " + form_name(*face_form) + " but the face on line " + std::to_string(form_line_) + " is " + form_name(*form_) +
+                       ": texture and normal indices must be on every face or on none");
     }
     for (std::size_t k = 1; k + 1 < corners_.size(); ++k) {
       const Corner& a = corners_[0];
@@ -336,7 +334,7 @@ class Parser {
   std::string_view text_;
   const std::string& source_;
   const ObjReadOptions& options_;
-  int n_v_ = 0, n_vt_ = 0, n_vn_ = 0;   // totals (pass 1)
+  int n_v_ = 0, n_vt_ = 0, n_vn_ = 0;    // totals (pass 1)
   int n_f_ = 0;                          // triangles after fan triangulation
   int v_ = 0, vt_ = 0, vn_ = 0, f_ = 0;  // defined so far (pass 2)
   std::optional<CornerForm> form_;       // the file's corner form, from its first face
@@ -369,7 +367,7 @@ Status check_indices(const Eigen::MatrixX3i& t, Eigen::Index rows_expected, Eige
 
 void append_number(std::string& out, double v) {
   char buf[32];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);   // shortest round-trip form
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);  // shortest round-trip form
   out.append(buf, r.ptr);
 }
 

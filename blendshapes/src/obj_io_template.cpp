@@ -17,8 +17,7 @@ FaceTemplate template_geometry(const ObjMesh& mesh) {
   return t;
 }
 
-Result<FaceTemplate> load_obj_template(const std::filesystem::path& neutral_obj,
-                                       const std::map<std::string, std::filesystem::path>& blendshape_objs,
+Result<FaceTemplate> load_obj_template(const std::filesystem::path& neutral_obj, const std::map<std::string, std::filesystem::path>& blendshape_objs,
                                        const std::optional<schema::TemplateManifest>& manifest, const ObjReadOptions& options) {
   auto neutral = read_obj(neutral_obj, options);
   if (!neutral) return neutral.error();
@@ -54,8 +53,8 @@ Result<FaceTemplate> load_obj_template(const std::filesystem::path& neutral_obj,
     for (Eigen::Index f = 0; f < shape->triangles.rows(); ++f) {
       if (shape->triangles.row(f) != neutral->triangles.row(f)) {
         return Error(ErrorKind::kInvalid, path.string(), "f",
-                     "blendshape \"" + name + "\": triangle " + std::to_string(f) + " differs from the neutral mesh " +
-                         neutral_obj.string() + "'s (the files must share their faces)");
+                     "blendshape \"" + name + "\": triangle " + std::to_string(f) + " differs from the neutral mesh " + neutral_obj.string() +
+                         "'s (the files must share their faces)");
       }
     }
     t.morphs.push_back(Morph{name, shape->positions - neutral->positions});
@@ -65,8 +64,8 @@ Result<FaceTemplate> load_obj_template(const std::filesystem::path& neutral_obj,
   t.manifest = *manifest;
   if (t.manifest.vertex_count != n) {
     return Error(ErrorKind::kInvalid, neutral_obj.string(), "mesh.vertex_count",
-                 "the manifest of template \"" + t.manifest.id + "\" says " + std::to_string(t.manifest.vertex_count) +
-                     " vertices, the mesh has " + std::to_string(n));
+                 "the manifest of template \"" + t.manifest.id + "\" says " + std::to_string(t.manifest.vertex_count) + " vertices, the mesh has " +
+                     std::to_string(n));
   }
   if (Status s = validate(t); !s) return s.error().with_source(neutral_obj.string());
   return t;

@@ -52,7 +52,7 @@ Eigen::MatrixX3d vertex_normals(const Eigen::MatrixX3d& v, const Eigen::MatrixX3
   Eigen::MatrixX3d n = Eigen::MatrixX3d::Zero(v.rows(), 3);
   for (Eigen::Index f = 0; f < tris.rows(); ++f) {
     const Eigen::RowVector3d a = v.row(tris(f, 0)), b = v.row(tris(f, 1)), c = v.row(tris(f, 2));
-    const Eigen::RowVector3d area_normal = (b - a).cross(c - a);   // length = 2 x area
+    const Eigen::RowVector3d area_normal = (b - a).cross(c - a);  // length = 2 x area
     for (int k = 0; k < 3; ++k) n.row(tris(f, k)) += area_normal;
   }
   for (Eigen::Index i = 0; i < n.rows(); ++i) {
@@ -76,11 +76,10 @@ Result<PosedFace> pose_face(const FaceTemplate& t, const FaceState& s, const Vis
   const bool pinhole = s.camera.model == schema::CameraModel::kPinhole;
 
   if (o.backface_test) {
-    const double cos_limit = -std::sin(o.backface_margin_deg * M_PI / 180.0);   // n . to_camera >= cos(90 + margin)
+    const double cos_limit = -std::sin(o.backface_margin_deg * M_PI / 180.0);  // n . to_camera >= cos(90 + margin)
     for (Eigen::Index i = 0; i < n; ++i) {
-      if (p.camera_normals.row(i).squaredNorm() == 0) continue;   // on no triangle: no opinion
-      const Eigen::RowVector3d to_camera = pinhole ? Eigen::RowVector3d(-p.camera_points.row(i).normalized())
-                                                   : Eigen::RowVector3d(0, 0, 1);
+      if (p.camera_normals.row(i).squaredNorm() == 0) continue;  // on no triangle: no opinion
+      const Eigen::RowVector3d to_camera = pinhole ? Eigen::RowVector3d(-p.camera_points.row(i).normalized()) : Eigen::RowVector3d(0, 0, 1);
       if (p.camera_normals.row(i).dot(to_camera) < cos_limit) p.visible[i] = false;
     }
   }

@@ -39,9 +39,7 @@ Eigen::Matrix2d Similarity2d::linear() const {
   return m;
 }
 
-Eigen::MatrixX2d Similarity2d::apply(const Eigen::MatrixX2d& points) const {
-  return (points * linear().transpose()).rowwise() + t.transpose();
-}
+Eigen::MatrixX2d Similarity2d::apply(const Eigen::MatrixX2d& points) const { return (points * linear().transpose()).rowwise() + t.transpose(); }
 
 Result<Similarity2d> fit_similarity_2d(const Eigen::MatrixX2d& from, const Eigen::MatrixX2d& to, const Eigen::VectorXd& weights) {
   const Eigen::Index n = from.rows();
@@ -95,7 +93,7 @@ Result<Eigen::MatrixX2d> frontal_template_shape(const FaceTemplate& t, int width
   const double x_mid = 0.5 * (lo.x() + hi.x()), y_mid = 0.5 * (lo.y() + hi.y());
   Eigen::MatrixX2d f(t.neutral.rows(), 2);
   f.col(0) = ((t.neutral.col(0).array() - x_mid) * k + 0.5 * w).matrix();
-  f.col(1) = (0.5 * h - (t.neutral.col(1).array() - y_mid) * k).matrix();   // template y up -> image y down
+  f.col(1) = (0.5 * h - (t.neutral.col(1).array() - y_mid) * k).matrix();  // template y up -> image y down
   return f;
 }
 
@@ -111,7 +109,8 @@ Eigen::MatrixX3d pseudo_3d(const Eigen::MatrixX2d& aligned, int width, int heigh
 // Step 4's factors (decision (c)).
 Result<Eigen::Vector3d> template_scale_factors(const Eigen::MatrixX3d& pseudo, const Eigen::MatrixX3d& neutral) {
   if (pseudo.rows() != neutral.rows() || pseudo.rows() == 0) {
-    return invalid("pseudo", "expected " + std::to_string(neutral.rows()) + " points (one per template vertex), found " + std::to_string(pseudo.rows()));
+    return invalid("pseudo",
+                   "expected " + std::to_string(neutral.rows()) + " points (one per template vertex), found " + std::to_string(pseudo.rows()));
   }
   Eigen::Vector3d f = Eigen::Vector3d::Ones();
   for (int d = 0; d < 2; ++d) {
@@ -142,23 +141,23 @@ Result<ReconstructedFace> reconstruct_face(const Eigen::MatrixX2d& landmarks, in
   if (options.anchor_position && !options.anchor_position->allFinite()) return invalid("options.anchor_position", "not finite");
 
   ReconstructedFace r;
-  r.texcoords = texture_coordinates(landmarks, width, height);                                   // step 1
+  r.texcoords = texture_coordinates(landmarks, width, height);  // step 1
   auto frontal = frontal_template_shape(t, width, height);
   if (!frontal) return frontal.error();
-  auto alignment = fit_similarity_2d(landmarks, *frontal, options.alignment_weights);            // step 2
+  auto alignment = fit_similarity_2d(landmarks, *frontal, options.alignment_weights);  // step 2
   if (!alignment) {
     const Error& e = alignment.error();
     const std::string field = e.field() == "from" ? "landmarks" : e.field() == "weights" ? "options.alignment_weights" : e.field();
     return Error(e.kind(), "reconstruct_face", field, e.what());
   }
   r.alignment = *alignment;
-  const Eigen::MatrixX3d pseudo = pseudo_3d(r.alignment.apply(landmarks), width, height, t.neutral.col(2));   // step 3
-  auto factors = template_scale_factors(pseudo, t.neutral);                                       // step 4
+  const Eigen::MatrixX3d pseudo = pseudo_3d(r.alignment.apply(landmarks), width, height, t.neutral.col(2));  // step 3
+  auto factors = template_scale_factors(pseudo, t.neutral);                                                  // step 4
   if (!factors) return factors.error();
   r.scale = *factors;
   Eigen::MatrixX3d v = pseudo * r.scale.asDiagonal();
   const Eigen::Vector3d target = options.anchor_position ? *options.anchor_position : Eigen::Vector3d(t.neutral.row(anchor).transpose());
-  r.translation = target - v.row(anchor).transpose();                                             // step 5
+  r.translation = target - v.row(anchor).transpose();  // step 5
   r.vertices = v.rowwise() + r.translation.transpose();
   return r;
 }

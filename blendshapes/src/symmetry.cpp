@@ -21,12 +21,12 @@ constexpr int kCircleSamples = 18;             // every 10 degrees over a half c
 constexpr int kSphereSamples = 64;             // over a half sphere
 constexpr double kFlatExtent = 1e-6;           // of the bounding box diagonal
 constexpr int kMaxIcpSteps = 100;
-constexpr double kIcpConverged = 1e-13;        // normal change + offset change / diagonal
-constexpr double kTrimFactor = 2.5;            // ICP keeps matches within 2.5 x the median distance
-constexpr double kTieFraction = 0.01;          // of the tolerance: candidates this close are equally near
-constexpr double kQuorum = 0.5;                // "most neighbours": more than half
+constexpr double kIcpConverged = 1e-13;  // normal change + offset change / diagonal
+constexpr double kTrimFactor = 2.5;      // ICP keeps matches within 2.5 x the median distance
+constexpr double kTieFraction = 0.01;    // of the tolerance: candidates this close are equally near
+constexpr double kQuorum = 0.5;          // "most neighbours": more than half
 constexpr int kMaxPairingRounds = 5;
-constexpr double kRmsTie = 1e-5;               // of the width: RMS differences below this are float noise
+constexpr double kRmsTie = 1e-5;  // of the width: RMS differences below this are float noise
 
 using detail::PointHit;
 using detail::SymmetryPointTree;
@@ -78,8 +78,8 @@ Plane aligned(Plane pl, const Eigen::Vector3d& reference) {
 
 struct Candidate {
   Plane plane;
-  int matched = 0;   // vertices whose reflection lands within the tolerance of a vertex
-  double rms = 0;    // of those distances, over the face width
+  int matched = 0;  // vertices whose reflection lands within the tolerance of a vertex
+  double rms = 0;   // of those distances, over the face width
 };
 
 Candidate run_icp(const Eigen::MatrixX3d& v, const SymmetryPointTree& tree, Plane pl, double tolerance, double diagonal) {
@@ -169,9 +169,8 @@ std::vector<Eigen::Vector3d> initial_normals(const Eigen::MatrixX3d& v) {
 bool contains(const std::vector<int>& sorted, int x) { return std::binary_search(sorted.begin(), sorted.end(), x); }
 
 // One pairing pass against a fixed plane (steps 3-4 of symmetry.h).
-std::vector<std::optional<int>> pair_vertices(const Eigen::MatrixX3d& v, const SymmetryPointTree& tree,
-                                              const std::vector<std::vector<int>>& adj, const Plane& pl,
-                                              const SymmetryOptions& options) {
+std::vector<std::optional<int>> pair_vertices(const Eigen::MatrixX3d& v, const SymmetryPointTree& tree, const std::vector<std::vector<int>>& adj,
+                                              const Plane& pl, const SymmetryOptions& options) {
   const int n = static_cast<int>(v.rows());
   const double tolerance = options.match_tolerance * extent_along(v, pl.n);
   const double tie = kTieFraction * tolerance;
@@ -261,8 +260,8 @@ Status validate_input(const Eigen::MatrixX3d& v, const Eigen::MatrixX3i& t, cons
   for (Eigen::Index k = 0; k < t.rows(); ++k) {
     for (int c = 0; c < 3; ++c) {
       if (t(k, c) < 0 || t(k, c) >= v.rows()) {
-        return invalid("triangles[" + std::to_string(k) + "]", "vertex index " + std::to_string(t(k, c)) + " outside 0.." +
-                                                                   std::to_string(v.rows() - 1));
+        return invalid("triangles[" + std::to_string(k) + "]",
+                       "vertex index " + std::to_string(t(k, c)) + " outside 0.." + std::to_string(v.rows() - 1));
       }
     }
   }
@@ -274,8 +273,7 @@ Status validate_input(const Eigen::MatrixX3d& v, const Eigen::MatrixX3i& t, cons
 
 }  // namespace
 
-Result<SymmetryResult> compute_symmetry(const Eigen::MatrixX3d& vertices, const Eigen::MatrixX3i& triangles,
-                                        const SymmetryOptions& options) {
+Result<SymmetryResult> compute_symmetry(const Eigen::MatrixX3d& vertices, const Eigen::MatrixX3i& triangles, const SymmetryOptions& options) {
   if (Status s = validate_input(vertices, triangles, options); !s) return s.error();
   const int n = static_cast<int>(vertices.rows());
   const double diagonal = (vertices.colwise().maxCoeff() - vertices.colwise().minCoeff()).norm();

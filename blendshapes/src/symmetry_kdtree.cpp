@@ -9,9 +9,7 @@ namespace {
 
 constexpr int kLeafSize = 8;
 
-bool better(double d2, int index, const PointHit& best) {
-  return d2 < best.squared_distance || (d2 == best.squared_distance && index < best.index);
-}
+bool better(double d2, int index, const PointHit& best) { return d2 < best.squared_distance || (d2 == best.squared_distance && index < best.index); }
 
 }  // namespace
 

@@ -35,10 +35,10 @@ class SymmetryPointTree {
 
  private:
   struct Node {
-    int begin = 0, end = 0;      // range in order_
-    int axis = 0;                // split axis (internal nodes)
-    double split = 0;            // order_[begin, mid) have coordinate <= split, [mid, end) >= split
-    int left = 0, right = 0;     // child nodes (internal nodes)
+    int begin = 0, end = 0;   // range in order_
+    int axis = 0;             // split axis (internal nodes)
+    double split = 0;         // order_[begin, mid) have coordinate <= split, [mid, end) >= split
+    int left = 0, right = 0;  // child nodes (internal nodes)
     bool leaf = true;
   };
   int build(int begin, int end);

@@ -17,7 +17,7 @@ namespace {
 
 constexpr std::string_view kManifestSuffix = ".manifest.json";
 constexpr std::size_t kMaxNameLength = 64;
-constexpr std::size_t kMeshesListed = 32;   // meshes named in a "which mesh?" error
+constexpr std::size_t kMeshesListed = 32;  // meshes named in a "which mesh?" error
 
 bool is_alpha(char c) { return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z'); }
 bool is_digit(char c) { return c >= '0' && c <= '9'; }
@@ -103,8 +103,7 @@ Result<std::size_t> choose_mesh(const gltf::Document& doc, const std::string& so
     if (!doc.meshes[m].primitives[0].targets.empty()) return m;
   }
   return Error(ErrorKind::kInvalid, source, "meshes",
-               "several meshes and none with morph targets: choose one (LoadOptions node_name, mesh_name or mesh_index); " +
-                   list_meshes(doc));
+               "several meshes and none with morph targets: choose one (LoadOptions node_name, mesh_name or mesh_index); " + list_meshes(doc));
 }
 
 // The template geometry of doc.meshes[m] (manifest left default): see template_io.h.
@@ -119,8 +118,8 @@ Result<FaceTemplate> gltf_geometry(const gltf::Document& doc, std::size_t m, con
     all_uv = all_uv && p.uv0.has_value();
   }
   if (n > static_cast<std::size_t>(schema::kMaxTemplateVertices)) {
-    return Error(ErrorKind::kTooLarge, source, field, std::to_string(n) + " vertices, over a template's limit of " +
-                                                          std::to_string(schema::kMaxTemplateVertices));
+    return Error(ErrorKind::kTooLarge, source, field,
+                 std::to_string(n) + " vertices, over a template's limit of " + std::to_string(schema::kMaxTemplateVertices));
   }
   const std::size_t k_targets = mesh.primitives[0].targets.size();
   FaceTemplate t;
@@ -187,7 +186,7 @@ Result<gltf::Document> to_document(const FaceTemplate& t) {
     }
     Eigen::MatrixX2d stored(n, 2);
     stored.col(0) = uv->col(0);
-    stored.col(1) = Eigen::VectorXd::Ones(n) - uv->col(1);   // v down
+    stored.col(1) = Eigen::VectorXd::Ones(n) - uv->col(1);  // v down
     if (Status s = fits_float(stored, "uvs"); !s) return s.error();
     p.uv0 = gltf::Vectors2(stored.cast<float>());
   }
@@ -224,8 +223,8 @@ Status check_glb_path(const std::filesystem::path& glb_path) {
 
 // Puts the manifest on the geometry (or derives one), checks the vertex count and validates.
 // `manifest_source` names the manifest file in errors (empty: none given).
-Result<FaceTemplate> attach_manifest(FaceTemplate t, const std::optional<schema::TemplateManifest>& manifest,
-                                     const std::filesystem::path& mesh_path, const std::string& manifest_source) {
+Result<FaceTemplate> attach_manifest(FaceTemplate t, const std::optional<schema::TemplateManifest>& manifest, const std::filesystem::path& mesh_path,
+                                     const std::string& manifest_source) {
   if (!manifest) {
     auto derived = with_derived_manifest(std::move(t), mesh_path);
     if (!derived) return derived.error().with_source(mesh_path.string());
@@ -245,7 +244,8 @@ Result<FaceTemplate> load_geometry(const std::filesystem::path& mesh_path, const
   const std::string ext = lower(mesh_path.extension().string());
   const bool gltf_option = o.node_name || o.mesh_name || o.mesh_index;
   if (ext == ".obj") {
-    if (gltf_option) return Error(ErrorKind::kInvalid, mesh_path.string(), "options", "node_name, mesh_name and mesh_index apply to glTF meshes only");
+    if (gltf_option)
+      return Error(ErrorKind::kInvalid, mesh_path.string(), "options", "node_name, mesh_name and mesh_index apply to glTF meshes only");
     auto obj = read_obj(mesh_path, o.obj);
     if (!obj) return obj.error();
     return template_geometry(*obj);

@@ -28,7 +28,6 @@ std::string triangle_text(const Eigen::MatrixX3i& t, Eigen::Index k) {
   return "(" + std::to_string(t(k, 0)) + ", " + std::to_string(t(k, 1)) + ", " + std::to_string(t(k, 2)) + ")";
 }
 
-
 // Every check that makes OpenMesh's add_face succeed for every triangle, in any order: corners in
 // range and distinct, each directed edge used once, each vertex's triangles one fan.
 Status check_manifold(const Eigen::MatrixX3d& vertices, const Eigen::MatrixX3i& triangles) {
@@ -44,8 +43,7 @@ Status check_manifold(const Eigen::MatrixX3d& vertices, const Eigen::MatrixX3i& 
     for (int c = 0; c < 3; ++c) {
       const int v = triangles(k, c);
       if (v < 0 || v >= n) {
-        return invalid(field, triangle_text(triangles, k) + ": vertex index " + std::to_string(v) + " outside 0.." +
-                                  std::to_string(n - 1));
+        return invalid(field, triangle_text(triangles, k) + ": vertex index " + std::to_string(v) + " outside 0.." + std::to_string(n - 1));
       }
     }
     if (triangles(k, 0) == triangles(k, 1) || triangles(k, 1) == triangles(k, 2) || triangles(k, 0) == triangles(k, 2)) {
@@ -56,8 +54,8 @@ Status check_manifold(const Eigen::MatrixX3d& vertices, const Eigen::MatrixX3i& 
       const auto [it, inserted] = directed.emplace(e, k);
       if (!inserted) {
         return invalid(field, triangle_text(triangles, k) + " and triangles[" + std::to_string(it->second) + "] " +
-                                  triangle_text(triangles, it->second) + " both use the directed edge " +
-                                  std::to_string(e.first) + " -> " + std::to_string(e.second) +
+                                  triangle_text(triangles, it->second) + " both use the directed edge " + std::to_string(e.first) + " -> " +
+                                  std::to_string(e.second) +
                                   ": a duplicated triangle, an edge of more than two triangles, or opposite windings"
                                   " (expected an oriented 2-manifold)");
       }
@@ -97,8 +95,7 @@ Status check_manifold(const Eigen::MatrixX3d& vertices, const Eigen::MatrixX3i& 
     }
     if (covered != w.size()) {
       return invalid("vertices[" + std::to_string(v) + "]",
-                     "non-manifold vertex: its " + std::to_string(w.size()) +
-                         " triangles form separate fans (a bow-tie); expected one fan");
+                     "non-manifold vertex: its " + std::to_string(w.size()) + " triangles form separate fans (a bow-tie); expected one fan");
     }
   }
   return Ok{};
@@ -135,9 +132,8 @@ void start_at_smallest(std::vector<int>& ring) {
 }  // namespace
 
 bool MeshTopology::operator==(const MeshTopology& o) const {
-  return vertex_count == o.vertex_count && triangles.rows() == o.triangles.rows() && triangles == o.triangles &&
-         normals.rows() == o.normals.rows() && normals == o.normals && neighbours == o.neighbours &&
-         boundary_loops == o.boundary_loops && boundary == o.boundary;
+  return vertex_count == o.vertex_count && triangles.rows() == o.triangles.rows() && triangles == o.triangles && normals.rows() == o.normals.rows() &&
+         normals == o.normals && neighbours == o.neighbours && boundary_loops == o.boundary_loops && boundary == o.boundary;
 }
 
 Result<MeshTopology> build_topology(const Eigen::MatrixX3d& vertices, const Eigen::MatrixX3i& triangles) {
@@ -237,8 +233,8 @@ Eigen::MatrixX3d vertex_normals(const MeshTopology& topology, const Eigen::Matri
   return normals_of(topology.vertex_count, topology.triangles, vertices);
 }
 
-Eigen::MatrixX2d image_normal_directions(const MeshTopology& topology, const Eigen::MatrixX3d& vertices,
-                                         const schema::Pose& pose, const schema::Camera& camera) {
+Eigen::MatrixX2d image_normal_directions(const MeshTopology& topology, const Eigen::MatrixX3d& vertices, const schema::Pose& pose,
+                                         const schema::Camera& camera) {
   AVATEER_CHECK(vertices.rows() == topology.vertex_count) << "avateer::face::image_normal_directions: vertices has " << vertices.rows()
                                                           << " rows, the topology has " << topology.vertex_count << " vertices";
   const Eigen::MatrixX3d normals = vertex_normals(topology, vertices);

@@ -50,8 +50,8 @@ std::vector<std::vector<int>> outline_neighbours(const MeshTopology& topo, const
 
 }  // namespace
 
-Eigen::MatrixX2d profile_directions(const MeshTopology& topology, const Eigen::MatrixX2d& projected,
-                                    const Eigen::MatrixX2d& image_normals, const ProfileOptions& options) {
+Eigen::MatrixX2d profile_directions(const MeshTopology& topology, const Eigen::MatrixX2d& projected, const Eigen::MatrixX2d& image_normals,
+                                    const ProfileOptions& options) {
   const int n = topology.vertex_count;
   AVATEER_CHECK(projected.rows() == n && (image_normals.rows() == 0 || image_normals.rows() == n))
       << "avateer::face::profile_directions: projected has " << projected.rows() << " rows, image_normals " << image_normals.rows()

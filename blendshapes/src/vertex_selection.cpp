@@ -3,8 +3,7 @@
 
 namespace avateer::face {
 
-Result<std::vector<int>> select_vertices(int n, const std::vector<int>& vertices, const std::vector<bool>& visible,
-                                         const std::string& source) {
+Result<std::vector<int>> select_vertices(int n, const std::vector<int>& vertices, const std::vector<bool>& visible, const std::string& source) {
   auto invalid = [&](const std::string& field, const std::string& what) { return Error(ErrorKind::kInvalid, source, field, what); };
   if (!visible.empty() && static_cast<int>(visible.size()) != n) {
     return invalid("options.visible", "expected empty or " + std::to_string(n) + " entries, found " + std::to_string(visible.size()));

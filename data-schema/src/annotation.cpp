@@ -14,7 +14,7 @@ using detail::JsonIn;
 using nlohmann::ordered_json;
 
 constexpr std::string_view kOrigins[] = {"human", "auto-fit", "import"};
-constexpr double kMaxCoordinate = 1e6;   // pixels; landmarks may lie outside the image, not this far
+constexpr double kMaxCoordinate = 1e6;  // pixels; landmarks may lie outside the image, not this far
 constexpr int kMaxImageSide = 1 << 20;
 
 Error invalid(const std::string& field, const std::string& what) { return Error(ErrorKind::kInvalid, "", field, what); }
@@ -24,25 +24,30 @@ Error invalid(const std::string& field, const std::string& what) { return Error(
 const char* to_string(AnnotationOrigin o) { return kOrigins[static_cast<int>(o)].data(); }
 
 bool AnnotatedFace::operator==(const AnnotatedFace& o) const {
-  return landmarks.rows() == o.landmarks.rows() && landmarks == o.landmarks && visible == o.visible && pose == o.pose &&
-         camera == o.camera && weights == o.weights && offsets == o.offsets && flipped_from == o.flipped_from &&
-         origin == o.origin && edit_seconds == o.edit_seconds;
+  return landmarks.rows() == o.landmarks.rows() && landmarks == o.landmarks && visible == o.visible && pose == o.pose && camera == o.camera &&
+         weights == o.weights && offsets == o.offsets && flipped_from == o.flipped_from && origin == o.origin && edit_seconds == o.edit_seconds;
 }
 
 Status validate(const Annotation& a) {
   if (a.image.path.empty()) return invalid("image.path", "empty");
-  if (a.image.width < 1 || a.image.width > kMaxImageSide) return invalid("image.width", "expected 1.." + std::to_string(kMaxImageSide) + ", found " + std::to_string(a.image.width));
-  if (a.image.height < 1 || a.image.height > kMaxImageSide) return invalid("image.height", "expected 1.." + std::to_string(kMaxImageSide) + ", found " + std::to_string(a.image.height));
+  if (a.image.width < 1 || a.image.width > kMaxImageSide)
+    return invalid("image.width", "expected 1.." + std::to_string(kMaxImageSide) + ", found " + std::to_string(a.image.width));
+  if (a.image.height < 1 || a.image.height > kMaxImageSide)
+    return invalid("image.height", "expected 1.." + std::to_string(kMaxImageSide) + ", found " + std::to_string(a.image.height));
   if (!is_sha256_hex(a.image.sha256)) return invalid("image.sha256", "expected 64 lowercase hex digits");
   if (!is_valid_id(a.template_ref.id)) return invalid("template.id", "\"" + a.template_ref.id + "\" is not a valid id");
   const int n = a.template_ref.vertex_count;
   if (n < 1 || n > 1000000) return invalid("template.vertex_count", "expected 1..1000000, found " + std::to_string(n));
-  if (a.faces.size() > kMaxFacesPerImage) return Error(ErrorKind::kTooLarge, "", "faces", "more than " + std::to_string(kMaxFacesPerImage) + " faces");
+  if (a.faces.size() > kMaxFacesPerImage)
+    return Error(ErrorKind::kTooLarge, "", "faces", "more than " + std::to_string(kMaxFacesPerImage) + " faces");
   for (std::size_t k = 0; k < a.faces.size(); ++k) {
     const AnnotatedFace& f = a.faces[k];
     const std::string p = "faces[" + std::to_string(k) + "]";
-    if (f.landmarks.rows() != n) return invalid(p + ".landmarks", "expected " + std::to_string(n) + " landmarks (template.vertex_count), found " + std::to_string(f.landmarks.rows()));
-    if (f.visible.size() != static_cast<std::size_t>(n)) return invalid(p + ".landmarks", "expected " + std::to_string(n) + " visibility flags, found " + std::to_string(f.visible.size()));
+    if (f.landmarks.rows() != n)
+      return invalid(p + ".landmarks",
+                     "expected " + std::to_string(n) + " landmarks (template.vertex_count), found " + std::to_string(f.landmarks.rows()));
+    if (f.visible.size() != static_cast<std::size_t>(n))
+      return invalid(p + ".landmarks", "expected " + std::to_string(n) + " visibility flags, found " + std::to_string(f.visible.size()));
     for (int i = 0; i < n; ++i) {
       for (int c = 0; c < 2; ++c) {
         const double v = f.landmarks(i, c);
@@ -68,7 +73,8 @@ Status validate(const Annotation& a) {
     }
     if (f.flipped_from) {
       if (f.flipped_from->annotation.empty()) return invalid(p + ".flipped_from.annotation", "empty");
-      if (f.flipped_from->face < 0 || f.flipped_from->face >= static_cast<int>(kMaxFacesPerImage)) return invalid(p + ".flipped_from.face", "out of range");
+      if (f.flipped_from->face < 0 || f.flipped_from->face >= static_cast<int>(kMaxFacesPerImage))
+        return invalid(p + ".flipped_from.face", "out of range");
     }
     if (!std::isfinite(f.edit_seconds) || f.edit_seconds < 0) return invalid(p + ".edit_seconds", "expected a finite number >= 0");
   }
@@ -183,8 +189,7 @@ Status write_annotation(const std::filesystem::path& path, const Annotation& a) 
   return write_file_atomic(path, text.value());
 }
 
-std::filesystem::path annotation_path_for_image(const std::filesystem::path& image,
-                                                const std::optional<std::filesystem::path>& folder) {
+std::filesystem::path annotation_path_for_image(const std::filesystem::path& image, const std::optional<std::filesystem::path>& folder) {
   const std::filesystem::path dir = folder ? *folder : image.parent_path();
   return dir / (image.stem().string() + ".avateer.json");
 }

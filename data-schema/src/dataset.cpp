@@ -45,7 +45,8 @@ Status validate(const DatasetManifest& d) {
     if (it.annotation.empty()) return invalid(f + ".annotation", "empty");
     if (it.group.empty()) return invalid(f + ".group", "empty");
     if (it.face < 0) return invalid(f + ".face", "negative");
-    if (!seen.insert({it.image, it.face}).second) return invalid(f, "image \"" + it.image + "\" face " + std::to_string(it.face) + " is listed twice");
+    if (!seen.insert({it.image, it.face}).second)
+      return invalid(f, "image \"" + it.image + "\" face " + std::to_string(it.face) + " is listed twice");
     if (!d.split.count(it.group)) return invalid(f + ".group", "group \"" + it.group + "\" is in neither split.train nor split.test");
     groups.insert(it.group);
   }
@@ -59,7 +60,7 @@ std::vector<std::size_t> seeded_permutation(std::size_t n, std::uint64_t seed) {
   std::vector<std::size_t> p(n);
   for (std::size_t i = 0; i < n; ++i) p[i] = i;
   std::uint64_t state = seed;
-  auto next = [&state] {   // splitmix64
+  auto next = [&state] {  // splitmix64
     std::uint64_t z = (state += 0x9e3779b97f4a7c15ULL);
     z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
     z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;

@@ -15,13 +15,11 @@ namespace {
 
 using detail::excerpt;
 
-Error bad(const std::string& source, const std::string& field, const std::string& what) {
-  return Error(ErrorKind::kInvalid, source, field, what);
-}
+Error bad(const std::string& source, const std::string& field, const std::string& what) { return Error(ErrorKind::kInvalid, source, field, what); }
 
 // A required or optional numeric attribute.
-Result<double> number_attr(const pugi::xml_node& node, const char* name, const std::string& source,
-                           const std::string& field, bool required, double fallback = 0) {
+Result<double> number_attr(const pugi::xml_node& node, const char* name, const std::string& source, const std::string& field, bool required,
+                           double fallback = 0) {
   const pugi::xml_attribute a = node.attribute(name);
   if (!a) {
     if (required) return bad(source, field + "." + name, "missing attribute");
@@ -51,15 +49,32 @@ std::string xml_escape(std::string_view s) {
   std::string out;
   for (char c : s) {
     switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '\'': out += "&apos;"; break;
-      case '"': out += "&quot;"; break;
-      case '\n': out += "&#10;"; break;
-      case '\r': out += "&#13;"; break;
-      case '\t': out += "&#9;"; break;
-      default: out.push_back(c);
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '\'':
+        out += "&apos;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      case '\n':
+        out += "&#10;";
+        break;
+      case '\r':
+        out += "&#13;";
+        break;
+      case '\t':
+        out += "&#9;";
+        break;
+      default:
+        out.push_back(c);
     }
   }
   return out;
@@ -101,8 +116,7 @@ std::vector<DlibPart> points_as_parts(const Eigen::MatrixX2d& points) {
 
 Result<DlibDataset> parse_dlib_xml(std::string_view text, const std::string& source) {
   pugi::xml_document doc;
-  const pugi::xml_parse_result parsed =
-      doc.load_buffer(text.data(), text.size(), pugi::parse_default, pugi::encoding_auto);
+  const pugi::xml_parse_result parsed = doc.load_buffer(text.data(), text.size(), pugi::parse_default, pugi::encoding_auto);
   if (!parsed) {
     return Error(ErrorKind::kParse, source, "line " + std::to_string(line_of(text, parsed.offset)),
                  std::string("not well-formed XML: ") + parsed.description());
@@ -133,7 +147,8 @@ Result<DlibDataset> parse_dlib_xml(std::string_view text, const std::string& sou
     std::size_t b = 0;
     for (pugi::xml_node bx = im.child("box"); bx; bx = bx.next_sibling("box"), ++b) {
       const std::string fb = f + ".box[" + std::to_string(b) + "]";
-      if (b >= kMaxDlibBoxesPerImage) return Error(ErrorKind::kTooLarge, source, fb, "more than " + std::to_string(kMaxDlibBoxesPerImage) + " boxes in one image");
+      if (b >= kMaxDlibBoxesPerImage)
+        return Error(ErrorKind::kTooLarge, source, fb, "more than " + std::to_string(kMaxDlibBoxesPerImage) + " boxes in one image");
       DlibBox box;
       auto top = number_attr(bx, "top", source, fb, true);
       auto left = number_attr(bx, "left", source, fb, true);
@@ -142,7 +157,10 @@ Result<DlibDataset> parse_dlib_xml(std::string_view text, const std::string& sou
       for (const auto* r : {&top, &left, &width, &height}) {
         if (!*r) return r->error();
       }
-      box.top = *top; box.left = *left; box.width = *width; box.height = *height;
+      box.top = *top;
+      box.left = *left;
+      box.width = *width;
+      box.height = *height;
       if (box.width < 0 || box.height < 0) return bad(source, fb, "negative width or height");
       if (const pugi::xml_attribute ig = bx.attribute("ignore")) {
         const std::string_view v = ig.value();
@@ -154,7 +172,8 @@ Result<DlibDataset> parse_dlib_xml(std::string_view text, const std::string& sou
       std::size_t p = 0;
       for (pugi::xml_node pt = bx.child("part"); pt; pt = pt.next_sibling("part"), ++p) {
         const std::string fp = fb + ".part[" + std::to_string(p) + "]";
-        if (p >= kMaxDlibPartsPerBox) return Error(ErrorKind::kTooLarge, source, fp, "more than " + std::to_string(kMaxDlibPartsPerBox) + " parts in one box");
+        if (p >= kMaxDlibPartsPerBox)
+          return Error(ErrorKind::kTooLarge, source, fp, "more than " + std::to_string(kMaxDlibPartsPerBox) + " parts in one box");
         DlibPart part;
         const pugi::xml_attribute name = pt.attribute("name");
         if (!name || std::string_view(name.value()).empty()) return bad(source, fp + ".name", "missing or empty attribute");
@@ -198,10 +217,14 @@ Result<std::string> format_dlib_xml(const DlibDataset& d, const DlibWriteOptions
       for (double v : {box.top, box.left, box.width, box.height}) {
         if (!std::isfinite(v)) return bad("", f + ".box[" + std::to_string(b) + "]", "non-finite coordinate");
       }
-      out += "    <box top='"; append_number(out, box.top, integer);
-      out += "' left='"; append_number(out, box.left, integer);
-      out += "' width='"; append_number(out, box.width, integer);
-      out += "' height='"; append_number(out, box.height, integer);
+      out += "    <box top='";
+      append_number(out, box.top, integer);
+      out += "' left='";
+      append_number(out, box.left, integer);
+      out += "' width='";
+      append_number(out, box.width, integer);
+      out += "' height='";
+      append_number(out, box.height, integer);
       out += "'";
       if (box.ignore) out += " ignore='1'";
       out += ">\n";

@@ -18,9 +18,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-Error io_error(const fs::path& path, const std::string& what) {
-  return Error(ErrorKind::kIo, path.string(), "", what);
-}
+Error io_error(const fs::path& path, const std::string& what) { return Error(ErrorKind::kIo, path.string(), "", what); }
 
 std::string errno_text() { return std::strerror(errno); }
 
@@ -52,8 +50,7 @@ Result<std::string> read_file(const fs::path& path, std::size_t max_bytes) {
   const std::streamoff size = in.tellg();
   if (size < 0) return io_error(path, "cannot determine its size");
   if (static_cast<std::uint64_t>(size) > max_bytes) {
-    return Error(ErrorKind::kTooLarge, path.string(), "",
-                 "file is " + std::to_string(size) + " bytes, the limit is " + std::to_string(max_bytes));
+    return Error(ErrorKind::kTooLarge, path.string(), "", "file is " + std::to_string(size) + " bytes, the limit is " + std::to_string(max_bytes));
   }
   in.seekg(0, std::ios::beg);
   std::string bytes(static_cast<std::size_t>(size), '\0');
@@ -64,8 +61,7 @@ Result<std::string> read_file(const fs::path& path, std::size_t max_bytes) {
 Status write_file_atomic(const fs::path& path, std::string_view bytes) {
   const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
   std::random_device rd;
-  const fs::path tmp = dir / ("." + path.filename().string() + ".tmp-" + std::to_string(::getpid()) + "-" +
-                              std::to_string(rd()));
+  const fs::path tmp = dir / ("." + path.filename().string() + ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(rd()));
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
   if (fd < 0) return io_error(path, "cannot create temporary file " + tmp.string() + ": " + errno_text());
   std::size_t done = 0;

@@ -30,8 +30,7 @@ std::vector<Line> split_lines(std::string_view text) {
   return lines;
 }
 
-Error invalid(const std::string& source, int line, const std::string& field, const std::string& what,
-              ErrorKind kind = ErrorKind::kInvalid) {
+Error invalid(const std::string& source, int line, const std::string& field, const std::string& what, ErrorKind kind = ErrorKind::kInvalid) {
   return Error(kind, source, "line " + std::to_string(line) + ": " + field, what);
 }
 
@@ -57,20 +56,17 @@ Result<Eigen::MatrixX2d> parse_pts(std::string_view text, const std::string& sou
   // version: 1 | 1.0
   const auto version = header_value(lines[k].text, "version");
   if (!version) {
-    return invalid(source, lines[k].number, "version", "expected 'version: 1', found " + excerpt(lines[k].text),
-                   ErrorKind::kParse);
+    return invalid(source, lines[k].number, "version", "expected 'version: 1', found " + excerpt(lines[k].text), ErrorKind::kParse);
   }
   if (*version != "1" && *version != "1.0") {
-    return invalid(source, lines[k].number, "version", "this reader knows version 1, found " + excerpt(*version),
-                   ErrorKind::kVersion);
+    return invalid(source, lines[k].number, "version", "this reader knows version 1, found " + excerpt(*version), ErrorKind::kVersion);
   }
   if (++k >= lines.size()) return Error(ErrorKind::kParse, source, "n_points", "truncated after the version line");
 
   // n_points: N
   const auto count_text = header_value(lines[k].text, "n_points");
   if (!count_text) {
-    return invalid(source, lines[k].number, "n_points", "expected 'n_points: N', found " + excerpt(lines[k].text),
-                   ErrorKind::kParse);
+    return invalid(source, lines[k].number, "n_points", "expected 'n_points: N', found " + excerpt(lines[k].text), ErrorKind::kParse);
   }
   const auto count = detail::parse_int(*count_text, 1, kMaxPtsPoints);
   if (!count) {
@@ -88,8 +84,7 @@ Result<Eigen::MatrixX2d> parse_pts(std::string_view text, const std::string& sou
   for (; k < lines.size() && lines[k].text != "}"; ++k) {
     const std::string field = "point " + std::to_string(n);
     if (n >= *count) {
-      return invalid(source, lines[k].number, field,
-                     "more points than n_points = " + std::to_string(*count) + " (or a missing '}')");
+      return invalid(source, lines[k].number, field, "more points than n_points = " + std::to_string(*count) + " (or a missing '}')");
     }
     const std::string_view t = lines[k].text;
     std::size_t split = 0;
@@ -100,21 +95,18 @@ Result<Eigen::MatrixX2d> parse_pts(std::string_view text, const std::string& sou
     const auto y = detail::parse_finite_double(ys);
     if (!x) return invalid(source, lines[k].number, field + ".x", "expected a finite number, found " + excerpt(xs));
     if (!y) return invalid(source, lines[k].number, field + ".y", "expected a finite number, found " + excerpt(ys));
-    points(n, 0) = *x - 1.0;   // 1-based on disk -> 0-based in memory
+    points(n, 0) = *x - 1.0;  // 1-based on disk -> 0-based in memory
     points(n, 1) = *y - 1.0;
     ++n;
   }
   if (k >= lines.size()) {
-    return Error(ErrorKind::kParse, source, "}",
-                 "truncated: " + std::to_string(n) + " of " + std::to_string(*count) + " points and no closing '}'");
+    return Error(ErrorKind::kParse, source, "}", "truncated: " + std::to_string(n) + " of " + std::to_string(*count) + " points and no closing '}'");
   }
   if (n != *count) {
-    return invalid(source, lines[k].number, "n_points",
-                   "header says " + std::to_string(*count) + " points, found " + std::to_string(n));
+    return invalid(source, lines[k].number, "n_points", "header says " + std::to_string(*count) + " points, found " + std::to_string(n));
   }
   if (k + 1 < lines.size()) {
-    return invalid(source, lines[k + 1].number, "after '}'", "unexpected content " + excerpt(lines[k + 1].text),
-                   ErrorKind::kParse);
+    return invalid(source, lines[k + 1].number, "after '}'", "unexpected content " + excerpt(lines[k + 1].text), ErrorKind::kParse);
   }
   return points;
 }
@@ -135,7 +127,7 @@ Result<std::string> format_pts(const Eigen::MatrixX2d& points) {
     if (!std::isfinite(points(i, 0)) || !std::isfinite(points(i, 1))) {
       return Error(ErrorKind::kInvalid, "", "point " + std::to_string(i), "coordinate is not finite");
     }
-    out += detail::format_double(points(i, 0) + 1.0);   // 0-based in memory -> 1-based on disk
+    out += detail::format_double(points(i, 0) + 1.0);  // 0-based in memory -> 1-based on disk
     out += ' ';
     out += detail::format_double(points(i, 1) + 1.0);
     out += '\n';

@@ -9,9 +9,7 @@ namespace {
 
 Error invalid(const std::string& field, const std::string& what) { return Error(ErrorKind::kInvalid, "", field, what); }
 
-double step_of(float extent, int bits) {
-  return bits == 0 ? 0.0 : static_cast<double>(extent) / static_cast<double>((std::uint64_t{1} << bits) - 1);
-}
+double step_of(float extent, int bits) { return bits == 0 ? 0.0 : static_cast<double>(extent) / static_cast<double>((std::uint64_t{1} << bits) - 1); }
 
 std::uint64_t quantise(double v, float origin, double step, int bits) {
   if (bits == 0) return 0;
@@ -35,7 +33,10 @@ Result<int> choose_bits(const Eigen::VectorXd& v, float origin, float extent, do
       sum += d * d;
     }
     const double rms = std::sqrt(sum / n);
-    if (rms <= max_rms) { *rms_out = rms; return bits; }
+    if (rms <= max_rms) {
+      *rms_out = rms;
+      return bits;
+    }
   }
   return invalid("landmarks", "cannot reach the RMS target with 32 bits");
 }
@@ -46,7 +47,7 @@ class BitWriter {
   explicit BitWriter(std::vector<std::uint8_t>& out) : out_(out) {}
   void put(std::uint64_t v, int bits) {
     if (bits == 0) return;
-    acc_ |= (v & ((std::uint64_t{1} << bits) - 1)) << filled_;   // bits <= 32, filled_ < 8
+    acc_ |= (v & ((std::uint64_t{1} << bits) - 1)) << filled_;  // bits <= 32, filled_ < 8
     filled_ += bits;
     while (filled_ >= 8) {
       out_.push_back(static_cast<std::uint8_t>(acc_));
@@ -142,7 +143,8 @@ Result<std::uint64_t> get_rice(BitReader& r, int k, int bits) {
 
 Result<PackedLandmarks> pack_landmarks(const Eigen::MatrixX2d& points, double max_rms_px, PackingReport* report) {
   const Eigen::Index n = points.rows();
-  if (n < 1 || n > kMaxPackedLandmarks) return invalid("landmarks", "expected 1.." + std::to_string(kMaxPackedLandmarks) + " landmarks, found " + std::to_string(n));
+  if (n < 1 || n > kMaxPackedLandmarks)
+    return invalid("landmarks", "expected 1.." + std::to_string(kMaxPackedLandmarks) + " landmarks, found " + std::to_string(n));
   if (!(max_rms_px > 0) || !std::isfinite(max_rms_px)) return invalid("max_rms_px", "expected a finite number > 0");
   for (Eigen::Index i = 0; i < n; ++i) {
     for (int c = 0; c < 2; ++c) {
@@ -290,7 +292,8 @@ Result<Eigen::MatrixX2d> unpack_delta_rice(const PackedLandmarks& p) {
 }  // namespace
 
 Result<Eigen::MatrixX2d> unpack_landmarks(const PackedLandmarks& p) {
-  if (p.count < 1 || p.count > kMaxPackedLandmarks) return invalid("landmarks.count", "expected 1.." + std::to_string(kMaxPackedLandmarks) + ", found " + std::to_string(p.count));
+  if (p.count < 1 || p.count > kMaxPackedLandmarks)
+    return invalid("landmarks.count", "expected 1.." + std::to_string(kMaxPackedLandmarks) + ", found " + std::to_string(p.count));
   if (p.bits_x > 32 || p.bits_y > 32) return invalid("landmarks.bits", "expected at most 32 bits per coordinate");
   for (float v : {p.origin_x, p.origin_y}) {
     if (!std::isfinite(v) || std::abs(v) > kMaxLandmarkCoordinate) return invalid("landmarks.origin", "not finite or beyond 1e6 px");
@@ -298,7 +301,8 @@ Result<Eigen::MatrixX2d> unpack_landmarks(const PackedLandmarks& p) {
   for (float v : {p.extent_x, p.extent_y}) {
     if (!std::isfinite(v) || v < 0 || v > 2 * kMaxLandmarkCoordinate) return invalid("landmarks.extent", "expected a finite number in [0, 2e6]");
   }
-  if (static_cast<double>(p.origin_x) + p.extent_x > kMaxLandmarkCoordinate || static_cast<double>(p.origin_y) + p.extent_y > kMaxLandmarkCoordinate) {
+  if (static_cast<double>(p.origin_x) + p.extent_x > kMaxLandmarkCoordinate ||
+      static_cast<double>(p.origin_y) + p.extent_y > kMaxLandmarkCoordinate) {
     return invalid("landmarks.extent", "the box reaches beyond 1e6 px");
   }
   if (p.coding == LandmarkCoding::kDeltaRice || p.coding == LandmarkCoding::kDelta2Rice) return unpack_delta_rice(p);
@@ -308,9 +312,8 @@ Result<Eigen::MatrixX2d> unpack_landmarks(const PackedLandmarks& p) {
   const std::uint64_t total_bits = static_cast<std::uint64_t>(p.count) * (p.bits_x + p.bits_y);
   const std::uint64_t expected = (total_bits + 7) / 8;
   if (p.data.size() != expected) {
-    return invalid("landmarks.data", "expected " + std::to_string(expected) + " bytes for " + std::to_string(p.count) +
-                                         " landmarks at " + std::to_string(p.bits_x) + "+" + std::to_string(p.bits_y) + " bits, found " +
-                                         std::to_string(p.data.size()));
+    return invalid("landmarks.data", "expected " + std::to_string(expected) + " bytes for " + std::to_string(p.count) + " landmarks at " +
+                                         std::to_string(p.bits_x) + "+" + std::to_string(p.bits_y) + " bits, found " + std::to_string(p.data.size()));
   }
   Eigen::MatrixX2d out(p.count, 2);
   const double sx = step_of(p.extent_x, p.bits_x), sy = step_of(p.extent_y, p.bits_y);

@@ -42,9 +42,7 @@ Result<std::string> read_name(ByteReader& r, const std::string& source, const st
 
 }  // namespace
 
-std::uint32_t crc32(std::span<const std::uint8_t> bytes) {
-  return crc32_update(static_cast<std::uint32_t>(::crc32(0L, Z_NULL, 0)), bytes);
-}
+std::uint32_t crc32(std::span<const std::uint8_t> bytes) { return crc32_update(static_cast<std::uint32_t>(::crc32(0L, Z_NULL, 0)), bytes); }
 
 std::uint32_t crc32_update(std::uint32_t crc, std::span<const std::uint8_t> bytes) {
   uLong c = crc;
@@ -68,7 +66,8 @@ const Block* Container::find(std::string_view name) const {
 Result<std::vector<std::uint8_t>> encode_container(const Container& c, const ContainerLimits& limits) {
   if (!is_valid_id(c.format)) return Error(ErrorKind::kInvalid, "", "format", "\"" + c.format + "\" is not a valid id");
   if (c.blocks.size() > limits.max_blocks) {
-    return Error(ErrorKind::kTooLarge, "", "block_count", std::to_string(c.blocks.size()) + " blocks, the limit is " + std::to_string(limits.max_blocks));
+    return Error(ErrorKind::kTooLarge, "", "block_count",
+                 std::to_string(c.blocks.size()) + " blocks, the limit is " + std::to_string(limits.max_blocks));
   }
   std::set<std::string> names;
   std::vector<std::uint8_t> out;
@@ -110,11 +109,13 @@ Result<Container> decode_container(std::span<const std::uint8_t> bytes, const st
   auto version = r.u32("container_version");
   if (!version) return truncated(version.error());
   if (*version != kContainerVersion) {
-    return Error(ErrorKind::kVersion, source, "container_version", "this build reads version " + std::to_string(kContainerVersion) + ", found " + std::to_string(*version));
+    return Error(ErrorKind::kVersion, source, "container_version",
+                 "this build reads version " + std::to_string(kContainerVersion) + ", found " + std::to_string(*version));
   }
   auto count = r.u32("block_count");
   if (!count) return truncated(count.error());
-  if (*count > limits.max_blocks) return Error(ErrorKind::kTooLarge, source, "block_count", std::to_string(*count) + " blocks, the limit is " + std::to_string(limits.max_blocks));
+  if (*count > limits.max_blocks)
+    return Error(ErrorKind::kTooLarge, source, "block_count", std::to_string(*count) + " blocks, the limit is " + std::to_string(limits.max_blocks));
   Container c;
   auto format = read_name(r, source, "format");
   if (!format) return format.error();
@@ -140,13 +141,17 @@ Result<Container> decode_container(std::span<const std::uint8_t> bytes, const st
     const std::size_t block_header_end = bytes.size() - r.remaining();
     auto crc = r.u32(fb + ".crc32");
     if (!crc) return truncated(crc.error());
-    if (*size > limits.max_block_bytes) return Error(ErrorKind::kTooLarge, source, fb + ".size", std::to_string(*size) + " bytes, the block limit is " + std::to_string(limits.max_block_bytes));
+    if (*size > limits.max_block_bytes)
+      return Error(ErrorKind::kTooLarge, source, fb + ".size",
+                   std::to_string(*size) + " bytes, the block limit is " + std::to_string(limits.max_block_bytes));
     if (*size > r.remaining()) {
-      return Error(ErrorKind::kParse, source, fb, "truncated: the block says " + std::to_string(*size) + " bytes, " + std::to_string(r.remaining()) + " remain");
+      return Error(ErrorKind::kParse, source, fb,
+                   "truncated: the block says " + std::to_string(*size) + " bytes, " + std::to_string(r.remaining()) + " remain");
     }
     const auto payload = r.bytes(static_cast<std::size_t>(*size), fb);
     if (!payload) return truncated(payload.error());
-    if (crc32_update(crc32(bytes.subspan(block_start, block_header_end - block_start)), *payload) != *crc) return Error(ErrorKind::kChecksum, source, fb, "payload checksum mismatch (the file is damaged)");
+    if (crc32_update(crc32(bytes.subspan(block_start, block_header_end - block_start)), *payload) != *crc)
+      return Error(ErrorKind::kChecksum, source, fb, "payload checksum mismatch (the file is damaged)");
     c.blocks.push_back({*name, std::vector<std::uint8_t>(payload->begin(), payload->end())});
   }
   if (r.remaining() != 0) return Error(ErrorKind::kParse, source, "end", std::to_string(r.remaining()) + " unexpected bytes after the last block");
@@ -189,8 +194,7 @@ void ByteWriter::i32_array(std::span<const std::int32_t> v) {
 
 Result<std::span<const std::uint8_t>> ByteReader::bytes(std::size_t n, std::string_view field) {
   if (n > remaining()) {
-    return Error(ErrorKind::kParse, source_, std::string(field),
-                 "needs " + std::to_string(n) + " bytes, " + std::to_string(remaining()) + " remain");
+    return Error(ErrorKind::kParse, source_, std::string(field), "needs " + std::to_string(n) + " bytes, " + std::to_string(remaining()) + " remain");
   }
   auto s = bytes_.subspan(pos_, n);
   pos_ += n;
@@ -217,7 +221,8 @@ Result<std::string> ByteReader::string(std::string_view field, std::size_t max_l
   auto len = u32(field);
   if (!len) return len.error();
   const std::uint32_t n = *len;
-  if (n > max_len) return Error(ErrorKind::kTooLarge, source_, std::string(field), "length " + std::to_string(n) + ", the limit is " + std::to_string(max_len));
+  if (n > max_len)
+    return Error(ErrorKind::kTooLarge, source_, std::string(field), "length " + std::to_string(n) + ", the limit is " + std::to_string(max_len));
   auto s = bytes(n, field);
   if (!s) return s.error();
   return std::string(reinterpret_cast<const char*>(s->data()), s->size());
@@ -226,8 +231,10 @@ Result<std::string> ByteReader::string(std::string_view field, std::size_t max_l
 Result<std::vector<double>> ByteReader::f64_array(std::string_view field, std::uint64_t max_count) {
   auto n = u64(field);
   if (!n) return n.error();
-  if (*n > max_count) return Error(ErrorKind::kTooLarge, source_, std::string(field), "count " + std::to_string(*n) + ", the limit is " + std::to_string(max_count));
-  if (*n > remaining() / sizeof(double)) return Error(ErrorKind::kParse, source_, std::string(field), "truncated: count " + std::to_string(*n) + " exceeds the bytes left");
+  if (*n > max_count)
+    return Error(ErrorKind::kTooLarge, source_, std::string(field), "count " + std::to_string(*n) + ", the limit is " + std::to_string(max_count));
+  if (*n > remaining() / sizeof(double))
+    return Error(ErrorKind::kParse, source_, std::string(field), "truncated: count " + std::to_string(*n) + " exceeds the bytes left");
   auto s = bytes(static_cast<std::size_t>(*n) * sizeof(double), field);
   std::vector<double> v(static_cast<std::size_t>(*n));
   std::memcpy(v.data(), s->data(), s->size());
@@ -237,8 +244,10 @@ Result<std::vector<double>> ByteReader::f64_array(std::string_view field, std::u
 Result<std::vector<std::int32_t>> ByteReader::i32_array(std::string_view field, std::uint64_t max_count) {
   auto n = u64(field);
   if (!n) return n.error();
-  if (*n > max_count) return Error(ErrorKind::kTooLarge, source_, std::string(field), "count " + std::to_string(*n) + ", the limit is " + std::to_string(max_count));
-  if (*n > remaining() / sizeof(std::int32_t)) return Error(ErrorKind::kParse, source_, std::string(field), "truncated: count " + std::to_string(*n) + " exceeds the bytes left");
+  if (*n > max_count)
+    return Error(ErrorKind::kTooLarge, source_, std::string(field), "count " + std::to_string(*n) + ", the limit is " + std::to_string(max_count));
+  if (*n > remaining() / sizeof(std::int32_t))
+    return Error(ErrorKind::kParse, source_, std::string(field), "truncated: count " + std::to_string(*n) + " exceeds the bytes left");
   auto s = bytes(static_cast<std::size_t>(*n) * sizeof(std::int32_t), field);
   std::vector<std::int32_t> v(static_cast<std::size_t>(*n));
   std::memcpy(v.data(), s->data(), s->size());

@@ -43,9 +43,7 @@ inline Pose read_pose(const JsonIn& in) {
 
 inline nlohmann::ordered_json write_pose(const Pose& p) {
   const Eigen::Quaterniond& q = p.rotation;
-  return {{"rotation", {q.w(), q.x(), q.y(), q.z()}},
-          {"translation", {p.translation.x(), p.translation.y(), p.translation.z()}},
-          {"scale", p.scale}};
+  return {{"rotation", {q.w(), q.x(), q.y(), q.z()}}, {"translation", {p.translation.x(), p.translation.y(), p.translation.z()}}, {"scale", p.scale}};
 }
 
 inline Camera read_camera(const JsonIn& in) {

@@ -104,7 +104,9 @@ Status check_message(std::string_view subject, std::int64_t offset_ns, std::size
       break;
     }
   }
-  if (!matched) return Error(ErrorKind::kInvalid, std::string(source), field(".subject"), "\"" + printable(subject) + "\" matches none of the recording's patterns");
+  if (!matched)
+    return Error(ErrorKind::kInvalid, std::string(source), field(".subject"),
+                 "\"" + printable(subject) + "\" matches none of the recording's patterns");
   if (offset_ns < 0 || offset_ns > kMaxRecordingOffsetNs) {
     return Error(ErrorKind::kInvalid, std::string(source), field(".time_offset_ns"), std::to_string(offset_ns) + ", expected 0 .. 1e15 (11.6 days)");
   }
@@ -207,20 +209,23 @@ Result<RecordingHeader> decode_header(Cursor& c, std::span<const std::uint8_t> b
   if (!c.has(4)) return truncated("version");
   const auto version = c.le<std::uint32_t>();
   if (version != kRecordingVersion) {
-    return Error(ErrorKind::kVersion, source, "version", "this build reads version " + std::to_string(kRecordingVersion) + ", found " + std::to_string(version));
+    return Error(ErrorKind::kVersion, source, "version",
+                 "this build reads version " + std::to_string(kRecordingVersion) + ", found " + std::to_string(version));
   }
   RecordingHeader h;
   if (!c.has(8 + 4)) return truncated("start_wall_clock_ns");
   h.start_wall_clock_ns = c.le<std::int64_t>();
   const auto count = c.le<std::uint32_t>();
   if (count > kMaxRecordingPatterns) {
-    return Error(ErrorKind::kTooLarge, source, "patterns", std::to_string(count) + " patterns, the limit is " + std::to_string(kMaxRecordingPatterns));
+    return Error(ErrorKind::kTooLarge, source, "patterns",
+                 std::to_string(count) + " patterns, the limit is " + std::to_string(kMaxRecordingPatterns));
   }
   for (std::uint32_t i = 0; i < count; ++i) {
     if (!c.has(2)) return truncated("patterns");
     const auto n = c.le<std::uint16_t>();
     if (n > kMaxRecordedSubjectBytes) {
-      return Error(ErrorKind::kTooLarge, source, indexed("patterns", i), std::to_string(n) + " bytes, the limit is " + std::to_string(kMaxRecordedSubjectBytes));
+      return Error(ErrorKind::kTooLarge, source, indexed("patterns", i),
+                   std::to_string(n) + " bytes, the limit is " + std::to_string(kMaxRecordedSubjectBytes));
     }
     if (!c.has(n)) return truncated("patterns");
     h.patterns.emplace_back(as_text(c.take(n)));
@@ -306,14 +311,16 @@ Result<Recording> decode_recording(std::span<const std::uint8_t> bytes, const st
     }
     if (kind == kEndKind) {
       if (subject_bytes != 0 || payload_bytes != 0) {
-        return Error(ErrorKind::kInvalid, source, field, "the end record has subject and payload lengths " + std::to_string(subject_bytes) + " and " +
-                                                             std::to_string(payload_bytes) + ", expected 0 and 0");
+        return Error(ErrorKind::kInvalid, source, field,
+                     "the end record has subject and payload lengths " + std::to_string(subject_bytes) + " and " + std::to_string(payload_bytes) +
+                         ", expected 0 and 0");
       }
       if (value != r.messages.size()) {
         return Error(ErrorKind::kInvalid, source, field + ".message_count",
                      "the end record counts " + std::to_string(value) + " messages, the file holds " + std::to_string(r.messages.size()));
       }
-      if (c.remaining() != 0) return Error(ErrorKind::kParse, source, "end", std::to_string(c.remaining()) + " unexpected bytes after the end record");
+      if (c.remaining() != 0)
+        return Error(ErrorKind::kParse, source, "end", std::to_string(c.remaining()) + " unexpected bytes after the end record");
       return r;
     }
     if (kind != kMessageKind) {
@@ -329,8 +336,8 @@ Result<Recording> decode_recording(std::span<const std::uint8_t> bytes, const st
     }
     const std::size_t body_bytes = std::size_t{subject_bytes} + payload_bytes;
     if (!c.has(body_bytes + 4)) {
-      return truncated(i, "the record's head announces " + std::to_string(body_bytes + 4) + " more bytes, " + std::to_string(c.remaining()) +
-                              " remain");
+      return truncated(i,
+                       "the record's head announces " + std::to_string(body_bytes + 4) + " more bytes, " + std::to_string(c.remaining()) + " remain");
     }
     const auto body = c.take(body_bytes);
     if (c.le<std::uint32_t>() != crc32(body)) {
@@ -382,8 +389,14 @@ Result<RecordingWriter> RecordingWriter::create(const std::filesystem::path& pat
 }
 
 RecordingWriter::RecordingWriter(RecordingWriter&& o) noexcept
-    : path_(std::move(o.path_)), temp_path_(std::move(o.temp_path_)), patterns_(std::move(o.patterns_)), fd_(o.fd_),
-      broken_(std::move(o.broken_)), last_offset_ns_(o.last_offset_ns_), messages_(o.messages_), file_bytes_(o.file_bytes_),
+    : path_(std::move(o.path_)),
+      temp_path_(std::move(o.temp_path_)),
+      patterns_(std::move(o.patterns_)),
+      fd_(o.fd_),
+      broken_(std::move(o.broken_)),
+      last_offset_ns_(o.last_offset_ns_),
+      messages_(o.messages_),
+      file_bytes_(o.file_bytes_),
       buffer_(std::move(o.buffer_)) {
   o.fd_ = -1;
 }
@@ -432,7 +445,8 @@ void RecordingWriter::close_and_remove() {
 Status RecordingWriter::append(std::string_view subject, std::int64_t time_offset_ns, std::span<const std::uint8_t> payload) {
   if (fd_ < 0) return Error(ErrorKind::kInvalid, path_.string(), "", "closed: the writer has finished or was abandoned");
   if (broken_) return *broken_;
-  if (Status s = check_message(subject, time_offset_ns, payload.size(), last_offset_ns_, patterns_, path_.native(), "records", messages_); !s) return s;
+  if (Status s = check_message(subject, time_offset_ns, payload.size(), last_offset_ns_, patterns_, path_.native(), "records", messages_); !s)
+    return s;
   buffer_.clear();
   encode_message(buffer_, subject, time_offset_ns, payload);
   if (Status s = write_all(buffer_.bytes()); !s) return s;

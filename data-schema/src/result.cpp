@@ -4,13 +4,20 @@ namespace avateer {
 
 const char* to_string(ErrorKind kind) {
   switch (kind) {
-    case ErrorKind::kIo: return "io";
-    case ErrorKind::kParse: return "parse";
-    case ErrorKind::kInvalid: return "invalid";
-    case ErrorKind::kVersion: return "version";
-    case ErrorKind::kChecksum: return "checksum";
-    case ErrorKind::kTooLarge: return "too large";
-    case ErrorKind::kUnsupported: return "unsupported";
+    case ErrorKind::kIo:
+      return "io";
+    case ErrorKind::kParse:
+      return "parse";
+    case ErrorKind::kInvalid:
+      return "invalid";
+    case ErrorKind::kVersion:
+      return "version";
+    case ErrorKind::kChecksum:
+      return "checksum";
+    case ErrorKind::kTooLarge:
+      return "too large";
+    case ErrorKind::kUnsupported:
+      return "unsupported";
   }
   return "unknown";
 }
@@ -23,8 +30,6 @@ std::string Error::message() const {
   return m;
 }
 
-Error Error::with_source(std::string source) const {
-  return Error(kind_, std::move(source), field_, what_);
-}
+Error Error::with_source(std::string source) const { return Error(kind_, std::move(source), field_, what_); }
 
 }  // namespace avateer

@@ -47,7 +47,8 @@ Status validate(const TemplateManifest& m) {
   const int n = m.vertex_count;
   if (!is_valid_id(m.id)) return invalid("id", "\"" + m.id + "\" is not a valid id (1-64 of [A-Za-z0-9_.-])");
   if (m.mesh_file.empty()) return invalid("mesh.file", "empty");
-  if (n < 1 || n > kMaxTemplateVertices) return invalid("mesh.vertex_count", "expected 1.." + std::to_string(kMaxTemplateVertices) + ", found " + std::to_string(n));
+  if (n < 1 || n > kMaxTemplateVertices)
+    return invalid("mesh.vertex_count", "expected 1.." + std::to_string(kMaxTemplateVertices) + ", found " + std::to_string(n));
   if (m.units != "m" && m.units != "cm" && m.units != "mm" && m.units != "unit") {
     return invalid("mesh.units", "expected one of m, cm, mm, unit; found \"" + m.units + "\"");
   }
@@ -58,7 +59,8 @@ Status validate(const TemplateManifest& m) {
     std::set<int> seen;
     for (std::size_t k = 0; k < indices.size(); ++k) {
       if (Status s = check_index(indices[k], n, f + "[" + std::to_string(k) + "]"); !s) return s;
-      if (!seen.insert(indices[k]).second) return invalid(f + "[" + std::to_string(k) + "]", "vertex " + std::to_string(indices[k]) + " appears twice");
+      if (!seen.insert(indices[k]).second)
+        return invalid(f + "[" + std::to_string(k) + "]", "vertex " + std::to_string(indices[k]) + " appears twice");
     }
   }
   if (!m.symmetry.empty()) {
@@ -72,8 +74,8 @@ Status validate(const TemplateManifest& m) {
       if (Status st = check_index(*s, n, f); !st) return st;
       const auto& back = m.symmetry[*s];
       if (!back || *back != i) {
-        return invalid(f, "the map must be its own inverse: symmetry[" + std::to_string(i) + "] = " + std::to_string(*s) +
-                              " but symmetry[" + std::to_string(*s) + "] = " + (back ? std::to_string(*back) : "null"));
+        return invalid(f, "the map must be its own inverse: symmetry[" + std::to_string(i) + "] = " + std::to_string(*s) + " but symmetry[" +
+                              std::to_string(*s) + "] = " + (back ? std::to_string(*back) : "null"));
       }
     }
   }

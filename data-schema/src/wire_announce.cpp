@@ -19,7 +19,8 @@ Status check_announce(const ChannelAnnounce& a, const std::string& source) {
   if (Status s = check_user(a.room, "room"); !s) return s.error().with_source(source);
   if (a.streams.size() > kMaxStreams) return Error(ErrorKind::kTooLarge, source, "streams", "more than 8 streams");
   for (std::size_t i = 0; i < a.streams.size(); ++i) {
-    if (static_cast<int>(a.streams[i]) > 2) return wire_invalid(source, "streams[" + std::to_string(i) + "]", "unknown stream " + std::to_string(static_cast<int>(a.streams[i])));
+    if (static_cast<int>(a.streams[i]) > 2)
+      return wire_invalid(source, "streams[" + std::to_string(i) + "]", "unknown stream " + std::to_string(static_cast<int>(a.streams[i])));
     for (std::size_t k = 0; k < i; ++k) {
       if (a.streams[k] == a.streams[i]) return wire_invalid(source, "streams[" + std::to_string(i) + "]", "listed twice");
     }
@@ -45,9 +46,12 @@ std::string str(const flatbuffers::String* s) { return s ? s->str() : std::strin
 
 const char* to_string(StreamKind s) {
   switch (s) {
-    case StreamKind::kBody: return "body";
-    case StreamKind::kFace: return "face";
-    case StreamKind::kTexture: return "texture";
+    case StreamKind::kBody:
+      return "body";
+    case StreamKind::kFace:
+      return "face";
+    case StreamKind::kTexture:
+      return "texture";
   }
   return "unknown";
 }

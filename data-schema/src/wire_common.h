@@ -6,9 +6,9 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
-#include <vector>
 #include <span>
 #include <string>
+#include <vector>
 
 #include "avateer/data_schema/names.h"
 #include "avateer/data_schema/wire.h"
@@ -25,7 +25,7 @@ inline Error wire_invalid(const std::string& source, const std::string& field, c
 // misaligned input is copied into `storage` first.
 inline std::span<const std::uint8_t> aligned(std::span<const std::uint8_t> bytes, std::vector<std::uint64_t>& storage) {
   if (reinterpret_cast<std::uintptr_t>(bytes.data()) % alignof(std::uint64_t) == 0) return bytes;
-  if (bytes.size() > kMaxMessageBytes) return bytes;   // refused by size before anything reads it
+  if (bytes.size() > kMaxMessageBytes) return bytes;  // refused by size before anything reads it
   storage.assign((bytes.size() + 7) / 8, 0);
   std::memcpy(storage.data(), bytes.data(), bytes.size());
   return {reinterpret_cast<const std::uint8_t*>(storage.data()), bytes.size()};
@@ -34,12 +34,12 @@ inline std::span<const std::uint8_t> aligned(std::span<const std::uint8_t> bytes
 // Size limit, identifier and the FlatBuffers verifier, in that order. `bytes` must be 8-aligned
 // (see aligned()).
 template <class Table>
-Result<const Table*> verify_message(std::span<const std::uint8_t> bytes, const std::string& source, const char* identifier,
-                                    const char* type_name) {
+Result<const Table*> verify_message(std::span<const std::uint8_t> bytes, const std::string& source, const char* identifier, const char* type_name) {
   if (bytes.size() > kMaxMessageBytes) {
     return Error(ErrorKind::kTooLarge, source, "", std::to_string(bytes.size()) + " bytes, the limit is " + std::to_string(kMaxMessageBytes));
   }
-  if (bytes.size() < 8) return Error(ErrorKind::kParse, source, "", std::string("too short for a ") + type_name + " (" + std::to_string(bytes.size()) + " bytes)");
+  if (bytes.size() < 8)
+    return Error(ErrorKind::kParse, source, "", std::string("too short for a ") + type_name + " (" + std::to_string(bytes.size()) + " bytes)");
   if (!flatbuffers::BufferHasIdentifier(bytes.data(), identifier)) {
     return Error(ErrorKind::kParse, source, "file_identifier", std::string("not a ") + type_name + " (expected identifier " + identifier + ")");
   }
@@ -55,7 +55,8 @@ Result<const Table*> verify_message(std::span<const std::uint8_t> bytes, const s
 
 inline Status check_version(std::uint16_t v, const std::string& source) {
   if (v != kWireVersion) {
-    return Error(ErrorKind::kVersion, source, "schema_version", "this build reads version " + std::to_string(kWireVersion) + ", found " + std::to_string(v));
+    return Error(ErrorKind::kVersion, source, "schema_version",
+                 "this build reads version " + std::to_string(kWireVersion) + ", found " + std::to_string(v));
   }
   return Ok{};
 }

@@ -15,29 +15,36 @@ constexpr std::size_t kMaxWeights = 4096;
 Status check_face(const FaceFrame& f, const std::string& source) {
   if (Status s = check_user(f.user); !s) return s.error().with_source(source);
   if (f.image_width < 1 || f.image_width > kMaxImageSide || f.image_height < 1 || f.image_height > kMaxImageSide) {
-    return wire_invalid(source, "image_width/image_height", "expected 1..1048576, found " + std::to_string(f.image_width) + " x " + std::to_string(f.image_height));
+    return wire_invalid(source, "image_width/image_height",
+                        "expected 1..1048576, found " + std::to_string(f.image_width) + " x " + std::to_string(f.image_height));
   }
   if (!is_valid_id(f.template_id)) return wire_invalid(source, "template_id", "\"" + f.template_id + "\" is not a valid id");
   if (!f.visible.empty() && f.visible.size() != static_cast<std::size_t>(f.landmarks.rows())) {
-    return wire_invalid(source, "landmarks.visible", "expected none or " + std::to_string(f.landmarks.rows()) + " flags, found " + std::to_string(f.visible.size()));
+    return wire_invalid(source, "landmarks.visible",
+                        "expected none or " + std::to_string(f.landmarks.rows()) + " flags, found " + std::to_string(f.visible.size()));
   }
   if (f.head_pose) {
     const HeadPose& p = *f.head_pose;
-    if (!p.rotation.coeffs().allFinite() || std::abs(p.rotation.norm() - 1.0f) > 1e-3f) return wire_invalid(source, "head_pose.rotation", "expected a unit quaternion (|q| = 1 within 1e-3)");
-    if (!p.translation.allFinite() || p.translation.cwiseAbs().maxCoeff() > 1e4f) return wire_invalid(source, "head_pose.translation", "not finite or beyond 10 km");
+    if (!p.rotation.coeffs().allFinite() || std::abs(p.rotation.norm() - 1.0f) > 1e-3f)
+      return wire_invalid(source, "head_pose.rotation", "expected a unit quaternion (|q| = 1 within 1e-3)");
+    if (!p.translation.allFinite() || p.translation.cwiseAbs().maxCoeff() > 1e4f)
+      return wire_invalid(source, "head_pose.translation", "not finite or beyond 10 km");
   }
   if (f.weights.size() > kMaxWeights) return Error(ErrorKind::kTooLarge, source, "weights", "more than 4096 weights");
   for (std::size_t i = 0; i < f.weights.size(); ++i) {
     const std::string fw = "weights[" + std::to_string(i) + "]";
     if (!is_valid_blendshape_name(f.weights[i].name)) return wire_invalid(source, fw + ".name", "not a valid blendshape name");
-    if (!std::isfinite(f.weights[i].value) || std::abs(f.weights[i].value) > 100) return wire_invalid(source, fw + ".value", "expected a finite weight within [-100, 100]");
+    if (!std::isfinite(f.weights[i].value) || std::abs(f.weights[i].value) > 100)
+      return wire_invalid(source, fw + ".value", "expected a finite weight within [-100, 100]");
   }
   if (f.fit_quality && (!std::isfinite(*f.fit_quality) || *f.fit_quality < 0 || *f.fit_quality > 1)) {
     return wire_invalid(source, "fit_quality", "expected 0..1");
   }
-  if (f.landmarks.rows() == 0) {   // a frame without a face (wire.h)
-    if (f.head_pose || !f.weights.empty()) return wire_invalid(source, "landmarks", "a frame without landmarks (no face) carries no head pose or weights");
-    if (f.fit_quality && *f.fit_quality != 0.0f) return wire_invalid(source, "fit_quality", "a frame without landmarks (no face) must have fit quality 0");
+  if (f.landmarks.rows() == 0) {  // a frame without a face (wire.h)
+    if (f.head_pose || !f.weights.empty())
+      return wire_invalid(source, "landmarks", "a frame without landmarks (no face) carries no head pose or weights");
+    if (f.fit_quality && *f.fit_quality != 0.0f)
+      return wire_invalid(source, "fit_quality", "a frame without landmarks (no face) must have fit quality 0");
   }
   return Ok{};
 }
@@ -54,9 +61,8 @@ std::vector<std::uint8_t> pack_bits(const std::vector<bool>& v) {
 
 bool FaceFrame::operator==(const FaceFrame& o) const {
   return user == o.user && sequence == o.sequence && capture_time_ns == o.capture_time_ns && image_width == o.image_width &&
-         image_height == o.image_height && template_id == o.template_id && landmarks.rows() == o.landmarks.rows() &&
-         landmarks == o.landmarks && visible == o.visible && head_pose == o.head_pose && weights == o.weights &&
-         fit_quality == o.fit_quality;
+         image_height == o.image_height && template_id == o.template_id && landmarks.rows() == o.landmarks.rows() && landmarks == o.landmarks &&
+         visible == o.visible && head_pose == o.head_pose && weights == o.weights && fit_quality == o.fit_quality;
 }
 
 Result<std::vector<std::uint8_t>> encode_face_frame(const FaceFrame& f, const FaceEncodeOptions& options) {
@@ -166,12 +172,13 @@ Result<FaceFrame> decode_face_frame(std::span<const std::uint8_t> input, const s
     f.landmarks = std::move(points).value();
     if (const auto* vis = pl->visible()) {
       if (vis->size() != (p.count + 7) / 8) {
-        return wire_invalid(source, "landmarks.visible", "expected " + std::to_string((p.count + 7) / 8) + " bytes, found " + std::to_string(vis->size()));
+        return wire_invalid(source, "landmarks.visible",
+                            "expected " + std::to_string((p.count + 7) / 8) + " bytes, found " + std::to_string(vis->size()));
       }
       f.visible.resize(p.count);
       for (std::uint32_t i = 0; i < p.count; ++i) f.visible[i] = (vis->Get(i / 8) >> (i % 8)) & 1u;
     }
-  } else {   // a frame without a face (wire.md): check_face below holds it to its rule
+  } else {  // a frame without a face (wire.md): check_face below holds it to its rule
     f.landmarks.resize(0, 2);
   }
   if (const wire::HeadPose* hp = m->head_pose()) {
@@ -188,8 +195,10 @@ Result<FaceFrame> decode_face_frame(std::span<const std::uint8_t> input, const s
       f.weights.push_back({w->name()->str(), w->value()});
     }
   }
-  if (m->fit_quality()) f.fit_quality = *m->fit_quality();
-  else if (!m->landmarks()) f.fit_quality = 0.0f;   // no face: quality 0, absent or not
+  if (m->fit_quality())
+    f.fit_quality = *m->fit_quality();
+  else if (!m->landmarks())
+    f.fit_quality = 0.0f;  // no face: quality 0, absent or not
   if (Status s = check_face(f, source); !s) return s.error();
   return f;
 }

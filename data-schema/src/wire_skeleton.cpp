@@ -8,15 +8,13 @@ namespace {
 using namespace detail;
 
 constexpr const char* kJointNames[kSkeletonJointCount] = {
-    "torso", "neck", "head",
-    "left_collar", "left_shoulder", "left_elbow", "left_wrist",
-    "right_collar", "right_shoulder", "right_elbow", "right_wrist",
-    "left_hip", "left_knee", "left_foot",
-    "right_hip", "right_knee", "right_foot"};
+    "torso",       "neck",        "head",     "left_collar", "left_shoulder", "left_elbow", "left_wrist", "right_collar", "right_shoulder",
+    "right_elbow", "right_wrist", "left_hip", "left_knee",   "left_foot",     "right_hip",  "right_knee", "right_foot"};
 constexpr int kParents[kSkeletonJointCount] = {-1, 0, 1, 1, 3, 4, 5, 1, 7, 8, 9, 0, 11, 12, 0, 14, 15};
 
 Status check_joint(const JointSample& j, const std::string& source, const std::string& field) {
-  if (!j.position.allFinite() || j.position.cwiseAbs().maxCoeff() > 1e4f) return wire_invalid(source, field + ".position", "not finite or beyond 10 km");
+  if (!j.position.allFinite() || j.position.cwiseAbs().maxCoeff() > 1e4f)
+    return wire_invalid(source, field + ".position", "not finite or beyond 10 km");
   if (!std::isfinite(j.confidence) || j.confidence < 0 || j.confidence > 1) return wire_invalid(source, field + ".confidence", "expected 0..1");
   if (j.orientation) {
     if (!j.orientation->allFinite()) return wire_invalid(source, field + ".orientation", "not finite");
@@ -46,7 +44,7 @@ Result<std::vector<std::uint8_t>> encode_skeleton_frame(const SkeletonFrame& f) 
     const JointSample& j = f.joints[i];
     if (Status s = check_joint(j, "", std::string("joints[") + std::to_string(i) + "] (" + kJointNames[i] + ")"); !s) return s.error();
     std::array<float, 9> m{};
-    if (j.orientation) Eigen::Map<Eigen::Matrix3f>(m.data()) = *j.orientation;   // column-major
+    if (j.orientation) Eigen::Map<Eigen::Matrix3f>(m.data()) = *j.orientation;  // column-major
     wire::Mat3 mat(flatbuffers::span<const float, 9>(m.data(), 9));
     joints.emplace_back(wire::Vec3(j.position.x(), j.position.y(), j.position.z()), mat, j.orientation.has_value(), j.confidence);
   }

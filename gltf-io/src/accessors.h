@@ -44,13 +44,13 @@ struct SparseDesc {
 };
 
 struct AccessorDesc {
-  std::string name;            // "accessors[7]", for messages
+  std::string name;  // "accessors[7]", for messages
   int component_type = 0;
   std::size_t components = 0;  // 1 (SCALAR), 2, 3, 4 (VECn), 4, 9, 16 (MATn)
   std::string type_name;       // "VEC3", ...
   std::size_t count = 0;
   bool normalized = false;
-  std::optional<View> view;    // absent: all zeros (then usually sparse)
+  std::optional<View> view;  // absent: all zeros (then usually sparse)
   std::size_t byte_offset = 0;
   std::optional<SparseDesc> sparse;
 };
@@ -70,8 +70,7 @@ struct Use {
 // Checks the accessor's shape against what its use allows: `components` per element and one of
 // `component_types`; `normalized_ok` says whether normalized integers are allowed (they are never
 // allowed for FLOAT or UNSIGNED_INT). kInvalid on mismatch.
-Status check_format(const AccessorDesc& a, const Use& use, std::size_t components,
-                    std::initializer_list<int> component_types, bool normalized_ok);
+Status check_format(const AccessorDesc& a, const Use& use, std::size_t components, std::initializer_list<int> component_types, bool normalized_ok);
 
 // Decodes count * components numbers as float (normalized integers by the glTF rule, other
 // integers by value), sparse substitution applied. Fails (kInvalid) when an element, the sparse

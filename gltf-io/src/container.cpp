@@ -21,9 +21,7 @@ Error parse_error(const std::string& source, const std::string& field, const std
 
 }  // namespace
 
-bool looks_like_glb(std::span<const std::uint8_t> bytes) {
-  return bytes.size() >= 4 && std::memcmp(bytes.data(), "glTF", 4) == 0;
-}
+bool looks_like_glb(std::span<const std::uint8_t> bytes) { return bytes.size() >= 4 && std::memcmp(bytes.data(), "glTF", 4) == 0; }
 
 Result<GlbLayout> check_glb(std::span<const std::uint8_t> bytes, const std::string& source) {
   if (bytes.size() < 12) {
@@ -37,8 +35,8 @@ Result<GlbLayout> check_glb(std::span<const std::uint8_t> bytes, const std::stri
   GlbLayout g;
   g.length = u32_at(bytes, 8);
   if (g.length > bytes.size()) {
-    return parse_error(source, "header.length", "says " + std::to_string(g.length) + " bytes, the input has " +
-                                                    std::to_string(bytes.size()) + " (truncated?)");
+    return parse_error(source, "header.length",
+                       "says " + std::to_string(g.length) + " bytes, the input has " + std::to_string(bytes.size()) + " (truncated?)");
   }
   if (g.length < 20) {
     return parse_error(source, "header.length", "is " + std::to_string(g.length) + ", too small for a JSON chunk (20 bytes)");
@@ -46,8 +44,8 @@ Result<GlbLayout> check_glb(std::span<const std::uint8_t> bytes, const std::stri
   const std::uint64_t json_length = u32_at(bytes, 12);
   if (u32_at(bytes, 16) != kChunkJson) return parse_error(source, "chunks[0].type", "expected JSON");
   if (json_length == 0 || 20 + json_length > g.length) {
-    return parse_error(source, "chunks[0].length", std::to_string(json_length) + " bytes of JSON do not fit in the " +
-                                                       std::to_string(g.length) + "-byte GLB");
+    return parse_error(source, "chunks[0].length",
+                       std::to_string(json_length) + " bytes of JSON do not fit in the " + std::to_string(g.length) + "-byte GLB");
   }
   g.json = std::string_view(reinterpret_cast<const char*>(bytes.data()) + 20, static_cast<std::size_t>(json_length));
   const std::uint64_t bin_header = 20 + json_length;
@@ -63,8 +61,8 @@ Result<GlbLayout> check_glb(std::span<const std::uint8_t> bytes, const std::stri
       return parse_error(source, "chunks[1].length", "is " + std::to_string(bin_length) + ", expected a positive multiple of 4");
     }
     if (bin_header + 8 + bin_length > g.length) {
-      return parse_error(source, "chunks[1].length", std::to_string(bin_length) + " bytes of BIN do not fit in the " +
-                                                         std::to_string(g.length) + "-byte GLB (truncated?)");
+      return parse_error(source, "chunks[1].length",
+                         std::to_string(bin_length) + " bytes of BIN do not fit in the " + std::to_string(g.length) + "-byte GLB (truncated?)");
     }
     g.bin_size = static_cast<std::size_t>(bin_length);
   }
@@ -77,17 +75,19 @@ Status check_json_depth(std::string_view json, int max_depth, const std::string&
   bool escaped = false;
   for (char c : json) {
     if (in_string) {
-      if (escaped) escaped = false;
-      else if (c == '\\') escaped = true;
-      else if (c == '"') in_string = false;
+      if (escaped)
+        escaped = false;
+      else if (c == '\\')
+        escaped = true;
+      else if (c == '"')
+        in_string = false;
       continue;
     }
     if (c == '"') {
       in_string = true;
     } else if (c == '{' || c == '[') {
       if (++depth > max_depth) {
-        return Error(ErrorKind::kTooLarge, source, "json",
-                     "nests deeper than ReadOptions::max_json_depth (" + std::to_string(max_depth) + ")");
+        return Error(ErrorKind::kTooLarge, source, "json", "nests deeper than ReadOptions::max_json_depth (" + std::to_string(max_depth) + ")");
       }
     } else if (c == '}' || c == ']') {
       --depth;

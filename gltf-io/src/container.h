@@ -17,9 +17,9 @@ namespace avateer::gltf::detail {
 bool looks_like_glb(std::span<const std::uint8_t> bytes);
 
 struct GlbLayout {
-  std::size_t length = 0;          // the header's total length (<= input size)
-  std::string_view json;           // the JSON chunk's content
-  std::size_t bin_size = 0;        // the BIN chunk's length, 0 when there is none
+  std::size_t length = 0;    // the header's total length (<= input size)
+  std::string_view json;     // the JSON chunk's content
+  std::size_t bin_size = 0;  // the BIN chunk's length, 0 when there is none
 };
 
 // Validates a GLB container: 12-byte header with magic "glTF", version 2 (else kVersion), a total

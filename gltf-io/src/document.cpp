@@ -24,14 +24,14 @@ Diff differs(const std::string& path, const std::string& what) { return path + "
 template <class Derived>
 Diff diff_matrix(const std::string& path, const Eigen::MatrixBase<Derived>& a, const Eigen::MatrixBase<Derived>& b) {
   if (a.rows() != b.rows() || a.cols() != b.cols()) {
-    return differs(path, std::to_string(a.rows()) + "x" + std::to_string(a.cols()) + " vs " + std::to_string(b.rows()) +
-                             "x" + std::to_string(b.cols()));
+    return differs(path,
+                   std::to_string(a.rows()) + "x" + std::to_string(a.cols()) + " vs " + std::to_string(b.rows()) + "x" + std::to_string(b.cols()));
   }
   for (Eigen::Index r = 0; r < a.rows(); ++r) {
     for (Eigen::Index c = 0; c < a.cols(); ++c) {
       if (!(a(r, c) == b(r, c))) {
-        return differs(path, "row " + std::to_string(r) + " column " + std::to_string(c) + ": " +
-                                 show(static_cast<float>(a(r, c))) + " vs " + show(static_cast<float>(b(r, c))));
+        return differs(path, "row " + std::to_string(r) + " column " + std::to_string(c) + ": " + show(static_cast<float>(a(r, c))) + " vs " +
+                                 show(static_cast<float>(b(r, c))));
       }
     }
   }
@@ -61,9 +61,12 @@ Diff diff_values(const std::string& path, const std::vector<T>& a, const std::ve
   if (a.size() != b.size()) return differs(path, std::to_string(a.size()) + " vs " + std::to_string(b.size()) + " items");
   for (std::size_t i = 0; i < a.size(); ++i) {
     if (!(a[i] == b[i])) {
-      if constexpr (std::is_floating_point_v<T>) return differs(at(path, i), show(a[i]) + " vs " + show(b[i]));
-      else if constexpr (std::is_integral_v<T>) return differs(at(path, i), std::to_string(a[i]) + " vs " + std::to_string(b[i]));
-      else return differs(at(path, i), "'" + a[i] + "' vs '" + b[i] + "'");
+      if constexpr (std::is_floating_point_v<T>)
+        return differs(at(path, i), show(a[i]) + " vs " + show(b[i]));
+      else if constexpr (std::is_integral_v<T>)
+        return differs(at(path, i), std::to_string(a[i]) + " vs " + std::to_string(b[i]));
+      else
+        return differs(at(path, i), "'" + a[i] + "' vs '" + b[i] + "'");
     }
   }
   return std::nullopt;
@@ -119,9 +122,7 @@ Diff diff_skin(const std::string& p, const Skin& a, const Skin& b) {
   if (Diff d = diff_string(p + ".name", a.name, b.name)) return d;
   if (Diff d = diff_values(p + ".joints", a.joints, b.joints)) return d;
   if (Diff d = diff_each(p + ".inverse_bind_matrices", a.inverse_bind_matrices, b.inverse_bind_matrices,
-                         [](const std::string& q, const Eigen::Matrix4f& x, const Eigen::Matrix4f& y) {
-                           return diff_matrix(q, x, y);
-                         })) {
+                         [](const std::string& q, const Eigen::Matrix4f& x, const Eigen::Matrix4f& y) { return diff_matrix(q, x, y); })) {
     return d;
   }
   return diff_index(p + ".skeleton", a.skeleton, b.skeleton);

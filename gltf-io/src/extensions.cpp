@@ -51,10 +51,14 @@ std::string dump(const json& v) { return v.dump(-1, ' ', false, json::error_hand
 
 json from_tinygltf(const tinygltf::Value& v) {
   switch (v.Type()) {
-    case tinygltf::BOOL_TYPE: return json(v.Get<bool>());
-    case tinygltf::INT_TYPE: return json(v.Get<int>());
-    case tinygltf::REAL_TYPE: return json(v.Get<double>());
-    case tinygltf::STRING_TYPE: return json(v.Get<std::string>());
+    case tinygltf::BOOL_TYPE:
+      return json(v.Get<bool>());
+    case tinygltf::INT_TYPE:
+      return json(v.Get<int>());
+    case tinygltf::REAL_TYPE:
+      return json(v.Get<double>());
+    case tinygltf::STRING_TYPE:
+      return json(v.Get<std::string>());
     case tinygltf::ARRAY_TYPE: {
       json out = json::array();
       for (std::size_t i = 0; i < v.ArrayLen(); ++i) out.push_back(from_tinygltf(v.Get(static_cast<int>(i))));
@@ -65,7 +69,8 @@ json from_tinygltf(const tinygltf::Value& v) {
       for (const std::string& k : v.Keys()) out[k] = from_tinygltf(v.Get(k));
       return out;
     }
-    default: return json();
+    default:
+      return json();
   }
 }
 

@@ -3,8 +3,8 @@
 #include <cstdio>
 #include <cstdlib>
 
-#include "hierarchy.h"
 #include "avateer/data_schema/check.h"
+#include "hierarchy.h"
 
 namespace avateer::gltf {
 namespace {
@@ -18,14 +18,12 @@ Error invalid(const std::string& field, const std::string& what) { return Error(
 
 Status check_targets(const Primitive& p, const std::vector<float>& weights) {
   if (weights.size() != p.targets.size()) {
-    return invalid("weights", std::to_string(weights.size()) + " weights for " + std::to_string(p.targets.size()) +
-                                  " morph targets");
+    return invalid("weights", std::to_string(weights.size()) + " weights for " + std::to_string(p.targets.size()) + " morph targets");
   }
   for (std::size_t k = 0; k < p.targets.size(); ++k) {
     if (p.targets[k].position_deltas.rows() != p.positions.rows()) {
       return invalid(detail::at("targets", k) + ".position_deltas",
-                     std::to_string(p.targets[k].position_deltas.rows()) + " rows for " +
-                         std::to_string(p.positions.rows()) + " vertices");
+                     std::to_string(p.targets[k].position_deltas.rows()) + " rows for " + std::to_string(p.positions.rows()) + " vertices");
     }
   }
   return Ok{};
@@ -61,8 +59,7 @@ Eigen::Matrix4f mesh_matrix(const Document& doc, const std::vector<Eigen::Matrix
   return world[node];
 }
 
-Result<std::vector<Eigen::Matrix4f>> joint_matrices(const Document& doc, const std::vector<Eigen::Matrix4f>& world,
-                                                    std::size_t skin) {
+Result<std::vector<Eigen::Matrix4f>> joint_matrices(const Document& doc, const std::vector<Eigen::Matrix4f>& world, std::size_t skin) {
   if (skin >= doc.skins.size()) {
     return invalid("skin", "index " + std::to_string(skin) + " is out of range (" + std::to_string(doc.skins.size()) + " skins)");
   }
@@ -109,8 +106,8 @@ Result<Vectors3> apply_morph_weights_to_normals(const Primitive& primitive, cons
     const auto& d = primitive.targets[k].normal_deltas;
     if (!d || weights[k] == 0.0f) continue;
     if (d->rows() != out.rows()) {
-      return invalid(detail::at("targets", k) + ".normal_deltas", std::to_string(d->rows()) + " rows for " +
-                                                                    std::to_string(out.rows()) + " vertices");
+      return invalid(detail::at("targets", k) + ".normal_deltas",
+                     std::to_string(d->rows()) + " rows for " + std::to_string(out.rows()) + " vertices");
     }
     out += weights[k] * *d;
   }

@@ -13,14 +13,13 @@ Result<Forest> build_forest(const std::vector<Node>& nodes, const std::string& s
       const std::size_t c = children[k];
       const std::string field = at(at("nodes", i) + ".children", k);
       if (c >= n) {
-        return Error(ErrorKind::kInvalid, source, field,
-                     "node index " + std::to_string(c) + " is out of range (" + std::to_string(n) + " nodes)");
+        return Error(ErrorKind::kInvalid, source, field, "node index " + std::to_string(c) + " is out of range (" + std::to_string(n) + " nodes)");
       }
       if (c == i) return Error(ErrorKind::kInvalid, source, field, "a node cannot be its own child");
       if (f.parent[c]) {
-        return Error(ErrorKind::kInvalid, source, field,
-                     "nodes[" + std::to_string(c) + "] is already a child of nodes[" + std::to_string(*f.parent[c]) +
-                         "]; a node has at most one parent");
+        return Error(
+            ErrorKind::kInvalid, source, field,
+            "nodes[" + std::to_string(c) + "] is already a child of nodes[" + std::to_string(*f.parent[c]) + "]; a node has at most one parent");
       }
       f.parent[c] = i;
       kids[i].push_back(c);

@@ -36,8 +36,8 @@ constexpr std::size_t kTinygltfMaxBytes = 0x7fffffff;  // tinygltf takes unsigne
 struct FsContext {
   std::optional<fs::path> base_dir;  // absent: reading from memory, no external files
   std::size_t max_bytes = 0;
-  std::string refused;               // the last external name refused
-  std::optional<Error> read_error;   // the last read that failed, in our terms
+  std::string refused;              // the last external name refused
+  std::optional<Error> read_error;  // the last read that failed, in our terms
 };
 
 bool inside(const fs::path& base, const fs::path& p) {
@@ -84,17 +84,15 @@ bool fs_write(std::string* err, const std::string&, const std::vector<unsigned c
 }
 
 // Images are not part of a Document: accept them undecoded.
-bool skip_image(tinygltf::Image*, const int, std::string*, std::string*, int, int, const unsigned char*, int, void*) {
-  return true;
-}
+bool skip_image(tinygltf::Image*, const int, std::string*, std::string*, int, int, const unsigned char*, int, void*) { return true; }
 
 std::string trimmed(std::string s) {
   while (!s.empty() && (s.back() == '\n' || s.back() == ' ')) s.pop_back();
   return s;
 }
 
-Result<tinygltf::Model> load_model(std::span<const std::uint8_t> bytes, const std::string& source,
-                                   const std::optional<fs::path>& base_dir, const ReadOptions& options) {
+Result<tinygltf::Model> load_model(std::span<const std::uint8_t> bytes, const std::string& source, const std::optional<fs::path>& base_dir,
+                                   const ReadOptions& options) {
   const std::size_t limit = std::min(options.max_input_bytes, kTinygltfMaxBytes);
   if (bytes.size() > limit) {
     return Error(ErrorKind::kTooLarge, source, "", std::to_string(bytes.size()) + " bytes, the limit is " + std::to_string(limit));
@@ -125,11 +123,10 @@ Result<tinygltf::Model> load_model(std::span<const std::uint8_t> bytes, const st
   bool ok = false;
   try {
     if (binary) {
-      ok = loader.LoadBinaryFromMemory(&model, &err, &warn, bytes.data(), static_cast<unsigned int>(length), base,
-                                       tinygltf::REQUIRE_VERSION);
+      ok = loader.LoadBinaryFromMemory(&model, &err, &warn, bytes.data(), static_cast<unsigned int>(length), base, tinygltf::REQUIRE_VERSION);
     } else {
-      ok = loader.LoadASCIIFromString(&model, &err, &warn, reinterpret_cast<const char*>(bytes.data()),
-                                      static_cast<unsigned int>(length), base, tinygltf::REQUIRE_VERSION);
+      ok = loader.LoadASCIIFromString(&model, &err, &warn, reinterpret_cast<const char*>(bytes.data()), static_cast<unsigned int>(length), base,
+                                      tinygltf::REQUIRE_VERSION);
     }
   } catch (const std::exception& e) {
     return Error(ErrorKind::kParse, source, "", std::string("tinygltf failed: ") + e.what());
@@ -163,8 +160,7 @@ using Rows = Eigen::Matrix<float, Eigen::Dynamic, C, C == 1 ? Eigen::ColMajor : 
 
 class Converter {
  public:
-  Converter(const tinygltf::Model& model, const std::string& source, std::size_t budget)
-      : m_(model), source_(source), budget_{budget} {}
+  Converter(const tinygltf::Model& model, const std::string& source, std::size_t budget) : m_(model), source_(source), budget_{budget} {}
 
   Result<Document> run() {
     Document doc;
@@ -203,8 +199,7 @@ class Converter {
       const tinygltf::Material& tm = m_.materials[i];
       const std::vector<double>& c = tm.pbrMetallicRoughness.baseColorFactor;
       if (c.size() != 4) {
-        return invalid(at("materials", i) + ".pbrMetallicRoughness.baseColorFactor",
-                       "has " + std::to_string(c.size()) + " numbers, expected 4");
+        return invalid(at("materials", i) + ".pbrMetallicRoughness.baseColorFactor", "has " + std::to_string(c.size()) + " numbers, expected 4");
       }
       Material mat;
       mat.name = tm.name;
@@ -218,9 +213,7 @@ class Converter {
   }
 
  private:
-  Error invalid(const std::string& field, const std::string& what) const {
-    return Error(ErrorKind::kInvalid, source_, field, what);
-  }
+  Error invalid(const std::string& field, const std::string& what) const { return Error(ErrorKind::kInvalid, source_, field, what); }
 
   Result<std::optional<std::size_t>> optional_index(int v, const std::string& field) const {
     if (v == -1) return std::optional<std::size_t>();
@@ -241,20 +234,17 @@ class Converter {
   Result<View> view(int index, const std::string& field) const {
     const std::string name = at("bufferViews", static_cast<std::size_t>(std::max(index, 0)));
     if (index < 0 || static_cast<std::size_t>(index) >= m_.bufferViews.size()) {
-      return invalid(field, "bufferView " + std::to_string(index) + " is out of range (" +
-                                std::to_string(m_.bufferViews.size()) + " bufferViews)");
+      return invalid(field, "bufferView " + std::to_string(index) + " is out of range (" + std::to_string(m_.bufferViews.size()) + " bufferViews)");
     }
     const tinygltf::BufferView& bv = m_.bufferViews[static_cast<std::size_t>(index)];
     if (bv.buffer < 0 || static_cast<std::size_t>(bv.buffer) >= m_.buffers.size()) {
-      return invalid(field, name + ".buffer " + std::to_string(bv.buffer) + " is out of range (" +
-                                std::to_string(m_.buffers.size()) + " buffers)");
+      return invalid(field, name + ".buffer " + std::to_string(bv.buffer) + " is out of range (" + std::to_string(m_.buffers.size()) + " buffers)");
     }
     const std::vector<unsigned char>& data = m_.buffers[static_cast<std::size_t>(bv.buffer)].data;
     std::size_t end = 0;
     if (bv.byteLength == 0 || __builtin_add_overflow(bv.byteOffset, bv.byteLength, &end) || end > data.size()) {
-      return invalid(field, name + " (byteOffset " + std::to_string(bv.byteOffset) + ", byteLength " +
-                                std::to_string(bv.byteLength) + ") reaches outside buffers[" + std::to_string(bv.buffer) +
-                                "] (" + std::to_string(data.size()) + " bytes)");
+      return invalid(field, name + " (byteOffset " + std::to_string(bv.byteOffset) + ", byteLength " + std::to_string(bv.byteLength) +
+                                ") reaches outside buffers[" + std::to_string(bv.buffer) + "] (" + std::to_string(data.size()) + " bytes)");
     }
     if (bv.byteStride != 0 && (bv.byteStride < 4 || bv.byteStride > 252 || bv.byteStride % 4 != 0)) {
       return invalid(field, name + ".byteStride is " + std::to_string(bv.byteStride) + ", expected a multiple of 4 from 4 to 252");
@@ -264,8 +254,7 @@ class Converter {
 
   Result<AccessorDesc> accessor(int index, const std::string& field) const {
     if (index < 0 || static_cast<std::size_t>(index) >= m_.accessors.size()) {
-      return invalid(field, "accessor " + std::to_string(index) + " is out of range (" + std::to_string(m_.accessors.size()) +
-                                " accessors)");
+      return invalid(field, "accessor " + std::to_string(index) + " is out of range (" + std::to_string(m_.accessors.size()) + " accessors)");
     }
     const tinygltf::Accessor& a = m_.accessors[static_cast<std::size_t>(index)];
     AccessorDesc d;
@@ -275,14 +264,29 @@ class Converter {
     d.normalized = a.normalized;
     d.byte_offset = a.byteOffset;
     switch (a.type) {
-      case TINYGLTF_TYPE_SCALAR: d.components = 1, d.type_name = "SCALAR"; break;
-      case TINYGLTF_TYPE_VEC2: d.components = 2, d.type_name = "VEC2"; break;
-      case TINYGLTF_TYPE_VEC3: d.components = 3, d.type_name = "VEC3"; break;
-      case TINYGLTF_TYPE_VEC4: d.components = 4, d.type_name = "VEC4"; break;
-      case TINYGLTF_TYPE_MAT2: d.components = 4, d.type_name = "MAT2"; break;
-      case TINYGLTF_TYPE_MAT3: d.components = 9, d.type_name = "MAT3"; break;
-      case TINYGLTF_TYPE_MAT4: d.components = 16, d.type_name = "MAT4"; break;
-      default: return invalid(field, d.name + " has an unknown type");
+      case TINYGLTF_TYPE_SCALAR:
+        d.components = 1, d.type_name = "SCALAR";
+        break;
+      case TINYGLTF_TYPE_VEC2:
+        d.components = 2, d.type_name = "VEC2";
+        break;
+      case TINYGLTF_TYPE_VEC3:
+        d.components = 3, d.type_name = "VEC3";
+        break;
+      case TINYGLTF_TYPE_VEC4:
+        d.components = 4, d.type_name = "VEC4";
+        break;
+      case TINYGLTF_TYPE_MAT2:
+        d.components = 4, d.type_name = "MAT2";
+        break;
+      case TINYGLTF_TYPE_MAT3:
+        d.components = 9, d.type_name = "MAT3";
+        break;
+      case TINYGLTF_TYPE_MAT4:
+        d.components = 16, d.type_name = "MAT4";
+        break;
+      default:
+        return invalid(field, d.name + " has an unknown type");
     }
     if ((a.type == TINYGLTF_TYPE_MAT2 || a.type == TINYGLTF_TYPE_MAT3) && detail::component_size(a.componentType) < 4) {
       return Error(ErrorKind::kUnsupported, source_, field, d.name + ": 1- and 2-byte MAT2/MAT3 (column padding)");
@@ -321,8 +325,8 @@ class Converter {
     const Use use{source_, field};
     if (Status s = detail::check_format(*d, use, C, types, normalized_ok); !s) return s.error();
     if (expected_count && d->count != *expected_count) {
-      return invalid(field, d->name + " has count " + std::to_string(d->count) + ", expected the primitive's vertex count " +
-                                std::to_string(*expected_count));
+      return invalid(
+          field, d->name + " has count " + std::to_string(d->count) + ", expected the primitive's vertex count " + std::to_string(*expected_count));
     }
     auto v = detail::decode_floats(*d, use, budget_);
     if (!v) return v.error();
@@ -375,8 +379,7 @@ class Converter {
       const Use use{source_, field};
       if (Status s = check_format(*d, use, 4, {kUnsignedByte, kUnsignedShort}, false); !s) return s.error();
       if (d->count != n) {
-        return invalid(field, d->name + " has count " + std::to_string(d->count) + ", expected the primitive's vertex count " +
-                                  std::to_string(n));
+        return invalid(field, d->name + " has count " + std::to_string(d->count) + ", expected the primitive's vertex count " + std::to_string(n));
       }
       auto v = decode_uints(*d, use, budget_);
       if (!v) return v.error();
@@ -505,8 +508,8 @@ class Converter {
     auto m = rows<16>(ts.inverseBindMatrices, sp + ".inverseBindMatrices", {detail::kFloat}, false);
     if (!m) return m.error();
     if (static_cast<std::size_t>(m->rows()) < s.joints.size()) {
-      return invalid(sp + ".inverseBindMatrices", "has " + std::to_string(m->rows()) + " matrices for " +
-                                                      std::to_string(s.joints.size()) + " joints");
+      return invalid(sp + ".inverseBindMatrices",
+                     "has " + std::to_string(m->rows()) + " matrices for " + std::to_string(s.joints.size()) + " joints");
     }
     for (std::size_t j = 0; j < s.joints.size(); ++j) {
       s.inverse_bind_matrices.push_back(Eigen::Map<const Eigen::Matrix4f>(m->row(static_cast<Eigen::Index>(j)).data()));
@@ -524,10 +527,14 @@ class Converter {
       const tinygltf::AnimationSampler& ts = ta.samplers[k];
       const std::string sp = at(ap + ".samplers", k);
       AnimationSampler s;
-      if (ts.interpolation == "LINEAR") s.interpolation = Interpolation::kLinear;
-      else if (ts.interpolation == "STEP") s.interpolation = Interpolation::kStep;
-      else if (ts.interpolation == "CUBICSPLINE") s.interpolation = Interpolation::kCubicSpline;
-      else return invalid(sp + ".interpolation", "is '" + ts.interpolation + "', expected LINEAR, STEP or CUBICSPLINE");
+      if (ts.interpolation == "LINEAR")
+        s.interpolation = Interpolation::kLinear;
+      else if (ts.interpolation == "STEP")
+        s.interpolation = Interpolation::kStep;
+      else if (ts.interpolation == "CUBICSPLINE")
+        s.interpolation = Interpolation::kCubicSpline;
+      else
+        return invalid(sp + ".interpolation", "is '" + ts.interpolation + "', expected LINEAR, STEP or CUBICSPLINE");
       auto times = rows<1>(ts.input, sp + ".input", {kFloat}, false);
       if (!times) return times.error();
       s.times.assign(times->data(), times->data() + times->size());
@@ -552,11 +559,16 @@ class Converter {
       auto node = optional_index(tc.target_node, cp + ".target.node");
       if (!node) return node.error();
       c.node = *node;
-      if (tc.target_path == "translation") c.path = AnimationPath::kTranslation;
-      else if (tc.target_path == "rotation") c.path = AnimationPath::kRotation;
-      else if (tc.target_path == "scale") c.path = AnimationPath::kScale;
-      else if (tc.target_path == "weights") c.path = AnimationPath::kWeights;
-      else return invalid(cp + ".target.path", "is '" + tc.target_path + "', expected translation, rotation, scale or weights");
+      if (tc.target_path == "translation")
+        c.path = AnimationPath::kTranslation;
+      else if (tc.target_path == "rotation")
+        c.path = AnimationPath::kRotation;
+      else if (tc.target_path == "scale")
+        c.path = AnimationPath::kScale;
+      else if (tc.target_path == "weights")
+        c.path = AnimationPath::kWeights;
+      else
+        return invalid(cp + ".target.path", "is '" + tc.target_path + "', expected translation, rotation, scale or weights");
       anim.channels.push_back(c);
     }
     return anim;
@@ -587,8 +599,7 @@ Result<Document> parse_gltf(std::span<const std::uint8_t> bytes, const std::stri
 }
 
 Result<Document> parse_gltf(std::string_view bytes, const std::string& source, const ReadOptions& options) {
-  return parse(std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size()), source,
-               std::nullopt, options);
+  return parse(std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size()), source, std::nullopt, options);
 }
 
 Result<Document> read_gltf(const std::filesystem::path& path, const ReadOptions& options) {
@@ -596,8 +607,7 @@ Result<Document> read_gltf(const std::filesystem::path& path, const ReadOptions&
   if (!bytes) return bytes.error();
   fs::path base = path.parent_path();
   if (base.empty()) base = ".";
-  return parse(std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(bytes->data()), bytes->size()),
-               path.string(), base, options);
+  return parse(std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(bytes->data()), bytes->size()), path.string(), base, options);
 }
 
 }  // namespace avateer::gltf

@@ -23,8 +23,8 @@ class Validator {
     for (std::size_t i = 0; i < doc_.nodes.size(); ++i) {
       if (doc_.nodes[i].parent != forest->parent[i]) {
         auto s = [](const std::optional<std::size_t>& v) { return v ? std::to_string(*v) : std::string("none"); };
-        return fail(at("nodes", i) + ".parent", "is " + s(doc_.nodes[i].parent) + " but the children lists say " +
-                                                    s(forest->parent[i]) + " (see link_parents)");
+        return fail(at("nodes", i) + ".parent",
+                    "is " + s(doc_.nodes[i].parent) + " but the children lists say " + s(forest->parent[i]) + " (see link_parents)");
       }
     }
     for (std::size_t m = 0; m < doc_.meshes.size(); ++m) {
@@ -57,8 +57,7 @@ class Validator {
     for (std::size_t m = 0; m < doc_.materials.size(); ++m) {
       const std::string mp = at("materials", m);
       if (Status st = utf8(mp + ".name", doc_.materials[m].name); !st) return st;
-      if (Status st = finite(mp + ".pbrMetallicRoughness.baseColorFactor", doc_.materials[m].base_color.transpose(), "row");
-          !st) {
+      if (Status st = finite(mp + ".pbrMetallicRoughness.baseColorFactor", doc_.materials[m].base_color.transpose(), "row"); !st) {
         return st;
       }
     }
@@ -74,9 +73,7 @@ class Validator {
   }
 
  private:
-  Error fail(const std::string& field, const std::string& what) const {
-    return Error(ErrorKind::kInvalid, source_, field, what);
-  }
+  Error fail(const std::string& field, const std::string& what) const { return Error(ErrorKind::kInvalid, source_, field, what); }
 
   Status index(const std::string& field, std::size_t i, std::size_t n, const char* what) const {
     if (i < n) return Ok{};
@@ -97,8 +94,8 @@ class Validator {
         cp = (cp << 6) | (d & 0x3F);
       }
       // No overlong forms, no surrogates, nothing above U+10FFFF.
-      ok = ok && !(len == 2 && cp < 0x80) && !(len == 3 && cp < 0x800) && !(len == 4 && cp < 0x10000) &&
-           !(cp >= 0xD800 && cp <= 0xDFFF) && cp <= 0x10FFFF;
+      ok = ok && !(len == 2 && cp < 0x80) && !(len == 3 && cp < 0x800) && !(len == 4 && cp < 0x10000) && !(cp >= 0xD800 && cp <= 0xDFFF) &&
+           cp <= 0x10FFFF;
       if (!ok) return fail(field, "is not valid UTF-8 (byte " + std::to_string(i) + ")");
       i += len;
     }
@@ -189,20 +186,19 @@ class Validator {
     for (std::size_t p = 0; p < mesh.primitives.size(); ++p) {
       const std::string pp = at(mp + ".primitives", p);
       if (mesh.primitives[p].targets.size() != k) {
-        return fail(pp + ".targets", "has " + std::to_string(mesh.primitives[p].targets.size()) +
-                                         " morph targets, primitives[0] has " + std::to_string(k) +
-                                         " (every primitive of a mesh has the same targets)");
+        return fail(pp + ".targets", "has " + std::to_string(mesh.primitives[p].targets.size()) + " morph targets, primitives[0] has " +
+                                         std::to_string(k) + " (every primitive of a mesh has the same targets)");
       }
       if (Status s = primitive(pp, mesh.primitives[p]); !s) return s;
     }
     if (mesh.weights.size() != k) {
-      return fail(mp + ".weights", "has " + std::to_string(mesh.weights.size()) + " weights, expected one per morph target (" +
-                                       std::to_string(k) + ")");
+      return fail(mp + ".weights",
+                  "has " + std::to_string(mesh.weights.size()) + " weights, expected one per morph target (" + std::to_string(k) + ")");
     }
     if (Status s = finite(mp + ".weights", mesh.weights); !s) return s;
     if (!mesh.target_names.empty() && mesh.target_names.size() != k) {
-      return fail(mp + ".extras.targetNames", "has " + std::to_string(mesh.target_names.size()) +
-                                                  " names, expected none or one per morph target (" + std::to_string(k) + ")");
+      return fail(mp + ".extras.targetNames",
+                  "has " + std::to_string(mesh.target_names.size()) + " names, expected none or one per morph target (" + std::to_string(k) + ")");
     }
     return Ok{};
   }
@@ -229,8 +225,8 @@ class Validator {
     if (!n.weights.empty()) {
       if (!mesh) return fail(np + ".weights", "morph weights on a node without a mesh");
       if (n.weights.size() != mesh->weights.size()) {
-        return fail(np + ".weights", "has " + std::to_string(n.weights.size()) + " weights, its mesh has " +
-                                         std::to_string(mesh->weights.size()) + " morph targets");
+        return fail(np + ".weights",
+                    "has " + std::to_string(n.weights.size()) + " weights, its mesh has " + std::to_string(mesh->weights.size()) + " morph targets");
       }
     }
     if (n.skin) {
@@ -244,9 +240,8 @@ class Validator {
         for (Eigen::Index v = 0; v < joints->rows(); ++v) {
           for (int c = 0; c < 4; ++c) {
             if ((*joints)(v, c) >= joint_count) {
-              return fail(pp, "joint " + std::to_string((*joints)(v, c)) + " at vertex " + std::to_string(v) +
-                                  " is not below skins[" + std::to_string(*n.skin) + "]'s joint count " +
-                                  std::to_string(joint_count) + " (skinned by " + np + ")");
+              return fail(pp, "joint " + std::to_string((*joints)(v, c)) + " at vertex " + std::to_string(v) + " is not below skins[" +
+                                  std::to_string(*n.skin) + "]'s joint count " + std::to_string(joint_count) + " (skinned by " + np + ")");
             }
           }
         }
@@ -268,8 +263,8 @@ class Validator {
       }
     }
     if (s.inverse_bind_matrices.size() != s.joints.size()) {
-      return fail(sp + ".inverseBindMatrices", "has " + std::to_string(s.inverse_bind_matrices.size()) +
-                                                   " matrices, expected one per joint (" + std::to_string(s.joints.size()) + ")");
+      return fail(sp + ".inverseBindMatrices", "has " + std::to_string(s.inverse_bind_matrices.size()) + " matrices, expected one per joint (" +
+                                                   std::to_string(s.joints.size()) + ")");
     }
     for (std::size_t j = 0; j < s.inverse_bind_matrices.size(); ++j) {
       if (Status st = finite(at(sp + ".inverseBindMatrices", j), s.inverse_bind_matrices[j], "row"); !st) return st;
@@ -293,8 +288,8 @@ class Validator {
       if (Status st = finite(sp + ".input", sampler.times); !st) return st;
       for (std::size_t t = 1; t < sampler.times.size(); ++t) {
         if (!(sampler.times[t] > sampler.times[t - 1])) {
-          return fail(sp + ".input", "time " + std::to_string(t) + " is not after time " + std::to_string(t - 1) +
-                                         " (keyframe times must be strictly increasing)");
+          return fail(sp + ".input",
+                      "time " + std::to_string(t) + " is not after time " + std::to_string(t - 1) + " (keyframe times must be strictly increasing)");
         }
       }
       if (sampler.values.empty()) return fail(sp + ".output", "a sampler needs at least one value");
@@ -317,10 +312,10 @@ class Validator {
       const AnimationSampler& sampler = anim.samplers[ch.sampler];
       const std::size_t per_key = sampler.interpolation == Interpolation::kCubicSpline ? 3 * components : components;
       if (sampler.values.size() != sampler.times.size() * per_key) {
-        return fail(at(ap + ".samplers", ch.sampler) + ".output",
-                    "has " + std::to_string(sampler.values.size()) + " values, expected " +
-                        std::to_string(sampler.times.size() * per_key) + " (" + std::to_string(sampler.times.size()) +
-                        " keyframes x " + std::to_string(per_key) + " for channels[" + std::to_string(c) + "])");
+        return fail(at(ap + ".samplers", ch.sampler) + ".output", "has " + std::to_string(sampler.values.size()) + " values, expected " +
+                                                                      std::to_string(sampler.times.size() * per_key) + " (" +
+                                                                      std::to_string(sampler.times.size()) + " keyframes x " +
+                                                                      std::to_string(per_key) + " for channels[" + std::to_string(c) + "])");
       }
     }
     return Ok{};

@@ -37,8 +37,7 @@ struct AccessorRecord {
 class Builder {
  public:
   // count elements of `components` floats; min/max per component when `bounds`.
-  std::size_t floats(const float* values, std::size_t count, const char* type, std::size_t components, bool bounds,
-                     int target = 0) {
+  std::size_t floats(const float* values, std::size_t count, const char* type, std::size_t components, bool bounds, int target = 0) {
     AccessorRecord a;
     a.view = view(values, count * components * sizeof(float), target);
     a.component_type = detail::kFloat;
@@ -219,19 +218,26 @@ void write_skin(JsonWriter& w, Builder& b, const Skin& s) {
 
 const char* path_name(AnimationPath p) {
   switch (p) {
-    case AnimationPath::kTranslation: return "translation";
-    case AnimationPath::kRotation: return "rotation";
-    case AnimationPath::kScale: return "scale";
-    case AnimationPath::kWeights: return "weights";
+    case AnimationPath::kTranslation:
+      return "translation";
+    case AnimationPath::kRotation:
+      return "rotation";
+    case AnimationPath::kScale:
+      return "scale";
+    case AnimationPath::kWeights:
+      return "weights";
   }
   return "translation";
 }
 
 const char* interpolation_name(Interpolation i) {
   switch (i) {
-    case Interpolation::kLinear: return "LINEAR";
-    case Interpolation::kStep: return "STEP";
-    case Interpolation::kCubicSpline: return "CUBICSPLINE";
+    case Interpolation::kLinear:
+      return "LINEAR";
+    case Interpolation::kStep:
+      return "STEP";
+    case Interpolation::kCubicSpline:
+      return "CUBICSPLINE";
   }
   return "LINEAR";
 }
@@ -248,8 +254,10 @@ void write_animation(JsonWriter& w, Builder& b, const Animation& a) {
     std::size_t components = 1;
     for (const AnimationChannel& c : a.channels) {
       if (c.sampler != s || !c.node) continue;
-      if (c.path == AnimationPath::kRotation) type = "VEC4", components = 4;
-      else if (c.path != AnimationPath::kWeights) type = "VEC3", components = 3;
+      if (c.path == AnimationPath::kRotation)
+        type = "VEC4", components = 4;
+      else if (c.path != AnimationPath::kWeights)
+        type = "VEC3", components = 3;
       break;
     }
     w.begin_object();

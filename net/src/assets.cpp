@@ -45,9 +45,7 @@ Error invalid(const std::string& source, const std::string& field, const std::st
 std::string quote_name(std::string_view s) { return "\"" + printable_subject(s) + "\""; }
 
 // An id whose '.'-separated tokens are all non-empty (is_valid_id already forbids a leading '.').
-bool is_subject_id(std::string_view id) {
-  return schema::is_valid_id(id) && id.back() != '.' && id.find("..") == std::string_view::npos;
-}
+bool is_subject_id(std::string_view id) { return schema::is_valid_id(id) && id.back() != '.' && id.find("..") == std::string_view::npos; }
 
 Status check_room_user(std::string_view room, std::string_view user, const std::string& source) {
   if (!schema::is_valid_channel_name(room)) return invalid(source, "room", quote_name(room) + " is not 1-64 of [A-Za-z0-9_-]");
@@ -72,16 +70,21 @@ std::vector<std::uint8_t> refusal(AssetReplyStatus status, std::string_view reas
 
 Result<std::string> asset_subject(std::string_view room, std::string_view user, std::string_view id) {
   if (Status s = check_room_user(room, user, "asset"); !s) return s.error();
-  if (!is_subject_id(id)) return invalid("asset", "id", quote_name(id) + " is not an id usable in a subject (1-64 of [A-Za-z0-9_.-], no empty token)");
+  if (!is_subject_id(id))
+    return invalid("asset", "id", quote_name(id) + " is not an id usable in a subject (1-64 of [A-Za-z0-9_.-], no empty token)");
   return prefix_of(room, user).append(id);
 }
 
 const char* to_string(AssetReplyStatus status) {
   switch (status) {
-    case AssetReplyStatus::kOk: return "ok";
-    case AssetReplyStatus::kUnknownAsset: return "unknown asset";
-    case AssetReplyStatus::kBadRequest: return "bad request";
-    case AssetReplyStatus::kNoSuchChunk: return "no such chunk";
+    case AssetReplyStatus::kOk:
+      return "ok";
+    case AssetReplyStatus::kUnknownAsset:
+      return "unknown asset";
+    case AssetReplyStatus::kBadRequest:
+      return "bad request";
+    case AssetReplyStatus::kNoSuchChunk:
+      return "no such chunk";
   }
   return "?";
 }
@@ -153,19 +156,24 @@ Result<AssetReplyView> parse_asset_reply(std::span<const std::uint8_t> bytes, co
     if (rest > kMaxAssetReasonBytes) return invalid(source, "payload_bytes", "a reason of " + std::to_string(rest) + " bytes, the limit is 256");
     return r;
   }
-  if (h.total_bytes > kMaxAssetBytes) return Error(ErrorKind::kTooLarge, source, "total_bytes", std::to_string(h.total_bytes) + " bytes, the limit is " + std::to_string(kMaxAssetBytes));
+  if (h.total_bytes > kMaxAssetBytes)
+    return Error(ErrorKind::kTooLarge, source, "total_bytes",
+                 std::to_string(h.total_bytes) + " bytes, the limit is " + std::to_string(kMaxAssetBytes));
   if (h.chunk_bytes < kMinAssetChunkBytes || h.chunk_bytes > kMaxAssetChunkBytes) {
     return invalid(source, "chunk_bytes", "expected 1024..4194304, found " + std::to_string(h.chunk_bytes));
   }
   const std::uint64_t count = asset_chunk_count(h.total_bytes, h.chunk_bytes);
   if (h.chunk_count != count) {
-    return invalid(source, "chunk_count", "expected " + std::to_string(count) + " for " + std::to_string(h.total_bytes) + " bytes, found " + std::to_string(h.chunk_count));
+    return invalid(source, "chunk_count",
+                   "expected " + std::to_string(count) + " for " + std::to_string(h.total_bytes) + " bytes, found " + std::to_string(h.chunk_count));
   }
-  if (h.chunk >= h.chunk_count) return invalid(source, "chunk", std::to_string(h.chunk) + " is not below chunk_count " + std::to_string(h.chunk_count));
+  if (h.chunk >= h.chunk_count)
+    return invalid(source, "chunk", std::to_string(h.chunk) + " is not below chunk_count " + std::to_string(h.chunk_count));
   const std::uint64_t offset = std::uint64_t{h.chunk} * h.chunk_bytes;
   const std::uint64_t want = std::min<std::uint64_t>(h.chunk_bytes, h.total_bytes - offset);
   if (h.payload_bytes != want) {
-    return invalid(source, "payload_bytes", "chunk " + std::to_string(h.chunk) + " should hold " + std::to_string(want) + " bytes, found " + std::to_string(h.payload_bytes));
+    return invalid(source, "payload_bytes",
+                   "chunk " + std::to_string(h.chunk) + " should hold " + std::to_string(want) + " bytes, found " + std::to_string(h.payload_bytes));
   }
   return r;
 }
@@ -237,7 +245,8 @@ Result<AssetServer> AssetServer::start(Client& client, std::string_view room, st
   State* raw = state.get();
   SubscribeOptions so;
   so.max_message_bytes = kMaxRequestMessageBytes;
-  Result<Subscription> sub = client.serve(state->prefix + ">", [raw](const MessageView& m) { return raw->answer(m); }, so);
+  Result<Subscription> sub = client.serve(
+      state->prefix + ">", [raw](const MessageView& m) { return raw->answer(m); }, so);
   if (!sub) return sub.error();
   state->sub = std::move(sub).value();
   return AssetServer(std::move(state));
@@ -249,10 +258,12 @@ AssetServer& AssetServer::operator=(AssetServer&&) noexcept = default;
 AssetServer::~AssetServer() = default;
 
 Result<schema::AssetInfo> AssetServer::add(std::string_view id, std::string_view kind, std::vector<std::uint8_t> bytes) {
-  if (!is_subject_id(id)) return invalid("AssetServer::add", "id", quote_name(id) + " is not an id usable in a subject (1-64 of [A-Za-z0-9_.-], no empty token)");
+  if (!is_subject_id(id))
+    return invalid("AssetServer::add", "id", quote_name(id) + " is not an id usable in a subject (1-64 of [A-Za-z0-9_.-], no empty token)");
   if (!schema::is_valid_id(kind)) return invalid("AssetServer::add", "kind", quote_name(kind) + " is not a valid id");
   if (bytes.size() > kMaxAssetBytes) {
-    return Error(ErrorKind::kTooLarge, "AssetServer::add", "bytes", std::to_string(bytes.size()) + " bytes, the limit is " + std::to_string(kMaxAssetBytes));
+    return Error(ErrorKind::kTooLarge, "AssetServer::add", "bytes",
+                 std::to_string(bytes.size()) + " bytes, the limit is " + std::to_string(kMaxAssetBytes));
   }
   auto stored = std::make_shared<StoredAsset>();
   stored->info = {std::string(id), std::string(kind), schema::sha256_hex(std::span<const std::uint8_t>(bytes)), bytes.size()};
@@ -290,9 +301,11 @@ Result<std::vector<std::uint8_t>> fetch_asset(Client& client, std::string_view r
   Result<std::string> subject_r = asset_subject(room, user, expected.id);
   if (!subject_r) return subject_r.error().with_source("fetch_asset");
   const std::string& subject = subject_r.value();
-  if (!schema::is_sha256_hex(expected.sha256)) return invalid(subject, "expected.sha256", "expected 64 lowercase hex digits, found " + quote_name(expected.sha256));
+  if (!schema::is_sha256_hex(expected.sha256))
+    return invalid(subject, "expected.sha256", "expected 64 lowercase hex digits, found " + quote_name(expected.sha256));
   if (expected.size > kMaxAssetBytes) {
-    return Error(ErrorKind::kTooLarge, subject, "expected.size", std::to_string(expected.size) + " bytes, the limit is " + std::to_string(kMaxAssetBytes));
+    return Error(ErrorKind::kTooLarge, subject, "expected.size",
+                 std::to_string(expected.size) + " bytes, the limit is " + std::to_string(kMaxAssetBytes));
   }
   if (timeout.count() <= 0) return invalid(subject, "timeout", "expected > 0 ms, found " + std::to_string(timeout.count()));
 
@@ -303,8 +316,9 @@ Result<std::vector<std::uint8_t>> fetch_asset(Client& client, std::string_view r
   for (std::uint32_t chunk = 0; chunk < count; ++chunk) {
     const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now());
     if (left.count() <= 0) {
-      return Error(ErrorKind::kIo, subject, "", "no complete asset within " + std::to_string(timeout.count()) + " ms (" + std::to_string(chunk) + " of " +
-                                                    std::to_string(count) + " chunks)");
+      return Error(ErrorKind::kIo, subject, "",
+                   "no complete asset within " + std::to_string(timeout.count()) + " ms (" + std::to_string(chunk) + " of " + std::to_string(count) +
+                       " chunks)");
     }
     const std::array<std::uint8_t, kAssetRequestBytes> request = encode_asset_request({chunk});
     Result<std::vector<std::uint8_t>> bytes = client.request(subject, request, left);
@@ -321,8 +335,8 @@ Result<std::vector<std::uint8_t>> fetch_asset(Client& client, std::string_view r
     if (h.chunk != chunk) return invalid(subject, "chunk", "asked for chunk " + std::to_string(chunk) + ", got " + std::to_string(h.chunk));
     if (chunk == 0) {
       if (h.total_bytes != expected.size) {
-        return Error(ErrorKind::kChecksum, subject, "size", "the announce says " + std::to_string(expected.size) + " bytes, the server has " +
-                                                                std::to_string(h.total_bytes));
+        return Error(ErrorKind::kChecksum, subject, "size",
+                     "the announce says " + std::to_string(expected.size) + " bytes, the server has " + std::to_string(h.total_bytes));
       }
       first = h;
       count = h.chunk_count;

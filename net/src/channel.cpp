@@ -32,10 +32,14 @@ std::string join(std::string_view room, std::string_view user_or_star, std::stri
 
 const char* to_string(Stream stream) {
   switch (stream) {
-    case Stream::kBody: return "body";
-    case Stream::kFace: return "face";
-    case Stream::kTexture: return "texture";
-    case Stream::kAnnounce: return "announce";
+    case Stream::kBody:
+      return "body";
+    case Stream::kFace:
+      return "face";
+    case Stream::kTexture:
+      return "texture";
+    case Stream::kAnnounce:
+      return "announce";
   }
   return "?";
 }
@@ -58,8 +62,8 @@ Result<std::string> channel_subject(const Channel& channel) { return channel_sub
 Result<Channel> parse_channel_subject(std::string_view subject) {
   const std::string source = printable_subject(subject);
   if (subject.size() > kMaxChannelSubjectBytes) {
-    return invalid(source, "", std::to_string(subject.size()) + " bytes, longer than any channel subject (" +
-                                   std::to_string(kMaxChannelSubjectBytes) + ")");
+    return invalid(source, "",
+                   std::to_string(subject.size()) + " bytes, longer than any channel subject (" + std::to_string(kMaxChannelSubjectBytes) + ")");
   }
   std::array<std::string_view, 4> tokens;
   std::size_t count = 0, start = 0;
@@ -101,8 +105,9 @@ Result<std::vector<std::string>> filter_subjects(const ChannelFilter& filter, st
   if (Status s = check_name(filter.room, "channel filter", "room"); !s) return s.error();
   if (filter.users.empty()) return std::vector<std::string>{join(filter.room, "*", stream ? to_string(*stream) : "*")};
   if (filter.users.size() > kMaxFilterUsers) {
-    return invalid("channel filter", "users", std::to_string(filter.users.size()) + " users, the limit is " +
-                                                  std::to_string(kMaxFilterUsers) + " (subscribe to the room instead)");
+    return invalid(
+        "channel filter", "users",
+        std::to_string(filter.users.size()) + " users, the limit is " + std::to_string(kMaxFilterUsers) + " (subscribe to the room instead)");
   }
   std::vector<std::string> out;
   for (std::size_t i = 0; i < filter.users.size(); ++i) {
@@ -114,9 +119,7 @@ Result<std::vector<std::string>> filter_subjects(const ChannelFilter& filter, st
   return out;
 }
 
-bool is_valid_subject(std::string_view subject, SubjectUse use) {
-  return schema::is_valid_nats_subject(subject, use == SubjectUse::kSubscribe);
-}
+bool is_valid_subject(std::string_view subject, SubjectUse use) { return schema::is_valid_nats_subject(subject, use == SubjectUse::kSubscribe); }
 
 std::string printable_subject(std::string_view subject) {
   static constexpr char kHex[] = "0123456789abcdef";

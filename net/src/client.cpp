@@ -33,7 +33,8 @@ Status check_credentials(const ClientOptions& o) {
   if (!o.nkey_public.empty()) {
     if (!o.user.empty()) return invalid_option("nkey_public", "expected either user/password or an nkey, not both");
     if (!is_valid_user_nkey(o.nkey_public)) {
-      return invalid_option("nkey_public", "\"" + printable_subject(o.nkey_public) + "\" is not a user nkey (56 base32 characters starting with 'U')");
+      return invalid_option("nkey_public",
+                            "\"" + printable_subject(o.nkey_public) + "\" is not a user nkey (56 base32 characters starting with 'U')");
     }
   }
   const ClientTlsOptions& t = o.tls;
@@ -171,10 +172,14 @@ std::chrono::milliseconds reconnect_delay(const ReconnectOptions& options, int p
 
 const char* to_string(ConnectionEventKind kind) {
   switch (kind) {
-    case ConnectionEventKind::kDisconnected: return "disconnected";
-    case ConnectionEventKind::kReconnected: return "reconnected";
-    case ConnectionEventKind::kClosed: return "closed";
-    case ConnectionEventKind::kError: return "error";
+    case ConnectionEventKind::kDisconnected:
+      return "disconnected";
+    case ConnectionEventKind::kReconnected:
+      return "reconnected";
+    case ConnectionEventKind::kClosed:
+      return "closed";
+    case ConnectionEventKind::kError:
+      return "error";
   }
   return "?";
 }
@@ -243,7 +248,9 @@ Result<Client> Client::connect(std::string_view url, const ClientOptions& option
     if (s == NATS_OK || events->zero_signatures.load() == refused_before || attempt == kNkeyLoginAttempts) break;
   }
   if (s == NATS_CONNECTION_AUTH_FAILED) {
-    const std::string who = !options.user.empty() ? "user \"" + options.user + "\"" : !options.nkey_public.empty() ? "nkey " + options.nkey_public : "no credentials given";
+    const std::string who = !options.user.empty()          ? "user \"" + options.user + "\""
+                            : !options.nkey_public.empty() ? "nkey " + options.nkey_public
+                                                           : "no credentials given";
     return detail::nats_error(s, url_s, "connect: the server refused the credentials (" + who + ")");
   }
   if (s != NATS_OK) {
@@ -308,7 +315,8 @@ Result<std::vector<std::uint8_t>> Client::request(std::string_view subject, std:
   if (data.size() > static_cast<std::size_t>(INT_MAX)) return Error(ErrorKind::kTooLarge, std::string(subject), "", "request too large");
   const std::string subj(subject);
   natsMsg* reply = nullptr;
-  const natsStatus s = natsConnection_Request(&reply, impl_->nc, subj.c_str(), data.data(), static_cast<int>(data.size()), detail::to_nats_ms(timeout));
+  const natsStatus s =
+      natsConnection_Request(&reply, impl_->nc, subj.c_str(), data.data(), static_cast<int>(data.size()), detail::to_nats_ms(timeout));
   if (s == NATS_NO_RESPONDERS) return Error(ErrorKind::kIo, subj, "", "request: no responder is subscribed to this subject");
   if (s == NATS_TIMEOUT) return Error(ErrorKind::kIo, subj, "", "request: no reply within " + std::to_string(timeout.count()) + " ms");
   if (s != NATS_OK) return detail::nats_error(s, subj, "request");
@@ -339,10 +347,10 @@ Result<Subscription> Client::serve(std::string_view subject, Responder responder
     // Replies go only to inboxes: nats-server does not check a requester's right to the reply
     // subject it names, so an answer to `avateer.<room>.<user>.face` would let any requester
     // publish (amplified) on someone else's channel.
-    const char* problem = m.reply.empty()                    ? "a request without a reply subject"
+    const char* problem = m.reply.empty()                   ? "a request without a reply subject"
                           : !m.reply.starts_with("_INBOX.") ? "a reply subject outside _INBOX."
-                          : m.data.size() > max              ? "a request above max_message_bytes"
-                                                             : nullptr;
+                          : m.data.size() > max             ? "a request above max_message_bytes"
+                                                            : nullptr;
     if (problem != nullptr) {
       c.malformed.fetch_add(1, std::memory_order_relaxed);
       if (on_bad) on_bad(Error(m.data.size() > max ? ErrorKind::kTooLarge : ErrorKind::kInvalid, printable_subject(m.subject), "", problem));

@@ -28,12 +28,12 @@ struct ConnectionEvents {
   std::string url;  // as given to connect()
   std::function<void(const ConnectionEvent&)> on_event;
   ReconnectOptions reconnect;
-  std::filesystem::path nkey_seed_file;   // empty: no nkey login
-  std::atomic<int> zero_signatures{0};    // nonces sign_server_nonce() refused to sign
+  std::filesystem::path nkey_seed_file;  // empty: no nkey login
+  std::atomic<int> zero_signatures{0};   // nonces sign_server_nonce() refused to sign
 
-  std::mutex mu;                                    // held while on_event runs
-  bool enabled = true;                              // under mu
-  bool closed = false;                              // under mu: on_closed has run
+  std::mutex mu;        // held while on_event runs
+  bool enabled = true;  // under mu
+  bool closed = false;  // under mu: on_closed has run
   std::condition_variable closed_cv;
   std::atomic<std::thread::id> dispatching_thread;  // the thread inside on_event, if any
   std::shared_ptr<ConnectionEvents> library_ref;    // these events, until on_closed

@@ -80,15 +80,16 @@ Status check_same(const std::string& subject, const char* field, const std::stri
 std::optional<std::int64_t> capture_time_of(const schema::SkeletonFrame& f) { return f.capture_time_ns; }
 std::optional<std::int64_t> capture_time_of(const schema::FaceFrame& f) { return f.capture_time_ns; }
 template <class T>
-std::optional<std::int64_t> capture_time_of(const T&) { return std::nullopt; }
+std::optional<std::int64_t> capture_time_of(const T&) {
+  return std::nullopt;
+}
 
 template <class T, class Decode, class Check, class Sequence>
-DeliveryHandler typed_handler(std::function<void(const Channel&, T)> cb, Stream stream, const SubscribeOptions& options, Decode decode,
-                              Check check, Sequence sequence) {
+DeliveryHandler typed_handler(std::function<void(const Channel&, T)> cb, Stream stream, const SubscribeOptions& options, Decode decode, Check check,
+                              Sequence sequence) {
   return [cb = std::move(cb), stream, max = options.max_message_bytes, on_bad = options.on_malformed, decode, check, sequence,
-          stats = options.channel_stats, offset_of = options.capture_clock_offset, local_offset = wall_clock_offset_ns(),
-          tracker = SequenceTracker{}, scratch = std::vector<std::max_align_t>{}](natsConnection*, const MessageView& m,
-                                                                                  SubscriptionCounters& c) mutable {
+          stats = options.channel_stats, offset_of = options.capture_clock_offset, local_offset = wall_clock_offset_ns(), tracker = SequenceTracker{},
+          scratch = std::vector<std::max_align_t>{}](natsConnection*, const MessageView& m, SubscriptionCounters& c) mutable {
     Result<Channel> ch = check_envelope(m, stream, max);
     if (!ch) return reject(c, on_bad, ch.error());
     const std::string subject(m.subject);
@@ -152,9 +153,9 @@ Result<Subscription> Client::subscribe_body(const ChannelFilter& filter, Skeleto
   if (!handler) return Error(ErrorKind::kInvalid, "subscribe_body", "handler", "empty callback");
   Result<std::vector<std::string>> subjects = subjects_for(filter, Stream::kBody);
   if (!subjects) return subjects.error();
-  auto deliver = typed_handler<schema::SkeletonFrame>(
-      std::move(handler), Stream::kBody, options, schema::decode_skeleton_frame, check_user<schema::SkeletonFrame>,
-      [](const schema::SkeletonFrame& f) { return std::optional<std::uint64_t>(f.sequence); });
+  auto deliver = typed_handler<schema::SkeletonFrame>(std::move(handler), Stream::kBody, options, schema::decode_skeleton_frame,
+                                                      check_user<schema::SkeletonFrame>,
+                                                      [](const schema::SkeletonFrame& f) { return std::optional<std::uint64_t>(f.sequence); });
   return detail::SubscriptionFactory::make(impl_->nc, subjects.value(), std::move(deliver), options);
 }
 
@@ -162,9 +163,9 @@ Result<Subscription> Client::subscribe_face(const ChannelFilter& filter, FaceHan
   if (!handler) return Error(ErrorKind::kInvalid, "subscribe_face", "handler", "empty callback");
   Result<std::vector<std::string>> subjects = subjects_for(filter, Stream::kFace);
   if (!subjects) return subjects.error();
-  auto deliver = typed_handler<schema::FaceFrame>(
-      std::move(handler), Stream::kFace, options, schema::decode_face_frame, check_user<schema::FaceFrame>,
-      [](const schema::FaceFrame& f) { return std::optional<std::uint64_t>(f.sequence); });
+  auto deliver =
+      typed_handler<schema::FaceFrame>(std::move(handler), Stream::kFace, options, schema::decode_face_frame, check_user<schema::FaceFrame>,
+                                       [](const schema::FaceFrame& f) { return std::optional<std::uint64_t>(f.sequence); });
   return detail::SubscriptionFactory::make(impl_->nc, subjects.value(), std::move(deliver), options);
 }
 
@@ -172,9 +173,9 @@ Result<Subscription> Client::subscribe_texture(const ChannelFilter& filter, Text
   if (!handler) return Error(ErrorKind::kInvalid, "subscribe_texture", "handler", "empty callback");
   Result<std::vector<std::string>> subjects = subjects_for(filter, Stream::kTexture);
   if (!subjects) return subjects.error();
-  auto deliver = typed_handler<schema::TextureFrame>(
-      std::move(handler), Stream::kTexture, options, schema::decode_texture_frame, check_user<schema::TextureFrame>,
-      [](const schema::TextureFrame&) { return std::optional<std::uint64_t>(); });
+  auto deliver = typed_handler<schema::TextureFrame>(std::move(handler), Stream::kTexture, options, schema::decode_texture_frame,
+                                                     check_user<schema::TextureFrame>,
+                                                     [](const schema::TextureFrame&) { return std::optional<std::uint64_t>(); });
   return detail::SubscriptionFactory::make(impl_->nc, subjects.value(), std::move(deliver), options);
 }
 
@@ -186,8 +187,8 @@ Result<Subscription> Client::subscribe_announce(const ChannelFilter& filter, Ann
     if (Status s = check_same(subject, "room", a.room, ch.room); !s) return s;
     return check_same(subject, "user", a.user, ch.user);
   };
-  auto deliver = typed_handler<schema::ChannelAnnounce>(std::move(handler), Stream::kAnnounce, options, schema::decode_channel_announce,
-                                                        check, [](const schema::ChannelAnnounce&) { return std::optional<std::uint64_t>(); });
+  auto deliver = typed_handler<schema::ChannelAnnounce>(std::move(handler), Stream::kAnnounce, options, schema::decode_channel_announce, check,
+                                                        [](const schema::ChannelAnnounce&) { return std::optional<std::uint64_t>(); });
   return detail::SubscriptionFactory::make(impl_->nc, subjects.value(), std::move(deliver), options);
 }
 

@@ -59,7 +59,8 @@ extern "C" natsStatus sign_server_nonce(char** custom_error, unsigned char** sig
       *signature = nullptr;
       *length = 0;
       ev->zero_signatures.fetch_add(1);
-      *custom_error = library_string("the nonce's signature begins with a zero byte, which libnats 3.4 cannot send; a fresh connection brings a fresh nonce");
+      *custom_error =
+          library_string("the nonce's signature begins with a zero byte, which libnats 3.4 cannot send; a fresh connection brings a fresh nonce");
       return NATS_ERR;
     }
     return NATS_OK;

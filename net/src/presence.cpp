@@ -152,9 +152,7 @@ schema::ChannelAnnounce Announcer::current() const {
   return state_->latest;
 }
 
-AnnouncerStats Announcer::stats() const {
-  return {state_->published.load(), state_->publish_failed.load(), state_->who_answered.load()};
-}
+AnnouncerStats Announcer::stats() const { return {state_->published.load(), state_->publish_failed.load(), state_->who_answered.load()}; }
 
 // --- PresenceTracker
 

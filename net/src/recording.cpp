@@ -51,13 +51,13 @@ struct Recorder::State {
   }
 
   mutable std::mutex mu;
-  schema::RecordingWriter writer;                   // under mu
+  schema::RecordingWriter writer;  // under mu
   const schema::RecordingHeader header;
   const Clock::time_point start;
   const std::function<void(const Error&)> on_refused;
-  RecorderStats stats;                              // under mu; dropped is filled in on reading
-  std::optional<Error> error;                       // under mu: the I/O error that broke the file
-  bool stopped = false;                             // under mu: stop() or abandon() has run
+  RecorderStats stats;         // under mu; dropped is filled in on reading
+  std::optional<Error> error;  // under mu: the I/O error that broke the file
+  bool stopped = false;        // under mu: stop() or abandon() has run
 };
 
 Result<Recorder> Recorder::start(Client& client, const std::vector<std::string>& patterns, const std::filesystem::path& path,
@@ -70,20 +70,19 @@ Result<Recorder> Recorder::start(Client& client, const std::vector<std::string>&
   }
   schema::RecordingHeader header;
   header.patterns = patterns;
-  header.start_wall_clock_ns =
-      std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
+  header.start_wall_clock_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
   const Clock::time_point t0 = Clock::now();
   Result<schema::RecordingWriter> writer = schema::RecordingWriter::create(path, header);
   if (!writer) return writer.error();
   auto state = std::make_shared<State>(std::move(writer).value(), std::move(header), t0, options.on_refused);
-  Result<Subscription> sub = client.subscribe(patterns, [state](const MessageView& m) { state->record(m); }, options.subscribe);
+  Result<Subscription> sub = client.subscribe(
+      patterns, [state](const MessageView& m) { state->record(m); }, options.subscribe);
   if (!sub) return sub.error();  // ~State abandons the file
   if (Status f = client.flush(options.flush_timeout); !f) return f.error();
   return Recorder(std::move(state), std::move(sub).value());
 }
 
-Recorder::Recorder(std::shared_ptr<State> state, Subscription subscription)
-    : state_(std::move(state)), subscription_(std::move(subscription)) {}
+Recorder::Recorder(std::shared_ptr<State> state, Subscription subscription) : state_(std::move(state)), subscription_(std::move(subscription)) {}
 
 Recorder::Recorder(Recorder&&) noexcept = default;
 
@@ -170,7 +169,7 @@ namespace {
 // What replay() publishes for each message: the subject, and a rewritten payload when one is
 // needed (announces moved to another room).
 struct Plan {
-  std::vector<std::string> subjects;                         // empty: the recorded subjects
+  std::vector<std::string> subjects;                               // empty: the recorded subjects
   std::vector<std::optional<std::vector<std::uint8_t>>> payloads;  // empty, or one per message
 };
 
@@ -182,7 +181,8 @@ Result<Plan> plan_replay(const schema::Recording& recording, const std::string& 
   for (std::size_t i = 0; i < recording.messages.size(); ++i) {
     const schema::RecordedMessage& m = recording.messages[i];
     Result<std::string> subject = subject_in_room(m.subject, room);
-    if (!subject) return invalid("recording", "messages[" + std::to_string(i) + "].subject", subject.error().source() + ": " + subject.error().what());
+    if (!subject)
+      return invalid("recording", "messages[" + std::to_string(i) + "].subject", subject.error().source() + ": " + subject.error().what());
     Result<Channel> channel = parse_channel_subject(*subject);
     if (channel && channel->stream == Stream::kAnnounce) {
       // A receiver checks the announce's room against the subject's: move it too. A payload that
@@ -218,7 +218,7 @@ Result<ReplayStats> replay(Client& client, const schema::Recording& recording, c
   }
   const std::int64_t lead = options.skip_leading_silence ? messages.front().time_offset_ns : 0;
   const std::int64_t pass_ns = std::max(messages.back().time_offset_ns - lead, kMinLoopPassNs);
-  std::mutex mu;                // only for the interruptible wait
+  std::mutex mu;  // only for the interruptible wait
   std::condition_variable_any cv;
   std::int64_t pass_start = 0;  // recording time at the start of this pass, ns
   Clock::time_point last = t0;

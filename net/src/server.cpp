@@ -30,7 +30,7 @@ using Clock = std::chrono::steady_clock;
 
 namespace {
 
-constexpr int kMaxPayloadLimit = 64 << 20;              // nats-server refuses more
+constexpr int kMaxPayloadLimit = 64 << 20;  // nats-server refuses more
 constexpr auto kPollInterval = std::chrono::milliseconds(5);
 constexpr std::size_t kLogTailBytes = 1500;
 constexpr const char* kServerName = "nats-server";
@@ -242,8 +242,8 @@ struct LocalServer::Impl {
       int status = 0;
       if (reap_if_exited(pid, &status)) {
         pid = -1;
-        return io_error(executable.string(), "nats-server " + describe_exit(status) + " during start-up; its log (" +
-                                                 log_path.string() + ") ends: " + tail(read_file_text(log_path), kLogTailBytes));
+        return io_error(executable.string(), "nats-server " + describe_exit(status) + " during start-up; its log (" + log_path.string() +
+                                                 ") ends: " + tail(read_file_text(log_path), kLogTailBytes));
       }
       if (known_port == 0) known_port = read_port_file();
       if (known_port > 0) {

@@ -14,8 +14,8 @@
 #include <chrono>
 #include <cstdlib>
 #include <cstring>
-#include <optional>
 #include <fstream>
+#include <optional>
 #include <thread>
 
 #include "avateer/data_schema/files.h"

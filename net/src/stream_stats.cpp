@@ -39,8 +39,8 @@ StreamStats::StreamStats(const StreamStatsOptions& options) : options_(options) 
   options_.latency_window = std::max<std::size_t>(options_.latency_window, 1);
 }
 
-void StreamStats::on_frame(const Channel& channel, std::uint64_t sequence, std::int64_t capture_wall_ns,
-                           std::int64_t receive_wall_ns, std::size_t bytes) {
+void StreamStats::on_frame(const Channel& channel, std::uint64_t sequence, std::int64_t capture_wall_ns, std::int64_t receive_wall_ns,
+                           std::size_t bytes) {
   std::lock_guard<std::mutex> lock(mu_);
   const auto key = std::make_tuple(channel.room, channel.user, static_cast<int>(channel.stream));
   auto found = channels_.find(key);

@@ -24,9 +24,10 @@ extern "C" void on_message(natsConnection* nc, natsSubscription* /*sub*/, natsMs
   st->counters.received.fetch_add(1, std::memory_order_relaxed);
   const char* reply = natsMsg_GetReply(msg);
   const int len = natsMsg_GetDataLength(msg);
-  const MessageView view{natsMsg_GetSubject(msg),
-                         std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(natsMsg_GetData(msg)), len > 0 ? static_cast<std::size_t>(len) : 0),
-                         reply ? std::string_view(reply) : std::string_view()};
+  const MessageView view{
+      natsMsg_GetSubject(msg),
+      std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(natsMsg_GetData(msg)), len > 0 ? static_cast<std::size_t>(len) : 0),
+      reply ? std::string_view(reply) : std::string_view()};
   DeliveringMark mark(*st);
   st->handler(nc, view, st->counters);
 }

@@ -53,8 +53,7 @@ class BackendImpl {
   virtual Status create_mesh(std::uint32_t slot, const MeshData& data) = 0;
   // `floats` holds rows x components floats, row-major (the Eigen types of mesh.h); `which` is
   // kPosition, kNormal or kColor.
-  virtual Status update_attribute(std::uint32_t slot, VertexAttribute which, const float* floats,
-                                  std::size_t count) = 0;
+  virtual Status update_attribute(std::uint32_t slot, VertexAttribute which, const float* floats, std::size_t count) = 0;
   virtual void destroy_mesh(std::uint32_t slot) = 0;
 
   // `image` is CV_8UC1, CV_8UC3 or CV_8UC4, non-empty, within the size limit.
@@ -70,8 +69,7 @@ class BackendImpl {
   virtual Status draw(const DrawCommand& command, const MeshInfo& mesh) = 0;
   virtual Result<cv::Mat> read_pixels(PixelFormat format) = 0;
   // The mesh has a skin; `bones` holds 1 to kMaxBones finite matrices, more than mesh.max_joint.
-  virtual Result<VertexPositions> skin_positions(std::uint32_t mesh_slot, const MeshInfo& mesh,
-                                                 const std::vector<Eigen::Matrix4f>& bones) = 0;
+  virtual Result<VertexPositions> skin_positions(std::uint32_t mesh_slot, const MeshInfo& mesh, const std::vector<Eigen::Matrix4f>& bones) = 0;
 
   virtual Status swap_buffers() = 0;
   virtual void poll_events(double wait_seconds) = 0;  // <= 0: handle pending events, do not wait

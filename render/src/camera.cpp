@@ -45,8 +45,7 @@ Eigen::Matrix4f orthographic(float left, float right, float bottom, float top, f
   return p;
 }
 
-Eigen::Matrix4f perspective_from_intrinsics(float fx, float fy, float cx, float cy, int width, int height,
-                                            float z_near, float z_far) {
+Eigen::Matrix4f perspective_from_intrinsics(float fx, float fy, float cx, float cy, int width, int height, float z_near, float z_far) {
   AVATEER_CHECK(fx > 0.0f && fy > 0.0f && width > 0 && height > 0 && std::isfinite(cx) && std::isfinite(cy))
       << "render::perspective_from_intrinsics: need fx, fy > 0 and a positive size, got fx = " << fx << ", fy = " << fy << ", cx = " << cx
       << ", cy = " << cy << ", size = " << width << " x " << height;

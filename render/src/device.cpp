@@ -4,37 +4,54 @@
 #include <cstdio>
 #include <cstdlib>
 
+#include "avateer/data_schema/check.h"
 #include "avateer/render/device.h"
 #include "device_state.h"
-#include "avateer/data_schema/check.h"
 
 namespace avateer::render {
 
 const char* to_string(Backend b) {
   switch (b) {
-    case Backend::kNull: return "null";
-    case Backend::kEglSurfaceless: return "egl-surfaceless";
-    case Backend::kGlfwWindow: return "glfw-window";
+    case Backend::kNull:
+      return "null";
+    case Backend::kEglSurfaceless:
+      return "egl-surfaceless";
+    case Backend::kGlfwWindow:
+      return "glfw-window";
   }
   return "unknown";
 }
 
 const char* to_string(CallKind k) {
   switch (k) {
-    case CallKind::kCreateMesh: return "create_mesh";
-    case CallKind::kUpdateMesh: return "update_mesh";
-    case CallKind::kDestroyMesh: return "destroy_mesh";
-    case CallKind::kCreateTexture: return "create_texture";
-    case CallKind::kUpdateTexture: return "update_texture";
-    case CallKind::kDestroyTexture: return "destroy_texture";
-    case CallKind::kCreateProgram: return "create_program";
-    case CallKind::kDestroyProgram: return "destroy_program";
-    case CallKind::kClear: return "clear";
-    case CallKind::kDraw: return "draw";
-    case CallKind::kReadPixels: return "read_pixels";
-    case CallKind::kSwapBuffers: return "swap_buffers";
-    case CallKind::kResize: return "resize";
-    case CallKind::kSkinPositions: return "skin_positions";
+    case CallKind::kCreateMesh:
+      return "create_mesh";
+    case CallKind::kUpdateMesh:
+      return "update_mesh";
+    case CallKind::kDestroyMesh:
+      return "destroy_mesh";
+    case CallKind::kCreateTexture:
+      return "create_texture";
+    case CallKind::kUpdateTexture:
+      return "update_texture";
+    case CallKind::kDestroyTexture:
+      return "destroy_texture";
+    case CallKind::kCreateProgram:
+      return "create_program";
+    case CallKind::kDestroyProgram:
+      return "destroy_program";
+    case CallKind::kClear:
+      return "clear";
+    case CallKind::kDraw:
+      return "draw";
+    case CallKind::kReadPixels:
+      return "read_pixels";
+    case CallKind::kSwapBuffers:
+      return "swap_buffers";
+    case CallKind::kResize:
+      return "resize";
+    case CallKind::kSkinPositions:
+      return "skin_positions";
   }
   return "unknown";
 }
@@ -45,25 +62,35 @@ constexpr const char* kCreate = "render::Device::create";
 
 Status check_size(int width, int height, const char* source) {
   if (width < 1 || width > kMaxFramebufferSide || height < 1 || height > kMaxFramebufferSide) {
-    return Error(ErrorKind::kInvalid, source, "width, height",
-                 "expected each in [1, " + std::to_string(kMaxFramebufferSide) + "] pixels, found " +
-                     std::to_string(width) + " x " + std::to_string(height));
+    return Error(
+        ErrorKind::kInvalid, source, "width, height",
+        "expected each in [1, " + std::to_string(kMaxFramebufferSide) + "] pixels, found " + std::to_string(width) + " x " + std::to_string(height));
   }
   return Ok{};
 }
 
 const char* cv_type_name(int type) {
   switch (type) {
-    case CV_8UC1: return "CV_8UC1";
-    case CV_8UC2: return "CV_8UC2";
-    case CV_8UC3: return "CV_8UC3";
-    case CV_8UC4: return "CV_8UC4";
-    case CV_16UC1: return "CV_16UC1";
-    case CV_16UC3: return "CV_16UC3";
-    case CV_32FC1: return "CV_32FC1";
-    case CV_32FC3: return "CV_32FC3";
-    case CV_32FC4: return "CV_32FC4";
-    default: return "another type";
+    case CV_8UC1:
+      return "CV_8UC1";
+    case CV_8UC2:
+      return "CV_8UC2";
+    case CV_8UC3:
+      return "CV_8UC3";
+    case CV_8UC4:
+      return "CV_8UC4";
+    case CV_16UC1:
+      return "CV_16UC1";
+    case CV_16UC3:
+      return "CV_16UC3";
+    case CV_32FC1:
+      return "CV_32FC1";
+    case CV_32FC3:
+      return "CV_32FC3";
+    case CV_32FC4:
+      return "CV_32FC4";
+    default:
+      return "another type";
   }
 }
 
@@ -74,24 +101,22 @@ Status check_image(const cv::Mat& image, int max_side, const char* source) {
   }
   const int t = image.type();
   if (t != CV_8UC1 && t != CV_8UC3 && t != CV_8UC4) {
-    return Error(ErrorKind::kUnsupported, source, "image.type",
-                 std::string("expected CV_8UC1 (gray), CV_8UC3 (BGR) or CV_8UC4 (BGRA), found ") + cv_type_name(t) +
-                     " (type " + std::to_string(t) + ")");
+    return Error(
+        ErrorKind::kUnsupported, source, "image.type",
+        std::string("expected CV_8UC1 (gray), CV_8UC3 (BGR) or CV_8UC4 (BGRA), found ") + cv_type_name(t) + " (type " + std::to_string(t) + ")");
   }
   if (image.cols > max_side || image.rows > max_side) {
     return Error(ErrorKind::kInvalid, source, "image",
-                 "expected each side at most " + std::to_string(max_side) + " pixels (GL_MAX_TEXTURE_SIZE), found " +
-                     std::to_string(image.cols) + " x " + std::to_string(image.rows));
+                 "expected each side at most " + std::to_string(max_side) + " pixels (GL_MAX_TEXTURE_SIZE), found " + std::to_string(image.cols) +
+                     " x " + std::to_string(image.rows));
   }
   return Ok{};
 }
 
 template <class M>
-Status check_update(const M& m, std::int64_t vertices, bool present, const char* field, const char* shape,
-                    const char* source) {
+Status check_update(const M& m, std::int64_t vertices, bool present, const char* field, const char* shape, const char* source) {
   if (!present) {
-    return Error(ErrorKind::kInvalid, source, field,
-                 std::string("the mesh was created without ") + field + "; create it with them to update them");
+    return Error(ErrorKind::kInvalid, source, field, std::string("the mesh was created without ") + field + "; create it with them to update them");
   }
   if (m.rows() != vertices) {
     return Error(ErrorKind::kInvalid, source, field,
@@ -205,8 +230,8 @@ namespace {
 // The one path for update_positions / update_normals / update_colors: the handle, the attribute's
 // presence and shape, then the backend, then the call log.
 template <class DeviceState, class M>
-Status update_mesh_attribute(DeviceState& st, MeshHandle mesh, const M& values, detail::VertexAttribute attribute,
-                             bool (*present)(const MeshInfo&), const char* field, const char* shape, const char* source) {
+Status update_mesh_attribute(DeviceState& st, MeshHandle mesh, const M& values, detail::VertexAttribute attribute, bool (*present)(const MeshInfo&),
+                             const char* field, const char* shape, const char* source) {
   auto rec = st.meshes.get(mesh, source, "mesh");
   if (!rec) return rec.error();
   const MeshInfo& info = (*rec)->info;
@@ -223,18 +248,21 @@ Status update_mesh_attribute(DeviceState& st, MeshHandle mesh, const M& values, 
 }  // namespace
 
 Status Device::update_positions(MeshHandle mesh, const VertexPositions& positions) {
-  return update_mesh_attribute(state(), mesh, positions, detail::VertexAttribute::kPosition,
-                               [](const MeshInfo&) { return true; }, "positions", "N x 3", "render::Device::update_positions");
+  return update_mesh_attribute(
+      state(), mesh, positions, detail::VertexAttribute::kPosition, [](const MeshInfo&) { return true; }, "positions", "N x 3",
+      "render::Device::update_positions");
 }
 
 Status Device::update_normals(MeshHandle mesh, const VertexNormals& normals) {
-  return update_mesh_attribute(state(), mesh, normals, detail::VertexAttribute::kNormal,
-                               [](const MeshInfo& i) { return i.has_normals; }, "normals", "N x 3", "render::Device::update_normals");
+  return update_mesh_attribute(
+      state(), mesh, normals, detail::VertexAttribute::kNormal, [](const MeshInfo& i) { return i.has_normals; }, "normals", "N x 3",
+      "render::Device::update_normals");
 }
 
 Status Device::update_colors(MeshHandle mesh, const VertexColors& colors) {
-  return update_mesh_attribute(state(), mesh, colors, detail::VertexAttribute::kColor,
-                               [](const MeshInfo& i) { return i.has_colors; }, "colors", "N x 4", "render::Device::update_colors");
+  return update_mesh_attribute(
+      state(), mesh, colors, detail::VertexAttribute::kColor, [](const MeshInfo& i) { return i.has_colors; }, "colors", "N x 4",
+      "render::Device::update_colors");
 }
 
 Status Device::destroy(MeshHandle mesh) {
@@ -333,8 +361,7 @@ Status Device::destroy(ProgramHandle program) {
   auto rec = st.programs.get(program, kSource, "program");
   if (!rec) return rec.error();
   if ((*rec)->builtin) {
-    return Error(ErrorKind::kInvalid, kSource, "program",
-                 "'" + (*rec)->name + "' is a built-in program: it lives as long as the device");
+    return Error(ErrorKind::kInvalid, kSource, "program", "'" + (*rec)->name + "' is a built-in program: it lives as long as the device");
   }
   st.backend->destroy_program(program.id - 1);
   st.programs.release(program);

@@ -15,8 +15,7 @@ constexpr float kMinPointSize = 1.0f;
 constexpr float kMaxPointSize = 64.0f;
 
 std::string to_string(const Viewport& v) {
-  return "(x " + std::to_string(v.x) + ", y " + std::to_string(v.y) + ", " + std::to_string(v.width) + " x " +
-         std::to_string(v.height) + ")";
+  return "(x " + std::to_string(v.x) + ", y " + std::to_string(v.y) + ", " + std::to_string(v.width) + " x " + std::to_string(v.height) + ")";
 }
 
 // The viewport in pixels: the whole framebuffer when width or height is 0.
@@ -26,8 +25,7 @@ Viewport resolve(const Viewport& v, Size fb) {
 }
 
 bool inside(const Viewport& v, Size fb) {
-  return v.x >= 0 && v.y >= 0 && v.width > 0 && v.height > 0 && v.width <= fb.width - v.x &&
-         v.height <= fb.height - v.y;
+  return v.x >= 0 && v.y >= 0 && v.width > 0 && v.height > 0 && v.width <= fb.width - v.x && v.height <= fb.height - v.y;
 }
 
 bool finite(const Eigen::Vector4f& v) { return v.allFinite(); }
@@ -86,18 +84,15 @@ Status Device::draw(MeshHandle mesh, ProgramHandle program, const DrawParams& pa
                  "program '" + p.name + "' reads a_normal but mesh " + render::to_string(mesh) + " has no normals");
   }
   if (p.info.uses_uvs && !m.has_uvs) {
-    return Error(ErrorKind::kInvalid, kSource, "mesh.uvs",
-                 "program '" + p.name + "' reads a_uv but mesh " + render::to_string(mesh) + " has no uvs");
+    return Error(ErrorKind::kInvalid, kSource, "mesh.uvs", "program '" + p.name + "' reads a_uv but mesh " + render::to_string(mesh) + " has no uvs");
   }
   if (p.info.uses_texture && !cmd.has_texture) {
-    return Error(ErrorKind::kInvalid, kSource, "params.texture",
-                 "program '" + p.name + "' samples u_texture but no texture was given");
+    return Error(ErrorKind::kInvalid, kSource, "params.texture", "program '" + p.name + "' samples u_texture but no texture was given");
   }
   const bool reads_skin = p.info.uses_joints || p.info.uses_weights;
   if (reads_skin && !m.has_skin) {
     return Error(ErrorKind::kInvalid, kSource, "mesh.joints",
-                 "program '" + p.name + "' reads a_joints and a_weights but mesh " + render::to_string(mesh) +
-                     " has no joints and weights");
+                 "program '" + p.name + "' reads a_joints and a_weights but mesh " + render::to_string(mesh) + " has no joints and weights");
   }
   if (p.info.uses_bones) {
     const std::size_t required = p.info.uses_joints ? std::size_t{m.max_joint} + 1 : 1;
@@ -106,8 +101,7 @@ Status Device::draw(MeshHandle mesh, ProgramHandle program, const DrawParams& pa
     }
   }
   if (!(params.point_size >= kMinPointSize && params.point_size <= kMaxPointSize)) {
-    return Error(ErrorKind::kInvalid, kSource, "params.point_size",
-                 "expected [1, 64] pixels, found " + std::to_string(params.point_size));
+    return Error(ErrorKind::kInvalid, kSource, "params.point_size", "expected [1, 64] pixels, found " + std::to_string(params.point_size));
   }
   if (!params.mvp.allFinite() || !params.model_view.allFinite() || !finite(params.color)) {
     return Error(ErrorKind::kInvalid, kSource, "params", "expected finite mvp, model_view and color");
@@ -117,13 +111,12 @@ Status Device::draw(MeshHandle mesh, ProgramHandle program, const DrawParams& pa
   cmd.viewport = resolve(st.viewport, fb);
   if (!inside(cmd.viewport, fb)) {
     return Error(ErrorKind::kInvalid, kSource, "viewport",
-                 "expected a rectangle inside the " + std::to_string(fb.width) + " x " + std::to_string(fb.height) +
-                     " framebuffer, found " + to_string(cmd.viewport));
+                 "expected a rectangle inside the " + std::to_string(fb.width) + " x " + std::to_string(fb.height) + " framebuffer, found " +
+                     to_string(cmd.viewport));
   }
   if (Status s = st.backend->draw(cmd, m); !s) return s;
 
-  const std::int64_t elements =
-      (params.fill == FillMode::kPoints || m.indices == 0) ? m.vertices : m.indices;
+  const std::int64_t elements = (params.fill == FillMode::kPoints || m.indices == 0) ? m.vertices : m.indices;
   ++st.stats.draws;
   st.stats.elements_drawn += static_cast<std::uint64_t>(elements);
   if (st.recording) {
@@ -151,8 +144,7 @@ Result<cv::Mat> Device::read_pixels(PixelFormat format) {
   const Size fb = st.backend->framebuffer_size();
   if (fb.width <= 0 || fb.height <= 0) {
     return Error(ErrorKind::kInvalid, kSource, "framebuffer",
-                 "the framebuffer is " + std::to_string(fb.width) + " x " + std::to_string(fb.height) +
-                     " (a minimised window?): nothing to read");
+                 "the framebuffer is " + std::to_string(fb.width) + " x " + std::to_string(fb.height) + " (a minimised window?): nothing to read");
   }
   auto image = st.backend->read_pixels(format);
   if (!image) return image.error();

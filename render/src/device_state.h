@@ -50,7 +50,6 @@ struct Device::State {
 // The bones of a skinned draw or skin_positions() call (device_skinning.cpp): 1 to kMaxBones
 // finite matrices, and at least `required` of them (the mesh's largest joint index + 1, or 1).
 // Errors name `field` ("params.bones") or `field`[i]; `mesh` names the mesh in the message.
-Status check_bones(const std::vector<Eigen::Matrix4f>& bones, std::size_t required, MeshHandle mesh,
-                   const char* source, const std::string& field);
+Status check_bones(const std::vector<Eigen::Matrix4f>& bones, std::size_t required, MeshHandle mesh, const char* source, const std::string& field);
 
 }  // namespace avateer::render

@@ -20,17 +20,28 @@ constexpr const char* kSource = "render::Device::create(kEglSurfaceless)";
 
 std::string egl_error_name(EGLint e) {
   switch (e) {
-    case EGL_SUCCESS: return "EGL_SUCCESS";
-    case EGL_NOT_INITIALIZED: return "EGL_NOT_INITIALIZED";
-    case EGL_BAD_ACCESS: return "EGL_BAD_ACCESS";
-    case EGL_BAD_ALLOC: return "EGL_BAD_ALLOC";
-    case EGL_BAD_ATTRIBUTE: return "EGL_BAD_ATTRIBUTE";
-    case EGL_BAD_CONFIG: return "EGL_BAD_CONFIG";
-    case EGL_BAD_CONTEXT: return "EGL_BAD_CONTEXT";
-    case EGL_BAD_DISPLAY: return "EGL_BAD_DISPLAY";
-    case EGL_BAD_MATCH: return "EGL_BAD_MATCH";
-    case EGL_BAD_PARAMETER: return "EGL_BAD_PARAMETER";
-    default: return "EGL error " + std::to_string(e);
+    case EGL_SUCCESS:
+      return "EGL_SUCCESS";
+    case EGL_NOT_INITIALIZED:
+      return "EGL_NOT_INITIALIZED";
+    case EGL_BAD_ACCESS:
+      return "EGL_BAD_ACCESS";
+    case EGL_BAD_ALLOC:
+      return "EGL_BAD_ALLOC";
+    case EGL_BAD_ATTRIBUTE:
+      return "EGL_BAD_ATTRIBUTE";
+    case EGL_BAD_CONFIG:
+      return "EGL_BAD_CONFIG";
+    case EGL_BAD_CONTEXT:
+      return "EGL_BAD_CONTEXT";
+    case EGL_BAD_DISPLAY:
+      return "EGL_BAD_DISPLAY";
+    case EGL_BAD_MATCH:
+      return "EGL_BAD_MATCH";
+    case EGL_BAD_PARAMETER:
+      return "EGL_BAD_PARAMETER";
+    default:
+      return "EGL error " + std::to_string(e);
   }
 }
 
@@ -114,8 +125,8 @@ class EglSurfacelessContext final : public GlContext {
       }
       config = EGL_NO_CONFIG_KHR;
     }
-    const EGLint context_attribs[] = {EGL_CONTEXT_MAJOR_VERSION, 3, EGL_CONTEXT_MINOR_VERSION, 3,
-                                      EGL_CONTEXT_OPENGL_PROFILE_MASK, EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT, EGL_NONE};
+    const EGLint context_attribs[] = {EGL_CONTEXT_MAJOR_VERSION,           3,       EGL_CONTEXT_MINOR_VERSION, 3, EGL_CONTEXT_OPENGL_PROFILE_MASK,
+                                      EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT, EGL_NONE};
     context_ = eglCreateContext(display_, config, EGL_NO_CONTEXT, context_attribs);
     if (context_ == EGL_NO_CONTEXT) {
       return Error(ErrorKind::kUnsupported, kSource, "eglCreateContext(OpenGL 3.3 core)", egl_error_name(eglGetError()));
@@ -163,8 +174,8 @@ class EglSurfacelessContext final : public GlContext {
     const int limit = std::min<int>(max_renderbuffer, std::min(max_viewport[0], max_viewport[1]));
     if (width > limit || height > limit) {
       return Error(ErrorKind::kInvalid, "render::Device", "width, height",
-                   "expected each at most " + std::to_string(limit) + " pixels (this GL's limit), found " +
-                       std::to_string(width) + " x " + std::to_string(height));
+                   "expected each at most " + std::to_string(limit) + " pixels (this GL's limit), found " + std::to_string(width) + " x " +
+                       std::to_string(height));
     }
     if (!fbo_) glGenFramebuffers(1, &fbo_);
     if (!color_) glGenRenderbuffers(1, &color_);
@@ -181,8 +192,8 @@ class EglSurfacelessContext final : public GlContext {
     const GLenum error = take_gl_error();
     if (status != GL_FRAMEBUFFER_COMPLETE || error != GL_NO_ERROR) {
       return Error(ErrorKind::kUnsupported, "render::Device", "framebuffer",
-                   "could not make a " + std::to_string(width) + " x " + std::to_string(height) +
-                       " RGBA8 + depth framebuffer (status " + std::to_string(status) + ", " + gl_error_name(error) + ")");
+                   "could not make a " + std::to_string(width) + " x " + std::to_string(height) + " RGBA8 + depth framebuffer (status " +
+                       std::to_string(status) + ", " + gl_error_name(error) + ")");
     }
     size_ = {width, height};
     return Ok{};

@@ -36,9 +36,12 @@ struct GlTexture {
 
 GLenum gl_mode(Primitive p) {
   switch (p) {
-    case Primitive::kTriangles: return GL_TRIANGLES;
-    case Primitive::kLines: return GL_LINES;
-    case Primitive::kPoints: return GL_POINTS;
+    case Primitive::kTriangles:
+      return GL_TRIANGLES;
+    case Primitive::kLines:
+      return GL_LINES;
+    case Primitive::kPoints:
+      return GL_POINTS;
   }
   return GL_TRIANGLES;
 }
@@ -104,10 +107,12 @@ class GlBackend final : public BackendImpl {
     glGenVertexArrays(1, &m.vao);
     glBindVertexArray(m.vao);
     const bool skin = data.joints.rows() > 0;
-    const std::array<const void*, kAttributeCount> sources = {
-        data.positions.data(), data.normals.rows() ? data.normals.data() : nullptr,
-        data.uvs.rows() ? data.uvs.data() : nullptr, data.colors.rows() ? data.colors.data() : nullptr,
-        skin ? data.joints.data() : nullptr, skin ? data.weights.data() : nullptr};
+    const std::array<const void*, kAttributeCount> sources = {data.positions.data(),
+                                                              data.normals.rows() ? data.normals.data() : nullptr,
+                                                              data.uvs.rows() ? data.uvs.data() : nullptr,
+                                                              data.colors.rows() ? data.colors.data() : nullptr,
+                                                              skin ? data.joints.data() : nullptr,
+                                                              skin ? data.weights.data() : nullptr};
     for (int a = 0; a < kAttributeCount; ++a) {
       if (!sources[a]) {
         glDisableVertexAttribArray(a);
@@ -128,8 +133,8 @@ class GlBackend final : public BackendImpl {
     if (m.indices > 0) {
       glGenBuffers(1, &m.ebo);
       glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, m.ebo);
-      glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(sizeof(std::uint32_t) * data.indices.size()),
-                   data.indices.data(), GL_STATIC_DRAW);
+      glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(sizeof(std::uint32_t) * data.indices.size()), data.indices.data(),
+                   GL_STATIC_DRAW);
     }
     glBindVertexArray(0);
     glBindBuffer(GL_ARRAY_BUFFER, 0);
@@ -169,8 +174,7 @@ class GlBackend final : public BackendImpl {
     glActiveTexture(GL_TEXTURE0);
     glBindTexture(GL_TEXTURE_2D, t.texture);
     const bool linear = options.filter == TextureFilter::kLinear;
-    const GLint min_filter = options.mipmaps ? (linear ? GL_LINEAR_MIPMAP_LINEAR : GL_NEAREST_MIPMAP_NEAREST)
-                                             : (linear ? GL_LINEAR : GL_NEAREST);
+    const GLint min_filter = options.mipmaps ? (linear ? GL_LINEAR_MIPMAP_LINEAR : GL_NEAREST_MIPMAP_NEAREST) : (linear ? GL_LINEAR : GL_NEAREST);
     const GLint wrap = options.wrap == TextureWrap::kRepeat ? GL_REPEAT : GL_CLAMP_TO_EDGE;
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, min_filter);
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, linear ? GL_LINEAR : GL_NEAREST);
@@ -246,8 +250,7 @@ class GlBackend final : public BackendImpl {
 
     glBindFramebuffer(GL_FRAMEBUFFER, context_->framebuffer());
     // Our viewport's y runs down from the top row; GL's runs up from the bottom row.
-    glViewport(cmd.viewport.x, fb.height - cmd.viewport.y - cmd.viewport.height, cmd.viewport.width,
-               cmd.viewport.height);
+    glViewport(cmd.viewport.x, fb.height - cmd.viewport.y - cmd.viewport.height, cmd.viewport.width, cmd.viewport.height);
     glDisable(GL_SCISSOR_TEST);
     glDisable(GL_RASTERIZER_DISCARD);  // skin_positions() turns it on and off again
     glDisable(GL_DITHER);
@@ -328,8 +331,7 @@ class GlBackend final : public BackendImpl {
     return image;
   }
 
-  Result<VertexPositions> skin_positions(std::uint32_t mesh_slot, const MeshInfo&,
-                                         const std::vector<Eigen::Matrix4f>& bones) override {
+  Result<VertexPositions> skin_positions(std::uint32_t mesh_slot, const MeshInfo&, const std::vector<Eigen::Matrix4f>& bones) override {
     if (Status s = context_->make_current(); !s) return s.error();
     const GlMesh& m = meshes_[mesh_slot];
     auto positions = skinning_.skin_positions(m.vao, m.vertices, bones);
@@ -356,8 +358,7 @@ class GlBackend final : public BackendImpl {
 }  // namespace
 
 Result<std::unique_ptr<BackendImpl>> make_gl_backend(const DeviceOptions& options) {
-  auto context = options.backend == Backend::kGlfwWindow ? create_glfw_context(options)
-                                                         : create_egl_surfaceless_context(options);
+  auto context = options.backend == Backend::kGlfwWindow ? create_glfw_context(options) : create_egl_surfaceless_context(options);
   if (!context) return context.error();
   return std::unique_ptr<BackendImpl>(std::make_unique<GlBackend>(std::move(context.value())));
 }

@@ -97,12 +97,8 @@ Result<GlProgram> compile_gl_program(const ProgramSource& source, const char* fe
   const struct {
     const char* name;
     VertexAttribute where;
-  } inputs[] = {{"a_position", VertexAttribute::kPosition},
-                {"a_normal", VertexAttribute::kNormal},
-                {"a_uv", VertexAttribute::kUv},
-                {"a_color", VertexAttribute::kColor},
-                {"a_joints", VertexAttribute::kJoints},
-                {"a_weights", VertexAttribute::kWeights}};
+  } inputs[] = {{"a_position", VertexAttribute::kPosition}, {"a_normal", VertexAttribute::kNormal}, {"a_uv", VertexAttribute::kUv},
+                {"a_color", VertexAttribute::kColor},       {"a_joints", VertexAttribute::kJoints}, {"a_weights", VertexAttribute::kWeights}};
   for (const auto& in : inputs) {
     const GLint location = glGetAttribLocation(p.program, in.name);
     if (location >= 0 && location != static_cast<GLint>(in.where)) {
@@ -131,8 +127,8 @@ Result<GlProgram> compile_gl_program(const ProgramSource& source, const char* fe
     if (bytes != kExpected) {
       glDeleteProgram(p.program);
       return Error(ErrorKind::kInvalid, label, "Bones",
-                   "expected the block `layout(std140) uniform Bones { mat4 u_bones[" + std::to_string(kMaxBones) +
-                       "]; }` of " + std::to_string(kExpected) + " bytes, found " + std::to_string(bytes) + " bytes");
+                   "expected the block `layout(std140) uniform Bones { mat4 u_bones[" + std::to_string(kMaxBones) + "]; }` of " +
+                       std::to_string(kExpected) + " bytes, found " + std::to_string(bytes) + " bytes");
     }
     glUniformBlockBinding(p.program, bones, kBonesBinding);
     p.info.uses_bones = true;

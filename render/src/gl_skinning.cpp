@@ -40,8 +40,7 @@ void GlSkinning::bind_bones(const std::vector<Eigen::Matrix4f>& bones) {
   glBufferSubData(GL_UNIFORM_BUFFER, 0, static_cast<GLsizeiptr>(bones.size()) * kBoneBytes, bones.data()->data());
 }
 
-Result<VertexPositions> GlSkinning::skin_positions(GLuint vao, GLsizei vertices,
-                                                   const std::vector<Eigen::Matrix4f>& bones) {
+Result<VertexPositions> GlSkinning::skin_positions(GLuint vao, GLsizei vertices, const std::vector<Eigen::Matrix4f>& bones) {
   if (!feedback_.program) {
     auto made = compile_gl_program(feedback_source(), kFeedbackVarying);
     if (!made) return made.error();

@@ -44,8 +44,8 @@ class HandlePool {
     Slot& s = slots_[h.id - 1];
     if (!s.value || s.generation != h.generation) {
       return Error(ErrorKind::kInvalid, source, field,
-                   "handle " + to_string(h) + " is stale: its resource was destroyed (slot " + std::to_string(h.id) +
-                       " is now at generation " + std::to_string(s.generation) + (s.value ? ", re-used" : ", free") + ")");
+                   "handle " + to_string(h) + " is stale: its resource was destroyed (slot " + std::to_string(h.id) + " is now at generation " +
+                       std::to_string(s.generation) + (s.value ? ", re-used" : ", free") + ")");
     }
     return &*s.value;
   }

@@ -10,9 +10,12 @@ namespace avateer::render {
 
 const char* to_string(Primitive p) {
   switch (p) {
-    case Primitive::kTriangles: return "triangles";
-    case Primitive::kLines: return "lines";
-    case Primitive::kPoints: return "points";
+    case Primitive::kTriangles:
+      return "triangles";
+    case Primitive::kLines:
+      return "lines";
+    case Primitive::kPoints:
+      return "points";
   }
   return "unknown";
 }
@@ -21,27 +24,28 @@ namespace {
 
 int indices_per_primitive(Primitive p) {
   switch (p) {
-    case Primitive::kTriangles: return 3;
-    case Primitive::kLines: return 2;
-    case Primitive::kPoints: return 1;
+    case Primitive::kTriangles:
+      return 3;
+    case Primitive::kLines:
+      return 2;
+    case Primitive::kPoints:
+      return 1;
   }
   return 1;
 }
 
 template <class M>
-Status check_attribute(const M& m, const char* name, const char* shape, Eigen::Index n, bool optional,
-                       const std::string& source) {
+Status check_attribute(const M& m, const char* name, const char* shape, Eigen::Index n, bool optional, const std::string& source) {
   if (optional && m.rows() == 0) return Ok{};
   if (m.rows() != n) {
-    return Error(ErrorKind::kInvalid, source, name,
-                 std::string("expected ") + (optional ? "0 or " : "") + std::to_string(n) + " rows (" + shape +
-                     "), found " + std::to_string(m.rows()));
+    return Error(
+        ErrorKind::kInvalid, source, name,
+        std::string("expected ") + (optional ? "0 or " : "") + std::to_string(n) + " rows (" + shape + "), found " + std::to_string(m.rows()));
   }
   for (Eigen::Index r = 0; r < m.rows(); ++r) {
     for (Eigen::Index c = 0; c < m.cols(); ++c) {
       if (!std::isfinite(m(r, c))) {
-        return Error(ErrorKind::kInvalid, source,
-                     std::string(name) + "[" + std::to_string(r) + "][" + std::to_string(c) + "]",
+        return Error(ErrorKind::kInvalid, source, std::string(name) + "[" + std::to_string(r) + "][" + std::to_string(c) + "]",
                      "expected a finite number, found " + std::to_string(m(r, c)));
       }
     }
@@ -59,8 +63,7 @@ Status check_skin(const VertexJoints& joints, const VertexWeights& weights, Eige
   }
   if (weights.rows() != n) {
     return Error(ErrorKind::kInvalid, source, "weights",
-                 "expected " + std::to_string(n) + " rows (N x 4) to go with the joints (both or neither), found " +
-                     std::to_string(weights.rows()));
+                 "expected " + std::to_string(n) + " rows (N x 4) to go with the joints (both or neither), found " + std::to_string(weights.rows()));
   }
   if (Status s = check_attribute(weights, "weights", "N x 4", n, false, source); !s) return s;
   for (Eigen::Index r = 0; r < n; ++r) {
@@ -92,8 +95,8 @@ Status validate_mesh(const MeshData& mesh, const std::string& source) {
   const std::size_t count = mesh.indices.empty() ? static_cast<std::size_t>(n) : mesh.indices.size();
   if (count % per != 0) {
     return Error(ErrorKind::kInvalid, source, mesh.indices.empty() ? "positions" : "indices",
-                 std::string("expected a multiple of ") + std::to_string(per) + " (" + to_string(mesh.primitive) +
-                     "), found " + std::to_string(count) + (mesh.indices.empty() ? " vertices and no indices" : " indices"));
+                 std::string("expected a multiple of ") + std::to_string(per) + " (" + to_string(mesh.primitive) + "), found " +
+                     std::to_string(count) + (mesh.indices.empty() ? " vertices and no indices" : " indices"));
   }
   for (std::size_t i = 0; i < mesh.indices.size(); ++i) {
     if (mesh.indices[i] >= static_cast<std::uint64_t>(n)) {

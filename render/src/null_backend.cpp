@@ -14,9 +14,7 @@ namespace {
 // The texture size limit the null backend reports (a common GL_MAX_TEXTURE_SIZE).
 constexpr int kNullMaxTextureSize = 16384;
 
-unsigned char to_byte(float c) {
-  return static_cast<unsigned char>(std::lround(std::clamp(c, 0.0f, 1.0f) * 255.0f));
-}
+unsigned char to_byte(float c) { return static_cast<unsigned char>(std::lround(std::clamp(c, 0.0f, 1.0f) * 255.0f)); }
 
 // What skin_positions() needs of a skinned mesh (nothing for the others).
 struct NullSkin {
@@ -88,13 +86,11 @@ class NullBackend final : public BackendImpl {
     if (format == PixelFormat::kBgr) {
       return cv::Mat(size_.height, size_.width, CV_8UC3, cv::Scalar(to_byte(c[2]), to_byte(c[1]), to_byte(c[0])));
     }
-    return cv::Mat(size_.height, size_.width, CV_8UC4,
-                   cv::Scalar(to_byte(c[2]), to_byte(c[1]), to_byte(c[0]), to_byte(c[3])));
+    return cv::Mat(size_.height, size_.width, CV_8UC4, cv::Scalar(to_byte(c[2]), to_byte(c[1]), to_byte(c[0]), to_byte(c[3])));
   }
 
   // The formula of program.h, in float, in the GLSL's order: S = sum_k w_k * B[j_k], then S * (p, 1).
-  Result<VertexPositions> skin_positions(std::uint32_t slot, const MeshInfo&,
-                                         const std::vector<Eigen::Matrix4f>& bones) override {
+  Result<VertexPositions> skin_positions(std::uint32_t slot, const MeshInfo&, const std::vector<Eigen::Matrix4f>& bones) override {
     const NullSkin& skin = skins_[slot];
     VertexPositions out(skin.positions.rows(), 3);
     for (Eigen::Index i = 0; i < skin.positions.rows(); ++i) {
@@ -114,15 +110,13 @@ class NullBackend final : public BackendImpl {
 
  private:
   Size size_;
-  std::vector<NullSkin> skins_;  // per mesh slot
+  std::vector<NullSkin> skins_;                            // per mesh slot
   Eigen::Vector4f clear_color_ = Eigen::Vector4f::Zero();  // nothing cleared yet: transparent black
   bool should_close_ = false;
 };
 
 }  // namespace
 
-std::unique_ptr<BackendImpl> make_null_backend(const DeviceOptions& options) {
-  return std::make_unique<NullBackend>(options);
-}
+std::unique_ptr<BackendImpl> make_null_backend(const DeviceOptions& options) { return std::make_unique<NullBackend>(options); }
 
 }  // namespace avateer::render::detail

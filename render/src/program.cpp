@@ -10,11 +10,16 @@ namespace avateer::render {
 
 const char* to_string(BuiltinProgram p) {
   switch (p) {
-    case BuiltinProgram::kUnlitColor: return "unlit_color";
-    case BuiltinProgram::kTextured: return "textured";
-    case BuiltinProgram::kLambert: return "lambert";
-    case BuiltinProgram::kSkinnedLambert: return "skinned_lambert";
-    case BuiltinProgram::kSkinnedTextured: return "skinned_textured";
+    case BuiltinProgram::kUnlitColor:
+      return "unlit_color";
+    case BuiltinProgram::kTextured:
+      return "textured";
+    case BuiltinProgram::kLambert:
+      return "lambert";
+    case BuiltinProgram::kSkinnedLambert:
+      return "skinned_lambert";
+    case BuiltinProgram::kSkinnedTextured:
+      return "skinned_textured";
   }
   return "unknown";
 }
@@ -127,9 +132,10 @@ vec3 skin_normal(mat4 s, vec3 n) {
 
 // The skinned programs' vertex shader: `textured` adds the uvs.
 std::string skinned_vertex(bool textured) {
-  std::string v = "#version 330 core\n"
-                  "layout(location = 0) in vec3 a_position;\n"
-                  "layout(location = 1) in vec3 a_normal;\n";
+  std::string v =
+      "#version 330 core\n"
+      "layout(location = 0) in vec3 a_position;\n"
+      "layout(location = 1) in vec3 a_normal;\n";
   if (textured) v += "layout(location = 2) in vec2 a_uv;\n";
   v += "layout(location = 3) in vec4 a_color;\n";
   v += detail::skinning_glsl();
@@ -193,11 +199,16 @@ std::string skinning_glsl() {
 
 ProgramSource builtin_program_source(BuiltinProgram p) {
   switch (p) {
-    case BuiltinProgram::kUnlitColor: return {to_string(p), kUnlitVertex, kUnlitFragment};
-    case BuiltinProgram::kTextured: return {to_string(p), kTexturedVertex, kTexturedFragment};
-    case BuiltinProgram::kLambert: return {to_string(p), kLambertVertex, lambert_fragment(false)};
-    case BuiltinProgram::kSkinnedLambert: return {to_string(p), skinned_vertex(false), lambert_fragment(false)};
-    case BuiltinProgram::kSkinnedTextured: return {to_string(p), skinned_vertex(true), lambert_fragment(true)};
+    case BuiltinProgram::kUnlitColor:
+      return {to_string(p), kUnlitVertex, kUnlitFragment};
+    case BuiltinProgram::kTextured:
+      return {to_string(p), kTexturedVertex, kTexturedFragment};
+    case BuiltinProgram::kLambert:
+      return {to_string(p), kLambertVertex, lambert_fragment(false)};
+    case BuiltinProgram::kSkinnedLambert:
+      return {to_string(p), skinned_vertex(false), lambert_fragment(false)};
+    case BuiltinProgram::kSkinnedTextured:
+      return {to_string(p), skinned_vertex(true), lambert_fragment(true)};
   }
   return {};
 }

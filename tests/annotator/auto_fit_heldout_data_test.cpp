@@ -68,7 +68,8 @@ TEST(AutoFitData, HeldOutAvateerModelThenTheTemplateOnFaces68) {
       Eigen::MatrixX2d on_template(68, 2);
       for (int p = 0; p < 68; ++p) on_template.row(p) = r->annotation.faces[*best].landmarks.row(t.manifest.ibug68[p]);
       const double s = nme(r->faces[*best].sparse, f.truth68), v = nme(on_template, f.truth68);
-      std::cout << "[auto-fit held-out] " << f.image.filename().string() << ": sparse NME " << 100 * s << "%, template's 68 vertices " << 100 * v << "%\n";
+      std::cout << "[auto-fit held-out] " << f.image.filename().string() << ": sparse NME " << 100 * s << "%, template's 68 vertices " << 100 * v
+                << "%\n";
       sparse_sum += s;
       template_sum += v;
       worst_added = std::max(worst_added, v - s);
@@ -76,8 +77,8 @@ TEST(AutoFitData, HeldOutAvateerModelThenTheTemplateOnFaces68) {
     }
   }
   ASSERT_GT(found, 10);
-  std::cout << "[auto-fit held-out] " << found << " of " << faces->size() << " found; mean sparse NME " << 100 * sparse_sum / found
-            << "%, template " << 100 * template_sum / found << "%, largest addition " << 100 * worst_added << " points\n";
+  std::cout << "[auto-fit held-out] " << found << " of " << faces->size() << " found; mean sparse NME " << 100 * sparse_sum / found << "%, template "
+            << 100 * template_sum / found << "%, largest addition " << 100 * worst_added << " points\n";
   EXPECT_LT(worst_added, 0.005) << "the template fit adds at most half a point";
 }
 

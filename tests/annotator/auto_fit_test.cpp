@@ -34,7 +34,8 @@ Eigen::MatrixX2d frontal_points68(const face::FaceTemplate& t) {
 
 void write_face_photo(const fs::path& image, const Eigen::MatrixX2d& pts) {
   cv::Mat m(300, 320, CV_8UC3, cv::Scalar(90, 110, 130));
-  for (int i = 0; i < pts.rows(); ++i) cv::circle(m, cv::Point(static_cast<int>(pts(i, 0)), static_cast<int>(pts(i, 1))), 2, cv::Scalar(20, 30, 200), -1);
+  for (int i = 0; i < pts.rows(); ++i)
+    cv::circle(m, cv::Point(static_cast<int>(pts(i, 0)), static_cast<int>(pts(i, 1))), 2, cv::Scalar(20, 30, 200), -1);
   ASSERT_TRUE(cv::imwrite(image.string(), m));
   ASSERT_TRUE(schema::write_pts(pts_path_for_image(image), pts));
 }

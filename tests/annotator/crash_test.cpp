@@ -48,9 +48,7 @@ bool wait_for(const std::function<bool()>& ready, double seconds) {
   return ready();
 }
 
-double age_seconds(const fs::path& p, Clock::time_point at) {
-  return std::chrono::duration<double>(at - fs::last_write_time(p)).count();
-}
+double age_seconds(const fs::path& p, Clock::time_point at) { return std::chrono::duration<double>(at - fs::last_write_time(p)).count(); }
 
 class AnnotatorCrash : public ::testing::Test {
  protected:
@@ -138,8 +136,8 @@ TEST_F(AnnotatorCrash, KillDuringWritesNeverLeavesAPartialFile) {
   for (int round = 0; round < 4; ++round) {
     const double after = std::uniform_real_distribution<double>(0.2, 1.5)(rng);
     const fs::file_time_type before = fs::last_write_time(ann);
-    const Clock::time_point killed = edit_then_kill([&] { return fs::last_write_time(ann) != before; }, after,
-                                                    {"--autosave", "0.05", "--recovery", "0.05"});
+    const Clock::time_point killed =
+        edit_then_kill([&] { return fs::last_write_time(ann) != before; }, after, {"--autosave", "0.05", "--recovery", "0.05"});
     auto saved = schema::read_annotation(ann);
     ASSERT_TRUE(saved) << "round " << round << ": " << saved.error().message();
     EXPECT_LE(age_seconds(ann, killed), 30.0);

@@ -206,7 +206,7 @@ TEST(Drag, SymmetricDragMirrorsOntoThePartners) {
 TEST(Drag, MidlineVerticesKeepDxZeroWhenSymmetric) {
   const FaceEdit e = posed_edit(CameraModel::kWeakPerspective);
   const auto& sym = tmpl().manifest.symmetry;
-  const int v = ibug(51);   // upper lip, on the midline
+  const int v = ibug(51);  // upper lip, on the midline
   ASSERT_EQ(*sym[v], v);
   FaceEdit plain = drag_vertices(tmpl(), e, {v}, {5, 1}, {.radius = 0.02}).value();
   EXPECT_NE(find_offset(plain, v)->delta.x(), 0);
@@ -290,7 +290,7 @@ TEST(FaceEdit, AcceptsForeignLandmarksAndRefusesMisfits) {
   foreign.landmarks.setConstant(7);
   auto e = edit_from_face(tmpl(), foreign);
   ASSERT_TRUE(e);
-  EXPECT_EQ(to_annotated_face(tmpl(), *e).value(), f);   // landmarks recomputed
+  EXPECT_EQ(to_annotated_face(tmpl(), *e).value(), f);  // landmarks recomputed
 
   schema::AnnotatedFace bad = f;
   bad.landmarks.conservativeResize(10, 2);
@@ -356,8 +356,7 @@ TEST(ShapeControls, ResetGroup) {
   FaceEdit e = set_weight(tmpl(), FaceEdit{}, "AU12_L", 0.6, true);
   e = set_weight(tmpl(), e, "face_width", 0.4, false);
   e = set_weight(tmpl(), e, "open_jaw", 0.3, false);
-  EXPECT_EQ(reset_group(tmpl(), e, schema::BlendshapeGroup::kExpression).state.weights,
-            (face::Weights{{"face_width", 0.4}, {"open_jaw", 0.3}}));
+  EXPECT_EQ(reset_group(tmpl(), e, schema::BlendshapeGroup::kExpression).state.weights, (face::Weights{{"face_width", 0.4}, {"open_jaw", 0.3}}));
   EXPECT_EQ(reset_group(tmpl(), e, schema::BlendshapeGroup::kAnthropometric).state.weights.count("face_width"), 0u);
 }
 
@@ -375,7 +374,7 @@ TEST(EditSession, UndoRedoSequence) {
   for (double w : {0.1, 0.2, 0.3}) {
     s->begin_edit();
     ASSERT_TRUE(s->set_face(0, with_weight(base, w / 2)));
-    ASSERT_TRUE(s->set_face(0, with_weight(base, w)));   // the same step
+    ASSERT_TRUE(s->set_face(0, with_weight(base, w)));  // the same step
   }
   EXPECT_TRUE(s->undo());
   EXPECT_EQ(au26(*s), 0.2);
@@ -385,11 +384,11 @@ TEST(EditSession, UndoRedoSequence) {
   EXPECT_TRUE(s->redo());
   EXPECT_EQ(au26(*s), 0.2);
   EXPECT_EQ(s->posed(0), to_annotated_face(tmpl(), s->face(0)).value());
-  s->begin_edit();   // a new edit clears redo
+  s->begin_edit();  // a new edit clears redo
   ASSERT_TRUE(s->set_face(0, with_weight(base, 0.5)));
   EXPECT_FALSE(s->can_redo());
   EXPECT_FALSE(s->redo());
-  s->begin_edit();   // a step that changes nothing is not an undo step
+  s->begin_edit();  // a step that changes nothing is not an undo step
   EXPECT_TRUE(s->undo());
   EXPECT_EQ(au26(*s), 0.2);
   EXPECT_TRUE(s->undo());
@@ -504,13 +503,13 @@ TEST(EditSession, EditSecondsAccumulateOnlyWhileActive) {
   ASSERT_TRUE(s);
   ASSERT_TRUE(s->tick(100, true));
   ASSERT_TRUE(s->tick(101, true));
-  EXPECT_EQ(s->face(0).edit_seconds, 1);   // no face edited yet: face 0
-  ASSERT_TRUE(s->set_face(1, with_weight(base, 0.2)));   // the edit's own edit_seconds (0) is ignored
+  EXPECT_EQ(s->face(0).edit_seconds, 1);                // no face edited yet: face 0
+  ASSERT_TRUE(s->set_face(1, with_weight(base, 0.2)));  // the edit's own edit_seconds (0) is ignored
   ASSERT_TRUE(s->tick(102, true));
-  ASSERT_TRUE(s->tick(105, false));   // idle for 3 s: counted
-  ASSERT_TRUE(s->tick(130, false));   // counted up to 10 s after the last activity (112)
-  ASSERT_TRUE(s->tick(140, false));   // not counted
-  ASSERT_TRUE(s->tick(141, true));    // active again
+  ASSERT_TRUE(s->tick(105, false));  // idle for 3 s: counted
+  ASSERT_TRUE(s->tick(130, false));  // counted up to 10 s after the last activity (112)
+  ASSERT_TRUE(s->tick(140, false));  // not counted
+  ASSERT_TRUE(s->tick(141, true));   // active again
   EXPECT_EQ(s->face(0).edit_seconds, 1);
   EXPECT_EQ(s->face(1).edit_seconds, 1 + 3 + 7 + 1);
   EXPECT_EQ(s->posed(1).edit_seconds, s->face(1).edit_seconds);
@@ -534,19 +533,19 @@ TEST(EditSession, RecoveryFileIsWrittenWhileDirtyAndPreferredOnReopen) {
     ASSERT_TRUE(s);
     recovery = s->recovery_path();
     ASSERT_TRUE(s->tick(0, true));
-    EXPECT_FALSE(fs::exists(recovery));   // nothing to recover
+    EXPECT_FALSE(fs::exists(recovery));  // nothing to recover
     s->begin_edit();
     ASSERT_TRUE(s->set_face(0, with_weight(base, 0.6)));
     ASSERT_TRUE(s->tick(0.5, true));
     ASSERT_TRUE(fs::exists(recovery));
     EXPECT_EQ(schema::read_annotation(recovery)->faces[0].weights.at("AU26"), 0.6);
     ASSERT_TRUE(s->set_face(0, with_weight(base, 0.7)));
-    ASSERT_TRUE(s->tick(1.5, true));   // too soon
+    ASSERT_TRUE(s->tick(1.5, true));  // too soon
     EXPECT_EQ(schema::read_annotation(recovery)->faces[0].weights.at("AU26"), 0.6);
     ASSERT_TRUE(s->tick(2.6, true));
     EXPECT_EQ(schema::read_annotation(recovery)->faces[0].weights.at("AU26"), 0.7);
     EXPECT_EQ(schema::read_annotation(s->annotation_path())->faces[0].weights.count("AU26"), 0u);
-  }   // a crash: the session dies without save()
+  }  // a crash: the session dies without save()
   auto r = EditSession::open(tmpl(), dir / "photo.jpg");
   ASSERT_TRUE(r) << r.error().message();
   EXPECT_TRUE(r->recovered());

@@ -36,9 +36,7 @@ schema::Annotation annotation_of(const FaceEdit& e) {
 
 class SessionRules : public ::testing::Test {
  protected:
-  void SetUp() override {
-    ASSERT_TRUE(schema::write_annotation(schema::annotation_path_for_image(image), annotation_of(frontal())));
-  }
+  void SetUp() override { ASSERT_TRUE(schema::write_annotation(schema::annotation_path_for_image(image), annotation_of(frontal()))); }
   EditSession open() { return EditSession::open(tmpl(), image, {}).value(); }
   avateer::testing::ScratchDir dir;
   fs::path image = dir / "photo.jpg";

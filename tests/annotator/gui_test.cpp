@@ -34,8 +34,7 @@ struct Window {
 };
 
 // Runs the window on `photos` with `script`; extra arguments after.
-Window run_window(const fs::path& photos, const std::string& script, const fs::path& scratch,
-                  const std::vector<std::string>& extra = {}) {
+Window run_window(const fs::path& photos, const std::string& script, const fs::path& scratch, const std::vector<std::string>& extra = {}) {
   const fs::path file = scratch / "script.txt";
   std::ofstream(file) << script;
   // 1200 x 800 fits the 1280 x 1024 screen scripts/test gives Xvfb: canvas x 250 .. 860, y 0 .. 774.
@@ -49,7 +48,7 @@ Window run_window(const fs::path& photos, const std::string& script, const fs::p
   return w;
 }
 
-#define REQUIRE_WINDOW(w)                                                                             \
+#define REQUIRE_WINDOW(w)                                                                                                          \
   if ((w).run.exited && (w).run.status == 3) GTEST_SKIP() << "no window can be opened here (run under xvfb-run): " << (w).run.err; \
   ASSERT_EQ(avateer::testing::describe((w).run), "exited with 0") << (w).run.out << (w).run.err
 

@@ -174,8 +174,8 @@ View some_view() {
 
 TEST(View, ToWindowAndToImageAreInverse) {
   const View v = some_view();
-  for (const Eigen::Vector2d& p : {Eigen::Vector2d(0, 0), Eigen::Vector2d(-0.5, -0.5), Eigen::Vector2d(1919.5, 1079.5),
-                                   Eigen::Vector2d(123.25, -40)}) {
+  for (const Eigen::Vector2d& p :
+       {Eigen::Vector2d(0, 0), Eigen::Vector2d(-0.5, -0.5), Eigen::Vector2d(1919.5, 1079.5), Eigen::Vector2d(123.25, -40)}) {
     EXPECT_LT((v.to_image(v.to_window(p)) - p).norm(), 1e-9) << p.transpose();
     EXPECT_LT((v.to_window(v.to_image(p)) - p).norm(), 1e-9) << p.transpose();
   }
@@ -340,16 +340,16 @@ TEST(ParseScript, QuotedLabels) {
 TEST(ParseScript, ErrorsNameTheSourceAndLine) {
   const std::vector<std::pair<std::string, std::string>> bad = {
       {"jump 1", "unknown command"},
-      {"move 1", "move"},            // too few numbers
-      {"move 1 2 3", "move"},        // too many
+      {"move 1", "move"},      // too few numbers
+      {"move 1 2 3", "move"},  // too many
       {"click_item a 1 2 3", "click_item"},
       {"quit 1", "quit"},
-      {"move 1 x", "'x'"},           // not a number
+      {"move 1 x", "'x'"},  // not a number
       {"move 1 2px", "'2px'"},
       {"move nan 1", "'nan'"},
       {"move 1 inf", "'inf'"},
       {"scroll -infinity", "'-infinity'"},
-      {"move 1e6 0", "'1e6'"},       // out of range
+      {"move 1e6 0", "'1e6'"},  // out of range
       {"click_item \"Open folder", "unterminated"},
       {"key Foo", "unknown key 'Foo'"},
       {"key", "needs an argument"},
@@ -385,10 +385,9 @@ TEST(KeyCode, NamesAndUnknowns) {
   for (char c = '0'; c <= '9'; ++c) EXPECT_EQ(key_code(std::string(1, c)), GLFW_KEY_0 + (c - '0'));
   for (int n = 1; n <= 12; ++n) EXPECT_EQ(key_code("F" + std::to_string(n)), GLFW_KEY_F1 + n - 1) << n;
   const std::vector<std::pair<std::string, int>> named = {
-      {"Left", GLFW_KEY_LEFT},       {"Right", GLFW_KEY_RIGHT},        {"Up", GLFW_KEY_UP},
-      {"Down", GLFW_KEY_DOWN},       {"PageUp", GLFW_KEY_PAGE_UP},     {"PageDown", GLFW_KEY_PAGE_DOWN},
-      {"Tab", GLFW_KEY_TAB},         {"Escape", GLFW_KEY_ESCAPE},      {"Enter", GLFW_KEY_ENTER},
-      {"Space", GLFW_KEY_SPACE},     {"Delete", GLFW_KEY_DELETE},      {"Plus", GLFW_KEY_EQUAL},
+      {"Left", GLFW_KEY_LEFT},      {"Right", GLFW_KEY_RIGHT},        {"Up", GLFW_KEY_UP},         {"Down", GLFW_KEY_DOWN},
+      {"PageUp", GLFW_KEY_PAGE_UP}, {"PageDown", GLFW_KEY_PAGE_DOWN}, {"Tab", GLFW_KEY_TAB},       {"Escape", GLFW_KEY_ESCAPE},
+      {"Enter", GLFW_KEY_ENTER},    {"Space", GLFW_KEY_SPACE},        {"Delete", GLFW_KEY_DELETE}, {"Plus", GLFW_KEY_EQUAL},
       {"Minus", GLFW_KEY_MINUS},
   };
   for (const auto& [name, code] : named) EXPECT_EQ(key_code(name), code) << name;
@@ -408,9 +407,7 @@ class Feed : public ::testing::Test {
   }
   void TearDown() override { ImGui::DestroyContext(); }
   static InputEvent button(int b, bool down) { return {.kind = InputEvent::Kind::kMouseButton, .code = b, .down = down}; }
-  static InputEvent key(int k, bool down, int mods = 0) {
-    return {.kind = InputEvent::Kind::kKey, .code = k, .down = down, .mods = mods};
-  }
+  static InputEvent key(int k, bool down, int mods = 0) { return {.kind = InputEvent::Kind::kKey, .code = k, .down = down, .mods = mods}; }
   static InputEvent move(double x, double y) { return {.kind = InputEvent::Kind::kMouseMove, .x = x, .y = y}; }
   InputQueue q;
 };

@@ -106,8 +106,8 @@ TEST(AnnotateCli, WithoutOutWritesBesideThePhotosButNeverIntoReadOnlyOrSharedDat
   fs::create_directories(locked);
   fs::copy_file(photos / "good_1.png", locked / "good_1.png");
   fs::copy_file(photos / "good_1.pts", locked / "good_1.pts");
-  fs::permissions(locked, fs::perms::owner_read | fs::perms::owner_exec | fs::perms::group_read | fs::perms::group_exec |
-                              fs::perms::others_read | fs::perms::others_exec);
+  fs::permissions(locked, fs::perms::owner_read | fs::perms::owner_exec | fs::perms::group_read | fs::perms::group_exec | fs::perms::others_read |
+                              fs::perms::others_exec);
   const ProgramRun ro = run_program(AVATEER_ANNOTATE_BIN, {"auto", locked.string()}, dir.path());
   const ProgramRun ro_flip = run_program(AVATEER_ANNOTATE_BIN, {"flip", locked.string()}, dir.path());
   fs::permissions(locked, fs::perms::owner_all);

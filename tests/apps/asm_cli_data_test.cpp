@@ -30,7 +30,8 @@ TEST(AsmCliData, TrainFitAndEvaluateOnRealPhotos) {
   ScratchDir dir;
   const fs::path data = lfpw_copy(lfpw, dir);
   const fs::path model = dir / "lfpw.avtm", report = dir / "report.json";
-  const ProgramRun train = run_program(AVATEER_TRAIN_BIN, {"--out", model.string(), "--flip", "--seed", "3", "--report", report.string(), data.string()}, dir.path());
+  const ProgramRun train =
+      run_program(AVATEER_TRAIN_BIN, {"--out", model.string(), "--flip", "--seed", "3", "--report", report.string(), data.string()}, dir.path());
   ASSERT_EQ(describe(train), "exited with 0") << train.err;
   ASSERT_TRUE(fs::is_regular_file(model));
   const json r = json::parse(std::ifstream(report), nullptr, false);
@@ -49,8 +50,9 @@ TEST(AsmCliData, TrainFitAndEvaluateOnRealPhotos) {
   const fs::path blank = dir / "blank.png";
   cv::imwrite(blank.string(), cv::Mat(200, 200, CV_8UC3, cv::Scalar(128, 128, 128)));
   const fs::path out = dir / "fitted";
-  const ProgramRun fit = run_program(AVATEER_FIT_BIN, {"--model", model.string(), "--out", out.string(), "--overlay",
-                                                       (data / "image_0001.png").string(), blank.string()}, dir.path());
+  const ProgramRun fit =
+      run_program(AVATEER_FIT_BIN,
+                  {"--model", model.string(), "--out", out.string(), "--overlay", (data / "image_0001.png").string(), blank.string()}, dir.path());
   ASSERT_EQ(describe(fit), "exited with 0") << fit.err;
   EXPECT_NE(fit.err.find("blank.png"), std::string::npos) << "a line on stderr for the image without a face: " << fit.err;
   EXPECT_FALSE(fs::exists(out / "blank.pts"));
@@ -64,7 +66,8 @@ TEST(AsmCliData, TrainFitAndEvaluateOnRealPhotos) {
   EXPECT_LT(nme, 0.08) << "a photo the model trained on";
 
   // Evaluate: the JSON keys of the issue.
-  const ProgramRun eval = run_program(AVATEER_EVAL_BIN, {"--model", model.string(), "--json", "--ced", (dir / "ced.png").string(), data.string()}, dir.path());
+  const ProgramRun eval =
+      run_program(AVATEER_EVAL_BIN, {"--model", model.string(), "--json", "--ced", (dir / "ced.png").string(), data.string()}, dir.path());
   ASSERT_EQ(describe(eval), "exited with 0") << eval.err;
   const json e = json::parse(eval.out, nullptr, false);
   ASSERT_TRUE(e.is_object()) << eval.out;

@@ -63,7 +63,7 @@ TEST(BodyCli, OfflineBvhPrintsFramesAndTheGuessedUnits) {
   const auto r = run_program(kBody, {"--bvh", clip.string(), "--offline", "--max-frames", "10"}, dir.path());
   ASSERT_EQ(describe(r), "exited with 0") << r.err;
   EXPECT_EQ(count_lines_starting(r.out, "frame "), 10) << r.out;
-  EXPECT_TRUE(has(r.out, "frame 9  t 0.075 s")) << r.out;   // 9 frames at 1/120 s
+  EXPECT_TRUE(has(r.out, "frame 9  t 0.075 s")) << r.out;  // 9 frames at 1/120 s
   EXPECT_TRUE(has(r.out, "frames 10 ")) << r.out;
   EXPECT_TRUE(has(r.err, "guessed CMU unit")) << r.err;
   EXPECT_TRUE(has(r.err, "neck <- lowerneck")) << r.err;
@@ -78,16 +78,17 @@ TEST(BodyCli, RecordsAKinectFileAndReplaysIt) {
   AVATEER_REQUIRE_DATA(csv, "body/kinect/msrc12/P1_1_1_p06.csv");
   ScratchDir dir;
   const fs::path rec = dir / "p1.avrec";
-  const auto r = run_program(kBody, {"--kinect", csv.string(), "--kinect-format", "msrc12", "--offline", "--quiet", "--user", "alice", "--room",
-                                     "lab", "--record", rec.string()},
-                             dir.path());
+  const auto r = run_program(
+      kBody,
+      {"--kinect", csv.string(), "--kinect-format", "msrc12", "--offline", "--quiet", "--user", "alice", "--room", "lab", "--record", rec.string()},
+      dir.path());
   ASSERT_EQ(describe(r), "exited with 0") << r.err;
   EXPECT_TRUE(has(r.err, "20 untracked rows skipped")) << r.err;
   std::vector<std::string> subjects;
   const auto frames = body_frames(rec, &subjects);
-  ASSERT_EQ(frames.size(), 1027u - 20u);   // every tracked row
+  ASSERT_EQ(frames.size(), 1027u - 20u);  // every tracked row
   ASSERT_FALSE(subjects.empty());
-  EXPECT_EQ(subjects.front(), "avateer.lab.alice.announce");   // the recording opens with the announce
+  EXPECT_EQ(subjects.front(), "avateer.lab.alice.announce");  // the recording opens with the announce
   for (std::size_t i = 0; i < frames.size(); ++i) {
     EXPECT_EQ(frames[i].user, "alice");
     EXPECT_EQ(frames[i].sequence, i);
@@ -112,7 +113,8 @@ TEST(BodyCli, MirrorSwapsSidesAndNegatesX) {
   AVATEER_REQUIRE_DATA(clip, "body/bvh/bandai_namco/dataset-1_bye_normal_001.bvh");
   ScratchDir dir;
   for (const std::string name : {"plain", "mirror"}) {
-    std::vector<std::string> args = {"--bvh", clip.string(), "--offline", "--quiet", "--max-frames", "3", "--record", (dir / (name + ".avrec")).string()};
+    std::vector<std::string> args = {"--bvh",        clip.string(), "--offline", "--quiet",
+                                     "--max-frames", "3",           "--record",  (dir / (name + ".avrec")).string()};
     if (name == "mirror") args.push_back("--mirror");
     const auto r = run_program(kBody, args, dir.path());
     ASSERT_EQ(describe(r), "exited with 0") << r.err;
@@ -140,7 +142,8 @@ TEST(BodyCli, BadInputIsAClearError) {
   };
   std::ofstream(dir / "bad.json") << R"({"torso": "Hips", "neck": 5, "head": true})";
   std::ofstream(dir / "bad.txt") << "1 2 3\n";
-  std::ofstream(dir / "tiny.bvh") << "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0 0\n  CHANNELS 3 Xposition Yposition Zposition\n}\nMOTION\nFrames: 1\nFrame Time: 0.1\n0 0 0\n";
+  std::ofstream(dir / "tiny.bvh")
+      << "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0 0\n  CHANNELS 3 Xposition Yposition Zposition\n}\nMOTION\nFrames: 1\nFrame Time: 0.1\n0 0 0\n";
   const Case cases[] = {
       {{"--bvh", (dir / "none.bvh").string(), "--offline"}, (dir / "none.bvh").string()},
       {{"--kinect", (dir / "bad.txt").string(), "--offline"}, "--kinect-format"},
@@ -207,16 +210,19 @@ TEST(BodyCliNet, PublishesInRealTimeToTheServerGiven) {
   subscribe(*client, got, bodies, announces);
 
   const auto t0 = std::chrono::steady_clock::now();
-  const auto r = run_program(kBody, {"--bvh", clip.string(), "--user", "alice", "--room", "lab", "--nats", server->url(), "--max-frames", "30"}, dir.path());
+  const auto r =
+      run_program(kBody, {"--bvh", clip.string(), "--user", "alice", "--room", "lab", "--nats", server->url(), "--max-frames", "30"}, dir.path());
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   ASSERT_EQ(describe(r), "exited with 0") << r.err;
   EXPECT_TRUE(has(r.out, "frames 30 ")) << r.out;
   EXPECT_TRUE(has(r.out, "0 refused")) << r.out;
-  EXPECT_GE(seconds, 29.0 / 30.0);   // paced: frame 29 leaves 0.967 s after frame 0
-  ASSERT_TRUE(net::testing::wait_until([&] {
-    std::lock_guard lock(got.m);
-    return got.frames.size() >= 30 && !got.announces.empty();
-  }, 5s));
+  EXPECT_GE(seconds, 29.0 / 30.0);  // paced: frame 29 leaves 0.967 s after frame 0
+  ASSERT_TRUE(net::testing::wait_until(
+      [&] {
+        std::lock_guard lock(got.m);
+        return got.frames.size() >= 30 && !got.announces.empty();
+      },
+      5s));
   std::lock_guard lock(got.m);
   ASSERT_EQ(got.frames.size(), 30u);
   for (std::size_t i = 0; i < 30; ++i) {
@@ -236,7 +242,7 @@ TEST(BodyCliNet, JoinsTheSharedServerWithoutNats) {
   ScratchDir dir;
   const fs::path run = dir / "xdg";
   fs::create_directories(run);
-  ::setenv("XDG_RUNTIME_DIR", run.c_str(), 1);   // this test's own shared server
+  ::setenv("XDG_RUNTIME_DIR", run.c_str(), 1);  // this test's own shared server
   net::SharedServerOptions so;
   so.server = net::testing::server_options();
   auto shared = net::SharedServer::join(so);
@@ -246,14 +252,16 @@ TEST(BodyCliNet, JoinsTheSharedServerWithoutNats) {
   Received got;
   std::optional<net::Subscription> bodies, announces;
   subscribe(*client, got, bodies, announces);
-  const auto r = run_program(kBody, {"--kinect", csv.string(), "--kinect-format", "utkinect", "--user", "alice", "--room", "lab", "--max-frames", "10"},
-                             dir.path());
+  const auto r = run_program(
+      kBody, {"--kinect", csv.string(), "--kinect-format", "utkinect", "--user", "alice", "--room", "lab", "--max-frames", "10"}, dir.path());
   ASSERT_EQ(describe(r), "exited with 0") << r.err;
-  EXPECT_TRUE(has(r.err, shared->url())) << r.err;   // "publishing on ... via <the shared server>"
-  ASSERT_TRUE(net::testing::wait_until([&] {
-    std::lock_guard lock(got.m);
-    return got.frames.size() >= 10;
-  }, 5s));
+  EXPECT_TRUE(has(r.err, shared->url())) << r.err;  // "publishing on ... via <the shared server>"
+  ASSERT_TRUE(net::testing::wait_until(
+      [&] {
+        std::lock_guard lock(got.m);
+        return got.frames.size() >= 10;
+      },
+      5s));
   std::lock_guard lock(got.m);
   EXPECT_EQ(got.frames.size(), 10u);
 }

@@ -46,8 +46,10 @@ TEST(EvalCliData, FoldsOfASubsetWithBadInputAndPerFaceJson) {
   fs::copy_file(root / "helen_train/100032540_1.pts", data / "helen_train/garbage.pts");
 
   const fs::path faces_json = dir / "faces.json";
-  const ProgramRun eval = run_program(AVATEER_EVAL_BIN, {"--folds", "2", "--data", data.string(), "--faces-json", faces_json.string(),
-                                                         "--ced", (dir / "ced.png").string(), "--label", "six crops"}, dir.path());
+  const ProgramRun eval = run_program(
+      AVATEER_EVAL_BIN,
+      {"--folds", "2", "--data", data.string(), "--faces-json", faces_json.string(), "--ced", (dir / "ced.png").string(), "--label", "six crops"},
+      dir.path());
   ASSERT_EQ(describe(eval), "exited with 0") << eval.err;
   EXPECT_NE(eval.err.find("2 files or faces left out"), std::string::npos) << eval.err;
   EXPECT_NE(eval.err.find("cut.pts"), std::string::npos) << eval.err;
@@ -83,8 +85,9 @@ TEST(EvalCliData, FoldsOfASubsetWithBadInputAndPerFaceJson) {
   ASSERT_EQ(describe(own), "exited with 0") << own.err;
   EXPECT_NE(own.out.find("six crops: n 6,"), std::string::npos) << own.out;
   EXPECT_TRUE(fs::file_size(plot) > 0);
-  const ProgramRun renamed = run_program(AVATEER_EVAL_BIN, {"--plot", faces_json.string(), faces_json.string(), "--label", "first",
-                                                            "--label", "second", "--ced", plot.string()}, dir.path());
+  const ProgramRun renamed =
+      run_program(AVATEER_EVAL_BIN,
+                  {"--plot", faces_json.string(), faces_json.string(), "--label", "first", "--label", "second", "--ced", plot.string()}, dir.path());
   ASSERT_EQ(describe(renamed), "exited with 0") << renamed.err;
   EXPECT_NE(renamed.out.find("first: n 6,"), std::string::npos) << renamed.out;
   EXPECT_NE(renamed.out.find("second: n 6,"), std::string::npos) << renamed.out;

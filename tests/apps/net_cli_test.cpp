@@ -55,7 +55,8 @@ TEST(NetCli, ServeWhoRecordReplayStatsOnTheSharedServer) {
   // Record the room while two users publish, then replay it into another room under `stats`.
   const fs::path rec = dir / "lab.avrec";
   fs::create_directories(dir / "record");
-  const auto recorder = avateer::testing::spawn_program(AVATEER_NET_BIN, {"record", "--room", "lab", "--out", rec.string(), "--seconds", "4"}, dir / "record");
+  const auto recorder =
+      avateer::testing::spawn_program(AVATEER_NET_BIN, {"record", "--room", "lab", "--out", rec.string(), "--seconds", "4"}, dir / "record");
   std::this_thread::sleep_for(std::chrono::milliseconds(1500));  // subscribed by then
   fs::create_directories(dir / "pub");
   for (const std::string user : {"alice", "bob"}) {

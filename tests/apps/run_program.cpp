@@ -22,8 +22,7 @@ std::string slurp(const std::filesystem::path& p) {
 
 }  // namespace
 
-SpawnedProgram spawn_program(const std::string& program, const std::vector<std::string>& args,
-                             const std::filesystem::path& scratch) {
+SpawnedProgram spawn_program(const std::string& program, const std::vector<std::string>& args, const std::filesystem::path& scratch) {
   SpawnedProgram p;
   p.out = scratch / "stdout.txt";
   p.err = scratch / "stderr.txt";
@@ -61,8 +60,7 @@ ProgramRun wait_program(const SpawnedProgram& p) {
   return run;
 }
 
-ProgramRun run_program(const std::string& program, const std::vector<std::string>& args,
-                       const std::filesystem::path& scratch) {
+ProgramRun run_program(const std::string& program, const std::vector<std::string>& args, const std::filesystem::path& scratch) {
   return wait_program(spawn_program(program, args, scratch));
 }
 

@@ -19,9 +19,7 @@ ProgramRun avateer_template(const std::vector<std::string>& args, const ScratchD
   return run_program(AVATEER_TEMPLATE_BIN, args, dir.path());
 }
 
-bool contains(const json& list, const std::string& name) {
-  return std::find(list.begin(), list.end(), json(name)) != list.end();
-}
+bool contains(const json& list, const std::string& name) { return std::find(list.begin(), list.end(), json(name)) != list.end(); }
 
 // The figures every generated default template must show (DESIGN: 500+ landmarks, exact mirror
 // symmetry, the four blendshape groups).
@@ -141,8 +139,7 @@ TEST(TemplateCli, PreviewRejectsBadArgumentsBeforeRendering) {
     std::string named;  // what stderr must mention
   };
   for (const Case& c : {Case{{"--weights", "NO_SUCH_SHAPE=1"}, "NO_SUCH_SHAPE"}, Case{{"--weights", "AU12_L"}, "AU12_L"},
-                        Case{{"--weights", "AU12_L=abc"}, "AU12_L=abc"}, Case{{"--pose", "10,20"}, "10,20"},
-                        Case{{"--size", "8"}, "size"}}) {
+                        Case{{"--weights", "AU12_L=abc"}, "AU12_L=abc"}, Case{{"--pose", "10,20"}, "10,20"}, Case{{"--size", "8"}, "size"}}) {
     std::vector<std::string> args = {"preview", glb.string(), png.string()};
     args.insert(args.end(), c.extra.begin(), c.extra.end());
     SCOPED_TRACE(c.extra.back());
@@ -152,8 +149,7 @@ TEST(TemplateCli, PreviewRejectsBadArgumentsBeforeRendering) {
     EXPECT_NE(run.err.find(c.named), std::string::npos) << run.err;
     EXPECT_FALSE(fs::exists(png));
   }
-  expect_clean_failure(avateer_template({"preview", (dir / "missing.glb").string(), png.string()}, dir),
-                       (dir / "missing.glb").string());
+  expect_clean_failure(avateer_template({"preview", (dir / "missing.glb").string(), png.string()}, dir), (dir / "missing.glb").string());
   EXPECT_FALSE(fs::exists(png));
 }
 

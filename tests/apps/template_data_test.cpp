@@ -55,7 +55,8 @@ TEST(TemplateCliData, GenerateFromMediapipeAddsTheShapeSet) {
   const auto manifest = source_root() / "blendshapes/templates/mediapipe_canonical.manifest.json";
   ScratchDir dir;
   const auto glb = dir / "mediapipe.glb";
-  const ProgramRun run = run_program(AVATEER_TEMPLATE_BIN, {"generate", glb.string(), "--from", manifest.string(), "--mesh", obj.string()}, dir.path());
+  const ProgramRun run =
+      run_program(AVATEER_TEMPLATE_BIN, {"generate", glb.string(), "--from", manifest.string(), "--mesh", obj.string()}, dir.path());
   ASSERT_EQ(describe(run), "exited with 0") << run.err;
   const json j = inspect({glb.string()}, dir);
   EXPECT_EQ(j.value("vertices", -1), 468);

@@ -22,9 +22,7 @@ constexpr int kForeground = 12;  // a pixel is face when a channel differs this 
 constexpr int kChanged = 20;     // grey levels: a pixel changed between two renders
 
 // The program's exit code 3 and message for "no OpenGL context here" (not a broken picture).
-bool context_unavailable(int status, const std::string& err) {
-  return status == 3 && err.find("no OpenGL context:") != std::string::npos;
-}
+bool context_unavailable(int status, const std::string& err) { return status == 3 && err.find("no OpenGL context:") != std::string::npos; }
 
 cv::Mat grey(const cv::Mat& bgr) {
   cv::Mat g;
@@ -151,8 +149,8 @@ TEST_F(TemplatePreview, FrontViewIsMirrorSymmetricAndThreeQuarterIsNot) {
   const cv::Mat g = grey(front_), right = front_mask_.clone();
   right(cv::Rect(0, 0, kSize / 2, kSize)) = 0;
   const double mean_right = cv::mean(g, right)[0], mean_left = cv::mean(g, front_mask_ & ~right)[0];
-  std::cout << "mirror IoU: front " << front_iou << ", three-quarter " << turned_iou << "; three-quarter coverage "
-            << coverage << "; front mean grey left " << mean_left << ", right " << mean_right << "\n";
+  std::cout << "mirror IoU: front " << front_iou << ", three-quarter " << turned_iou << "; three-quarter coverage " << coverage
+            << "; front mean grey left " << mean_left << ", right " << mean_right << "\n";
   EXPECT_GT(front_iou, 0.9);
   EXPECT_GT(mean_right, mean_left + 5);
   EXPECT_LT(turned_iou, 0.9);
@@ -163,18 +161,16 @@ TEST_F(TemplatePreview, FrontViewIsMirrorSymmetricAndThreeQuarterIsNot) {
 struct Expression {
   std::string name;
   std::vector<std::string> weights;
-  bool lower;       // the change lies in the lower half of the face (else the upper half)
-  bool left_only;   // only the face's left (+X, the viewer's right) changes
+  bool lower;      // the change lies in the lower half of the face (else the upper half)
+  bool left_only;  // only the face's left (+X, the viewer's right) changes
 };
 
 TEST_F(TemplatePreview, ExpressionsChangeTheirPartOfTheFace) {
   const Spread face = spread(front_mask_);
   const double middle = face.box.y + face.box.height / 2.0;
   const std::vector<Expression> expressions = {
-      {"smile", {"AU12_L=1", "AU12_R=1"}, true, false},
-      {"jaw_drop", {"AU26=1"}, true, false},
-      {"blink", {"AU45_L=1", "AU45_R=1"}, false, false},
-      {"brows_up", {"AU1_L=1", "AU1_R=1", "AU2_L=1", "AU2_R=1"}, false, false},
+      {"smile", {"AU12_L=1", "AU12_R=1"}, true, false},  {"jaw_drop", {"AU26=1"}, true, false},
+      {"blink", {"AU45_L=1", "AU45_R=1"}, false, false}, {"brows_up", {"AU1_L=1", "AU1_R=1", "AU2_L=1", "AU2_R=1"}, false, false},
       {"wink_left", {"AU45_L=1"}, false, true},
   };
   for (const Expression& e : expressions) {
@@ -185,8 +181,8 @@ TEST_F(TemplatePreview, ExpressionsChangeTheirPartOfTheFace) {
     ASSERT_FALSE(image.empty());
     ASSERT_EQ(image.size(), front_.size());
     const Spread c = spread(changed_from_front(image));
-    std::cout << e.name << ": " << c.count << " pixels changed, centroid (" << c.cx << ", " << c.cy << "), "
-              << c.right * 100 << "% on the viewer's right; face middle row " << middle << "\n";
+    std::cout << e.name << ": " << c.count << " pixels changed, centroid (" << c.cx << ", " << c.cy << "), " << c.right * 100
+              << "% on the viewer's right; face middle row " << middle << "\n";
     EXPECT_GE(c.count, 40);
     if (c.count == 0) continue;
     if (e.lower) {

@@ -112,7 +112,8 @@ TEST(TrackCli, ATruncatedVideoEndsTheRunCleanly) {
   std::ifstream in(dir / "clip.avi", std::ios::binary);
   std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   std::ofstream(dir / "cut.avi", std::ios::binary) << bytes.substr(0, bytes.size() / 2);
-  const auto r = run_program(kTrack, {"--video", (dir / "cut.avi").string(), "--offline", "--dump-landmarks", (dir / "cut.txt").string()}, dir.path());
+  const auto r =
+      run_program(kTrack, {"--video", (dir / "cut.avi").string(), "--offline", "--dump-landmarks", (dir / "cut.txt").string()}, dir.path());
   ASSERT_TRUE(r.exited) << describe(r);
   EXPECT_EQ(r.status, 2) << r.err;
   EXPECT_NE(r.err.find("cut.avi"), std::string::npos) << r.err;
@@ -134,12 +135,13 @@ TEST(TrackCli, ImagesDumpAndTheFilter) {
     std::snprintf(name, sizeof name, "f%03d.png", i);
     ASSERT_TRUE(cv::imwrite((dir / "frames" / name).string(), f));
   }
-  const auto filtered = run_program(kTrack, {"--images", (dir / "frames").string(), "--offline", "--dump-landmarks", (dir / "on.txt").string()}, dir.path());
-  const auto raw = run_program(kTrack, {"--images", (dir / "frames").string(), "--offline", "--no-filter", "--dump-landmarks", (dir / "off.txt").string()},
-                               dir.path());
+  const auto filtered =
+      run_program(kTrack, {"--images", (dir / "frames").string(), "--offline", "--dump-landmarks", (dir / "on.txt").string()}, dir.path());
+  const auto raw = run_program(
+      kTrack, {"--images", (dir / "frames").string(), "--offline", "--no-filter", "--dump-landmarks", (dir / "off.txt").string()}, dir.path());
   ASSERT_EQ(filtered.status, 0) << filtered.err;
   ASSERT_EQ(raw.status, 0) << raw.err;
-  EXPECT_NE(filtered.err.find("dlib 68-point predictor"), std::string::npos) << filtered.err;   // which source runs
+  EXPECT_NE(filtered.err.find("dlib 68-point predictor"), std::string::npos) << filtered.err;  // which source runs
   EXPECT_NE(filtered.out.find("frames 60"), std::string::npos) << filtered.out;
   EXPECT_NE(filtered.out.find("losses 0"), std::string::npos) << filtered.out;
   EXPECT_NE(filtered.out.find("re-detections 0"), std::string::npos) << filtered.out;
@@ -152,15 +154,17 @@ TEST(TrackCli, ImagesDumpAndTheFilter) {
     ASSERT_EQ(on[i].xy.size(), 136u);
     for (std::size_t k = 0; k < 136; ++k) EXPECT_TRUE(on[i].xy[k] >= 0 && on[i].xy[k] < (k % 2 == 0 ? 360 : 288)) << k;
   }
-  EXPECT_EQ(on[0].xy, off[0].xy);   // the first sample passes through the filter
+  EXPECT_EQ(on[0].xy, off[0].xy);  // the first sample passes through the filter
   EXPECT_LT(dump_jitter(on), 0.5 * dump_jitter(off));
 }
 
 TEST(TrackCli, PublishesThroughItsOwnServerRecordsAndReplays) {
   AVATEER_REQUIRE_DATA(video, "video/fgnet_talking_face/franck.mp4");
   ScratchDir dir;
-  const auto r = run_program(kTrack, {"--video", video.string(), "--max-frames", "30", "--user", "alice", "--room", "lab", "--record",
-                                      (dir / "alice.avrec").string(), "--weight", "caricature=0.5"}, dir.path());
+  const auto r = run_program(kTrack,
+                             {"--video", video.string(), "--max-frames", "30", "--user", "alice", "--room", "lab", "--record",
+                              (dir / "alice.avrec").string(), "--weight", "caricature=0.5"},
+                             dir.path());
   ASSERT_TRUE(r.exited) << describe(r);
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_NE(r.err.find("publishing on avateer.lab.alice.face"), std::string::npos) << r.err;
@@ -168,7 +172,7 @@ TEST(TrackCli, PublishesThroughItsOwnServerRecordsAndReplays) {
   ASSERT_TRUE(rec) << rec.error().message();
   int faces = 0, textures = 0;
   ASSERT_FALSE(rec->messages.empty());
-  EXPECT_EQ(rec->messages.front().subject, "avateer.lab.alice.announce");   // a replay announces too
+  EXPECT_EQ(rec->messages.front().subject, "avateer.lab.alice.announce");  // a replay announces too
   for (const auto& m : rec->messages) {
     faces += m.subject == "avateer.lab.alice.face";
     textures += m.subject == "avateer.lab.alice.texture";
@@ -177,12 +181,12 @@ TEST(TrackCli, PublishesThroughItsOwnServerRecordsAndReplays) {
     ASSERT_TRUE(f) << f.error().message();
     EXPECT_EQ(f->sequence, static_cast<std::uint64_t>(faces - 1));
     ASSERT_FALSE(f->weights.empty());
-    EXPECT_EQ(f->weights.back(), (schema::NamedWeight{"caricature", 0.5f}));   // --weight, carried
+    EXPECT_EQ(f->weights.back(), (schema::NamedWeight{"caricature", 0.5f}));  // --weight, carried
   }
   EXPECT_EQ(faces, 30);
   EXPECT_GE(textures, 6);
-  const auto replay = run_program(kTrack, {"--replay", (dir / "alice.avrec").string(), "--offline", "--dump-landmarks", (dir / "replay.txt").string()},
-                                  dir.path());
+  const auto replay =
+      run_program(kTrack, {"--replay", (dir / "alice.avrec").string(), "--offline", "--dump-landmarks", (dir / "replay.txt").string()}, dir.path());
   ASSERT_EQ(replay.status, 0) << replay.err;
   const auto lines = read_dump(dir / "replay.txt");
   EXPECT_EQ(lines.size(), static_cast<std::size_t>(textures));

@@ -28,10 +28,10 @@ const face::FaceTemplate& tmpl() {
 }
 
 // Quadrant colours (BGR) of the synthetic frame, split at the nose tip's pixel.
-const cv::Vec3b kTopLeft(0, 0, 255);       // red: the face's right brow (image left, top)
-const cv::Vec3b kTopRight(0, 255, 0);      // green
-const cv::Vec3b kBottomLeft(255, 0, 0);    // blue
-const cv::Vec3b kBottomRight(0, 255, 255); // yellow
+const cv::Vec3b kTopLeft(0, 0, 255);        // red: the face's right brow (image left, top)
+const cv::Vec3b kTopRight(0, 255, 0);       // green
+const cv::Vec3b kBottomLeft(255, 0, 0);     // blue
+const cv::Vec3b kBottomRight(0, 255, 255);  // yellow
 
 cv::Vec3b bgr(const std::array<float, 4>& c) {
   return cv::Vec3b(static_cast<uchar>(std::lround(c[2] * 255)), static_cast<uchar>(std::lround(c[1] * 255)),
@@ -45,9 +45,7 @@ bool near(const cv::Vec3b& a, const cv::Vec3b& b, int tolerance) {
   return true;
 }
 
-std::string str(const cv::Vec3b& p) {
-  return "BGR(" + std::to_string(p[0]) + ", " + std::to_string(p[1]) + ", " + std::to_string(p[2]) + ")";
-}
+std::string str(const cv::Vec3b& p) { return "BGR(" + std::to_string(p[0]) + ", " + std::to_string(p[1]) + ", " + std::to_string(p[2]) + ")"; }
 
 struct Scene {
   cv::Mat image;
@@ -93,14 +91,14 @@ Eigen::Vector2d face_pixel(const TrackPreviewLayout& l, const Eigen::Vector3d& v
   return {l.left_width + (ndc.x() + 1) / 2 * l.right_width - 0.5, (1 - ndc.y()) / 2 * l.height - 0.5};
 }
 
-#define OPEN_OR_SKIP(var, ...)                                                                     \
-  auto var##_made = TrackPreview::open(tmpl(), __VA_ARGS__);                                        \
-  if (!var##_made) {                                                                               \
-    if (var##_made.error().kind() == ErrorKind::kUnsupported) {                                     \
-      GTEST_SKIP() << "no OpenGL context (or window) here: " << var##_made.error().message();      \
-    }                                                                                              \
-    FAIL() << var##_made.error().message();                                                        \
-  }                                                                                                \
+#define OPEN_OR_SKIP(var, ...)                                                                \
+  auto var##_made = TrackPreview::open(tmpl(), __VA_ARGS__);                                  \
+  if (!var##_made) {                                                                          \
+    if (var##_made.error().kind() == ErrorKind::kUnsupported) {                               \
+      GTEST_SKIP() << "no OpenGL context (or window) here: " << var##_made.error().message(); \
+    }                                                                                         \
+    FAIL() << var##_made.error().message();                                                   \
+  }                                                                                           \
   TrackPreview& var = var##_made.value()
 
 cv::Mat show_and_read(TrackPreview& p, const TrackPreviewFrame& f) {
@@ -211,11 +209,11 @@ TEST(TrackPreview, TheFaceFillsItsRegionOfTheRightHalfAndNothingElse) {
     const Eigen::Vector2d p = face_pixel(l, sc.face.vertices.row(i).transpose());
     lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
   }
-  ASSERT_GT(lo.x(), l.left_width + 10);   // the framing keeps the face inside the half
+  ASSERT_GT(lo.x(), l.left_width + 10);  // the framing keeps the face inside the half
   ASSERT_LT(hi.x(), 1280 - 10);
   ASSERT_GT(lo.y(), 5);
   ASSERT_LT(hi.y(), 475);
-  EXPECT_GT(hi.y() - lo.y(), 300);        // and fills most of its height
+  EXPECT_GT(hi.y() - lo.y(), 300);  // and fills most of its height
   int outside_bad = 0, inside_face = 0, inside = 0;
   for (int y = 0; y < 480; ++y) {
     for (int x = l.left_width; x < 1280; ++x) {
@@ -231,7 +229,7 @@ TEST(TrackPreview, TheFaceFillsItsRegionOfTheRightHalfAndNothingElse) {
   EXPECT_EQ(outside_bad, 0);
   EXPECT_GT(inside_face, inside / 2);  // the face covers most of its box (eye and mouth holes aside)
   const std::vector<int>& ib = tmpl().manifest.ibug68;
-  for (int k : {28, 30, 33, 2, 14}) {   // nose, cheeks: inside the surface
+  for (int k : {28, 30, 33, 2, 14}) {  // nose, cheeks: inside the surface
     const Eigen::Vector2d p = face_pixel(l, sc.face.vertices.row(ib[k]).transpose());
     EXPECT_FALSE(near(at(img, p), bgr(kTrackBackgroundColor), 6)) << "ibug point " << k << ": " << str(at(img, p));
   }
@@ -248,8 +246,8 @@ TEST(TrackPreview, TheFaceIsTexturedFromTheFrameTheRightWayUp) {
   const std::pair<int, cv::Vec3b> expected[] = {{19, kTopLeft}, {24, kTopRight}, {3, kBottomLeft}, {13, kBottomRight}};
   for (const auto& [k, colour] : expected) {
     const Eigen::Vector2d p = face_pixel(l, sc.face.vertices.row(ib[k]).transpose());
-    EXPECT_TRUE(near(at(img, p), colour, 8)) << "ibug point " << k << " at (" << p.transpose() << "): " << str(at(img, p))
-                                             << ", expected " << str(colour);
+    EXPECT_TRUE(near(at(img, p), colour, 8)) << "ibug point " << k << " at (" << p.transpose() << "): " << str(at(img, p)) << ", expected "
+                                             << str(colour);
   }
 }
 
@@ -282,8 +280,10 @@ TEST(TrackPreview, ALostFaceShowsTheFrameAndTheLostMarkerOnly) {
   for (int y = 0; y < 480; ++y) {
     for (int x = 0; x < 1280; ++x) {
       const cv::Vec3b p = img.at<cv::Vec3b>(y, x);
-      if (x < l.left_width) magenta += near(p, bgr(kCorrespondenceColor), 10);
-      else right_not_bg += !near(p, bgr(kTrackBackgroundColor), 2);
+      if (x < l.left_width)
+        magenta += near(p, bgr(kCorrespondenceColor), 10);
+      else
+        right_not_bg += !near(p, bgr(kTrackBackgroundColor), 2);
     }
   }
   EXPECT_EQ(magenta, 0);
@@ -398,8 +398,7 @@ TEST(TrackPreview, FrameTimeAt1280x480) {
   }
   ASSERT_TRUE(preview.read_pixels());  // waits for the GPU to finish
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() / kFrames;
-  std::cout << "TrackPreview::show at 1280 x 480, 640 x 480 frame, " << tmpl().vertex_count() << " landmarks: " << ms
-            << " ms per frame\n";
+  std::cout << "TrackPreview::show at 1280 x 480, 640 x 480 frame, " << tmpl().vertex_count() << " landmarks: " << ms << " ms per frame\n";
   RecordProperty("ms_per_show", std::to_string(ms));
   EXPECT_LT(ms, 500);  // a sanity bound only: llvmpipe on a loaded machine
 }
@@ -419,8 +418,7 @@ TEST(TrackPreview, AWindowShowsTheSamePicture) {
   const TrackPreviewLayout l = track_preview_layout(640, 240, 320, 240);
   const Eigen::Vector2d p = l.image_to_window(sc.landmarks.row(tmpl().manifest.ibug68[30]).transpose());
   EXPECT_TRUE(near(at(*img, p), bgr(kCorrespondenceColor), 2)) << str(at(*img, p));
-  EXPECT_FALSE(near(at(*img, face_pixel(l, sc.face.vertices.row(tmpl().manifest.ibug68[30]).transpose())),
-                    bgr(kTrackBackgroundColor), 6));
+  EXPECT_FALSE(near(at(*img, face_pixel(l, sc.face.vertices.row(tmpl().manifest.ibug68[30]).transpose())), bgr(kTrackBackgroundColor), 6));
 }
 
 }  // namespace

@@ -17,20 +17,20 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <atomic>
+#include <chrono>
+#include <thread>
 #include "avateer/blendshapes/default_template.h"
 #include "avateer/blendshapes/projection.h"
-#include "avateer/data_schema/recording.h"
-#include "avateer/data_schema/wire.h"
 #include "avateer/blendshapes/template_io.h"
 #include "avateer/data_schema/files.h"
+#include "avateer/data_schema/recording.h"
+#include "avateer/data_schema/wire.h"
 #include "avateer/net/assets.h"
 #include "avateer/net/client.h"
 #include "avateer/net/presence.h"
 #include "avateer/net/server.h"
 #include "avateer/render/device.h"
-#include <atomic>
-#include <chrono>
-#include <thread>
 #endif
 
 namespace avateer {
@@ -63,7 +63,7 @@ std::string walking_bvh(int frames) {
     joint("JOINT", (p + "Hand").c_str(), 0.24 * side, 0, 0);
     s << "End Site\n{\nOFFSET " << 0.1 * side << " 0 0\n}\n}\n}\n}\n}\n";
   }
-  s << "}\n}\n";   // Neck, Spine
+  s << "}\n}\n";  // Neck, Spine
   for (int side : {1, -1}) {
     const std::string p = side > 0 ? "Left" : "Right";
     joint("JOINT", (p + "UpLeg").c_str(), 0.09 * side, -0.03, 0);
@@ -74,8 +74,8 @@ std::string walking_bvh(int frames) {
   s << "}\nMOTION\nFrames: " << frames << "\nFrame Time: 0.0333333\n";
   for (int f = 0; f < frames; ++f) {
     const double swing = 30 * std::sin(f * 0.4);
-    s << "0 0.95 " << 0.03 * f << " 0 0 0";   // root
-    s << " 0 0 0  0 0 0  0 0 0";              // spine, neck, head
+    s << "0 0.95 " << 0.03 * f << " 0 0 0";  // root
+    s << " 0 0 0  0 0 0  0 0 0";             // spine, neck, head
     // Left arm: collar, shoulder (raised and lowered about Z), elbow, wrist; right arm still.
     s << " 0 0 0  " << -60 + swing << " 0 0  0 0 0  0 0 0";
     s << " 0 0 0  70 0 0  0 0 0  0 0 0";
@@ -96,12 +96,12 @@ fs::path write(const fs::path& p, const std::string& text) {
 
 TEST(ViewCli, AMissingClipIsNamed) {
   ScratchDir dir;
-  const auto run = run_program(kView, {"--bvh", (dir / "nowhere.bvh").string(), "--avatar", "capsule", "--offscreen", (dir / "out").string()},
-                               dir.path());
+  const auto run =
+      run_program(kView, {"--bvh", (dir / "nowhere.bvh").string(), "--avatar", "capsule", "--offscreen", (dir / "out").string()}, dir.path());
   ASSERT_TRUE(run.exited) << describe(run);
   EXPECT_EQ(run.status, 1) << run.err;
   EXPECT_NE(run.err.find("nowhere.bvh"), std::string::npos) << run.err;
-  EXPECT_FALSE(fs::exists(dir / "out"));   // nothing drawn
+  EXPECT_FALSE(fs::exists(dir / "out"));  // nothing drawn
 }
 
 TEST(ViewCli, AMalformedBvhIsNamedWithItsLine) {
@@ -117,9 +117,8 @@ TEST(ViewCli, AMalformedBvhIsNamedWithItsLine) {
 TEST(ViewCli, AMissingAvatarIsNamed) {
   ScratchDir dir;
   const fs::path clip = write(dir / "walk.bvh", walking_bvh(5));
-  const auto run = run_program(kView, {"--bvh", clip.string(), "--units", "m", "--avatar", (dir / "ghost.glb").string(), "--offscreen",
-                                       (dir / "out").string()},
-                               dir.path());
+  const auto run = run_program(
+      kView, {"--bvh", clip.string(), "--units", "m", "--avatar", (dir / "ghost.glb").string(), "--offscreen", (dir / "out").string()}, dir.path());
   ASSERT_TRUE(run.exited) << describe(run);
   EXPECT_EQ(run.status, 1) << run.err;
   EXPECT_NE(run.err.find("ghost.glb"), std::string::npos) << run.err;
@@ -164,8 +163,8 @@ bool egl_available(std::string* why) {
   return d.ok();
 }
 
-#define AVATEER_REQUIRE_EGL()                                                      \
-  std::string why_no_egl;                                                           \
+#define AVATEER_REQUIRE_EGL() \
+  std::string why_no_egl;     \
   if (!egl_available(&why_no_egl)) GTEST_SKIP() << "no EGL surfaceless context: " << why_no_egl
 
 TEST(ViewCliGl, OfflineWritesNFramesIntoANewFolder) {
@@ -173,8 +172,9 @@ TEST(ViewCliGl, OfflineWritesNFramesIntoANewFolder) {
   ScratchDir dir;
   const fs::path clip = write(dir / "walk.bvh", walking_bvh(20));
   const fs::path out = dir / "new" / "frames";
-  const auto run = run_program(kView, {"--bvh", clip.string(), "--units", "m", "--avatar", "capsule", "--offscreen", out.string(), "--frames",
-                                       "12", "--size", "160x120", "--contact-sheet", (dir / "sheet.png").string(), "--sheet-frames", "6"},
+  const auto run = run_program(kView,
+                               {"--bvh", clip.string(), "--units", "m", "--avatar", "capsule", "--offscreen", out.string(), "--frames", "12",
+                                "--size", "160x120", "--contact-sheet", (dir / "sheet.png").string(), "--sheet-frames", "6"},
                                dir.path());
   ASSERT_TRUE(run.exited) << describe(run);
   ASSERT_EQ(run.status, 0) << run.err;
@@ -190,7 +190,7 @@ TEST(ViewCliGl, OfflineWritesNFramesIntoANewFolder) {
   EXPECT_GT(cv::countNonZero(diff.reshape(1)), 50) << "the figure moves between the first and the last frame";
   const cv::Mat sheet = cv::imread((dir / "sheet.png").string());
   ASSERT_FALSE(sheet.empty());
-  EXPECT_GT(sheet.cols, 3 * 320);   // a grid of thumbnails
+  EXPECT_GT(sheet.cols, 3 * 320);  // a grid of thumbnails
 }
 
 // A face recording as avateer-track writes one: FaceFrames of the default template seen by a
@@ -225,8 +225,8 @@ void write_face_recording(const fs::path& path, int frames) {
     f.head_pose = hp;
     r.messages.push_back({"avateer.lab.alice.face", f.capture_time_ns, schema::encode_face_frame(f).value()});
     if (i % 5 == 0) {
-      r.messages.push_back({"avateer.lab.alice.texture", f.capture_time_ns + 1000,
-                            schema::encode_texture_frame({"alice", f.sequence, jpeg}).value()});
+      r.messages.push_back(
+          {"avateer.lab.alice.texture", f.capture_time_ns + 1000, schema::encode_texture_frame({"alice", f.sequence, jpeg}).value()});
     }
   }
   ASSERT_TRUE(schema::write_recording(path, r));
@@ -238,8 +238,8 @@ TEST(ViewCliGl, AFaceRecordingPutsTheTexturedFaceOnTheAvatar) {
   const fs::path clip = write(dir / "walk.bvh", walking_bvh(20));
   write_face_recording(dir / "face.avrec", 20);
   for (const char* name : {"with", "without"}) {
-    std::vector<std::string> args = {"--bvh", clip.string(), "--units", "m", "--avatar", "capsule", "--offscreen", (dir / name).string(),
-                                     "--size", "240x240", "--no-hud"};
+    std::vector<std::string> args = {"--bvh",       clip.string(),         "--units", "m",       "--avatar", "capsule",
+                                     "--offscreen", (dir / name).string(), "--size",  "240x240", "--no-hud"};
     if (std::string(name) == "with") {
       args.push_back("--face-recording");
       args.push_back((dir / "face.avrec").string());
@@ -277,14 +277,26 @@ schema::SkeletonFrame standing(const std::string& user, std::uint64_t sequence, 
   schema::SkeletonFrame f;
   f.user = user;
   f.sequence = sequence;
-  f.capture_time_ns = net::monotonic_ns();   // the capturer's monotonic clock, as a real one
+  f.capture_time_ns = net::monotonic_ns();  // the capturer's monotonic clock, as a real one
   const float z = 2.0f;
   const Eigen::Vector3f p[17] = {
-      {0, 0.95f, z},       {0, 1.45f, z},        {0, 1.55f, z},
-      {-0.04f, 1.42f, z},  {-0.19f, 1.42f, z},   {-0.2f, 1.15f, z},  {-0.2f + 0.2f * static_cast<float>(std::sin(t)), 0.95f, z - 0.1f},
-      {0.04f, 1.42f, z},   {0.19f, 1.42f, z},    {0.2f, 1.15f, z},   {0.2f, 0.9f, z},
-      {-0.09f, 0.92f, z},  {-0.09f, 0.5f, z},    {-0.09f, 0.08f, z},
-      {0.09f, 0.92f, z},   {0.09f, 0.5f, z},     {0.09f, 0.08f, z},
+      {0, 0.95f, z},
+      {0, 1.45f, z},
+      {0, 1.55f, z},
+      {-0.04f, 1.42f, z},
+      {-0.19f, 1.42f, z},
+      {-0.2f, 1.15f, z},
+      {-0.2f + 0.2f * static_cast<float>(std::sin(t)), 0.95f, z - 0.1f},
+      {0.04f, 1.42f, z},
+      {0.19f, 1.42f, z},
+      {0.2f, 1.15f, z},
+      {0.2f, 0.9f, z},
+      {-0.09f, 0.92f, z},
+      {-0.09f, 0.5f, z},
+      {-0.09f, 0.08f, z},
+      {0.09f, 0.92f, z},
+      {0.09f, 0.5f, z},
+      {0.09f, 0.08f, z},
   };
   for (int j = 0; j < 17; ++j) {
     f.joints[j].position = p[j];
@@ -313,10 +325,11 @@ TEST(ViewCliGl, LiveUsersJoinAndLeave) {
   auto server = net::LocalServer::start();
   if (!server) GTEST_SKIP() << "no nats-server here: " << server.error().message();
   ScratchDir dir;
-  const auto view = avateer::testing::spawn_program(kView, {"--room", "lab", "--nats", server->url(), "--offscreen", (dir / "live").string(),
-                                                            "--seconds", "8", "--fps", "10", "--timeout", "2", "--avatar", "capsule",
-                                                            "--size", "320x180", "--contact-sheet", (dir / "live.png").string()},
-                                                    dir.path());
+  const auto view = avateer::testing::spawn_program(
+      kView,
+      {"--room", "lab", "--nats", server->url(), "--offscreen", (dir / "live").string(), "--seconds", "8", "--fps", "10", "--timeout", "2",
+       "--avatar", "capsule", "--size", "320x180", "--contact-sheet", (dir / "live.png").string()},
+      dir.path());
   ASSERT_GT(view.pid, 0);
   ASSERT_TRUE(wait_until_ready(view));
   {
@@ -332,7 +345,7 @@ TEST(ViewCliGl, LiveUsersJoinAndLeave) {
     for (std::uint64_t i = 0;; ++i) {
       const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       if (t > 3.0) break;
-      if (!announcer && t > 0.5) {   // after the view has subscribed
+      if (!announcer && t > 0.5) {  // after the view has subscribed
         auto started = net::Announcer::start(*client, a);
         ASSERT_TRUE(started) << started.error().message();
         announcer.emplace(std::move(started).value());
@@ -370,10 +383,11 @@ TEST(ViewCliGl, LiveFetchesTheAnnouncedTemplateAndDrawsTheTexturedFace) {
   t.manifest.id = "alice-face";
   ASSERT_TRUE(face::save_template(t, dir / "alice-face.glb"));
   const face::FaceTemplate saved = face::load_template(dir / "alice-face.manifest.json").value();
-  const auto view = avateer::testing::spawn_program(kView, {"--room", "lab", "--nats", server->url(), "--offscreen", (dir / "live").string(),
-                                                            "--seconds", "5", "--fps", "10", "--avatar", "capsule", "--size", "240x240",
-                                                            "--no-hud", "--asset-cache", (dir / "cache").string()},
-                                                    dir.path());
+  const auto view =
+      avateer::testing::spawn_program(kView,
+                                      {"--room", "lab", "--nats", server->url(), "--offscreen", (dir / "live").string(), "--seconds", "5", "--fps",
+                                       "10", "--avatar", "capsule", "--size", "240x240", "--no-hud", "--asset-cache", (dir / "cache").string()},
+                                      dir.path());
   ASSERT_GT(view.pid, 0);
   ASSERT_TRUE(wait_until_ready(view));
   {
@@ -429,8 +443,7 @@ TEST(ViewCliGl, LiveFetchesTheAnnouncedTemplateAndDrawsTheTexturedFace) {
     const auto run = avateer::testing::wait_program(view);
     ASSERT_TRUE(run.exited) << describe(run);
     ASSERT_EQ(run.status, 0) << run.err;
-    EXPECT_NE(run.err.find("face template alice-face from its announce (" + std::to_string(saved.vertex_count()) + " vertices)"),
-              std::string::npos)
+    EXPECT_NE(run.err.find("face template alice-face from its announce (" + std::to_string(saved.vertex_count()) + " vertices)"), std::string::npos)
         << run.err;
     EXPECT_GE(assets->stats().chunks_served, 2u);
   }
@@ -457,10 +470,11 @@ TEST(ViewCliGl, LiveFetchesTheAnnouncedAvatar) {
   auto server = net::LocalServer::start();
   if (!server) GTEST_SKIP() << "no nats-server here: " << server.error().message();
   ScratchDir dir;
-  const auto view = avateer::testing::spawn_program(kView, {"--room", "lab", "--nats", server->url(), "--offscreen", (dir / "live").string(),
-                                                            "--seconds", "4", "--fps", "10", "--avatar", "capsule", "--size", "160x120",
-                                                            "--asset-cache", (dir / "cache").string()},
-                                                    dir.path());
+  const auto view =
+      avateer::testing::spawn_program(kView,
+                                      {"--room", "lab", "--nats", server->url(), "--offscreen", (dir / "live").string(), "--seconds", "4", "--fps",
+                                       "10", "--avatar", "capsule", "--size", "160x120", "--asset-cache", (dir / "cache").string()},
+                                      dir.path());
   ASSERT_GT(view.pid, 0);
   ASSERT_TRUE(wait_until_ready(view));
   {
@@ -499,9 +513,10 @@ TEST(ViewCliGl, OfflineCmuWalkOnTheDefaultAvatar) {
   AVATEER_REQUIRE_DATA(bvh, "body/bvh/cmu_131/131_01.bvh");
   AVATEER_REQUIRE_EGL();
   ScratchDir dir;
-  const auto run = run_program(kView, {"--bvh", bvh.string(), "--offscreen", (dir / "walk").string(), "--frames", "30", "--size", "320x240",
-                                       "--video", (dir / "walk.avi").string()},
-                               dir.path());
+  const auto run = run_program(
+      kView,
+      {"--bvh", bvh.string(), "--offscreen", (dir / "walk").string(), "--frames", "30", "--size", "320x240", "--video", (dir / "walk.avi").string()},
+      dir.path());
   ASSERT_TRUE(run.exited) << describe(run);
   ASSERT_EQ(run.status, 0) << run.err;
   EXPECT_EQ(count_pngs(dir / "walk"), 30u);

@@ -24,11 +24,11 @@ struct Case {
 
 const std::vector<Case> kCases = {
     {"avatars/CesiumMan.glb", "bone-maps/CesiumMan.json", {"left_collar", "right_collar"}},
-    {"avatars/RobotExpressive.glb", "bone-maps/RobotExpressive.json",
-     {"left_collar", "right_collar", "left_wrist", "right_wrist"}},
-    {"avatars/character-female-a.glb", "bone-maps/character-female-a.json",
-     {"neck", "left_collar", "right_collar", "left_elbow", "right_elbow", "left_wrist", "right_wrist", "left_knee",
-      "right_knee", "left_foot", "right_foot"}},
+    {"avatars/RobotExpressive.glb", "bone-maps/RobotExpressive.json", {"left_collar", "right_collar", "left_wrist", "right_wrist"}},
+    {"avatars/character-female-a.glb",
+     "bone-maps/character-female-a.json",
+     {"neck", "left_collar", "right_collar", "left_elbow", "right_elbow", "left_wrist", "right_wrist", "left_knee", "right_knee", "left_foot",
+      "right_foot"}},
 };
 
 void PrintTo(const Case& c, std::ostream* os) { *os << c.file; }
@@ -44,10 +44,10 @@ std::optional<Avatar> load_case(const Case& c) {
   return std::move(a).value();
 }
 
-#define LOAD_OR_SKIP(var, c)                                                                         \
+#define LOAD_OR_SKIP(var, c)                                                                       \
   if (testing::shared_data((c).file).empty()) GTEST_SKIP() << "shared data missing: " << (c).file; \
-  const std::optional<Avatar> var##_loaded = load_case(c);                                          \
-  ASSERT_TRUE(var##_loaded);                                                                         \
+  const std::optional<Avatar> var##_loaded = load_case(c);                                         \
+  ASSERT_TRUE(var##_loaded);                                                                       \
   const Avatar& var = *var##_loaded
 
 RetargetedPose random_pose(std::mt19937& rng) {
@@ -88,10 +88,11 @@ TEST_P(SharedAvatar, LoadsWithItsBoneMap) {
   std::string unmapped;
   for (const auto& u : a.unmapped) unmapped += " " + u;
   const Eigen::Vector3f lo = a.bind_bounds.min(), hi = a.bind_bounds.max();
-  std::printf("[ avatar ] %s: %zu parts, %ld vertices (%ld skinned), %ld triangles, %ld zero-weight rows; bounds "
-              "[%.3f %.3f %.3f]..[%.3f %.3f %.3f]; chin at [%.3f %.3f %.3f]; unmapped:%s\n",
-              GetParam().file, a.parts.size(), vertices, skinned, triangles, zero, lo.x(), lo.y(), lo.z(), hi.x(), hi.y(),
-              hi.z(), a.chin_anchor_bind(0, 3), a.chin_anchor_bind(1, 3), a.chin_anchor_bind(2, 3), unmapped.c_str());
+  std::printf(
+      "[ avatar ] %s: %zu parts, %ld vertices (%ld skinned), %ld triangles, %ld zero-weight rows; bounds "
+      "[%.3f %.3f %.3f]..[%.3f %.3f %.3f]; chin at [%.3f %.3f %.3f]; unmapped:%s\n",
+      GetParam().file, a.parts.size(), vertices, skinned, triangles, zero, lo.x(), lo.y(), lo.z(), hi.x(), hi.y(), hi.z(), a.chin_anchor_bind(0, 3),
+      a.chin_anchor_bind(1, 3), a.chin_anchor_bind(2, 3), unmapped.c_str());
   // Up is +Y: the head bone is above the lower 40% of the bounds (Kenney's head is half its
   // height) and above the hips.
   EXPECT_GT(origin(a.bind_world[*a.head_node]).y(), lo.y() + 0.4f * (hi.y() - lo.y()));
@@ -144,8 +145,7 @@ TEST_P(SharedAvatar, RetargetRigHasEveryMappedJointAndTheTips) {
   // The head's tip is above the head bone.
   EXPECT_GT(rig.bind_tips[static_cast<std::size_t>(Joint::kHead)]->y(), rig.bind_positions[static_cast<std::size_t>(Joint::kHead)]->y());
   auto model = prepare_retarget(rig);
-  std::printf("[ avatar ] %s: tips:%s; prepare_retarget: %s\n", GetParam().file, tips.c_str(),
-              model ? "ok" : model.error().message().c_str());
+  std::printf("[ avatar ] %s: tips:%s; prepare_retarget: %s\n", GetParam().file, tips.c_str(), model ? "ok" : model.error().message().c_str());
   if (a.joint_nodes[static_cast<std::size_t>(Joint::kNeck)]) {
     EXPECT_TRUE(model) << model.error().message();
   }
@@ -221,9 +221,10 @@ TEST_P(SharedAvatar, RandomGlobalRotationsTurnEveryMappedBone) {
   EXPECT_GT(bones, 0);
   std::string others;
   for (const auto& o : other) others += " " + o;
-  std::printf("[ avatar ] %s: %d bone and %d tip directions over 10 random poses, worst |unit error| %.2g; vertices "
-              "rigid with their joint within %.2g m (size %.2f); not node bones:%s\n",
-              GetParam().file, bones, tips, worst, worst_mesh, size, others.c_str());
+  std::printf(
+      "[ avatar ] %s: %d bone and %d tip directions over 10 random poses, worst |unit error| %.2g; vertices "
+      "rigid with their joint within %.2g m (size %.2f); not node bones:%s\n",
+      GetParam().file, bones, tips, worst, worst_mesh, size, others.c_str());
 }
 
 TEST_P(SharedAvatar, NameRulesAloneStillLoad) {
@@ -240,12 +241,11 @@ TEST_P(SharedAvatar, NameRulesAloneStillLoad) {
   for (const auto& m : p.world) EXPECT_TRUE(m.allFinite());
 }
 
-INSTANTIATE_TEST_SUITE_P(Avatars, SharedAvatar, ::testing::ValuesIn(kCases),
-                         [](const ::testing::TestParamInfo<Case>& info) {
-                           std::string n = std::filesystem::path(info.param.file).stem().string();
-                           for (char& c : n) c = std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
-                           return n;
-                         });
+INSTANTIATE_TEST_SUITE_P(Avatars, SharedAvatar, ::testing::ValuesIn(kCases), [](const ::testing::TestParamInfo<Case>& info) {
+  std::string n = std::filesystem::path(info.param.file).stem().string();
+  for (char& c : n) c = std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
+  return n;
+});
 
 TEST(SharedAvatars, RobotExpressiveColoursAndExpressions) {
   LOAD_OR_SKIP(a, kCases[1]);

@@ -27,12 +27,24 @@ struct BoneSpec {
   Eigen::Vector3f offset;
 };
 const std::array<BoneSpec, 19> kBones = {{
-    {"hips", -1, {0, 1.0f, 0}},           {"spine", 0, {0, 0.15f, 0}},         {"chest", 1, {0, 0.2f, 0}},
-    {"neck", 2, {0, 0.2f, 0}},            {"head", 3, {0, 0.1f, 0}},           {"leftShoulder", 2, {0.05f, 0.15f, 0}},
-    {"leftUpperArm", 5, {0.1f, 0, 0}},    {"leftLowerArm", 6, {0.25f, 0, 0}},  {"leftHand", 7, {0.25f, 0, 0}},
-    {"rightShoulder", 2, {-0.05f, 0.15f, 0}}, {"rightUpperArm", 9, {-0.1f, 0, 0}}, {"rightLowerArm", 10, {-0.25f, 0, 0}},
-    {"rightHand", 11, {-0.25f, 0, 0}},    {"leftUpperLeg", 0, {0.1f, -0.05f, 0}}, {"leftLowerLeg", 13, {0, -0.45f, 0}},
-    {"leftFoot", 14, {0, -0.45f, 0}},     {"rightUpperLeg", 0, {-0.1f, -0.05f, 0}}, {"rightLowerLeg", 16, {0, -0.45f, 0}},
+    {"hips", -1, {0, 1.0f, 0}},
+    {"spine", 0, {0, 0.15f, 0}},
+    {"chest", 1, {0, 0.2f, 0}},
+    {"neck", 2, {0, 0.2f, 0}},
+    {"head", 3, {0, 0.1f, 0}},
+    {"leftShoulder", 2, {0.05f, 0.15f, 0}},
+    {"leftUpperArm", 5, {0.1f, 0, 0}},
+    {"leftLowerArm", 6, {0.25f, 0, 0}},
+    {"leftHand", 7, {0.25f, 0, 0}},
+    {"rightShoulder", 2, {-0.05f, 0.15f, 0}},
+    {"rightUpperArm", 9, {-0.1f, 0, 0}},
+    {"rightLowerArm", 10, {-0.25f, 0, 0}},
+    {"rightHand", 11, {-0.25f, 0, 0}},
+    {"leftUpperLeg", 0, {0.1f, -0.05f, 0}},
+    {"leftLowerLeg", 13, {0, -0.45f, 0}},
+    {"leftFoot", 14, {0, -0.45f, 0}},
+    {"rightUpperLeg", 0, {-0.1f, -0.05f, 0}},
+    {"rightLowerLeg", 16, {0, -0.45f, 0}},
     {"rightFoot", 17, {0, -0.45f, 0}},
 }};
 // The joint each bone is (-1: spine and chest are none of the 17).
@@ -40,13 +52,13 @@ const std::array<int, 19> kBoneJoint = {0, -1, -1, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10
 constexpr std::size_t kHat = 20;
 
 using Names = std::array<const char*, 19>;
-const Names kVrmNames = {"Hips", "Spine", "Chest", "Neck", "Head", "LeftShoulder", "LeftUpperArm", "LeftLowerArm",
-                         "LeftHand", "RightShoulder", "RightUpperArm", "RightLowerArm", "RightHand", "LeftUpperLeg",
+const Names kVrmNames = {"Hips",         "Spine",    "Chest",         "Neck",          "Head",          "LeftShoulder", "LeftUpperArm",
+                         "LeftLowerArm", "LeftHand", "RightShoulder", "RightUpperArm", "RightLowerArm", "RightHand",    "LeftUpperLeg",
                          "LeftLowerLeg", "LeftFoot", "RightUpperLeg", "RightLowerLeg", "RightFoot"};
 
 struct Options {
   Names names = kVrmNames;
-  bool facing_minus_z = false;   // the file's avatar faces -Z (VRM 0.x)
+  bool facing_minus_z = false;  // the file's avatar faces -Z (VRM 0.x)
 };
 
 gltf::Document humanoid(const Options& o) {
@@ -81,7 +93,7 @@ gltf::Document humanoid(const Options& o) {
   body.mesh = 0;
   body.skin = 0;
   body.translation = {5, 5, 5};  // ignored: the node is skinned
-  d.nodes.push_back(body);  // 21
+  d.nodes.push_back(body);       // 21
   d = gltf::link_parents(std::move(d));
   const auto world = gltf::world_matrices(d).value();
 
@@ -311,10 +323,9 @@ TEST(AvatarBoneMap, ParseErrorsNameTheKey) {
       {R"({"version": 1, "joints": {}, "chin_offset": [0, 1]})", ErrorKind::kInvalid, "chin_offset"},
       {R"({"version": 1, "joints": {}, "chin_offset": [0, 1, "x"]})", ErrorKind::kInvalid, "chin_offset[2]"},
       {R"({"version": 1, "joints": {}, "expressions": [{"weight": "AU1"}]})", ErrorKind::kInvalid, "expressions[0].target"},
-      {R"({"version": 1, "joints": {}, "expressions": [{"weight": "AU1", "target": "x", "gain": "big"}]})",
-       ErrorKind::kInvalid, "expressions[0].gain"},
-      {R"({"version": 1, "joints": {}, "expressions": [{"weight": "a", "target": "x", "scale": 1}]})", ErrorKind::kInvalid,
-       "expressions[0].scale"},
+      {R"({"version": 1, "joints": {}, "expressions": [{"weight": "AU1", "target": "x", "gain": "big"}]})", ErrorKind::kInvalid,
+       "expressions[0].gain"},
+      {R"({"version": 1, "joints": {}, "expressions": [{"weight": "a", "target": "x", "scale": 1}]})", ErrorKind::kInvalid, "expressions[0].scale"},
       {R"({"version": 1, "joints": {}, "chinoffset": [0, 0, 0]})", ErrorKind::kInvalid, "chinoffset"},
   };
   for (const Case& c : cases) {
@@ -342,8 +353,8 @@ TEST(AvatarBoneMap, LoadFailsOnANodeOrTargetTheFileLacks) {
   EXPECT_EQ(a.error().source(), map.string());
   EXPECT_EQ(a.error().field(), "joints.neck");
   EXPECT_NE(a.error().what().find("Nek"), std::string::npos);
-  const auto map2 = write_text(dir, "map2.json",
-                               R"({"version": 1, "joints": {"torso": "Hips"}, "expressions": [{"weight": "AU1", "target": "Smile"}]})");
+  const auto map2 =
+      write_text(dir, "map2.json", R"({"version": 1, "joints": {"torso": "Hips"}, "expressions": [{"weight": "AU1", "target": "Smile"}]})");
   a = load_avatar(model, {.bone_map = map2});
   ASSERT_FALSE(a);
   EXPECT_EQ(a.error().field(), "expressions[0].target");
@@ -354,23 +365,24 @@ TEST(AvatarBoneMap, LoadFailsOnANodeOrTargetTheFileLacks) {
 TEST(AvatarNames, CommonRigsMapEveryJoint) {
   const std::vector<std::pair<const char*, Names>> rigs = {
       {"vrm", kVrmNames},
-      {"mixamo", {"mixamorig:Hips", "mixamorig:Spine", "mixamorig:Spine1", "mixamorig:Neck", "mixamorig:Head",
-                  "mixamorig:LeftShoulder", "mixamorig:LeftArm", "mixamorig:LeftForeArm", "mixamorig:LeftHand",
-                  "mixamorig:RightShoulder", "mixamorig:RightArm", "mixamorig:RightForeArm", "mixamorig:RightHand",
-                  "mixamorig:LeftUpLeg", "mixamorig:LeftLeg", "mixamorig:LeftFoot", "mixamorig:RightUpLeg",
-                  "mixamorig:RightLeg", "mixamorig:RightFoot"}},
-      {"vroid", {"J_Bip_C_Hips", "J_Bip_C_Spine", "J_Bip_C_Chest", "J_Bip_C_Neck", "J_Bip_C_Head", "J_Bip_L_Shoulder",
-                 "J_Bip_L_UpperArm", "J_Bip_L_LowerArm", "J_Bip_L_Hand", "J_Bip_R_Shoulder", "J_Bip_R_UpperArm",
-                 "J_Bip_R_LowerArm", "J_Bip_R_Hand", "J_Bip_L_UpperLeg", "J_Bip_L_LowerLeg", "J_Bip_L_Foot",
-                 "J_Bip_R_UpperLeg", "J_Bip_R_LowerLeg", "J_Bip_R_Foot"}},
-      {"blender", {"hips", "spine", "chest", "neck", "head", "shoulder.L", "upper_arm.L", "forearm.L", "hand.L",
-                   "shoulder.R", "upper_arm.R", "forearm.R", "hand.R", "thigh.L", "shin.L", "foot.L", "thigh.R",
-                   "shin.R", "foot.R"}},
-      {"unreal", {"pelvis", "spine_01", "spine_02", "neck_01", "head", "clavicle_l", "upperarm_l", "lowerarm_l", "hand_l",
-                  "clavicle_r", "upperarm_r", "lowerarm_r", "hand_r", "thigh_l", "calf_l", "foot_l", "thigh_r", "calf_r",
-                  "foot_r"}},
-      {"robot", {"Body", "Abdomen", "Torso_1", "Neck", "Head", "ShoulderL", "UpperArmL", "LowerArmL", "HandL", "ShoulderR",
-                 "UpperArmR", "LowerArmR", "HandR", "UpperLegL", "LowerLegL", "FootL", "UpperLegR", "LowerLegR", "FootR"}},
+      {"mixamo",
+       {"mixamorig:Hips", "mixamorig:Spine", "mixamorig:Spine1", "mixamorig:Neck", "mixamorig:Head", "mixamorig:LeftShoulder", "mixamorig:LeftArm",
+        "mixamorig:LeftForeArm", "mixamorig:LeftHand", "mixamorig:RightShoulder", "mixamorig:RightArm", "mixamorig:RightForeArm",
+        "mixamorig:RightHand", "mixamorig:LeftUpLeg", "mixamorig:LeftLeg", "mixamorig:LeftFoot", "mixamorig:RightUpLeg", "mixamorig:RightLeg",
+        "mixamorig:RightFoot"}},
+      {"vroid",
+       {"J_Bip_C_Hips", "J_Bip_C_Spine", "J_Bip_C_Chest", "J_Bip_C_Neck", "J_Bip_C_Head", "J_Bip_L_Shoulder", "J_Bip_L_UpperArm", "J_Bip_L_LowerArm",
+        "J_Bip_L_Hand", "J_Bip_R_Shoulder", "J_Bip_R_UpperArm", "J_Bip_R_LowerArm", "J_Bip_R_Hand", "J_Bip_L_UpperLeg", "J_Bip_L_LowerLeg",
+        "J_Bip_L_Foot", "J_Bip_R_UpperLeg", "J_Bip_R_LowerLeg", "J_Bip_R_Foot"}},
+      {"blender",
+       {"hips", "spine", "chest", "neck", "head", "shoulder.L", "upper_arm.L", "forearm.L", "hand.L", "shoulder.R", "upper_arm.R", "forearm.R",
+        "hand.R", "thigh.L", "shin.L", "foot.L", "thigh.R", "shin.R", "foot.R"}},
+      {"unreal",
+       {"pelvis", "spine_01", "spine_02", "neck_01", "head", "clavicle_l", "upperarm_l", "lowerarm_l", "hand_l", "clavicle_r", "upperarm_r",
+        "lowerarm_r", "hand_r", "thigh_l", "calf_l", "foot_l", "thigh_r", "calf_r", "foot_r"}},
+      {"robot",
+       {"Body", "Abdomen", "Torso_1", "Neck", "Head", "ShoulderL", "UpperArmL", "LowerArmL", "HandL", "ShoulderR", "UpperArmR", "LowerArmR", "HandR",
+        "UpperLegL", "LowerLegL", "FootL", "UpperLegR", "LowerLegR", "FootR"}},
   };
   testing::ScratchDir dir;
   for (const auto& [rig, names] : rigs) {
@@ -393,8 +405,8 @@ TEST(AvatarNames, CommonRigsMapEveryJoint) {
 TEST(AvatarNames, KenneyStyleAndHelpersAndShallowest) {
   // leg-left is the hip when nothing more specific is; end/pole nodes never map; of Head and
   // Head_1 the shallower wins.
-  Names names = {"torso", "spine", "chest", "Neck", "Head", "x1", "arm-left", "x2", "Head_1", "x4", "arm-right", "x5",
-                 "x6", "leg-left", "x8", "FootL_end", "leg-right", "PoleTargetR", "x7"};
+  Names names = {"torso",     "spine", "chest", "Neck",     "Head", "x1",        "arm-left",  "x2",          "Head_1", "x4",
+                 "arm-right", "x5",    "x6",    "leg-left", "x8",   "FootL_end", "leg-right", "PoleTargetR", "x7"};
   testing::ScratchDir dir;
   const Avatar a = load_ok(write(dir, "k.glb", humanoid({.names = names})));
   EXPECT_EQ(a.joint_nodes[static_cast<std::size_t>(Joint::kTorso)], std::optional<std::size_t>(0));
@@ -531,8 +543,8 @@ TEST(AvatarRig, TipsAreCentroidsOfWhatTheJointDominates) {
   // Tips: head, wrists, feet only.
   for (int j = 0; j < kJointCount; ++j) {
     const auto joint = static_cast<Joint>(j);
-    const bool tip = joint == Joint::kHead || joint == Joint::kLeftWrist || joint == Joint::kRightWrist ||
-                     joint == Joint::kLeftFoot || joint == Joint::kRightFoot;
+    const bool tip =
+        joint == Joint::kHead || joint == Joint::kLeftWrist || joint == Joint::kRightWrist || joint == Joint::kLeftFoot || joint == Joint::kRightFoot;
     EXPECT_EQ(rig.bind_tips[static_cast<std::size_t>(j)].has_value(), tip) << schema::joint_name(joint);
   }
   // The left hand's tip: its three vertices, 1.5 bone-lengths out (see humanoid()).

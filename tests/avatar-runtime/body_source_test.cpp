@@ -14,9 +14,9 @@
 namespace avateer::avatar {
 namespace {
 
+using avateer::testing::ScratchDir;
 using schema::SkeletonFrame;
 using schema::SkeletonJoint;
-using avateer::testing::ScratchDir;
 
 bool has(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
 
@@ -56,7 +56,7 @@ TEST(ClipSource, RebasesTimesAndEnds) {
   EXPECT_EQ(frames[2].sequence, 2u);
   auto again = (*s)->next();
   ASSERT_TRUE(again);
-  EXPECT_FALSE(*again);   // still the end
+  EXPECT_FALSE(*again);  // still the end
 }
 
 TEST(ClipSource, LoopsWithRisingTimes) {
@@ -113,7 +113,7 @@ TEST(ReplaySource, YieldsTheBodyFramesOfOneUser) {
   schema::Recording r = recording_of({{"avateer.lab.alice.body", frame_at(1'000'000'000, 0, "alice")},
                                       {"avateer.lab.alice.body", frame_at(1'040'000'000, 1, "alice")},
                                       {"avateer.lab.alice.body", frame_at(1'075'000'000, 2, "alice")}});
-  r.messages.insert(r.messages.begin(), {"avateer.lab.alice.face", 0, {1, 2, 3}});   // another stream: ignored unread
+  r.messages.insert(r.messages.begin(), {"avateer.lab.alice.face", 0, {1, 2, 3}});  // another stream: ignored unread
   ASSERT_TRUE(schema::write_recording(dir / "a.avrec", r));
   auto s = open_replay_source(dir / "a.avrec");
   ASSERT_TRUE(s) << s.error().message();
@@ -191,22 +191,22 @@ TEST(OpenNi, NiteJointsMapToTheSeventeen) {
     j[static_cast<std::size_t>(i)].position_mm = {100.0f * static_cast<float>(i), 1000, 2500};
     j[static_cast<std::size_t>(i)].position_confidence = i == 7 ? 0.5f : 1.0f;
   }
-  j[static_cast<int>(NiteJoint::kTorso)].orientation_xyzw = {0, std::sin(0.25f), 0, std::cos(0.25f)};   // 0.5 rad about +Y
+  j[static_cast<int>(NiteJoint::kTorso)].orientation_xyzw = {0, std::sin(0.25f), 0, std::cos(0.25f)};  // 0.5 rad about +Y
   j[static_cast<int>(NiteJoint::kTorso)].orientation_confidence = 1;
   const SkeletonFrame f = nite_to_skeleton(j, 42);
   EXPECT_EQ(f.capture_time_ns, 42);
   auto x_of = [&](SkeletonJoint s) { return f.joints[static_cast<int>(s)].position.x(); };
-  EXPECT_FLOAT_EQ(x_of(SkeletonJoint::kTorso), 0.8f);   // TORSO = 8, mm -> m
+  EXPECT_FLOAT_EQ(x_of(SkeletonJoint::kTorso), 0.8f);  // TORSO = 8, mm -> m
   EXPECT_FLOAT_EQ(x_of(SkeletonJoint::kHead), 0.0f);
   EXPECT_FLOAT_EQ(x_of(SkeletonJoint::kNeck), 0.1f);
-  EXPECT_FLOAT_EQ(x_of(SkeletonJoint::kLeftWrist), 0.6f);   // LEFT_HAND
+  EXPECT_FLOAT_EQ(x_of(SkeletonJoint::kLeftWrist), 0.6f);  // LEFT_HAND
   EXPECT_FLOAT_EQ(x_of(SkeletonJoint::kRightShoulder), 0.3f);
   EXPECT_FLOAT_EQ(x_of(SkeletonJoint::kRightFoot), 1.4f);
   EXPECT_FLOAT_EQ(f.joints[static_cast<int>(SkeletonJoint::kRightWrist)].confidence, 0.5f);
   EXPECT_FLOAT_EQ(f.joints[0].position.z(), 2.5f);
   ASSERT_TRUE(f.joints[0].orientation);
   EXPECT_TRUE(f.joints[0].orientation->isApprox(Eigen::AngleAxisf(0.5f, Eigen::Vector3f::UnitY()).toRotationMatrix(), 1e-6f));
-  EXPECT_FALSE(f.joints[1].orientation);   // confidence 0: left out
+  EXPECT_FALSE(f.joints[1].orientation);  // confidence 0: left out
   EXPECT_TRUE(f.joints[3].position.isApprox(f.joints[1].position + (f.joints[4].position - f.joints[1].position) / 3.0f, 1e-6f));
   EXPECT_EQ(nite_joint_map()[SkeletonJoint::kLeftWrist]->name, "LEFT_HAND");
   EXPECT_TRUE(check_skeleton(f, "nite").ok());
@@ -215,13 +215,13 @@ TEST(OpenNi, NiteJointsMapToTheSeventeen) {
 TEST(OpenNi, RowMajorStorageOfColumnAxes) {
   // A joint turned 90 degrees about +Y: its X axis points along -Z, its Z axis along +X.
   const Eigen::Matrix3f r = Eigen::AngleAxisf(static_cast<float>(M_PI / 2), Eigen::Vector3f::UnitY()).toRotationMatrix();
-  std::array<float, 9> stored{};   // XnMatrix3X3: elements[3 * row + col]
+  std::array<float, 9> stored{};  // XnMatrix3X3: elements[3 * row + col]
   for (int row = 0; row < 3; ++row) {
     for (int col = 0; col < 3; ++col) stored[static_cast<std::size_t>(3 * row + col)] = r(row, col);
   }
   const Eigen::Matrix3f read = orientation_from_row_major(stored);
   EXPECT_TRUE(read.isApprox(r));
-  EXPECT_TRUE(read.col(0).isApprox(Eigen::Vector3f(0, 0, -1), 1e-6f));   // the X axis is the first column
+  EXPECT_TRUE(read.col(0).isApprox(Eigen::Vector3f(0, 0, -1), 1e-6f));  // the X axis is the first column
   // Reading the same buffer in Eigen's default (column-major) order transposes it.
   const Eigen::Matrix3f naive = Eigen::Map<const Eigen::Matrix3f>(stored.data());
   EXPECT_TRUE(naive.isApprox(r.transpose()));

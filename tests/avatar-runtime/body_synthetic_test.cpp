@@ -90,7 +90,7 @@ TEST(SyntheticWalk, FacesTheSensorWithItsLeftAtMinusX) {
 TEST(SyntheticWalk, TheFeetAndTheArmsAlternate) {
   auto s = walk();
   ASSERT_TRUE(s);
-  const auto frames = take(*s, 99);   // 3.3 s: three gait cycles of 1.1 s
+  const auto frames = take(*s, 99);  // 3.3 s: three gait cycles of 1.1 s
   int lead_changes = 0;
   double leg_arm = 0, leg_leg = 0, arm_arm = 0;
   float max_lead = 0, min_lead = 0, max_lift = 0;
@@ -148,7 +148,7 @@ TEST(SyntheticWalk, IsDeterministicWithTimesAtItsRate) {
     EXPECT_EQ(fa[i].sequence, i);
     EXPECT_TRUE(fa[i].user.empty());
   }
-  EXPECT_NE(fa[0], fa[10]);   // it moves
+  EXPECT_NE(fa[0], fa[10]);  // it moves
   // One gait cycle later (1.1 s = 33 frames) the pose repeats.
   for (int k = 0; k < schema::kSkeletonJointCount; ++k) {
     EXPECT_LT((fa[33].joints[k].position - fa[0].joints[k].position).norm(), 1e-4f) << k;
@@ -195,14 +195,10 @@ TEST(SyntheticWalk, OptionsOutOfRangeAreNamed) {
     std::string field;
   };
   const std::vector<Case> cases = {
-      {{.fps = 0}, "fps"},
-      {{.fps = std::nan("")}, "fps"},
-      {{.seconds = 0}, "seconds"},
-      {{.seconds = -1}, "seconds"},
-      {{.height = 0.2}, "height"},
-      {{.cycle_seconds = 0.1}, "cycle_seconds"},
-      {{.distance = 0}, "distance"},
-      {{.sensor_height = -1}, "sensor_height"},
+      {{.fps = 0}, "fps"},           {{.fps = std::nan("")}, "fps"},
+      {{.seconds = 0}, "seconds"},   {{.seconds = -1}, "seconds"},
+      {{.height = 0.2}, "height"},   {{.cycle_seconds = 0.1}, "cycle_seconds"},
+      {{.distance = 0}, "distance"}, {{.sensor_height = -1}, "sensor_height"},
   };
   for (const Case& c : cases) {
     auto s = synthetic_walk_source(c.o);

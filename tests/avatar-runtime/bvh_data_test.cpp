@@ -50,13 +50,20 @@ std::pair<double, int> lowest_point(const BvhMotion& m, const Pose& p) {
   return low;
 }
 
-const std::vector<std::pair<std::string, int>> kBandaiClips = {   // body-notes.md table, = each file's "Frames:"
-    {"dataset-1_walk_normal_001.bvh", 195},        {"dataset-1_bye_normal_001.bvh", 111},
-    {"dataset-1_byebye_normal_001.bvh", 121},      {"dataset-1_kick_normal_001.bvh", 358},
-    {"dataset-1_punch_normal_001.bvh", 224},       {"dataset-1_run_normal_001.bvh", 24},
-    {"dataset-1_dance-short_normal_001.bvh", 1901}, {"dataset-2_walk_normal_001.bvh", 273},
-    {"dataset-2_walk-turn-left_normal_001.bvh", 102}, {"dataset-2_wave-right-hand_normal_001.bvh", 187},
-    {"dataset-2_wave-both-hands_normal_001.bvh", 201}, {"dataset-2_raise-up-both-hands_normal_001.bvh", 51},
+const std::vector<std::pair<std::string, int>> kBandaiClips = {
+    // body-notes.md table, = each file's "Frames:"
+    {"dataset-1_walk_normal_001.bvh", 195},
+    {"dataset-1_bye_normal_001.bvh", 111},
+    {"dataset-1_byebye_normal_001.bvh", 121},
+    {"dataset-1_kick_normal_001.bvh", 358},
+    {"dataset-1_punch_normal_001.bvh", 224},
+    {"dataset-1_run_normal_001.bvh", 24},
+    {"dataset-1_dance-short_normal_001.bvh", 1901},
+    {"dataset-2_walk_normal_001.bvh", 273},
+    {"dataset-2_walk-turn-left_normal_001.bvh", 102},
+    {"dataset-2_wave-right-hand_normal_001.bvh", 187},
+    {"dataset-2_wave-both-hands_normal_001.bvh", 201},
+    {"dataset-2_raise-up-both-hands_normal_001.bvh", 51},
 };
 
 TEST(BvhData, EveryClipLoadsAndPosesFinitely) {
@@ -73,7 +80,7 @@ TEST(BvhData, EveryClipLoadsAndPosesFinitely) {
   EXPECT_GE(per_folder["bandai_namco"], 12);
   for (const auto& f : files) {
     SCOPED_TRACE(f.string());
-    const Result<BvhMotion> r = read_bvh(f);   // file units
+    const Result<BvhMotion> r = read_bvh(f);  // file units
     ASSERT_TRUE(r.ok()) << r.error().message();
     const BvhMotion& m = r.value();
     EXPECT_GT(m.frame_count, 0);
@@ -165,7 +172,7 @@ TEST(BvhData, CmuRestPoseIsUprightWithYUp) {
   const BvhMotion m = load(dir / "131_01.bvh", kCmuMetresPerUnit);
   const Pose rest = rest_pose(m);
   const int hips = joint(m, "Hips"), head = joint(m, "Head");
-  EXPECT_EQ(rest.positions[hips], Eigen::Vector3d::Zero());   // the root OFFSET is 0 0 0
+  EXPECT_EQ(rest.positions[hips], Eigen::Vector3d::Zero());  // the root OFFSET is 0 0 0
   // Head above the hips, feet below, and the head nearly straight above (Y is up).
   EXPECT_GT(rest.positions[head].y() - rest.positions[hips].y(), 0.3);
   EXPECT_LT(std::hypot(rest.positions[head].x(), rest.positions[head].z()), 0.05);
@@ -202,10 +209,9 @@ TEST(BvhData, CmuWalkMovesSeveralMetresWithFeetOnTheGround) {
     const auto [low, who] = lowest_point(m, p);
     EXPECT_GT(low, -0.05) << "frame " << f;
     EXPECT_LT(low, 0.10) << "frame " << f;
-    EXPECT_TRUE(m.joints[who].name == "LeftToe" || m.joints[who].name == "RightToe")
-        << "frame " << f << ": lowest is " << m.joints[who].name;
+    EXPECT_TRUE(m.joints[who].name == "LeftToe" || m.joints[who].name == "RightToe") << "frame " << f << ": lowest is " << m.joints[who].name;
   }
-  EXPECT_GT(path, 4.0);   // the hips' horizontal path: 4.53 m measured
+  EXPECT_GT(path, 4.0);  // the hips' horizontal path: 4.53 m measured
 }
 
 TEST(BvhData, CmuHopLeavesTheGroundAndLands) {
@@ -215,24 +221,24 @@ TEST(BvhData, CmuHopLeavesTheGroundAndLands) {
   for (int f = 0; f < m.frame_count; ++f) lows.push_back(lowest_point(m, pose_at(m, f)).first);
   std::sort(lows.begin(), lows.end());
   EXPECT_GT(lows.front(), -0.05);
-  EXPECT_LT(lows[lows.size() / 2], 0.10);   // standing most of the time (median 6.6 cm)
-  EXPECT_GT(lows.back(), 0.15);             // in the air at the top of a hop (26 cm)
+  EXPECT_LT(lows[lows.size() / 2], 0.10);  // standing most of the time (median 6.6 cm)
+  EXPECT_GT(lows.back(), 0.15);            // in the air at the top of a hop (26 cm)
   EXPECT_LT(lows.back(), 0.60);
 }
 
 TEST(BvhData, BandaiHeadersJointsAndChannels) {
   AVATEER_REQUIRE_DATA(dir, "body/bvh/bandai_namco");
-  const std::vector<std::string> names = {   // body-notes.md §1a, in file order
-      "joint_Root", "Hips", "Spine", "Chest", "Neck", "Head", "Shoulder_L", "UpperArm_L", "LowerArm_L", "Hand_L",
-      "Shoulder_R", "UpperArm_R", "LowerArm_R", "Hand_R", "UpperLeg_L", "LowerLeg_L", "Foot_L", "Toes_L",
-      "UpperLeg_R", "LowerLeg_R", "Foot_R", "Toes_R"};
+  const std::vector<std::string> names = {// body-notes.md §1a, in file order
+                                          "joint_Root", "Hips",   "Spine",      "Chest",      "Neck",       "Head",   "Shoulder_L", "UpperArm_L",
+                                          "LowerArm_L", "Hand_L", "Shoulder_R", "UpperArm_R", "LowerArm_R", "Hand_R", "UpperLeg_L", "LowerLeg_L",
+                                          "Foot_L",     "Toes_L", "UpperLeg_R", "LowerLeg_R", "Foot_R",     "Toes_R"};
   const std::vector<BvhChannel> six = {BvhChannel::kXposition, BvhChannel::kYposition, BvhChannel::kZposition,
                                        BvhChannel::kZrotation, BvhChannel::kXrotation, BvhChannel::kYrotation};
   for (const auto& [file, frames] : kBandaiClips) {
     SCOPED_TRACE(file);
     const BvhMotion m = load(dir / file, kCentimetre);
     EXPECT_EQ(m.frame_count, frames);
-    EXPECT_DOUBLE_EQ(m.frame_time, 0.0333333);   // "Frame Time:\t0.0333333"
+    EXPECT_DOUBLE_EQ(m.frame_time, 0.0333333);  // "Frame Time:\t0.0333333"
     EXPECT_EQ(std::lround(1.0 / m.frame_time), 30);
     ASSERT_EQ(m.joints.size(), names.size());
     for (std::size_t j = 0; j < names.size(); ++j) {
@@ -246,8 +252,7 @@ TEST(BvhData, BandaiHeadersJointsAndChannels) {
     for (const BvhJoint& j : m.joints) {
       if (!j.end_site) continue;
       ++end_sites;
-      const bool expected = j.name == "Head" || j.name == "Hand_L" || j.name == "Hand_R" || j.name == "Toes_L" ||
-                            j.name == "Toes_R";
+      const bool expected = j.name == "Head" || j.name == "Hand_L" || j.name == "Hand_R" || j.name == "Toes_L" || j.name == "Toes_R";
       EXPECT_TRUE(expected) << j.name;
       EXPECT_EQ(j.end_site->y(), 0.0) << j.name;
       EXPECT_EQ(j.end_site->z(), 0.0) << j.name;

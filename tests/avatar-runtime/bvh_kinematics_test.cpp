@@ -54,7 +54,7 @@ TEST(BvhKinematics, ChainWithSpineRotated90DegreesAboutZ) {
   EXPECT_FALSE(ends[1].has_value());
   expect_near(*ends[2], {-3, 2, 0});
   Eigen::Matrix3d rz90;
-  rz90 << 0, -1, 0, 1, 0, 0, 0, 0, 1;   // columns: X → (0,1,0), Y → (-1,0,0), Z → Z
+  rz90 << 0, -1, 0, 1, 0, 0, 0, 0, 1;  // columns: X → (0,1,0), Y → (-1,0,0), Z → Z
   expect_near_matrix(p1.rotations[0], Eigen::Matrix3d::Identity());
   expect_near_matrix(p1.rotations[1], rz90);
   expect_near_matrix(p1.rotations[2], rz90);
@@ -76,7 +76,8 @@ TEST(BvhKinematics, MetresPerUnitScalesPositionsOnly) {
 std::string two_bone(const std::string& channel_names, const std::string& row) {
   return "HIERARCHY\nROOT A\n{\n OFFSET 0 0 0\n CHANNELS 3 " + channel_names +
          "\n JOINT B\n {\n  OFFSET 1 0 0\n  CHANNELS 0\n  End Site\n  {\n   OFFSET 0 1 0\n  }\n }\n}\n"
-         "MOTION\nFrames: 1\nFrame Time: 1\n" + row + "\n";
+         "MOTION\nFrames: 1\nFrame Time: 1\n" +
+         row + "\n";
 }
 
 TEST(BvhKinematics, RotationOrderFollowsTheChannelList_ZXYversusXYZ) {
@@ -162,7 +163,7 @@ TEST(BvhKinematics, RestPoseSitsEveryJointAtItsOffsets) {
   EXPECT_EQ(rest_channels(m), (std::vector<double>{0, 0, 0, 0, 5, 0, 0, 0, 0}));
   const Pose rest = rest_pose(m);
   expect_near(rest.positions[0], {0, 1, 0});
-  expect_near(rest.positions[1], {0, 6, 0});   // (0,1,0) + (0,5,0)
+  expect_near(rest.positions[1], {0, 6, 0});  // (0,1,0) + (0,5,0)
   expect_near_matrix(rest.rotations[1], Eigen::Matrix3d::Identity());
   // The chain's rest pose equals its all-zero frame 0 (the root OFFSET is zero).
   const BvhMotion chain = parse(std::string(kChainBvh));
@@ -177,7 +178,7 @@ TEST(BvhKinematics, SeveralRootsArePosedIndependently) {
   const Pose p = pose_at(parse(text), 0);
   expect_near(p.positions[0], {1, 2, 3});
   expect_near(p.positions[1], {5, 0, 0});
-  expect_near(p.positions[2], {5, 1, 0});   // (5,0,0) + Rz(90) (1,0,0)
+  expect_near(p.positions[2], {5, 1, 0});  // (5,0,0) + Rz(90) (1,0,0)
 }
 
 TEST(BvhKinematics, RotationsStayOrthonormalForArbitraryAngles) {
@@ -188,8 +189,7 @@ TEST(BvhKinematics, RotationsStayOrthonormalForArbitraryAngles) {
     EXPECT_NEAR(r.determinant(), 1.0, 1e-12);
   }
   // local_rotation is the product of the channel rotations in listed order.
-  const Eigen::Matrix3d expected = channel_rotation(BvhChannel::kYrotation, -123.4) *
-                                   channel_rotation(BvhChannel::kZrotation, 77.7) *
+  const Eigen::Matrix3d expected = channel_rotation(BvhChannel::kYrotation, -123.4) * channel_rotation(BvhChannel::kZrotation, 77.7) *
                                    channel_rotation(BvhChannel::kXrotation, 1000.5);
   expect_near_matrix(local_rotation(m, 0, m.frame(0)), expected);
   expect_near_matrix(p.rotations[0], expected);
@@ -205,7 +205,7 @@ TEST(BvhKinematics, ReusedPoseEqualsReturnedPose) {
 }
 
 TEST(BvhKinematics, FrameAtTimeRoundsAndClamps) {
-  const BvhMotion m = parse(std::string(kChainBvh));   // 2 frames of 0.04 s
+  const BvhMotion m = parse(std::string(kChainBvh));  // 2 frames of 0.04 s
   EXPECT_EQ(frame_at_time(m, 0.0), 0);
   EXPECT_EQ(frame_at_time(m, 0.019), 0);
   EXPECT_EQ(frame_at_time(m, 0.021), 1);

@@ -55,8 +55,8 @@ TEST(BvhReader, ChainKeepsHierarchyChannelsAndMotion) {
   EXPECT_DOUBLE_EQ(m.frame_time, 0.04);
   EXPECT_EQ(m.metres_per_unit, 1.0);
   ASSERT_EQ(m.values.size(), 24u);
-  EXPECT_EQ(m.frame(1)[0], 1.0);    // Hips Xposition
-  EXPECT_EQ(m.frame(1)[6], 90.0);   // Spine Zrotation
+  EXPECT_EQ(m.frame(1)[0], 1.0);   // Hips Xposition
+  EXPECT_EQ(m.frame(1)[6], 90.0);  // Spine Zrotation
   EXPECT_EQ(m.find_joint("Spine"), 1);
   EXPECT_EQ(m.find_joint("spine"), std::nullopt);
 }
@@ -86,10 +86,10 @@ TEST(BvhReader, AcceptsAnyWhitespaceLayout) {
 TEST(BvhReader, MetresPerUnitScalesOffsetsEndSitesAndPositionsNotRotations) {
   const BvhMotion m = parse_bvh(kChainBvh, "chain", {.metres_per_unit = 0.5}).value();
   EXPECT_EQ(m.metres_per_unit, 0.5);
-  EXPECT_EQ(m.joints[1].offset, Eigen::Vector3d(0, 1, 0));        // 2 x 0.5
-  EXPECT_EQ(m.joints[2].end_site, Eigen::Vector3d(0, 0.5, 0));    // 1 x 0.5
-  EXPECT_EQ(m.frame(1)[0], 0.5);                                 // Xposition 1 x 0.5
-  EXPECT_EQ(m.frame(1)[6], 90.0);                                // Zrotation stays in degrees
+  EXPECT_EQ(m.joints[1].offset, Eigen::Vector3d(0, 1, 0));      // 2 x 0.5
+  EXPECT_EQ(m.joints[2].end_site, Eigen::Vector3d(0, 0.5, 0));  // 1 x 0.5
+  EXPECT_EQ(m.frame(1)[0], 0.5);                                // Xposition 1 x 0.5
+  EXPECT_EQ(m.frame(1)[6], 90.0);                               // Zrotation stays in degrees
 }
 
 TEST(BvhReader, SeveralRootsEachStartATreeAndTheirColumnsFollowInFileOrder) {
@@ -185,7 +185,7 @@ TEST(BvhReaderErrors, MissingMotion) {
   const std::string text(kChainBvh.substr(0, kChainBvh.find("MOTION")));
   const Error e = parse_failure(text);
   EXPECT_EQ(e.kind(), ErrorKind::kParse);
-  EXPECT_EQ(e.field(), "line 21: MOTION") << e.message();   // the input ends at the start of line 21
+  EXPECT_EQ(e.field(), "line 21: MOTION") << e.message();  // the input ends at the start of line 21
   EXPECT_TRUE(contains(e.what(), "MOTION section is missing")) << e.message();
 }
 
@@ -225,8 +225,8 @@ TEST(BvhReaderErrors, UnknownKeywords) {
 
 TEST(BvhReaderErrors, ChannelCountsThatDisagree) {
   // Declares 3 but lists 2, then JOINT.
-  Error e = parse_failure(replaced(kChainBvh, "    CHANNELS 3 Zrotation Xrotation Yrotation\n    JOINT Head",
-                                   "    CHANNELS 3 Zrotation Xrotation\n    JOINT Head"));
+  Error e = parse_failure(
+      replaced(kChainBvh, "    CHANNELS 3 Zrotation Xrotation Yrotation\n    JOINT Head", "    CHANNELS 3 Zrotation Xrotation\n    JOINT Head"));
   EXPECT_EQ(e.kind(), ErrorKind::kInvalid);
   EXPECT_EQ(e.field(), "line 9: joint \"Spine\": CHANNELS") << e.message();
   EXPECT_TRUE(contains(e.what(), "declares 3 channels but lists 2")) << e.message();
@@ -323,8 +323,7 @@ TEST(BvhReaderErrors, HugeFrameCountWithoutData) {
 
 TEST(BvhReaderErrors, FewerOrMoreRowsThanDeclared) {
   // Three frames declared, two rows given (written wide enough to pass the byte-count check).
-  const std::string wide = replaced(kChainBvh, "0 0 0 0 0 0 0 0 0 0 0 0\n",
-                                    "0.00 0.00 0.00 0.00 0.00 0.00 0.00 0.00 0.00 0.00 0.00 0.00\n");
+  const std::string wide = replaced(kChainBvh, "0 0 0 0 0 0 0 0 0 0 0 0\n", "0.00 0.00 0.00 0.00 0.00 0.00 0.00 0.00 0.00 0.00 0.00 0.00\n");
   Error e = parse_failure(replaced(wide, "Frames: 2", "Frames: 3"));
   EXPECT_EQ(e.kind(), ErrorKind::kParse);
   EXPECT_EQ(e.field(), "line 22: Frames") << e.message();
@@ -353,7 +352,7 @@ TEST(BvhReaderErrors, DeepNestingIsRefusedWithoutRecursion) {
   for (int i = 1; i < 100000; ++i) text += "JOINT J" + std::to_string(i) + " { OFFSET 0 1 0 CHANNELS 1 Xrotation\n";
   const Error e = parse_failure(text, {.max_joints = 200000});
   EXPECT_EQ(e.kind(), ErrorKind::kTooLarge);
-  EXPECT_EQ(e.field(), "line 132: JOINT") << e.message();   // J128 is on line 4 + 128
+  EXPECT_EQ(e.field(), "line 132: JOINT") << e.message();  // J128 is on line 4 + 128
   EXPECT_TRUE(contains(e.what(), "max_depth = 128")) << e.message();
 }
 
@@ -364,7 +363,7 @@ TEST(BvhReaderErrors, TooManyJoints) {
   EXPECT_TRUE(parse_bvh(text, "ok", {.max_joints = 11}).ok());
   const Error e = parse_failure(text, {.max_joints = 10});
   EXPECT_EQ(e.kind(), ErrorKind::kTooLarge);
-  EXPECT_EQ(e.field(), "line 12: JOINT") << e.message();   // the 11th joint, J9
+  EXPECT_EQ(e.field(), "line 12: JOINT") << e.message();  // the 11th joint, J9
 }
 
 TEST(BvhReaderErrors, TextOverTheSizeLimit) {
@@ -383,9 +382,8 @@ TEST(BvhReaderErrors, InvalidOptions) {
 
 TEST(BvhReaderErrors, NotBvhAtAll) {
   for (std::string_view text : {std::string_view(""), std::string_view("   \n\r\n"), std::string_view("HIERARCHY"),
-                                std::string_view("HIERARCHY\nMOTION\nFrames: 0\nFrame Time: 1\n"),
-                                std::string_view("\x00\xff{}}}", 6), std::string_view("{\"json\": true}"),
-                                std::string_view("HIERARCHY\n}\n")}) {
+                                std::string_view("HIERARCHY\nMOTION\nFrames: 0\nFrame Time: 1\n"), std::string_view("\x00\xff{}}}", 6),
+                                std::string_view("{\"json\": true}"), std::string_view("HIERARCHY\n}\n")}) {
     const Result<BvhMotion> r = parse_bvh(text, "junk");
     ASSERT_FALSE(r.ok());
     EXPECT_TRUE(contains(r.error().message(), "junk: line ")) << r.error().message();

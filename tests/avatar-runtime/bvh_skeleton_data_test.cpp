@@ -20,7 +20,7 @@ using schema::SkeletonJoint;
 
 struct Clip {
   std::string file;
-  std::string unit;      // the guess expected
+  std::string unit;  // the guess expected
   std::string toe_left, toe_right;
 };
 
@@ -60,7 +60,7 @@ bool rigid(const BvhMotion& m, int a, int b) {
       break;
     }
   }
-  std::vector<int> moving;   // joints on the path whose offset is not zero
+  std::vector<int> moving;  // joints on the path whose offset is not zero
   for (const auto* up : {&ua, &ub}) {
     for (int j : *up) {
       if (j == lca) break;
@@ -94,7 +94,7 @@ TEST(BvhSkeletonData, EveryClipConvertsAndKeepsItsShape) {
     auto clip = read_bvh_skeleton(path);
     ASSERT_TRUE(clip) << clip.error().message();
     EXPECT_EQ(clip->units.unit, c.unit) << clip->units.reason;
-    auto motion = read_bvh(path);   // file units, for the hierarchy and the toes
+    auto motion = read_bvh(path);  // file units, for the hierarchy and the toes
     ASSERT_TRUE(motion);
     const int toe_l = motion->find_joint(c.toe_left).value_or(-1), toe_r = motion->find_joint(c.toe_right).value_or(-1);
     ASSERT_GE(toe_l, 0);
@@ -149,10 +149,11 @@ TEST(BvhSkeletonData, EveryClipConvertsAndKeepsItsShape) {
         worst_other = std::string(schema::joint_name(static_cast<SkeletonJoint>(p))) + "-" + schema::joint_name(static_cast<SkeletonJoint>(i));
       }
     }
-    std::printf("[bvh] %-52s %5zu frames  %-8s extent %7.2f units  facing(frame 0) %+.2f %+.2f %+.2f  head>torso %.3f  left ok %.3f  "
-                "bone rel std: rigid max %.1e, spanning max %.4f (%s)\n",
-                c.file.c_str(), clip->frames.size(), clip->units.unit.c_str(), clip->units.extent_units, facing0.x(), facing0.y(), facing0.z(),
-                static_cast<double>(head_above) / n, static_cast<double>(left_ok) / n, max_rigid, max_other, worst_other.c_str());
+    std::printf(
+        "[bvh] %-52s %5zu frames  %-8s extent %7.2f units  facing(frame 0) %+.2f %+.2f %+.2f  head>torso %.3f  left ok %.3f  "
+        "bone rel std: rigid max %.1e, spanning max %.4f (%s)\n",
+        c.file.c_str(), clip->frames.size(), clip->units.unit.c_str(), clip->units.extent_units, facing0.x(), facing0.y(), facing0.z(),
+        static_cast<double>(head_above) / n, static_cast<double>(left_ok) / n, max_rigid, max_other, worst_other.c_str());
   }
 }
 

@@ -40,7 +40,7 @@ std::string humanoid(const RigNames& n, double unit, int frames = 3, double fram
   std::ostringstream s;
   s.precision(10);
   int channels = 0;
-  std::vector<std::string> motion_cols;   // "p" for position (with value), "r" rotation
+  std::vector<std::string> motion_cols;  // "p" for position (with value), "r" rotation
   int depth = 1;
   auto pad = [&] { return std::string(static_cast<std::size_t>(depth) * 2, ' '); };
   auto open = [&](const std::string& kind, const std::string& name, double x, double y, double z, bool root = false) {
@@ -74,7 +74,7 @@ std::string humanoid(const RigNames& n, double unit, int frames = 3, double fram
   end_site(0, 0.15, 0);
   close();
   if (!n.upper_neck.empty()) close();
-  close();   // neck
+  close();  // neck
   for (bool left : {true, false}) {
     const double side = left ? 1 : -1;
     if (!n.collar.empty()) open("JOINT", sided(n.collar, left), side * 0.03, 0.18, 0);
@@ -88,8 +88,8 @@ std::string humanoid(const RigNames& n, double unit, int frames = 3, double fram
     close();
     if (!n.collar.empty()) close();
   }
-  close();   // chest
-  close();   // spine
+  close();  // chest
+  close();  // spine
   for (bool left : {true, false}) {
     const double side = left ? 1 : -1;
     open("JOINT", sided(n.hip, left), side * 0.1, -0.05, 0);
@@ -102,28 +102,29 @@ std::string humanoid(const RigNames& n, double unit, int frames = 3, double fram
     close();
     close();
   }
-  close();   // hips
+  close();  // hips
   s << "MOTION\nFrames: " << frames << "\nFrame Time: " << frame_time << "\n";
   for (int f = 0; f < frames; ++f) {
     std::vector<double> row(static_cast<std::size_t>(channels), 0.0);
-    row[1] = 0.95 * unit;   // Yposition of the root = its offset
+    row[1] = 0.95 * unit;  // Yposition of the root = its offset
     row[0] = 0.01 * f * unit;
-    row[static_cast<std::size_t>(elbow_column)] = 10.0 * f;   // left elbow Zrotation
+    row[static_cast<std::size_t>(elbow_column)] = 10.0 * f;  // left elbow Zrotation
     for (double v : row) s << v << " ";
     s << "\n";
   }
   return s.str();
 }
 
-const RigNames kCmu = {"Hips", "lowerback", "Chest", "lowerneck", "Neck", "Head",
-                       "{Side}Collar", "{Side}Shoulder", "{Side}Elbow", "{Side}Wrist", "{Side}Hip", "{Side}Knee", "{Side}Ankle", "{Side}Toe"};
-const RigNames kMixamo = {"mixamorig:Hips", "mixamorig:Spine", "mixamorig:Spine1", "mixamorig:Neck", "", "mixamorig:Head",
-                          "mixamorig:{Side}Shoulder", "mixamorig:{Side}Arm", "mixamorig:{Side}ForeArm", "mixamorig:{Side}Hand",
-                          "mixamorig:{Side}UpLeg", "mixamorig:{Side}Leg", "mixamorig:{Side}Foot", "mixamorig:{Side}ToeBase"};
-const RigNames kBandai = {"Hips", "Spine", "Chest", "Neck", "", "Head", "Shoulder_{S}", "UpperArm_{S}", "LowerArm_{S}", "Hand_{S}",
-                          "UpperLeg_{S}", "LowerLeg_{S}", "Foot_{S}", "Toes_{S}"};
-const RigNames kBlender = {"pelvis", "spine", "chest", "neck", "", "head", "", "upper_arm.{S}", "forearm.{S}", "hand.{S}",
-                           "thigh.{S}", "shin.{S}", "foot.{S}", "toe.{S}"};
+const RigNames kCmu = {"Hips",           "lowerback",   "Chest",       "lowerneck", "Neck",       "Head",        "{Side}Collar",
+                       "{Side}Shoulder", "{Side}Elbow", "{Side}Wrist", "{Side}Hip", "{Side}Knee", "{Side}Ankle", "{Side}Toe"};
+const RigNames kMixamo = {
+    "mixamorig:Hips",        "mixamorig:Spine",          "mixamorig:Spine1",     "mixamorig:Neck",          "",
+    "mixamorig:Head",        "mixamorig:{Side}Shoulder", "mixamorig:{Side}Arm",  "mixamorig:{Side}ForeArm", "mixamorig:{Side}Hand",
+    "mixamorig:{Side}UpLeg", "mixamorig:{Side}Leg",      "mixamorig:{Side}Foot", "mixamorig:{Side}ToeBase"};
+const RigNames kBandai = {"Hips",         "Spine",    "Chest",        "Neck",         "",         "Head",    "Shoulder_{S}", "UpperArm_{S}",
+                          "LowerArm_{S}", "Hand_{S}", "UpperLeg_{S}", "LowerLeg_{S}", "Foot_{S}", "Toes_{S}"};
+const RigNames kBlender = {"pelvis",        "spine",       "chest",    "neck",      "",         "head",     "",
+                           "upper_arm.{S}", "forearm.{S}", "hand.{S}", "thigh.{S}", "shin.{S}", "foot.{S}", "toe.{S}"};
 
 BvhMotion parse(const std::string& text) {
   auto m = parse_bvh(text, "test.bvh");
@@ -147,7 +148,7 @@ TEST(BvhNames, CmuRigShoulderIsTheShoulderAndCollarsAreKept) {
   auto map = match_bvh_joints(m, "cmu.bvh");
   ASSERT_TRUE(map) << map.error().message();
   EXPECT_EQ(mapped(*map, SkeletonJoint::kTorso), "Hips");
-  EXPECT_EQ(mapped(*map, SkeletonJoint::kNeck), "lowerneck");   // the neck's base, not the mid-neck "Neck"
+  EXPECT_EQ(mapped(*map, SkeletonJoint::kNeck), "lowerneck");  // the neck's base, not the mid-neck "Neck"
   EXPECT_EQ(mapped(*map, SkeletonJoint::kHead), "Head");
   EXPECT_EQ(mapped(*map, SkeletonJoint::kLeftCollar), "LeftCollar");
   EXPECT_EQ(mapped(*map, SkeletonJoint::kLeftShoulder), "LeftShoulder");
@@ -190,7 +191,7 @@ TEST(BvhNames, BandaiAndBlenderRigs) {
   EXPECT_EQ(mapped(*blender, SkeletonJoint::kTorso), "pelvis");
   EXPECT_EQ(mapped(*blender, SkeletonJoint::kLeftShoulder), "upper_arm.L");
   EXPECT_EQ(mapped(*blender, SkeletonJoint::kRightKnee), "shin.R");
-  EXPECT_FALSE((*blender)[SkeletonJoint::kLeftCollar]);   // none: synthesised
+  EXPECT_FALSE((*blender)[SkeletonJoint::kLeftCollar]);  // none: synthesised
   EXPECT_FALSE((*blender)[SkeletonJoint::kRightCollar]);
 }
 
@@ -219,12 +220,12 @@ TEST(BvhNames, AJointMapFileMapsAnOddRig) {
   auto map = resolve_joint_map(*file, m, "odd.json");
   ASSERT_TRUE(map) << map.error().message();
   EXPECT_EQ((*map)[SkeletonJoint::kLeftElbow]->index, *m.find_joint("mixamorig:LeftBend"));
-  EXPECT_EQ((*map)[SkeletonJoint::kRightFoot]->name, "mixamorig:Hips");   // index 0, resolved to its name
+  EXPECT_EQ((*map)[SkeletonJoint::kRightFoot]->name, "mixamorig:Hips");  // index 0, resolved to its name
   BvhSkeletonOptions o;
   o.joint_map = *file;
   auto clip = bvh_to_skeleton(m, "odd.bvh", o);
   ASSERT_TRUE(clip) << clip.error().message();
-  EXPECT_FALSE(clip->joint_map[SkeletonJoint::kLeftCollar]);   // left out of the map: synthesised
+  EXPECT_FALSE(clip->joint_map[SkeletonJoint::kLeftCollar]);  // left out of the map: synthesised
 
   // A name the file lacks, and an index out of range, name the key.
   std::string wrong = text;
@@ -284,7 +285,7 @@ TEST(BvhUnits, AFlatFigureCannotBeGuessed) {
 }
 
 TEST(BvhClip, PositionsOrientationsAndTimesFollowTheFile) {
-  const double unit = 100;   // centimetres
+  const double unit = 100;  // centimetres
   const BvhMotion m = parse(humanoid(kCmu, unit, 4, 0.0083333));
   auto clip = bvh_to_skeleton(m, "cmu.bvh");
   ASSERT_TRUE(clip) << clip.error().message();
@@ -297,7 +298,7 @@ TEST(BvhClip, PositionsOrientationsAndTimesFollowTheFile) {
     EXPECT_EQ(s.sequence, static_cast<std::uint64_t>(f));
     const Pose p = pose_at(m, f);
     for (int i = 0; i < schema::kSkeletonJointCount; ++i) {
-      const int j = clip->joint_map.joints[i]->index;   // CMU-like: every joint mapped, collars too
+      const int j = clip->joint_map.joints[i]->index;  // CMU-like: every joint mapped, collars too
       EXPECT_TRUE(s.joints[i].position.isApprox((p.positions[j] * 0.01).cast<float>(), 1e-6f)) << i;
       ASSERT_TRUE(s.joints[i].orientation);
       EXPECT_TRUE(s.joints[i].orientation->isApprox(p.rotations[j].cast<float>(), 1e-6f));
@@ -306,7 +307,8 @@ TEST(BvhClip, PositionsOrientationsAndTimesFollowTheFile) {
   }
   // The left elbow bends: frame 2's left wrist is 20 degrees about Z from the straight arm.
   const auto& f2 = clip->frames[2];
-  const Eigen::Vector3f forearm = f2.joints[static_cast<int>(SkeletonJoint::kLeftWrist)].position - f2.joints[static_cast<int>(SkeletonJoint::kLeftElbow)].position;
+  const Eigen::Vector3f forearm =
+      f2.joints[static_cast<int>(SkeletonJoint::kLeftWrist)].position - f2.joints[static_cast<int>(SkeletonJoint::kLeftElbow)].position;
   EXPECT_NEAR(std::atan2(forearm.y(), forearm.x()) * 180 / M_PI, 20.0, 1e-3);
   // Head above the torso, the left shoulder at +x (this figure faces +Z: its left is +X).
   EXPECT_GT(f2.joints[2].position.y(), f2.joints[0].position.y());
@@ -330,7 +332,8 @@ TEST(BvhClip, GivenUnitsTurnsAndNoOrientations) {
   for (int i = 0; i < schema::kSkeletonJointCount; ++i) {
     EXPECT_FALSE(b.joints[i].orientation);
     // Turned 180 degrees about +Y: x and z negated.
-    EXPECT_TRUE(b.joints[i].position.isApprox(Eigen::Vector3f(-a.joints[i].position.x(), a.joints[i].position.y(), -a.joints[i].position.z()), 1e-5f)) << i;
+    EXPECT_TRUE(b.joints[i].position.isApprox(Eigen::Vector3f(-a.joints[i].position.x(), a.joints[i].position.y(), -a.joints[i].position.z()), 1e-5f))
+        << i;
   }
   // Synthesised collars (no collar joints in this rig): a third of the way to the shoulders.
   const Eigen::Vector3f neck = a.joints[1].position, ls = a.joints[4].position;

@@ -115,7 +115,8 @@ TEST(FacePlacement, ClearsTheAvatarsOwnHead) {
   const render::VertexPositions v = face.placed_vertices(face_placement(sunk, bind, t, {}, c));
   // The contract: each head vertex over the face's central part lies behind the face vertex nearest
   // to it in x-y (within 5% of the face's height) by 2% of the face's height.
-  const double mid = (t.neutral.col(0).maxCoeff() + t.neutral.col(0).minCoeff()) / 2, width = t.neutral.col(0).maxCoeff() - t.neutral.col(0).minCoeff();
+  const double mid = (t.neutral.col(0).maxCoeff() + t.neutral.col(0).minCoeff()) / 2,
+               width = t.neutral.col(0).maxCoeff() - t.neutral.col(0).minCoeff();
   const float height = static_cast<float>(t.neutral.col(1).maxCoeff() - t.neutral.col(1).minCoeff()) * face_scale(sunk, t);
   std::vector<Eigen::Index> central_rows;
   Eigen::AlignedBox2f footprint;
@@ -155,7 +156,7 @@ TEST(FaceAttachment, AFrontalFaceRebuildsToTheNeutralAtTheChin) {
   ASSERT_TRUE(made) << made.error().message();
   FaceAttachment& face = *made;
   EXPECT_FALSE(face.visible());
-  ASSERT_TRUE(face.set_face(frontal_face(0, 37)));   // anywhere in the image: Algorithm 2 aligns it
+  ASSERT_TRUE(face.set_face(frontal_face(0, 37)));  // anywhere in the image: Algorithm 2 aligns it
   ASSERT_TRUE(face.visible());
   const face::FaceTemplate& t = *default_template();
   ASSERT_TRUE(face.reconstructed()->vertices.isApprox(t.neutral, 1e-6));
@@ -194,7 +195,7 @@ TEST(FaceAttachment, PairsEachTextureWithItsOwnFaceFramesCoordinates) {
   ASSERT_TRUE(face.set_face(frontal_face(7, -30)));
   const render::VertexUvs uv7 = face.texcoords();
   EXPECT_FALSE(uv7.isApprox(uv5));
-  EXPECT_GT(face.texture_image().at<cv::Vec3b>(10, 10)[0], 150);   // the blue one now
+  EXPECT_GT(face.texture_image().at<cv::Vec3b>(10, 10)[0], 150);  // the blue one now
   // A texture whose face frame never comes is used once a frame two sequences later arrives.
   ASSERT_TRUE(face.set_texture(solid_texture(9, {0, 0, 200})));
   ASSERT_TRUE(face.set_face(frontal_face(11, 10)));
@@ -224,7 +225,7 @@ TEST(FaceAttachment, RefusesWhatItCannotUseNamingIt) {
   Status w = face.set_face(wrong);
   ASSERT_FALSE(w);
   EXPECT_EQ(w.error().source(), "FaceFrame u #8");
-  EXPECT_FALSE(face.visible());   // the failed frame changed nothing
+  EXPECT_FALSE(face.visible());  // the failed frame changed nothing
 }
 
 #else  // AVATEER_FACE_GL
@@ -264,7 +265,8 @@ TEST_F(FaceGl, TheTexturedFaceAppearsAtTheProjectedChinAnchor) {
   scene.update(0);
   // A camera on the head: a box from the chin to the top of the head.
   const Eigen::Vector3f chin = avatar->chin_anchor_bind.topRightCorner<3, 1>();
-  const Eigen::AlignedBox3f head(chin - Eigen::Vector3f(0.15f, 0.05f, 0.1f), Eigen::Vector3f(chin.x() + 0.15f, avatar->bind_bounds.max().y(), chin.z()));
+  const Eigen::AlignedBox3f head(chin - Eigen::Vector3f(0.15f, 0.05f, 0.1f),
+                                 Eigen::Vector3f(chin.x() + 0.15f, avatar->bind_bounds.max().y(), chin.z()));
   const SceneCamera cam = frame_box(head, static_cast<float>(kWidth) / kHeight);
   // Before any texture: the face in its plain colour, no green anywhere.
   ASSERT_TRUE(scene.draw(*device_, cam));

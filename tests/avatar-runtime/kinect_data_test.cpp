@@ -20,7 +20,7 @@ using schema::SkeletonJoint;
 struct Recording {
   std::string file;
   KinectFormat format;
-  std::size_t frames_in_file;   // rows (msrc12, utkinect: lines) or 20-line groups (msr3d), from wc -l
+  std::size_t frames_in_file;  // rows (msrc12, utkinect: lines) or 20-line groups (msr3d), from wc -l
 };
 
 const std::vector<Recording> kRecordings = {
@@ -85,7 +85,7 @@ TEST(KinectData, EveryRecordingConvertsWithThePersonsSidesRight) {
     EXPECT_EQ(head_above, clip->frames.size()) << "head above the torso in " << head_above << " of " << n;
     // Turning while throwing (a20) puts the shoulders side by side in depth for a few frames.
     EXPECT_GE(static_cast<double>(left_ok), 0.9 * n) << "left shoulder and hip at the smaller x in " << left_ok << " of " << n;
-    EXPECT_GT(min_depth, 0.5);   // in front of the sensor, metres
+    EXPECT_GT(min_depth, 0.5);  // in front of the sensor, metres
     EXPECT_LT(max_depth, 5.0);
     double worst = 0, median_sum = 0;
     std::string worst_bone;
@@ -96,7 +96,8 @@ TEST(KinectData, EveryRecordingConvertsWithThePersonsSidesRight) {
       rels.push_back(rel);
       if (rel > worst) {
         worst = rel;
-        worst_bone = std::string(schema::joint_name(*schema::joint_parent(static_cast<SkeletonJoint>(i)))) + "-" + schema::joint_name(static_cast<SkeletonJoint>(i));
+        worst_bone = std::string(schema::joint_name(*schema::joint_parent(static_cast<SkeletonJoint>(i)))) + "-" +
+                     schema::joint_name(static_cast<SkeletonJoint>(i));
       }
     }
     std::sort(rels.begin(), rels.end());
@@ -104,10 +105,11 @@ TEST(KinectData, EveryRecordingConvertsWithThePersonsSidesRight) {
     // A wrong joint order would pair joints that are not neighbours: their distance swings by far
     // more than a tracker's noise.
     EXPECT_LT(worst, 0.35) << worst_bone;
-    std::printf("[kinect] %-42s %4zu frames (%zu untracked, %zu repeated)  %.1f fps mean  torso depth %.2f-%.2f m  head>torso %.3f  left ok %.3f  "
-                "bone rel std: median %.3f, max %.3f (%s)\n",
-                r.file.c_str(), clip->frames.size(), clip->untracked_skipped, clip->duplicates_dropped, clip->fps, min_depth, max_depth,
-                static_cast<double>(head_above) / n, static_cast<double>(left_ok) / n, median_sum, worst, worst_bone.c_str());
+    std::printf(
+        "[kinect] %-42s %4zu frames (%zu untracked, %zu repeated)  %.1f fps mean  torso depth %.2f-%.2f m  head>torso %.3f  left ok %.3f  "
+        "bone rel std: median %.3f, max %.3f (%s)\n",
+        r.file.c_str(), clip->frames.size(), clip->untracked_skipped, clip->duplicates_dropped, clip->fps, min_depth, max_depth,
+        static_cast<double>(head_above) / n, static_cast<double>(left_ok) / n, median_sum, worst, worst_bone.c_str());
   }
 }
 

@@ -16,11 +16,11 @@ bool has(const std::string& s, const std::string& part) { return s.find(part) !=
 // A person facing the sensor 2.5 m away, in SDK order (+X = the sensor's left = the person's
 // right, so the person's left joints have negative x).
 const std::array<Eigen::Vector3f, kKinectJointCount> kStanding = {{
-    {0, 0, 2.5f}, {0, 0.1f, 2.5f}, {0, 0.45f, 2.5f}, {0, 0.65f, 2.5f},                                   // hip c, spine, shoulder c, head
-    {-0.18f, 0.4f, 2.5f}, {-0.25f, 0.15f, 2.5f}, {-0.27f, -0.08f, 2.5f}, {-0.28f, -0.15f, 2.5f},           // left arm
-    {0.18f, 0.4f, 2.5f}, {0.25f, 0.15f, 2.5f}, {0.27f, -0.08f, 2.5f}, {0.28f, -0.15f, 2.5f},               // right arm
-    {-0.08f, -0.05f, 2.5f}, {-0.09f, -0.45f, 2.5f}, {-0.09f, -0.85f, 2.5f}, {-0.09f, -0.9f, 2.4f},         // left leg
-    {0.08f, -0.05f, 2.5f}, {0.09f, -0.45f, 2.5f}, {0.09f, -0.85f, 2.5f}, {0.09f, -0.9f, 2.4f},             // right leg
+    {0, 0, 2.5f},           {0, 0.1f, 2.5f},        {0, 0.45f, 2.5f},       {0, 0.65f, 2.5f},        // hip c, spine, shoulder c, head
+    {-0.18f, 0.4f, 2.5f},   {-0.25f, 0.15f, 2.5f},  {-0.27f, -0.08f, 2.5f}, {-0.28f, -0.15f, 2.5f},  // left arm
+    {0.18f, 0.4f, 2.5f},    {0.25f, 0.15f, 2.5f},   {0.27f, -0.08f, 2.5f},  {0.28f, -0.15f, 2.5f},   // right arm
+    {-0.08f, -0.05f, 2.5f}, {-0.09f, -0.45f, 2.5f}, {-0.09f, -0.85f, 2.5f}, {-0.09f, -0.9f, 2.4f},   // left leg
+    {0.08f, -0.05f, 2.5f},  {0.09f, -0.45f, 2.5f},  {0.09f, -0.85f, 2.5f},  {0.09f, -0.9f, 2.4f},    // right leg
 }};
 
 std::string xyz(const Eigen::Vector3f& p, float dx, const char* sep) {
@@ -67,7 +67,7 @@ void expect_standing(const schema::SkeletonFrame& f, float dx = 0) {
   EXPECT_TRUE(at(SkeletonJoint::kHead).isApprox(kStanding[3] + Eigen::Vector3f(dx, 0, 0)));
   EXPECT_TRUE(at(SkeletonJoint::kLeftWrist).isApprox(kStanding[6] + Eigen::Vector3f(dx, 0, 0)));
   EXPECT_TRUE(at(SkeletonJoint::kRightElbow).isApprox(kStanding[9] + Eigen::Vector3f(dx, 0, 0)));
-  EXPECT_TRUE(at(SkeletonJoint::kLeftFoot).isApprox(kStanding[14] + Eigen::Vector3f(dx, 0, 0)));   // the ankle
+  EXPECT_TRUE(at(SkeletonJoint::kLeftFoot).isApprox(kStanding[14] + Eigen::Vector3f(dx, 0, 0)));  // the ankle
   EXPECT_TRUE(at(SkeletonJoint::kRightHip).isApprox(kStanding[16] + Eigen::Vector3f(dx, 0, 0)));
   // Collars synthesised a third of the way from the shoulder centre.
   const Eigen::Vector3f collar = kStanding[2] + (kStanding[4] - kStanding[2]) / 3.0f + Eigen::Vector3f(dx, 0, 0);
@@ -92,7 +92,7 @@ TEST(KinectMap, SdkJointsFeedTheSeventeen) {
   EXPECT_STREQ(kinect_joint_name(kMsrAction3dOrder[19]), "Head");
   std::array<bool, kKinectJointCount> seen{};
   for (int k : kMsrAction3dOrder) seen[static_cast<std::size_t>(k)] = true;
-  for (bool b : seen) EXPECT_TRUE(b);   // a permutation
+  for (bool b : seen) EXPECT_TRUE(b);  // a permutation
   EXPECT_EQ(*parse_kinect_format("msr3d"), KinectFormat::kMsrAction3d);
   EXPECT_FALSE(parse_kinect_format("MSRC12"));
 }
@@ -141,7 +141,7 @@ TEST(KinectMsrc12, ErrorsNameLineAndColumn) {
   EXPECT_TRUE(has(e.what(), "found 82"));
 
   cols[22] = "0.1";
-  cols[4] = "1.5";   // HipCenter w
+  cols[4] = "1.5";  // HipCenter w
   joined.clear();
   for (const auto& c : cols) joined += c + " ";
   e = failure(joined, KinectFormat::kMsrc12);
@@ -167,13 +167,14 @@ TEST(KinectMsrc12, ErrorsNameLineAndColumn) {
 }
 
 TEST(KinectUtKinect, RepeatedFrameNumbersKeepTheLaterRow) {
-  const std::string text = utkinect_row(190) + "\n" + utkinect_row(190, 0.05f) + "\n" + utkinect_row(194, 0.1f) + "\n" + utkinect_row(200, 0.2f) + "\n";
+  const std::string text =
+      utkinect_row(190) + "\n" + utkinect_row(190, 0.05f) + "\n" + utkinect_row(194, 0.1f) + "\n" + utkinect_row(200, 0.2f) + "\n";
   auto c = parse_kinect(text, KinectFormat::kUtKinect, "joints_s01.txt");
   ASSERT_TRUE(c) << c.error().message();
   EXPECT_EQ(c->rows, 4u);
   EXPECT_EQ(c->duplicates_dropped, 1u);
   ASSERT_EQ(c->frames.size(), 3u);
-  expect_standing(c->frames[0], 0.05f);   // the second row of frame 190
+  expect_standing(c->frames[0], 0.05f);  // the second row of frame 190
   EXPECT_EQ(c->frames[1].capture_time_ns, std::llround(4 / 30.0 * 1e9));
   EXPECT_EQ(c->frames[2].capture_time_ns, std::llround(10 / 30.0 * 1e9));
   EXPECT_EQ(c->time_base_fps, 30.0);
@@ -204,7 +205,7 @@ TEST(KinectMsrAction3d, ReordersJointsAndMapsConfidence) {
   EXPECT_EQ(f.joints[static_cast<int>(SkeletonJoint::kTorso)].confidence, 0.5f);
   EXPECT_EQ(f.joints[static_cast<int>(SkeletonJoint::kNeck)].confidence, 0.5f);
   EXPECT_EQ(f.joints[static_cast<int>(SkeletonJoint::kHead)].confidence, 1.0f);
-  EXPECT_EQ(f.joints[static_cast<int>(SkeletonJoint::kLeftCollar)].confidence, 0.5f);   // min(neck, shoulder)
+  EXPECT_EQ(f.joints[static_cast<int>(SkeletonJoint::kLeftCollar)].confidence, 0.5f);  // min(neck, shoulder)
 }
 
 TEST(KinectMsrAction3d, ErrorsNameLineColumnAndFrame) {

@@ -19,8 +19,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -75,7 +75,12 @@ const std::vector<Clip>& clips() {
         v.push_back({std::string(folder) + "/" + path.filename().string(), c->frames, c->fps, true});
       }
     }
-    struct KinectFolder { const char* folder; const char* prefix; const char* suffix; KinectFormat format; };
+    struct KinectFolder {
+      const char* folder;
+      const char* prefix;
+      const char* suffix;
+      KinectFormat format;
+    };
     for (const KinectFolder& k : {KinectFolder{"kinect/msrc12", "", ".csv", KinectFormat::kMsrc12},
                                   KinectFolder{"kinect/utkinect", "joints_", ".txt", KinectFormat::kUtKinect},
                                   KinectFolder{"kinect/msr_action3d", "", "_skeleton3D.txt", KinectFormat::kMsrAction3d}}) {
@@ -94,7 +99,7 @@ const std::vector<Clip>& clips() {
 struct Rig {
   std::string name;
   RetargetModel model;
-  const Avatar* avatar = nullptr;   // for the pose_avatar check; nullptr for the synthetic rig
+  const Avatar* avatar = nullptr;  // for the pose_avatar check; nullptr for the synthetic rig
 };
 
 // The shared avatars, loaded once (with the repo's bone map where there is one).
@@ -129,7 +134,7 @@ bool bad_input(const RetargetModel& m, const RetargetOptions& o, const schema::S
 struct Tally {
   long frames = 0, held = 0;
   double worst_degrees = 0, worst_length = 0, worst_avatar_degrees = 0, worst_avatar_length = 0;
-  long avatar_bones = 0;   // posed bones checked
+  long avatar_bones = 0;  // posed bones checked
 };
 
 // One clip onto one rig with `options` (cones and filter off), every check of the header.
@@ -154,7 +159,7 @@ void check_clip(const Clip& clip, const Rig& rig, RetargetOptions options, Tally
         if (bad) {
           ++t.held;
         } else {
-          const Vector3f s = flip(f.joints[c].position) - flip(f.joints[i].position);   // camera -> avatar space
+          const Vector3f s = flip(f.joints[c].position) - flip(f.joints[i].position);  // camera -> avatar space
           const double error = angle_degrees(pose.global[i] * m.rest_direction[i], s);
           t.worst_degrees = std::max(t.worst_degrees, error);
           ASSERT_LT(error, 1.0) << "frame " << k << " bone " << name;
@@ -214,8 +219,8 @@ void run_all(const std::vector<Rig>& rigs) {
       check_clip(clip, rig, {}, plain);
       if (clip.has_orientations) check_clip(clip, rig, {.twist = true}, twisted);
       if (::testing::Test::HasFatalFailure()) return;
-      std::printf("%-22s <- %-52s %5ld frames, %4ld held bones, worst direction %.1e deg", rig.name.c_str(), clip.name.c_str(),
-                  plain.frames, plain.held, plain.worst_degrees);
+      std::printf("%-22s <- %-52s %5ld frames, %4ld held bones, worst direction %.1e deg", rig.name.c_str(), clip.name.c_str(), plain.frames,
+                  plain.held, plain.worst_degrees);
       if (clip.has_orientations) std::printf(" (twist %.1e)", twisted.worst_degrees);
       std::printf(", length %.1e", plain.worst_length);
       if (rig.avatar) {
@@ -254,10 +259,14 @@ bool same_bits(const RetargetedPose& a, const RetargetedPose& b, std::string& wh
   const auto same = [](const auto& x, const auto& y) { return std::memcmp(x.data(), y.data(), sizeof(float) * x.size()) == 0; };
   for (int i = 0; i < kJointCount; ++i) {
     const std::string joint = schema::joint_name(static_cast<Joint>(i));
-    if (!same(a.global[i].coeffs(), b.global[i].coeffs())) where = "global[" + joint + "]";
-    else if (!same(a.local[i].coeffs(), b.local[i].coeffs())) where = "local[" + joint + "]";
-    else if (!same(a.positions[i], b.positions[i])) where = "positions[" + joint + "]";
-    else if (a.held[i] != b.held[i]) where = "held[" + joint + "]";
+    if (!same(a.global[i].coeffs(), b.global[i].coeffs()))
+      where = "global[" + joint + "]";
+    else if (!same(a.local[i].coeffs(), b.local[i].coeffs()))
+      where = "local[" + joint + "]";
+    else if (!same(a.positions[i], b.positions[i]))
+      where = "positions[" + joint + "]";
+    else if (a.held[i] != b.held[i])
+      where = "held[" + joint + "]";
     if (!where.empty()) return false;
   }
   if (!same(a.root_translation, b.root_translation)) where = "root_translation";

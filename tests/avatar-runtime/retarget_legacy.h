@@ -24,9 +24,7 @@ constexpr float kOrientationTolerance = 1e-2f;
 constexpr int at(Joint j) { return static_cast<int>(j); }
 
 // Camera space -> avatar space (retarget.h, "Spaces"): T = diag(-1, 1, -1), exactly.
-inline Eigen::Vector3f to_avatar(const Eigen::Vector3f& v, bool face_viewer) {
-  return face_viewer ? Eigen::Vector3f(-v.x(), v.y(), -v.z()) : v;
-}
+inline Eigen::Vector3f to_avatar(const Eigen::Vector3f& v, bool face_viewer) { return face_viewer ? Eigen::Vector3f(-v.x(), v.y(), -v.z()) : v; }
 inline Eigen::Matrix3f to_avatar(const Eigen::Matrix3f& r, bool face_viewer) {
   if (!face_viewer) return r;
   Eigen::Matrix3f t = r;
@@ -67,13 +65,13 @@ inline float tracked_leg_length(const std::array<std::optional<Eigen::Vector3f>,
 // d = s). `last_axis` (io): the bone's last m_i (unnormalised, |m_i| > 1e-3), zero before one;
 // its direction, else `stable_axis`, is the axis of the half-turn when d = -s.
 inline Eigen::Quaternionf bone_rotation(const Eigen::Vector3f& d, const Eigen::Vector3f& s, const Eigen::Vector3f& stable_axis,
-                                 Eigen::Vector3f& last_axis) {
-  const Eigen::Vector3f m = d.cross(s);   // m_i
-  const float cos_theta = d.dot(s);       // cos theta_i
+                                        Eigen::Vector3f& last_axis) {
+  const Eigen::Vector3f m = d.cross(s);  // m_i
+  const float cos_theta = d.dot(s);      // cos theta_i
   if (1.0f + cos_theta > kAntiParallel) {
     Eigen::Quaternionf q_lo(1.0f + cos_theta, m.x(), m.y(), m.z());
     q_lo.normalize();
-    if (m.squaredNorm() > 1e-6f) last_axis = m;   // |m_i| = sin theta_i > 1e-3: kept unnormalised
+    if (m.squaredNorm() > 1e-6f) last_axis = m;  // |m_i| = sin theta_i > 1e-3: kept unnormalised
     return q_lo;
   }
   // Anti-parallel: the half-turn about an axis perpendicular to d (the last axis is: m_i is), then
@@ -140,10 +138,10 @@ class Retargeter {
       std::optional<Eigen::Quaternionf> g_root;
       if (sensor[0]) {
         const Eigen::Matrix3f r = to_avatar(*sensor[0], o.face_viewer);
-        if (!root_sensor_offset_ && f) root_sensor_offset_ = f->transpose() * r;   // C = F(P_1)^T R_1
+        if (!root_sensor_offset_ && f) root_sensor_offset_ = f->transpose() * r;  // C = F(P_1)^T R_1
         if (root_sensor_offset_) g_root = to_quaternion(r * root_sensor_offset_->transpose() * m.bind_torso_frame.transpose());
       }
-      if (!g_root && f) g_root = to_quaternion(*f * m.bind_torso_frame.transpose());   // F(P) F(B)^T
+      if (!g_root && f) g_root = to_quaternion(*f * m.bind_torso_frame.transpose());  // F(P) F(B)^T
       Eigen::Quaternionf g;
       if (g_root) {
         g = o.filter ? detail::one_euro(*g_root, step, o.filter_min_cutoff, o.filter_beta, filter_[0]) : *g_root;
@@ -182,15 +180,15 @@ class Retargeter {
     std::array<Eigen::Vector3f, kJointCount> u;
     for (int i = 1; i < kJointCount; ++i) {
       const Eigen::Quaternionf& q_pa = out.global[parent_[i]];
-      if (!m.has_joint(i)) {   // the avatar lacks it: it follows its parent
+      if (!m.has_joint(i)) {  // the avatar lacks it: it follows its parent
         out.global[i] = q_pa;
         continue;
       }
       const int c = m.tracked_child[i];
-      if (!m.has_direction(i) || c < 0) {   // no tracked direction: local identity, or a tip's twist
+      if (!m.has_direction(i) || c < 0) {  // no tracked direction: local identity, or a tip's twist
         if (o.twist && m.has_direction(i)) {
           out.global[i] = twisted(q_pa, i);
-          out.local[i] = twist_[i].rest_twist;   // q_pa^-1 (q_pa t) = t
+          out.local[i] = twist_[i].rest_twist;  // q_pa^-1 (q_pa t) = t
         } else {
           out.global[i] = q_pa;
         }
@@ -204,7 +202,7 @@ class Retargeter {
         tracked_length = bone.norm();
         good = tracked_length > kMinTrackedBone;
       }
-      if (!good) {   // hold the last good local rotation
+      if (!good) {  // hold the last good local rotation
         out.local[i] = last_local_[i];
         out.global[i] = (q_pa * last_local_[i]).normalized();
         u[i] = out.global[i] * m.rest_direction[i];
@@ -228,7 +226,7 @@ class Retargeter {
         u[i] = s_i;
       }
       out.global[i] = q_lo;
-      const Eigen::Quaternionf q_i = q_pa.conjugate() * q_lo;   // q_i = (q_pa)^-1 q_lo (unit: both are)
+      const Eigen::Quaternionf q_i = q_pa.conjugate() * q_lo;  // q_i = (q_pa)^-1 q_lo (unit: both are)
       out.local[i] = q_i;
       last_local_[i] = q_i;
     }

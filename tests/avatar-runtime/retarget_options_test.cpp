@@ -71,7 +71,7 @@ TEST(RetargetTwist, ChangesOnlyTheRotationAboutTheBone) {
   Retargeter plain(m), twisting(m, {.twist = true});
   (void)plain.retarget(with_orientations(frame_from_avatar(b), rest), 0.0);
   const RetargetedPose first = twisting.retarget(with_orientations(frame_from_avatar(b), rest), 0.0);
-  EXPECT_LT(angle_degrees(first.global[le], Quaternionf::Identity()), 1e-3f);   // the first frame: no twist yet
+  EXPECT_LT(angle_degrees(first.global[le], Quaternionf::Identity()), 1e-3f);  // the first frame: no twist yet
 
   // The forearm really turns by Q (a swing and a 40-degree twist); its sensor turns with it.
   const Quaternionf swing(AngleAxisf(50 * kDeg, Vector3f(0.2f, 1, 0.4f).normalized()));
@@ -121,7 +121,7 @@ TEST(RetargetCones, ClampAnExtremePose) {
   const float forearm = (b[lw] - b[le]).norm();
   const Vector3f upper = m.rest_direction[ls];
   const Vector3f bend_axis = upper.cross(Vector3f::UnitY()).normalized();
-  auto bent = [&](float degrees) {   // the forearm bent by `degrees` from the upper arm's line
+  auto bent = [&](float degrees) {  // the forearm bent by `degrees` from the upper arm's line
     Positions p = b;
     p[lw] = p[le] + forearm * (AngleAxisf(degrees * kDeg, bend_axis) * upper);
     return p;
@@ -135,10 +135,10 @@ TEST(RetargetCones, ClampAnExtremePose) {
     const Vector3f upper_dir = pose.global[ls] * m.rest_direction[ls];
     const float bend = angle_degrees(upper_dir, forearm_dir);
     if (degrees <= 150.0f) {
-      EXPECT_LT(angle_degrees(forearm_dir, p[lw] - p[le]), 1e-3f) << degrees;   // inside: untouched
+      EXPECT_LT(angle_degrees(forearm_dir, p[lw] - p[le]), 1e-3f) << degrees;  // inside: untouched
     } else {
       EXPECT_NEAR(bend, 150.0f, 1e-2f) << degrees;
-      if (degrees < 180.0f) {   // turned back in the plane of the bend
+      if (degrees < 180.0f) {  // turned back in the plane of the bend
         EXPECT_GT(upper_dir.cross(forearm_dir).normalized().dot(bend_axis), 0.9999f) << degrees;
       }
     }
@@ -168,7 +168,7 @@ TEST(RetargetFilter, ReducesJitterAndConvergesOnAStep) {
   const Vector3f d = m.rest_direction[le];
   std::mt19937 rng(17);
   std::normal_distribution<float> noise(0.0f, 0.005f);
-  constexpr double kStill = 4.0;   // seconds still, then 10 degrees/s
+  constexpr double kStill = 4.0;  // seconds still, then 10 degrees/s
   auto truth = [&](double t) {
     const float degrees = t < kStill ? 0.0f : static_cast<float>(10.0 * (t - kStill));
     return Vector3f(AngleAxisf(degrees * kDeg, Vector3f::UnitZ()) * d);
@@ -185,13 +185,13 @@ TEST(RetargetFilter, ReducesJitterAndConvergesOnAStep) {
     const RetargetedPose a = raw.retarget(frame_from_avatar(p), t);
     const RetargetedPose s = smooth.retarget(frame_from_avatar(p), t);
     ASSERT_TRUE(all_finite(s));
-    EXPECT_NEAR((s.positions[lw] - s.positions[le]).norm(), m.bone_length[le], 1e-5f);   // lengths stay exact
+    EXPECT_NEAR((s.positions[lw] - s.positions[le]).norm(), m.bone_length[le], 1e-5f);  // lengths stay exact
     const Vector3f ad = a.global[le] * d, sd = s.global[le] * d;
-    if (t >= 1.0 && t < kStill) {   // still, the filter settled
+    if (t >= 1.0 && t < kStill) {  // still, the filter settled
       raw_error += std::pow(angle_degrees(ad, truth(t)), 2);
       smooth_error += std::pow(angle_degrees(sd, truth(t)), 2);
       ++still_frames;
-    } else if (t >= kStill + 1.0) {   // moving
+    } else if (t >= kStill + 1.0) {  // moving
       raw_jitter += std::pow(angle_degrees(ad, raw_last), 2);
       smooth_jitter += std::pow(angle_degrees(sd, smooth_last), 2);
       ++moving_frames;
@@ -203,9 +203,8 @@ TEST(RetargetFilter, ReducesJitterAndConvergesOnAStep) {
   smooth_error = std::sqrt(smooth_error / still_frames);
   raw_jitter = std::sqrt(raw_jitter / moving_frames);
   smooth_jitter = std::sqrt(smooth_jitter / moving_frames);
-  std::cout << "forearm direction still: RMS error " << raw_error << " -> " << smooth_error
-            << " degrees; moving: RMS frame-to-frame change " << raw_jitter << " -> " << smooth_jitter
-            << " degrees (the true motion: 0.33 degrees/frame)\n";
+  std::cout << "forearm direction still: RMS error " << raw_error << " -> " << smooth_error << " degrees; moving: RMS frame-to-frame change "
+            << raw_jitter << " -> " << smooth_jitter << " degrees (the true motion: 0.33 degrees/frame)\n";
   EXPECT_LT(smooth_error, 0.5 * raw_error);
   EXPECT_LT(smooth_jitter, 0.5 * raw_jitter);
 
@@ -222,8 +221,8 @@ TEST(RetargetFilter, ReducesJitterAndConvergesOnAStep) {
     EXPECT_LE(error, k == 30 ? 90.0f : last + 1e-3f) << "monotone convergence, frame " << k;
     last = error;
   }
-  EXPECT_GT(first_after, 5.0f);   // it does filter
-  EXPECT_LT(last, 0.1f);          // and arrives, within 3 s
+  EXPECT_GT(first_after, 5.0f);  // it does filter
+  EXPECT_LT(last, 0.1f);         // and arrives, within 3 s
 }
 
 TEST(Retargeter, RetargetAllocatesNothing) {

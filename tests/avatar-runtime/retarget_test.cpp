@@ -23,13 +23,10 @@ RetargetModel model_of(const RetargetRig& rig) {
   return m.ok() ? m.value() : RetargetModel{};
 }
 
-bool is_identity(const Quaternionf& q, float tolerance) {
-  return std::abs(std::abs(q.w()) - 1.0f) <= tolerance && q.vec().norm() <= tolerance;
-}
+bool is_identity(const Quaternionf& q, float tolerance) { return std::abs(std::abs(q.w()) - 1.0f) <= tolerance && q.vec().norm() <= tolerance; }
 
 // Every bone's re-chained length and retargeted direction against the tracked frame.
-void expect_lengths_and_directions(const RetargetModel& m, const Positions& tracked, const RetargetedPose& pose,
-                                   float max_degrees) {
+void expect_lengths_and_directions(const RetargetModel& m, const Positions& tracked, const RetargetedPose& pose, float max_degrees) {
   ASSERT_TRUE(all_finite(pose));
   for (int i = 0; i < kJointCount; ++i) {
     const int c = m.bone_child[i];
@@ -40,8 +37,7 @@ void expect_lengths_and_directions(const RetargetModel& m, const Positions& trac
     const int t = m.tracked_child[i];
     if (t >= 0 && m.has_direction(i) && !pose.held[i]) {
       const Vector3f s = tracked[t] - tracked[i];
-      EXPECT_LT(angle_degrees(pose.global[i] * m.rest_direction[i], s), max_degrees)
-          << "bone " << schema::joint_name(static_cast<Joint>(i));
+      EXPECT_LT(angle_degrees(pose.global[i] * m.rest_direction[i], s), max_degrees) << "bone " << schema::joint_name(static_cast<Joint>(i));
     }
   }
 }
@@ -82,7 +78,7 @@ TEST(PrepareRetarget, MissingJointsChainToTheNextOne) {
   rig.bind_positions[at(Joint::kRightCollar)].reset();  // a shoulder without a collar
   rig.bind_positions[at(Joint::kRightWrist)].reset();   // a forearm without a hand, with a tip
   rig.bind_tips[at(Joint::kRightElbow)] = Vector3f(-0.6f, 1.42f, 0.0f);
-  rig.bind_tips[at(Joint::kHead)] = Vector3f(0.0f, 1.8f, 0.03f);   // a real tip: a twist axis only
+  rig.bind_tips[at(Joint::kHead)] = Vector3f(0.0f, 1.8f, 0.03f);  // a real tip: a twist axis only
   const RetargetModel m = model_of(rig);
   const int ls = at(Joint::kLeftShoulder), lw = at(Joint::kLeftWrist);
   EXPECT_EQ(m.bone_child[ls], lw);
@@ -119,7 +115,7 @@ TEST(PrepareRetarget, FailsNamingTheField) {
   ASSERT_FALSE(m.ok());
   EXPECT_EQ(m.error().field(), "bind_tips[head]");
 
-  rig = tpose_rig();   // every joint at one point: no torso frame
+  rig = tpose_rig();  // every joint at one point: no torso frame
   for (auto& p : rig.bind_positions) p = Vector3f(0, 1, 0);
   m = prepare_retarget(rig);
   ASSERT_FALSE(m.ok());
@@ -148,11 +144,11 @@ TEST(TorsoFrame, AxesFromHipsShouldersAndNeck) {
   q = p;
   q[at(Joint::kNeck)].reset();
   EXPECT_FALSE(torso_frame(q).has_value());
-  const auto to_head = torso_frame(q, Joint::kHead);   // up to the head instead
+  const auto to_head = torso_frame(q, Joint::kHead);  // up to the head instead
   ASSERT_TRUE(to_head.has_value());
   EXPECT_GT(to_head->col(1).dot(Vector3f::UnitY()), 0.99f);
   q = p;
-  q[at(Joint::kNeck)] = *q[at(Joint::kTorso)] + Vector3f(1, 0, 0);   // up parallel to left
+  q[at(Joint::kNeck)] = *q[at(Joint::kTorso)] + Vector3f(1, 0, 0);  // up parallel to left
   EXPECT_FALSE(torso_frame(q).has_value());
   for (auto& x : q) x = Vector3f(0, 0, 0);
   EXPECT_FALSE(torso_frame(q).has_value());
@@ -177,8 +173,8 @@ TEST(Retarget, BindPoseGivesIdentityRotations) {
     }
     const RetargetedPose pose = r.retarget(f, 0.0);
     for (int j = 0; j < kJointCount; ++j) {
-      EXPECT_TRUE(is_identity(pose.global[j], 1e-6f)) << "trial " << trial << " " << schema::joint_name(static_cast<Joint>(j))
-                                                      << " q_lo " << pose.global[j].coeffs().transpose();
+      EXPECT_TRUE(is_identity(pose.global[j], 1e-6f))
+          << "trial " << trial << " " << schema::joint_name(static_cast<Joint>(j)) << " q_lo " << pose.global[j].coeffs().transpose();
       EXPECT_TRUE(is_identity(pose.local[j], 1e-6f)) << "trial " << trial << " " << schema::joint_name(static_cast<Joint>(j));
       EXPECT_LT((pose.positions[j] - b[j]).norm(), 1e-5f) << "trial " << trial << " " << schema::joint_name(static_cast<Joint>(j));
       EXPECT_FALSE(pose.held[j]);
@@ -245,7 +241,7 @@ TEST(Retarget, AvatarWithoutNeckAndWithWholeLimbs) {
   }
   for (auto [j, end] : {std::pair{Joint::kLeftShoulder, Joint::kLeftWrist}, std::pair{Joint::kRightShoulder, Joint::kRightWrist},
                         std::pair{Joint::kLeftHip, Joint::kLeftFoot}, std::pair{Joint::kRightHip, Joint::kRightFoot}}) {
-    rig.bind_tips[at(j)] = 0.5f * (b[at(j)] + b[at(end)]);   // the limb's middle, as a vertex centroid would be
+    rig.bind_tips[at(j)] = 0.5f * (b[at(j)] + b[at(end)]);  // the limb's middle, as a vertex centroid would be
   }
   const RetargetModel m = model_of(rig);
   EXPECT_EQ(m.torso_up, Joint::kHead);
@@ -281,7 +277,7 @@ TEST(Retarget, RootFromTorsoFrameAndRootMotion) {
   const Positions b = tpose_positions();
   const RetargetModel m = model_of(rig_from(b));
   Retargeter r(m);
-  ASSERT_TRUE(all_finite(r.retarget(frame_from_avatar(b), 0.0)));   // the first frame: no motion yet
+  ASSERT_TRUE(all_finite(r.retarget(frame_from_avatar(b), 0.0)));  // the first frame: no motion yet
   const Quaternionf turn(Eigen::AngleAxisf(1.2f, Vector3f(0.1f, 1.0f, 0.2f).normalized()));
   const Vector3f move(0.3f, 0.05f, -1.0f);
   Positions moved;
@@ -292,8 +288,7 @@ TEST(Retarget, RootFromTorsoFrameAndRootMotion) {
     // A bone's q_lo is the shortest turn of d_i onto s_i = turn d_i: the same direction as the
     // turn (not the same rotation: the turn's twist about the bone is invisible to positions).
     if (m.has_direction(j)) {
-      EXPECT_LT(angle_degrees(pose.global[j] * m.rest_direction[j], turn * m.rest_direction[j]), 1e-3f)
-          << schema::joint_name(static_cast<Joint>(j));
+      EXPECT_LT(angle_degrees(pose.global[j] * m.rest_direction[j], turn * m.rest_direction[j]), 1e-3f) << schema::joint_name(static_cast<Joint>(j));
     }
     EXPECT_LT((pose.positions[j] - moved[j]).norm(), 1e-5f) << schema::joint_name(static_cast<Joint>(j));
   }
@@ -325,7 +320,7 @@ TEST(Retarget, FaceViewerKeepsLeftLeft) {
   raised[le] = raised[ls] + Vector3f(0, (b[le] - b[ls]).norm(), 0);
   raised[lw] = raised[le] + Vector3f(0, (b[lw] - b[le]).norm(), 0);
   schema::SkeletonFrame f = frame_from_avatar(raised);
-  EXPECT_LT(f.joints[ls].position.x(), 0.0f);   // camera space: the person's left at smaller x
+  EXPECT_LT(f.joints[ls].position.x(), 0.0f);  // camera space: the person's left at smaller x
   Retargeter r(m);
   const RetargetedPose pose = r.retarget(f, 0.0);
   EXPECT_LT(angle_degrees(pose.global[ls] * m.rest_direction[ls], Vector3f::UnitY()), 0.01f);
@@ -355,7 +350,7 @@ TEST(Retarget, AntiParallelBonesTurnAboutAStableAxis) {
   {
     Retargeter r(m);
     Positions p = b;
-    p[lw] = p[le] - forearm * d;   // exactly back along the rest direction
+    p[lw] = p[le] - forearm * d;  // exactly back along the rest direction
     const RetargetedPose pose = r.retarget(frame_from_avatar(p), 0.0);
     ASSERT_TRUE(all_finite(pose));
     EXPECT_FALSE(pose.held[le]);
@@ -372,7 +367,7 @@ TEST(Retarget, AntiParallelBonesTurnAboutAStableAxis) {
     const RetargetedPose at_180 = r.retarget(frame_from_avatar(folded(180.0f, perp_axis)), 0.0);
     ASSERT_TRUE(all_finite(at_180));
     EXPECT_LT(angle_degrees(at_180.global[le] * d, folded(180.0f, perp_axis)[lw] - b[le]), 0.01f);
-    EXPECT_LT(angle_degrees(at_180.global[le], before.global[le]), 0.6f);   // the last step was 0.5 degrees
+    EXPECT_LT(angle_degrees(at_180.global[le], before.global[le]), 0.6f);  // the last step was 0.5 degrees
     EXPECT_GT(std::abs(at_180.global[le].vec().normalized().dot(perp_axis)), 0.999f);
   }
 }
@@ -386,7 +381,7 @@ TEST(Retarget, ZeroLengthTrackedBoneHolds) {
   const RetargetedPose first = r.retarget(frame_from_avatar(good), 0.0);
   Positions p = random_pose(b, rng, 70.0f);
   const int le = at(Joint::kLeftElbow), lw = at(Joint::kLeftWrist);
-  p[lw] = p[le];   // P_c == P_i
+  p[lw] = p[le];  // P_c == P_i
   const RetargetedPose pose = r.retarget(frame_from_avatar(p), 1.0 / 30);
   ASSERT_TRUE(all_finite(pose));
   EXPECT_TRUE(pose.held[le]);
@@ -416,13 +411,13 @@ TEST(Retarget, BadInputHoldsAndNeverGivesNaN) {
       schema::JointSample& e = f.joints[le];
       if (kind == 0) e.position.x() = nan;
       if (kind == 1) e.position.y() = -inf;
-      if (kind == 2) e.confidence = 0.1f;   // below min_confidence (0.3)
+      if (kind == 2) e.confidence = 0.1f;  // below min_confidence (0.3)
       if (kind == 3) e.confidence = nan;
       return f;
     };
     const RetargetedPose early = r.retarget(spoil(frame_from_avatar(pose_a)), 0.0);
     ASSERT_TRUE(all_finite(early)) << kind;
-    EXPECT_TRUE(early.held[ls] && early.held[le]) << kind;   // the upper arm ends at the elbow
+    EXPECT_TRUE(early.held[ls] && early.held[le]) << kind;  // the upper arm ends at the elbow
     EXPECT_TRUE(is_identity(early.local[ls], 1e-6f) && is_identity(early.local[le], 1e-6f)) << kind;
     EXPECT_FALSE(early.held[at(Joint::kRightElbow)]) << kind;
 
@@ -457,9 +452,9 @@ TEST(Retarget, BadInputHoldsAndNeverGivesNaN) {
     EXPECT_LT(angle_degrees(held.global[j], good.global[j]), 1e-3f) << schema::joint_name(static_cast<Joint>(j));
     EXPECT_LT((held.positions[j] - good.positions[j]).norm(), 1e-5f) << schema::joint_name(static_cast<Joint>(j));
   }
-  schema::SkeletonFrame zeros;   // every joint at the origin, confidence 0
+  schema::SkeletonFrame zeros;  // every joint at the origin, confidence 0
   ASSERT_TRUE(all_finite(r.retarget(zeros, 0.2)));
-  for (auto& j : zeros.joints) j.confidence = 1;   // every joint at the origin, confident
+  for (auto& j : zeros.joints) j.confidence = 1;  // every joint at the origin, confident
   const RetargetedPose degenerate = r.retarget(zeros, 0.3);
   ASSERT_TRUE(all_finite(degenerate));
   for (int j = 0; j < kJointCount; ++j) {
@@ -467,7 +462,7 @@ TEST(Retarget, BadInputHoldsAndNeverGivesNaN) {
       EXPECT_TRUE(degenerate.held[j]) << schema::joint_name(static_cast<Joint>(j));
     }
   }
-  EXPECT_TRUE(degenerate.held[0]);   // no torso frame
+  EXPECT_TRUE(degenerate.held[0]);  // no torso frame
   // Timestamps going backwards or NaN do not break the filter.
   Retargeter f(m, {.filter = true});
   for (double t : {0.0, 0.1, 0.05, static_cast<double>(nan), 0.05, 1e9}) {
@@ -489,7 +484,7 @@ TEST(Retarget, RootFromSensorOrientation) {
   // The sensor's torso axes are its own business: any fixed rotation from the body's frame.
   const Quaternionf sensor_rest(Eigen::AngleAxisf(2.0f, Vector3f(1, -2, 0.5f).normalized()));
   auto with_sensor = [&](schema::SkeletonFrame f, const Quaternionf& body_turn) {
-    f.joints[0].orientation = flip(Eigen::Matrix3f((body_turn * sensor_rest).toRotationMatrix()));   // camera space
+    f.joints[0].orientation = flip(Eigen::Matrix3f((body_turn * sensor_rest).toRotationMatrix()));  // camera space
     return f;
   };
   const Quaternionf q0(Eigen::AngleAxisf(0.5f, Vector3f::UnitY()));

@@ -28,9 +28,9 @@ std::optional<render::Device> egl_device(std::string* why) {
   return std::move(made).value();
 }
 
-#define AVATEER_REQUIRE_EGL(device)                                               \
-  std::string why_no_egl;                                                          \
-  std::optional<render::Device> device = egl_device(&why_no_egl);                  \
+#define AVATEER_REQUIRE_EGL(device)                               \
+  std::string why_no_egl;                                         \
+  std::optional<render::Device> device = egl_device(&why_no_egl); \
   if (!device) GTEST_SKIP() << "no EGL surfaceless context here: " << why_no_egl
 
 // Foreground: pixels that differ from the clear colour (the scene's default background).
@@ -47,7 +47,7 @@ cv::Mat foreground(const cv::Mat& bgr) {
 }
 
 struct Silhouette {
-  double area = 0;            // fraction of the picture
+  double area = 0;  // fraction of the picture
   cv::Rect box;
   cv::Point2d centroid;
 };
@@ -211,7 +211,7 @@ TEST(SceneGlData, Throughput) {
       for (int u = 0; u < users; ++u) ASSERT_TRUE(scene.add_user("u" + std::to_string(100 + u), avatar));
       const int kFrames = 30;
       double seconds = 0;
-      for (int i = -5; i < kFrames; ++i) {   // 5 warm-up frames
+      for (int i = -5; i < kFrames; ++i) {  // 5 warm-up frames
         const auto t0 = std::chrono::steady_clock::now();
         int u = 0;
         for (const std::string& user : scene.user_names()) {
@@ -221,7 +221,7 @@ TEST(SceneGlData, Throughput) {
         }
         scene.update((i + 5) / 30.0);
         ASSERT_TRUE(scene.draw(*device, scene.default_camera(640.0f / 360.0f)));
-        auto px = device->read_pixels(render::PixelFormat::kBgr);   // waits for the GPU to finish
+        auto px = device->read_pixels(render::PixelFormat::kBgr);  // waits for the GPU to finish
         ASSERT_TRUE(px);
         if (i >= 0) seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       }

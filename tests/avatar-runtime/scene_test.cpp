@@ -69,7 +69,7 @@ TEST(CapsuleMan, IsAHumanSizedSkinnedAvatarWithEveryJoint) {
     ASSERT_LT(p.joints.row(i).maxCoeff(), kJointCount) << i;
   }
   EXPECT_NEAR(a.bind_bounds.max().y() - a.bind_bounds.min().y(), 1.75f, 0.05f);
-  EXPECT_GT(a.bind_bounds.max().x(), 0.7f);   // T-pose arms along +-X
+  EXPECT_GT(a.bind_bounds.max().x(), 0.7f);  // T-pose arms along +-X
   // The bind pose skins to the bind vertices: every joint matrix is the identity.
   const AvatarPose bind = bind_pose(a);
   ASSERT_EQ(bind.joint_matrices.size(), 1u);
@@ -109,7 +109,7 @@ TEST(AvatarScene, LaysUsersOutSideBySideCentredOnTheOrigin) {
   const float xa = scene.user("a")->offset.x(), xb = scene.user("b")->offset.x(), xc = scene.user("c")->offset.x();
   EXPECT_NEAR(xb - xa, width + 0.5f, 1e-4f);
   EXPECT_NEAR(xc - xb, width + 0.5f, 1e-4f);
-  EXPECT_NEAR(xb + capsule()->bind_bounds.center().x(), 0.0f, 1e-4f);   // the middle one in the middle
+  EXPECT_NEAR(xb + capsule()->bind_bounds.center().x(), 0.0f, 1e-4f);  // the middle one in the middle
   // Removing the middle user closes the gap.
   ASSERT_TRUE(scene.remove_user("b"));
   EXPECT_NEAR(scene.user("c")->offset.x() - scene.user("a")->offset.x(), width + 0.5f, 1e-4f);
@@ -133,7 +133,7 @@ TEST(AvatarScene, TheDefaultCameraFramesEveryUser) {
       widest = std::max({widest, std::abs(ndc.x()), std::abs(ndc.y())});
     }
     EXPECT_GT(widest, 0.6f) << "the box should fill the picture, aspect " << aspect;
-    EXPECT_GT(cam.eye.z(), box.max().z());   // from the front, the side avatars face
+    EXPECT_GT(cam.eye.z(), box.max().z());  // from the front, the side avatars face
   }
 }
 
@@ -150,7 +150,7 @@ TEST(AvatarScene, DrawsEveryPartWithItsBonesAndUploadsEachAssetOnce) {
   EXPECT_EQ(s.gpu_skinned, 3u);
   EXPECT_EQ(s.cpu_skinned, 0u);
   EXPECT_EQ(s.max_bones, static_cast<std::size_t>(kJointCount));
-  EXPECT_EQ(s.meshes_created, 1u);   // one asset, one part: one mesh for all three users
+  EXPECT_EQ(s.meshes_created, 1u);  // one asset, one part: one mesh for all three users
   const auto draws = calls_of(device, render::CallKind::kDraw);
   ASSERT_EQ(draws.size(), 3u);
   for (const auto& d : draws) {
@@ -225,7 +225,7 @@ TEST(AvatarScene, CpuSkinningFallbackUploadsSkinnedVertices) {
   ASSERT_TRUE(scene.add_user("a", capsule()));
   schema::SkeletonFrame f = bind_skeleton(*capsule());
   const int wrist = static_cast<int>(SkeletonJoint::kRightWrist), elbow = static_cast<int>(SkeletonJoint::kRightElbow);
-  f.joints[wrist].position = f.joints[elbow].position + Eigen::Vector3f(0, -0.24f, 0);   // forearm down
+  f.joints[wrist].position = f.joints[elbow].position + Eigen::Vector3f(0, -0.24f, 0);  // forearm down
   ASSERT_TRUE(scene.set_skeleton("a", f, 0));
   scene.update(0);
   device.clear_recorded_calls();
@@ -271,7 +271,7 @@ TEST(AvatarScene, FaceWeightsDriveTheAvatarsMorphTargetsByName) {
   EXPECT_EQ(scene.user("b")->morph_weights[0], (std::vector<float>{0.0f, 0.0f}));
   device.clear_recorded_calls();
   ASSERT_TRUE(scene.draw(device, scene.default_camera(1.0f)));
-  EXPECT_EQ(scene.last_draw().morphed, 1u);       // a's own morphed copy, skinned on the GPU
+  EXPECT_EQ(scene.last_draw().morphed, 1u);  // a's own morphed copy, skinned on the GPU
   EXPECT_EQ(scene.last_draw().gpu_skinned, 2u);
   EXPECT_EQ(scene.last_draw().meshes_created, 2u);  // the shared bind mesh (b) and a's copy
   EXPECT_GE(calls_of(device, render::CallKind::kUpdateMesh).size(), 1u);
@@ -324,7 +324,7 @@ TEST(StreamCounter, MeasuresRateAndLossFromSequences) {
   EXPECT_EQ(v.frames, 50u);
   EXPECT_EQ(c.lost(), 10u);
   EXPECT_NEAR(v.loss_percent, 100.0 * 10 / 60, 1e-9);
-  EXPECT_NEAR(v.rate_hz, 25.0, 2.5);   // 50 frames over the last 2 s
+  EXPECT_NEAR(v.rate_hz, 25.0, 2.5);  // 50 frames over the last 2 s
   ASSERT_TRUE(v.latency_ms.has_value());
   EXPECT_NEAR(*v.latency_ms, 12.0, 1e-9);
   // A restarted publisher (sequence back to 0) is not a loss.
@@ -373,7 +373,7 @@ TEST(Hud, DrawsOneBlendedTexturedQuadAndReusesItsTexture) {
   EXPECT_TRUE(draws[0].draw.blend);
   EXPECT_FALSE(draws[0].draw.depth_test);
   EXPECT_EQ(calls_of(device, render::CallKind::kCreateTexture).size(), 1u);
-  EXPECT_EQ(calls_of(device, render::CallKind::kUpdateTexture).size(), 0u);   // same text, same texture
+  EXPECT_EQ(calls_of(device, render::CallKind::kUpdateTexture).size(), 0u);  // same text, same texture
   ASSERT_TRUE(hud.draw(device, {"alice  body 29.0 Hz"}));
   EXPECT_EQ(calls_of(device, render::CallKind::kUpdateTexture).size(), 1u);
 }

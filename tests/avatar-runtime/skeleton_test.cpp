@@ -74,7 +74,7 @@ TEST(Skeleton, MirrorReflectsXAndSwapsSides) {
     EXPECT_EQ(b.position, Eigen::Vector3f(-a.position.x(), a.position.y(), a.position.z()));
     EXPECT_EQ(b.confidence, a.confidence);
     ASSERT_TRUE(b.orientation);
-    EXPECT_NEAR(b.orientation->determinant(), 1.0f, 1e-5f);   // still a proper rotation
+    EXPECT_NEAR(b.orientation->determinant(), 1.0f, 1e-5f);  // still a proper rotation
     EXPECT_TRUE((*b.orientation - s * *a.orientation * s).isZero(0));
   }
   // A yaw to the left (about +Y) becomes the same yaw to the right.
@@ -96,7 +96,7 @@ TEST(Skeleton, CollarsSitAThirdOfTheWayFromTheNeckToTheShoulder) {
   const auto& rc = c.joints[static_cast<int>(SkeletonJoint::kRightCollar)];
   EXPECT_TRUE(lc.position.isApprox(Eigen::Vector3f(-0.06f, 1.48f, 2.01f), 1e-6f)) << lc.position.transpose();
   EXPECT_TRUE(rc.position.isApprox(Eigen::Vector3f(0.07f, 1.49f, 1.99f), 1e-6f)) << rc.position.transpose();
-  EXPECT_EQ(lc.confidence, 0.6f);   // min(neck 0.9, shoulder 0.6)
+  EXPECT_EQ(lc.confidence, 0.6f);  // min(neck 0.9, shoulder 0.6)
   EXPECT_EQ(rc.confidence, 0.9f);
   EXPECT_FALSE(lc.orientation);
   for (int i = 0; i < schema::kSkeletonJointCount; ++i) {
@@ -123,7 +123,7 @@ TEST(Skeleton, ChecksNameTheJointAndField) {
   ASSERT_FALSE(s);
   EXPECT_EQ(s.error().field(), "joints[16] (right_foot).confidence");
   bad = f;
-  bad.joints[0].orientation = Eigen::Matrix3f(Eigen::Vector3f(-1, 1, 1).asDiagonal());   // a reflection
+  bad.joints[0].orientation = Eigen::Matrix3f(Eigen::Vector3f(-1, 1, 1).asDiagonal());  // a reflection
   s = check_skeleton(bad, "src");
   ASSERT_FALSE(s);
   EXPECT_EQ(s.error().field(), "joints[0] (torso).orientation");

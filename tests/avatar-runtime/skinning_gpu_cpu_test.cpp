@@ -98,8 +98,8 @@ TEST(SkinningGpuCpu, AgreeOnEveryAvatarToWithin1e4) {
     }
     EXPECT_GT(vertices, 0);
     EXPECT_LT(worst, 1e-4) << "largest |GPU - CPU| over " << vertices << " vertices x " << poses.size() << " poses";
-    std::printf("[ skinning ] %s: %ld skinned vertices, %zu poses, max |GPU - CPU| = %.3g m\n",
-                file.filename().c_str(), vertices, poses.size(), worst);
+    std::printf("[ skinning ] %s: %ld skinned vertices, %zu poses, max |GPU - CPU| = %.3g m\n", file.filename().c_str(), vertices, poses.size(),
+                worst);
   }
 }
 

@@ -48,11 +48,11 @@ TEST(Skinning, FormulaMorphsFirstThenTheWeightedSum) {
   const std::vector<Eigen::Matrix4f> m = {rigid(Eigen::Quaternionf::Identity(), {1, 0, 0}), rigid(qz, {0, 0, 3}),
                                           rigid(Eigen::Quaternionf::Identity(), {0, -1, 0})};
   const gltf::Vectors3 v = skin_positions(p, m);
-  EXPECT_TRUE(v.row(0).isApprox(Eigen::RowVector3f(0, 1, 3), 1e-6f)) << v;                     // Rz(90) (1,0,0) + (0,0,3)
+  EXPECT_TRUE(v.row(0).isApprox(Eigen::RowVector3f(0, 1, 3), 1e-6f)) << v;  // Rz(90) (1,0,0) + (0,0,3)
   EXPECT_TRUE(v.row(1).isApprox(0.25f * Eigen::RowVector3f(1, 1, 0) + 0.75f * Eigen::RowVector3f(0, 0, 0), 1e-6f)) << v;
   const std::vector<float> half = {0.5f};
   const gltf::Vectors3 morphed = skin_positions(p, m, half);
-  EXPECT_TRUE(morphed.row(0).isApprox(Eigen::RowVector3f(-0.25f, 1, 3), 1e-6f)) << morphed;  // Rz(90) (1, 0.25, 0)
+  EXPECT_TRUE(morphed.row(0).isApprox(Eigen::RowVector3f(-0.25f, 1, 3), 1e-6f)) << morphed;     // Rz(90) (1, 0.25, 0)
   EXPECT_TRUE(morphed.row(1).isApprox(Eigen::RowVector3f(0.25f, 0.25f, 1), 1e-6f)) << morphed;  // (0,1,1) blended
   const gltf::Vectors3 n = skin_normals(p, m);
   EXPECT_TRUE(n.row(0).isApprox(Eigen::RowVector3f(0, 0, 1), 1e-6f));
@@ -203,11 +203,11 @@ TEST(SkinningAvatars, EveryPartOfEverySharedAvatar) {
     EXPECT_LT(reference_error, 1e-5 * size);
     EXPECT_LT(rigid_error, 1e-5 * size);
     EXPECT_LT(normal_error, 1e-4);
-    std::printf("[ skinning ] %s: %ld vertices (%ld skinned); bind pose |skinned - file POSITION| = %.3g m (max |world * "
-                "inverseBind - I| = %.3g); vs double reference %.2g m; rigid motion %.2g m, normals %.2g; weight sums "
-                "within %.2g\n",
-                file.filename().c_str(), vertices, skinned, file_error, ibm_mismatch, reference_error, rigid_error,
-                normal_error, weight_error);
+    std::printf(
+        "[ skinning ] %s: %ld vertices (%ld skinned); bind pose |skinned - file POSITION| = %.3g m (max |world * "
+        "inverseBind - I| = %.3g); vs double reference %.2g m; rigid motion %.2g m, normals %.2g; weight sums "
+        "within %.2g\n",
+        file.filename().c_str(), vertices, skinned, file_error, ibm_mismatch, reference_error, rigid_error, normal_error, weight_error);
   }
 }
 
@@ -230,8 +230,7 @@ TEST(SkinningAvatars, BindPoseVerticesOfConsistentFiles) {
       if (!common) continue;
       ++checked;
       const gltf::Vectors3 v = skin_positions(part, part_joint_matrices(bind, part));
-      const gltf::Vectors3 want =
-          ((m[0].topLeftCorner<3, 3>() * part.positions.transpose()).colwise() + m[0].topRightCorner<3, 1>()).transpose();
+      const gltf::Vectors3 want = ((m[0].topLeftCorner<3, 3>() * part.positions.transpose()).colwise() + m[0].topRightCorner<3, 1>()).transpose();
       EXPECT_LT((v - want).rowwise().norm().maxCoeff(), 1e-5f * a.bind_bounds.diagonal().norm());
       if (m[0].isIdentity(1e-5f)) {
         EXPECT_LT((v - part.positions).rowwise().norm().maxCoeff(), 1e-5f);

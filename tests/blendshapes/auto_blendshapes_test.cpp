@@ -41,8 +41,8 @@ std::vector<char> region_mask(const FaceTemplate& t, const schema::BlendshapeInf
 }
 
 int count(const FaceTemplate& t, BlendshapeGroup g) {
-  return static_cast<int>(std::count_if(t.manifest.blendshapes.begin(), t.manifest.blendshapes.end(),
-                                        [g](const schema::BlendshapeInfo& b) { return b.group == g; }));
+  return static_cast<int>(
+      std::count_if(t.manifest.blendshapes.begin(), t.manifest.blendshapes.end(), [g](const schema::BlendshapeInfo& b) { return b.group == g; }));
 }
 
 Eigen::Vector3d ib(const FaceTemplate& t, const Eigen::MatrixX3d& v, int k) { return v.row(t.manifest.ibug68[k]).transpose(); }
@@ -100,8 +100,8 @@ TEST(AutoBlendshapes, DefaultTemplateHasEveryFamily) {
   EXPECT_GE(count(t, BlendshapeGroup::kAnthropometric), 12);
   EXPECT_GE(count(t, BlendshapeGroup::kExpression), 20);
   EXPECT_EQ(count(t, BlendshapeGroup::kCaricature), 1);
-  for (const char* name : {"face_width", "face_height", "eye_size", "eye_spacing", "eye_height", "nose_width", "nose_length",
-                           "nose_bridge", "mouth_width", "mouth_height", "lip_thickness", "jaw_width", "brow_height"}) {
+  for (const char* name : {"face_width", "face_height", "eye_size", "eye_spacing", "eye_height", "nose_width", "nose_length", "nose_bridge",
+                           "mouth_width", "mouth_height", "lip_thickness", "jaw_width", "brow_height"}) {
     const auto* b = t.manifest.find_blendshape(name);
     ASSERT_NE(b, nullptr) << name;
     EXPECT_EQ(b->group, BlendshapeGroup::kAnthropometric) << name;
@@ -124,9 +124,9 @@ TEST(AutoBlendshapes, DefaultTemplateHasEveryFamily) {
 TEST(AutoBlendshapes, FapControlsCombineActionUnits) {
   const FaceTemplate& t = default_template();
   // Jaw, lip corners, brows, eyelids, each a combination of expression shapes.
-  const char* required[] = {"open_jaw", "raise_cornerlip_L", "raise_cornerlip_R", "stretch_cornerlip_L", "stretch_cornerlip_R",
-                            "raise_i_eyebrow_L", "raise_i_eyebrow_R", "raise_m_eyebrow_L", "raise_o_eyebrow_R",
-                            "squeeze_eyebrow_L", "close_t_eyelid_L", "close_t_eyelid_R", "close_b_eyelid_L", "depress_chin"};
+  const char* required[] = {"open_jaw",          "raise_cornerlip_L", "raise_cornerlip_R", "stretch_cornerlip_L", "stretch_cornerlip_R",
+                            "raise_i_eyebrow_L", "raise_i_eyebrow_R", "raise_m_eyebrow_L", "raise_o_eyebrow_R",   "squeeze_eyebrow_L",
+                            "close_t_eyelid_L",  "close_t_eyelid_R",  "close_b_eyelid_L",  "depress_chin"};
   for (const char* name : required) {
     const auto* b = t.manifest.find_blendshape(name);
     ASSERT_NE(b, nullptr) << name;

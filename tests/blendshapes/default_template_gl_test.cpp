@@ -60,7 +60,8 @@ class DefaultTemplateGl : public ::testing::Test {
 
   // The pixel (column, row) where a template point lands.
   cv::Point pixel(const Eigen::Vector3d& p) const {
-    const Eigen::Vector4f clip = proj_ * view_ * Eigen::Vector4f(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()), 1.0f);
+    const Eigen::Vector4f clip =
+        proj_ * view_ * Eigen::Vector4f(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()), 1.0f);
     const float nx = clip.x() / clip.w(), ny = clip.y() / clip.w();
     return {static_cast<int>(std::floor((nx + 1) / 2 * kWidth)), static_cast<int>(std::floor((1 - ny) / 2 * kHeight))};
   }

@@ -17,14 +17,13 @@ namespace avateer::face {
 namespace {
 
 // iBUG 300-W mirror partners (0-based): point k of a face is point kIbugMirror[k] of its mirror image.
-constexpr std::array<int, 68> kIbugMirror = {
-    16, 15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0,  // jaw
-    26, 25, 24, 23, 22, 21, 20, 19, 18, 17,                    // brows
-    27, 28, 29, 30,                                            // nose bridge
-    35, 34, 33, 32, 31,                                        // nostril base
-    45, 44, 43, 42, 47, 46, 39, 38, 37, 36, 41, 40,            // eyes
-    54, 53, 52, 51, 50, 49, 48, 59, 58, 57, 56, 55,            // outer lip
-    64, 63, 62, 61, 60, 67, 66, 65};                           // inner lip
+constexpr std::array<int, 68> kIbugMirror = {16, 15, 14, 13, 12, 11, 10, 9,  8,  7,  6,  5,  4, 3, 2, 1, 0,  // jaw
+                                             26, 25, 24, 23, 22, 21, 20, 19, 18, 17,                         // brows
+                                             27, 28, 29, 30,                                                 // nose bridge
+                                             35, 34, 33, 32, 31,                                             // nostril base
+                                             45, 44, 43, 42, 47, 46, 39, 38, 37, 36, 41, 40,                 // eyes
+                                             54, 53, 52, 51, 50, 49, 48, 59, 58, 57, 56, 55,                 // outer lip
+                                             64, 63, 62, 61, 60, 67, 66, 65};                                // inner lip
 constexpr int kIbugMidline[] = {8, 27, 28, 29, 30, 33, 51, 57, 62, 66};
 
 const FaceTemplate& default_template() {
@@ -56,7 +55,7 @@ TEST(DefaultTemplate, HasTheSizeOfAnAdultFace) {
   const FaceTemplate& t = default_template();
   const double width = t.neutral.col(0).maxCoeff() - t.neutral.col(0).minCoeff();
   const double height = t.neutral.col(1).maxCoeff() - t.neutral.col(1).minCoeff();
-  EXPECT_GE(width, 0.14);   // ear to ear at the cheekbones
+  EXPECT_GE(width, 0.14);  // ear to ear at the cheekbones
   EXPECT_LE(width, 0.16);
   EXPECT_GE(height, 0.18);  // forehead top to chin
   EXPECT_LE(height, 0.21);
@@ -105,8 +104,7 @@ TEST(DefaultTemplate, IsExactlyMirrorSymmetric) {
   std::set<std::array<int, 3>> tris;
   for (Eigen::Index f = 0; f < t.triangles.rows(); ++f) tris.insert(key(t.triangles(f, 0), t.triangles(f, 1), t.triangles(f, 2)));
   for (Eigen::Index f = 0; f < t.triangles.rows(); ++f) {
-    const int a = *t.manifest.symmetry[t.triangles(f, 0)], b = *t.manifest.symmetry[t.triangles(f, 1)],
-              c = *t.manifest.symmetry[t.triangles(f, 2)];
+    const int a = *t.manifest.symmetry[t.triangles(f, 0)], b = *t.manifest.symmetry[t.triangles(f, 1)], c = *t.manifest.symmetry[t.triangles(f, 2)];
     EXPECT_TRUE(tris.count(key(a, c, b))) << "triangle " << f << " has no mirror";
   }
 }
@@ -143,8 +141,10 @@ TEST(DefaultTemplate, HasEveryRequiredGroupWithMirroredSides) {
     EXPECT_FALSE(it->second.empty()) << name;
   }
   EXPECT_EQ(static_cast<int>(t.manifest.groups.at("face").size()), t.vertex_count());
-  const std::pair<const char*, const char*> sides[] = {{"left_brow", "right_brow"}, {"left_eye", "right_eye"},
-                                                       {"left_upper_lid", "right_upper_lid"}, {"left_lower_lid", "right_lower_lid"},
+  const std::pair<const char*, const char*> sides[] = {{"left_brow", "right_brow"},
+                                                       {"left_eye", "right_eye"},
+                                                       {"left_upper_lid", "right_upper_lid"},
+                                                       {"left_lower_lid", "right_lower_lid"},
                                                        {"left_cheek", "right_cheek"}};
   for (const auto& [l, r] : sides) {
     std::set<int> mirrored;

@@ -158,7 +158,7 @@ TEST(ExpressionWeights, MotionAgainstAUnitGivesZeroNeverNegative) {
   const schema::Camera cam = pinhole();
   const schema::Pose pose = known_pose(cam);
   for (const std::string name : {"AU12_L", "AU26", "AU1_R", "AU45_L"}) {
-    const Eigen::MatrixX2d l = landmarks_of({{name, -0.5}}, pose, cam);   // the shape run backwards
+    const Eigen::MatrixX2d l = landmarks_of({{name, -0.5}}, pose, cam);  // the shape run backwards
     const Result<ExpressionFit> f = solve_expression_weights(basis(), l, pose, cam);
     ASSERT_TRUE(f) << f.error().message();
     EXPECT_EQ(value_of(*f, name), 0.0) << name;
@@ -193,7 +193,7 @@ TEST(ExpressionWeights, WeakPerspectiveSolutionMeetsKkt) {
   o.ridge_px = 0.5;
   const Result<ExpressionFit> f = solve_expression_weights(basis(), l, pose, cam, o);
   ASSERT_TRUE(f) << f.error().message();
-  EXPECT_EQ(f->iterations, 1);   // linear: the first step is the answer, the second would not move
+  EXPECT_EQ(f->iterations, 1);  // linear: the first step is the answer, the second would not move
   // Pixel motion per unit weight of each shape (exact: the weak projection is affine).
   const Eigen::MatrixX2d at = project(evaluate_shape(tmpl(), f->weights).value(), pose, cam).pixels;
   const Eigen::MatrixX2d r = at - l;
@@ -219,7 +219,7 @@ TEST(ExpressionWeights, WeakPerspectiveSolutionMeetsKkt) {
   }
   EXPECT_GT(inside, 0);
   EXPECT_GT(at_zero, 0);
-  EXPECT_GT(at_one, 0);   // AU26 at 1.4 is capped
+  EXPECT_GT(at_one, 0);  // AU26 at 1.4 is capped
 }
 
 TEST(ExpressionWeights, HeldIdentityAndChosenShapes) {
@@ -257,7 +257,7 @@ TEST(ExpressionWeights, HeldIdentityAndChosenShapes) {
 TEST(ExpressionWeights, CombinationShapeIsSolvedThroughItsParts) {
   const schema::Camera cam = pinhole();
   const schema::Pose pose = known_pose(cam);
-  const Eigen::MatrixX2d l = landmarks_of({{"open_jaw", 0.5}}, pose, cam);   // FAP 3 = AU26 + 0.5 AU25
+  const Eigen::MatrixX2d l = landmarks_of({{"open_jaw", 0.5}}, pose, cam);  // FAP 3 = AU26 + 0.5 AU25
   const Result<ExpressionBasis> b = make_expression_basis(tmpl(), {}, {"open_jaw", "AU12_L"});
   ASSERT_TRUE(b) << b.error().message();
   const Result<ExpressionFit> f = solve_expression_weights(*b, l, pose, cam);
@@ -274,20 +274,20 @@ TEST(ExpressionWeights, SubsetVisibilityAndWarmStart) {
   o.visible.assign(static_cast<std::size_t>(l.rows()), true);
   for (Eigen::Index i = 0; i < l.rows(); i += 3) {
     o.visible[static_cast<std::size_t>(i)] = false;
-    l.row(i).setConstant(std::numeric_limits<double>::quiet_NaN());   // unused: may be anything
+    l.row(i).setConstant(std::numeric_limits<double>::quiet_NaN());  // unused: may be anything
   }
   const Result<ExpressionFit> f = solve_expression_weights(basis(), l, pose, cam, o);
   ASSERT_TRUE(f) << f.error().message();
   expect_weights(*f, kTruth, 0.02);
   EXPECT_LT(f->points, tmpl().vertex_count());
 
-  o.initial = f->values;   // the previous frame
+  o.initial = f->values;  // the previous frame
   const Result<ExpressionFit> g = solve_expression_weights(basis(), l, pose, cam, o);
   ASSERT_TRUE(g) << g.error().message();
   EXPECT_LT((g->values - f->values).cwiseAbs().maxCoeff(), 1e-6);
   EXPECT_NEAR(g->initial_rms_px, f->rms_px, 1e-6);
 
-  o.vertices = {0, 3, 4, 5};   // 0 and 3 are not visible
+  o.vertices = {0, 3, 4, 5};  // 0 and 3 are not visible
   const Result<ExpressionFit> h = solve_expression_weights(basis(), l, pose, cam, o);
   ASSERT_TRUE(h) << h.error().message();
   EXPECT_EQ(h->points, 2);
@@ -319,7 +319,7 @@ TEST(ExpressionWeights, BadInputsAreRefusedNamingTheField) {
   bad.rotation.coeffs().setZero();
   EXPECT_EQ(field_of(l, bad, cam, none), "pose.rotation");
   bad = pose;
-  bad.translation.z() = 0.6;   // the face behind the camera
+  bad.translation.z() = 0.6;  // the face behind the camera
   EXPECT_EQ(field_of(l, bad, cam, none), "pose");
   schema::Camera c = cam;
   c.focal_px = 0;

@@ -69,7 +69,7 @@ TEST(FaceTemplate, UnknownWeightsAndInconsistentTemplatesAreRefused) {
   ASSERT_FALSE(r);
   EXPECT_NE(r.error().field().find("AU99"), std::string::npos);
   t.morphs.pop_back();
-  EXPECT_FALSE(validate(t));   // AU12_R has no morph
+  EXPECT_FALSE(validate(t));  // AU12_R has no morph
   t = square();
   t.morphs[0].deltas.conservativeResize(3, 3);
   EXPECT_FALSE(validate(t));

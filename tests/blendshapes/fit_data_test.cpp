@@ -43,7 +43,7 @@ namespace {
 
 struct Photo {
   std::string name;
-  Eigen::MatrixX2d points;   // 68 x 2, 0-based pixels
+  Eigen::MatrixX2d points;  // 68 x 2, 0-based pixels
   int width = 0, height = 0;
 };
 
@@ -116,7 +116,7 @@ FaceTemplate rigid_template(const Eigen::MatrixX2d& mean) {
   t.manifest.chin_anchor = 8;
   t.neutral.resize(68, 3);
   t.neutral.col(0) = c * mean.col(0);
-  t.neutral.col(1) = -c * mean.col(1);   // image y down -> template y up
+  t.neutral.col(1) = -c * mean.col(1);  // image y down -> template y up
   const Eigen::Vector2d lo = t.neutral.leftCols<2>().colwise().minCoeff(), hi = t.neutral.leftCols<2>().colwise().maxCoeff();
   const Eigen::Vector2d mid = 0.5 * (lo + hi), half = 0.5 * (hi - lo);
   const Eigen::Vector2d nose = t.neutral.row(30).leftCols<2>().transpose();
@@ -170,14 +170,13 @@ TEST(FitData, PoseOnlyFitOfEveryFaces68Photo) {
     worst_pin = std::max(worst_pin, nme_pin);
     worst_weak = std::max(worst_weak, nme_weak);
     const Eigen::AngleAxisd r(pin->pose.rotation);
-    std::cout << "[fit-data] " << std::left << std::setw(20) << photo.name << " IOD " << std::setw(9) << iod << " NME pinhole "
-              << nme_pin << " (start " << pin->initial_rms_px / iod << ", " << pin->iterations << " it, "
-              << r.angle() * 180 / M_PI << " deg, depth " << -pin->pose.translation.z() << " m)  weak " << nme_weak
-              << "  2D similarity " << nme_sim << "\n";
+    std::cout << "[fit-data] " << std::left << std::setw(20) << photo.name << " IOD " << std::setw(9) << iod << " NME pinhole " << nme_pin
+              << " (start " << pin->initial_rms_px / iod << ", " << pin->iterations << " it, " << r.angle() * 180 / M_PI << " deg, depth "
+              << -pin->pose.translation.z() << " m)  weak " << nme_weak << "  2D similarity " << nme_sim << "\n";
   }
   const double n = static_cast<double>(photos.size());
-  std::cout << "[fit-data] mean NME: pinhole " << sum_pin / n << " (worst " << worst_pin << "), weak " << sum_weak / n << " (worst "
-            << worst_weak << "), 2D similarity of the same template " << sum_sim / n << "\n";
+  std::cout << "[fit-data] mean NME: pinhole " << sum_pin / n << " (worst " << worst_pin << "), weak " << sum_weak / n << " (worst " << worst_weak
+            << "), 2D similarity of the same template " << sum_sim / n << "\n";
   EXPECT_LE(sum_pin / n, 1.1 * sum_weak / n);
 }
 
@@ -228,8 +227,8 @@ TEST(FitData, DefaultTemplateFitOfEveryFaces68Photo) {
               << b->iterations << " it)  +anthro " << nme[2] << " (" << c->iterations << " it, " << c->solved.size() << " shapes)\n";
   }
   const double n = static_cast<double>(photos.size());
-  std::cout << "[fit-default] mean NME (worst): pose only " << sum[0] / n << " (" << worst[0] << "), + expressions " << sum[1] / n
-            << " (" << worst[1] << "), + anthropometric " << sum[2] / n << " (" << worst[2] << ")\n";
+  std::cout << "[fit-default] mean NME (worst): pose only " << sum[0] / n << " (" << worst[0] << "), + expressions " << sum[1] / n << " (" << worst[1]
+            << "), + anthropometric " << sum[2] / n << " (" << worst[2] << ")\n";
   // Regression guards, not targets: measured 0.0797 / 0.0720 / 0.0536 (README). Each richer
   // shape space must keep covering real faces better than the one before.
   EXPECT_LT(sum[2] / n, sum[1] / n);
@@ -263,9 +262,8 @@ TEST(FitData, DenseAnnotationOfEveryFaces68PhotoLandsOnItsPoints) {
     for (bool v : f->face.visible) visible += v;
     EXPECT_GT(visible, t.vertex_count() / 3);
     fit_sum += f->fit_rms_px / iod;
-    std::cout << "[dense] " << std::left << std::setw(20) << photo.name << " fit NME " << f->fit_rms_px / iod << "  landed "
-              << f->landed_rms_px << " px, " << f->face.offsets.size() << " offsets, largest move " << moved << " px, visible "
-              << visible << "\n";
+    std::cout << "[dense] " << std::left << std::setw(20) << photo.name << " fit NME " << f->fit_rms_px / iod << "  landed " << f->landed_rms_px
+              << " px, " << f->face.offsets.size() << " offsets, largest move " << moved << " px, visible " << visible << "\n";
   }
   std::cout << "[dense] mean fit NME before landing " << fit_sum / photos.size() << "\n";
 }

@@ -16,7 +16,7 @@ namespace avateer::face {
 namespace {
 
 // One shape per region and family: brows, lids, lip corner, jaw, and three of identity.
-const Weights kTrue = {{"AU2_L", 0.4}, {"AU45_R", 0.3}, {"AU12_L", 0.6}, {"AU26", 0.35},
+const Weights kTrue = {{"AU2_L", 0.4},      {"AU45_R", 0.3},      {"AU12_L", 0.6},      {"AU26", 0.35},
                        {"face_width", 0.5}, {"nose_width", -0.4}, {"brow_height", 0.25}};
 
 schema::Camera camera_of(schema::CameraModel m) {

@@ -44,16 +44,14 @@ Eigen::VectorXd residuals(const fit_cost::Points& pts, Eigen::Index first, Eigen
 }
 
 void check_derivatives(schema::CameraModel model, int k, const Eigen::Vector3d& aa, Eigen::Index first, Eigen::Index count) {
-  SCOPED_TRACE(::testing::Message() << (model == schema::CameraModel::kPinhole ? "pinhole" : "weak") << ", K " << k << ", angle "
-                                    << aa.norm() << ", points " << first << " + " << count);
+  SCOPED_TRACE(::testing::Message() << (model == schema::CameraModel::kPinhole ? "pinhole" : "weak") << ", K " << k << ", angle " << aa.norm()
+                                    << ", points " << first << " + " << count);
   std::mt19937 rng(7);
   const int p = 9;
   const fit_cost::Points pts = random_points(p, k, model, rng);
   const bool pinhole = model == schema::CameraModel::kPinhole;
-  std::vector<std::vector<double>> params = {{aa.x(), aa.y(), aa.z()},
-                                             {0.01, -0.02, pinhole ? -0.6 : 0.0},
-                                             {pinhole ? 1.0 : 1.3},
-                                             {pinhole ? 800.0 : 2000.0}};
+  std::vector<std::vector<double>> params = {
+      {aa.x(), aa.y(), aa.z()}, {0.01, -0.02, pinhole ? -0.6 : 0.0}, {pinhole ? 1.0 : 1.3}, {pinhole ? 800.0 : 2000.0}};
   if (k > 0) {
     std::vector<double> w(static_cast<std::size_t>(k));
     for (int c = 0; c < k; ++c) w[static_cast<std::size_t>(c)] = 0.1 * (c + 1) - 0.25;

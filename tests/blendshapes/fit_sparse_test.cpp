@@ -16,7 +16,7 @@
 namespace avateer::face {
 namespace {
 
-constexpr int kGridX = 11, kGridY = 13;   // 143 vertices
+constexpr int kGridX = 11, kGridY = 13;  // 143 vertices
 
 double gauss(double x, double y, double cx, double cy, double sx, double sy) {
   return std::exp(-0.5 * ((x - cx) * (x - cx) / (sx * sx) + (y - cy) * (y - cy) / (sy * sy)));
@@ -37,9 +37,12 @@ FaceTemplate synthetic_face() {
   t.manifest.groups = {{"face", all}};
   using G = schema::BlendshapeGroup;
   t.manifest.blendshapes = {
-      {"AU26", G::kExpression, {"face"}, {}},       {"AU12_L", G::kExpression, {"face"}, {}},
-      {"AU12_R", G::kExpression, {"face"}, {}},     {"AU1", G::kExpression, {"face"}, {}},
-      {"face_width", G::kAnthropometric, {"face"}, {}}, {"nose_depth", G::kAnthropometric, {"face"}, {}},
+      {"AU26", G::kExpression, {"face"}, {}},
+      {"AU12_L", G::kExpression, {"face"}, {}},
+      {"AU12_R", G::kExpression, {"face"}, {}},
+      {"AU1", G::kExpression, {"face"}, {}},
+      {"face_width", G::kAnthropometric, {"face"}, {}},
+      {"nose_depth", G::kAnthropometric, {"face"}, {}},
       {"smile", G::kFap, {"face"}, {{"AU12_L", 0.5}, {"AU12_R", 0.5}}},
   };
   t.neutral.resize(n, 3);
@@ -76,12 +79,12 @@ const Weights kTrueWeights = {{"AU26", 0.4}, {"AU12_L", 0.6}, {"AU12_R", 0.2}, {
 
 schema::Pose true_pose(schema::CameraModel model) {
   schema::Pose p;
-  const Eigen::Vector3d aa(0.15, 0.35, -0.1);   // 22 degrees, mostly yaw
+  const Eigen::Vector3d aa(0.15, 0.35, -0.1);  // 22 degrees, mostly yaw
   p.rotation = Eigen::Quaterniond(Eigen::AngleAxisd(aa.norm(), aa.normalized()));
   if (model == schema::CameraModel::kPinhole) {
     p.translation = {0.02, -0.015, -0.55};
   } else {
-    p.translation = {0.02, -0.015, 0.0};   // the fit holds t.z at 0 (fit_sparse.h)
+    p.translation = {0.02, -0.015, 0.0};  // the fit holds t.z at 0 (fit_sparse.h)
     p.scale = 1.1;
   }
   return p;
@@ -90,7 +93,7 @@ schema::Pose true_pose(schema::CameraModel model) {
 schema::Camera camera_of(schema::CameraModel model) {
   schema::Camera c;
   c.model = model;
-  c.focal_px = model == schema::CameraModel::kPinhole ? 800.0 : 1500.0;   // weak: pixels per metre
+  c.focal_px = model == schema::CameraModel::kPinhole ? 800.0 : 1500.0;  // weak: pixels per metre
   c.principal_px = {319.5, 239.5};
   return c;
 }
@@ -113,7 +116,7 @@ FitOptions all_shapes(bool prior) {
 
 struct Errors {
   double rotation = 0, translation = 0, scale = 0, weights = 0;
-  std::string worst;   // the shape with the largest weight error
+  std::string worst;  // the shape with the largest weight error
 };
 
 Errors errors(const FitResult& r, const schema::Pose& pose, const Weights& w) {
@@ -131,8 +134,8 @@ Errors errors(const FitResult& r, const schema::Pose& pose, const Weights& w) {
 }
 
 void print(const char* what, const FitResult& r, const Errors& e) {
-  std::cout << "[fit] " << what << ": rotation " << e.rotation << " rad, translation " << e.translation << ", scale " << e.scale
-            << ", weights " << e.weights << " (" << e.worst << "); " << r.report() << "\n";
+  std::cout << "[fit] " << what << ": rotation " << e.rotation << " rad, translation " << e.translation << ", scale " << e.scale << ", weights "
+            << e.weights << " (" << e.worst << "); " << r.report() << "\n";
 }
 
 TEST(FitSparse, SyntheticShapesAreLinearlyIndependent) {
@@ -152,8 +155,8 @@ TEST(FitSparse, ProjectionEqualsProjectionH) {
   for (auto model : {schema::CameraModel::kPinhole, schema::CameraModel::kWeakPerspective}) {
     for (int trial = 0; trial < 200; ++trial) {
       Eigen::Vector3d aa(u(rng), u(rng), u(rng));
-      if (trial % 4 == 0) aa *= 1e-9;   // the first-order branch, |aa|^2 < machine epsilon
-      if (trial % 4 == 1) aa *= 3.0;    // large angles, up to ~5 rad
+      if (trial % 4 == 0) aa *= 1e-9;  // the first-order branch, |aa|^2 < machine epsilon
+      if (trial % 4 == 1) aa *= 3.0;   // large angles, up to ~5 rad
       schema::Pose pose;
       const double angle = aa.norm();
       pose.rotation = Eigen::Quaterniond(Eigen::AngleAxisd(angle, aa / angle));
@@ -198,7 +201,7 @@ TEST(FitSparse, RecoversPoseAndWeightsWithPriorsOff) {
     const schema::Camera cam = camera_of(model);
     const schema::Pose pose = true_pose(model);
     const std::vector<SparsePoint> pts = observe(t, kTrueWeights, pose, cam);
-    auto r = fit_sparse(t, pts, cam, all_shapes(false));   // from the closed-form start, weights 0
+    auto r = fit_sparse(t, pts, cam, all_shapes(false));  // from the closed-form start, weights 0
     ASSERT_TRUE(r) << r.error().message();
     const Errors e = errors(*r, pose, kTrueWeights);
     print(model == schema::CameraModel::kPinhole ? "pinhole, priors off" : "weak, priors off", *r, e);
@@ -226,14 +229,11 @@ TEST(FitSparse, ConvergesFromTheClosedFormStartOverARangeOfPoses) {
   const FaceTemplate t = synthetic_face();
   struct Case {
     Eigen::Vector3d angle_axis;
-    Eigen::Vector3d translation;   // pinhole
+    Eigen::Vector3d translation;  // pinhole
   };
   const Case cases[] = {
-      {{0.08, 0.12, 1.05}, {0.0, 0.0, -0.5}},
-      {{0, 0.7, 0}, {-0.03, 0.02, -0.6}},
-      {{0.44, -0.52, 0}, {0.02, -0.01, -0.45}},
-      {{0.1, 0.35, -0.8}, {0.0, 0.03, -0.7}},
-      {{-0.2, 0.3, 0.2}, {0.15, 0.1, -0.5}},   // 17 and 11 degrees off axis
+      {{0.08, 0.12, 1.05}, {0.0, 0.0, -0.5}}, {{0, 0.7, 0}, {-0.03, 0.02, -0.6}},    {{0.44, -0.52, 0}, {0.02, -0.01, -0.45}},
+      {{0.1, 0.35, -0.8}, {0.0, 0.03, -0.7}}, {{-0.2, 0.3, 0.2}, {0.15, 0.1, -0.5}},  // 17 and 11 degrees off axis
   };
   for (auto model : {schema::CameraModel::kPinhole, schema::CameraModel::kWeakPerspective}) {
     const schema::Camera cam = camera_of(model);
@@ -342,7 +342,7 @@ TEST(FitSparse, ATemplateIsCheckedWhereTheFitReadsIt) {
   FitOptions o;
   o.shapes = {"AU26", "smile"};
   FaceTemplate t = good;
-  t.morphs[1].deltas.conservativeResize(10, 3);   // AU12_L, a part of "smile"
+  t.morphs[1].deltas.conservativeResize(10, 3);  // AU12_L, a part of "smile"
   auto r = fit_sparse(t, pts, cam, o);
   ASSERT_FALSE(r);
   EXPECT_EQ(r.error().field(), "template.morphs.AU12_L") << r.error().message();
@@ -352,7 +352,7 @@ TEST(FitSparse, ATemplateIsCheckedWhereTheFitReadsIt) {
   ASSERT_FALSE(r);
   EXPECT_EQ(r.error().field(), "template.morphs.AU26") << r.error().message();
   t = good;
-  t.morphs[0].deltas(pts[5].vertex + 1, 1) = std::nan("");   // not an observed vertex (every third is)
+  t.morphs[0].deltas(pts[5].vertex + 1, 1) = std::nan("");  // not an observed vertex (every third is)
   EXPECT_TRUE(fit_sparse(t, pts, cam, o));
   t = good;
   t.neutral.conservativeResize(t.vertex_count() - 1, 3);
@@ -442,7 +442,7 @@ TEST(FitSparse, SolvesTheFocalLength) {
   ASSERT_TRUE(r) << r.error().message();
   const Errors e = errors(*r, pose, kTrueWeights);
   print("pinhole, focal solved from 700", *r, e);
-  EXPECT_NEAR(r->camera.focal_px, 800.0, 0.8);   // 1e-3 relative
+  EXPECT_NEAR(r->camera.focal_px, 800.0, 0.8);  // 1e-3 relative
   EXPECT_LT(e.rotation, 1e-3);
   EXPECT_LT(e.translation, 1e-3);
   EXPECT_LT(e.weights, 1e-3);
@@ -466,7 +466,7 @@ TEST(FitSparse, RobustLossResistsAnOutlier) {
   print("outlier, Cauchy 2 px", *robust, er);
   EXPECT_LT(er.weights, 0.1 * ep.weights);
   EXPECT_LT(er.rotation, 0.1 * ep.rotation);
-  EXPECT_GT(robust->residuals_px(20), 50.0);   // the outlier stays an outlier
+  EXPECT_GT(robust->residuals_px(20), 50.0);  // the outlier stays an outlier
 }
 
 TEST(FitSparse, CombinationsAndHeldWeights) {
@@ -483,7 +483,7 @@ TEST(FitSparse, CombinationsAndHeldWeights) {
   auto r = fit_sparse(t, observe(t, w, pose, cam), cam, o);
   ASSERT_TRUE(r) << r.error().message();
   EXPECT_NEAR(r->weights.at("smile"), 0.6, 1e-3);
-  EXPECT_EQ(r->weights.at("AU26"), 0.4);   // held, returned as given
+  EXPECT_EQ(r->weights.at("AU26"), 0.4);  // held, returned as given
   EXPECT_EQ(r->solved, std::vector<std::string>{"smile"});
   // A combination solved with one of its parts is refused.
   o.shapes = {"smile", "AU12_L"};
@@ -537,7 +537,7 @@ TEST(FitSparse, MalformedInputIsRefusedNamingTheField) {
   o = all_shapes(false);
   o.bounds = {{"AU26", {1.0, 0.0}}};
   EXPECT_EQ(field_of(good, o, cam), "options.bounds.AU26");
-  o.bounds = {{"smile", {0.0, 1.0}}};   // not solved for
+  o.bounds = {{"smile", {0.0, 1.0}}};  // not solved for
   EXPECT_EQ(field_of(good, o, cam), "options.bounds.smile");
   o = {};
   o.initial_weights = {{"AU99", 0.1}};

@@ -137,7 +137,8 @@ TEST(Flip, FlippedLandmarksAreTheProjectionOfTheFlippedState) {
     // Twice is the original: exact except landmark x and cx (W - 1 - x rounds), within 2 ulp.
     const schema::AnnotatedFace back = flip_face(m, t.symmetry, width, {"p_flip.avateer.json", 0}).value();
     for (int v = 0; v < n; ++v) {
-      const double ulp = std::nextafter(std::max(std::abs(f.landmarks(v, 0)), width - 1.0), 1e300) - std::max(std::abs(f.landmarks(v, 0)), width - 1.0);
+      const double ulp =
+          std::nextafter(std::max(std::abs(f.landmarks(v, 0)), width - 1.0), 1e300) - std::max(std::abs(f.landmarks(v, 0)), width - 1.0);
       EXPECT_LE(std::abs(back.landmarks(v, 0) - f.landmarks(v, 0)), 2 * ulp) << v;
       EXPECT_EQ(back.landmarks(v, 1), f.landmarks(v, 1));
     }

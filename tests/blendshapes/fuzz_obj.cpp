@@ -10,7 +10,7 @@
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   avateer::face::ObjReadOptions options;
   options.max_bytes = std::size_t{1} << 20;
-  options.max_vertices = 1 << 16;   // keeps each run small and fast
+  options.max_vertices = 1 << 16;  // keeps each run small and fast
   options.max_uvs = 1 << 16;
   options.max_normals = 1 << 16;
   options.max_triangles = 1 << 18;
@@ -18,7 +18,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   auto mesh = avateer::face::parse_obj(text, "fuzz", options);
   if (!mesh) return 0;
   auto written = avateer::face::format_obj(*mesh);
-  if (!written) std::abort();   // the reader accepted it, so the writer must too
+  if (!written) std::abort();  // the reader accepted it, so the writer must too
   auto back = avateer::face::parse_obj(*written, "fuzz-again");
   if (!back || !(*back == *mesh)) std::abort();
   return 0;

@@ -22,9 +22,7 @@ namespace {
 
 constexpr const char* kObj = "templates/mediapipe_canonical/canonical_face_model.obj";
 
-std::filesystem::path manifest_path() {
-  return testing::source_root() / "blendshapes" / "templates" / "mediapipe_canonical.manifest.json";
-}
+std::filesystem::path manifest_path() { return testing::source_root() / "blendshapes" / "templates" / "mediapipe_canonical.manifest.json"; }
 
 FaceTemplate load_mediapipe(const std::filesystem::path& obj) {
   LoadOptions o;
@@ -132,8 +130,8 @@ TEST(MediapipeManifest, LoadsInFileOrderWithTheMeshFacts) {
   // The nose tip maps to the middle of the texture, the forehead near its top (v up).
   EXPECT_NEAR((*per_vertex)(4, 0), 0.5, 0.01);
   EXPECT_GT((*per_vertex)(10, 1), 0.8);
-  std::cout << "MediaPipe canonical: " << single << " of 468 vertices have a single UV, " << seams
-            << " have two or more (seams); " << differing << " of 2694 corners index a UV other than their vertex\n";
+  std::cout << "MediaPipe canonical: " << single << " of 468 vertices have a single UV, " << seams << " have two or more (seams); " << differing
+            << " of 2694 corners index a UV other than their vertex\n";
 
   // The symmetry map is computed at load (the shipped manifest has none).
   ASSERT_EQ(t.manifest.symmetry.size(), 468u);
@@ -217,8 +215,8 @@ Eigen::MatrixX2d frontal_ibug(const FaceTemplate& t) {
 
 // The iBUG point that mirrors point k (0-based 300-W order).
 int ibug_mirror(int k) {
-  static const int kMirror[68] = {16, 15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0, 26, 25, 24, 23, 22, 21, 20,
-                                  19, 18, 17, 27, 28, 29, 30, 35, 34, 33, 32, 31, 45, 44, 43, 42, 47, 46, 39, 38, 37, 36,
+  static const int kMirror[68] = {16, 15, 14, 13, 12, 11, 10, 9,  8,  7,  6,  5,  4,  3,  2,  1,  0,  26, 25, 24, 23, 22, 21,
+                                  20, 19, 18, 17, 27, 28, 29, 30, 35, 34, 33, 32, 31, 45, 44, 43, 42, 47, 46, 39, 38, 37, 36,
                                   41, 40, 54, 53, 52, 51, 50, 49, 48, 59, 58, 57, 56, 55, 64, 63, 62, 61, 60, 67, 66, 65};
   return kMirror[k];
 }
@@ -236,8 +234,8 @@ TEST(MediapipeManifest, Ibug68MatchesTheMeanAnnotatedFace) {
       EXPECT_EQ(t.neutral(v, 0), 0) << "iBUG " << k << " is on the midline";
     } else {
       // The subject's right (iBUG 0-7, 17-21, 31-32, 36-41, ...) is -X.
-      const bool right = k < 8 || (k >= 17 && k < 22) || k == 31 || k == 32 || (k >= 36 && k < 42) || k == 48 || k == 49 ||
-                         k == 50 || k == 58 || k == 59 || k == 60 || k == 61 || k == 67;
+      const bool right = k < 8 || (k >= 17 && k < 22) || k == 31 || k == 32 || (k >= 36 && k < 42) || k == 48 || k == 49 || k == 50 || k == 58 ||
+                         k == 59 || k == 60 || k == 61 || k == 67;
       EXPECT_EQ(t.neutral(v, 0) < 0, right) << "iBUG " << k << " -> vertex " << v;
     }
   }
@@ -269,8 +267,7 @@ TEST(MediapipeManifest, Ibug68MatchesTheMeanAnnotatedFace) {
   ASSERT_TRUE(a) << a.error().message();
   const double iod = (mean.row(36) - mean.row(45)).norm();
   const double rms_percent = 100 * asm_core::rms_distance(a->apply(projected), mean) / iod;
-  std::cout << "ibug68 vs the mean of " << shapes.size() << " faces68 faces: RMS " << rms_percent
-            << "% of the inter-ocular distance\n";
+  std::cout << "ibug68 vs the mean of " << shapes.size() << " faces68 faces: RMS " << rms_percent << "% of the inter-ocular distance\n";
   RecordProperty("ibug68_rms_percent_iod", std::to_string(rms_percent));
   // Bound: 4.4% is measured. One face template against a mean of 21 real faces (mixed poses and
   // expressions) cannot reach 0; the widely copied MediaPipe-to-68 list scores 6.4% here, and a

@@ -44,9 +44,12 @@ schema::AnnotatedFace annotated(const PosedFace& posed, const FaceState& state) 
 
 std::string mesh_name(const ::testing::TestParamInfo<Mesh>& info) {
   switch (info.param) {
-    case Mesh::kDefault: return "DefaultTemplate";
-    case Mesh::kMediapipe: return "MediapipeCanonical";
-    case Mesh::kRobot: return "RobotExpressiveHead";
+    case Mesh::kDefault:
+      return "DefaultTemplate";
+    case Mesh::kMediapipe:
+      return "MediapipeCanonical";
+    case Mesh::kRobot:
+      return "RobotExpressiveHead";
   }
   return "unknown";
 }
@@ -166,8 +169,8 @@ TEST_P(MeshProperties, SymmetryPairsNearlyEveryVertex) {
   // The map the template carries is a complete involution.
   auto map = flip_map(t_.manifest.symmetry);
   ASSERT_TRUE(map) << map.error().message();
-  std::printf("[properties] %s: %d vertices, %zu shapes, paired %.4f, residual %.2e of face width\n", t_.manifest.id.c_str(),
-              t_.vertex_count(), t_.manifest.blendshapes.size(), s->paired_ratio, s->residual);
+  std::printf("[properties] %s: %d vertices, %zu shapes, paired %.4f, residual %.2e of face width\n", t_.manifest.id.c_str(), t_.vertex_count(),
+              t_.manifest.blendshapes.size(), s->paired_ratio, s->residual);
 }
 
 TEST_P(MeshProperties, ProjectionEqualsOpenCvProjectPoints) {
@@ -222,7 +225,7 @@ TEST_P(MeshProperties, FlipTwiceIsTheIdentity) {
     auto twice = flip_face(*once, t_.manifest.symmetry, kWidth, {"a_flip.avateer.json", 0});
     ASSERT_TRUE(twice) << twice.error().message();
     EXPECT_LT((twice->landmarks - face.landmarks).cwiseAbs().maxCoeff(), 1e-9) << "pixels";
-    twice->landmarks = face.landmarks;   // the only rounding (W - 1 - x twice); all else exact
+    twice->landmarks = face.landmarks;  // the only rounding (W - 1 - x twice); all else exact
     twice->camera.principal_px = face.camera.principal_px;
     EXPECT_TRUE(*twice == face);
   }

@@ -36,9 +36,9 @@ Eigen::MatrixX3i tri(std::initializer_list<std::array<int, 3>> rows) {
 ObjMesh awkward_mesh() {
   ObjMesh m;
   m.positions.resize(4, 3);
-  m.positions << 0.1, 1.0 / 3.0, -2.0 / 7.0,  //
-      123456789.123456789, -1e-300, 5e-324,     //
-      -0.0, std::nextafter(1.0, 2.0), 6.02214076e23, //
+  m.positions << 0.1, 1.0 / 3.0, -2.0 / 7.0,          //
+      123456789.123456789, -1e-300, 5e-324,           //
+      -0.0, std::nextafter(1.0, 2.0), 6.02214076e23,  //
       std::numeric_limits<double>::max(), std::numeric_limits<double>::min(), -1.5;
   m.uvs.resize(3, 2);
   m.uvs << 0.25, 0.75, 1.0 / 3.0, 0.1, 0.999999999999, 1e-17;
@@ -81,7 +81,7 @@ TEST(ObjIo, FaceForms) {
   EXPECT_EQ(plain.triangles, tri({{0, 1, 2}}));
   EXPECT_EQ(plain.uv_triangles.rows(), 0);
   EXPECT_EQ(plain.normal_triangles.rows(), 0);
-  EXPECT_EQ(plain.uvs.rows(), 3);   // vt lines are kept even when no face uses them
+  EXPECT_EQ(plain.uvs.rows(), 3);  // vt lines are kept even when no face uses them
 
   const ObjMesh uv = parse_ok(verts + "f 1/3 2/1 3/2\n");
   EXPECT_EQ(uv.triangles, tri({{0, 1, 2}}));
@@ -146,7 +146,7 @@ TEST(ObjIo, VertexWeightsAndColoursAreDropped) {
   EXPECT_EQ(m.positions.row(1), Eigen::RowVector3d(4, 5, 6));
   EXPECT_EQ(m.positions.row(2), Eigen::RowVector3d(7, 8, 9));
   EXPECT_EQ(m.positions.row(3), Eigen::RowVector3d(1, -2, 3));
-  EXPECT_EQ(m.uvs.row(0), Eigen::RowVector2d(0.25, 0));   // vt u: v defaults to 0
+  EXPECT_EQ(m.uvs.row(0), Eigen::RowVector2d(0.25, 0));  // vt u: v defaults to 0
   EXPECT_EQ(m.uvs.row(1), Eigen::RowVector2d(0.5, 0.75));
 }
 
@@ -165,7 +165,7 @@ struct Malformed {
   const char* what;
   std::string text;
   ErrorKind kind;
-  std::string field;   // expected Error::field()
+  std::string field;  // expected Error::field()
 };
 
 TEST(ObjIo, MalformedLinesNameTheLineAndTheField) {
@@ -226,7 +226,7 @@ TEST(ObjIo, LimitsAreCheckedBeforeAllocating) {
   EXPECT_EQ(e.field(), "line 3: v");
   small = {};
   small.max_triangles = 1;
-  e = parse_error("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3 4\n", small);   // a quad is 2 triangles
+  e = parse_error("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3 4\n", small);  // a quad is 2 triangles
   EXPECT_EQ(e.kind(), ErrorKind::kTooLarge);
   small = {};
   small.max_bytes = 10;
@@ -288,7 +288,7 @@ TEST(ObjTemplate, MorphsAreBlendshapeMinusNeutral) {
   EXPECT_EQ(t->triangles, neutral.triangles);
   EXPECT_EQ(t->uvs, neutral.uvs);
   EXPECT_EQ(t->uv_triangles, neutral.uv_triangles);
-  ASSERT_EQ(t->morphs.size(), 2u);   // no manifest: name order
+  ASSERT_EQ(t->morphs.size(), 2u);  // no manifest: name order
   EXPECT_EQ(t->morphs[0].name, "raise");
   EXPECT_EQ(t->morphs[0].deltas, raised.positions - neutral.positions);
   EXPECT_EQ(t->morphs[1].name, "shifted");
@@ -318,8 +318,7 @@ TEST(ObjTemplate, WithAManifestMorphsFollowItsOrder) {
   m.mesh_file = "n.obj";
   m.vertex_count = 4;
   m.groups["face"] = {0, 1, 2, 3};
-  m.blendshapes = {{"zeta", schema::BlendshapeGroup::kExpression, {"face"}, {}},
-                   {"alpha", schema::BlendshapeGroup::kExpression, {"face"}, {}}};
+  m.blendshapes = {{"zeta", schema::BlendshapeGroup::kExpression, {"face"}, {}}, {"alpha", schema::BlendshapeGroup::kExpression, {"face"}, {}}};
   auto t = load_obj_template(dir / "n.obj", {{"alpha", dir / "a.obj"}, {"zeta", dir / "b.obj"}}, m);
   ASSERT_TRUE(t) << t.error().message();
   ASSERT_EQ(t->morphs.size(), 2u);

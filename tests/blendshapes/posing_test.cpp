@@ -74,19 +74,23 @@ TEST(Posing, TheFarSideOfASphereIsHidden) {
   const PosedFace p = pose_face(t, frontal(10)).value();
   for (Eigen::Index i = 0; i < t.neutral.rows(); ++i) {
     // The camera is on +Z: the near hemisphere (z > 0.2, away from the silhouette) is seen, the far one not.
-    if (t.neutral(i, 2) > 0.2) { EXPECT_TRUE(p.visible[i]) << i; }
-    if (t.neutral(i, 2) < -0.2) { EXPECT_FALSE(p.visible[i]) << i; }
+    if (t.neutral(i, 2) > 0.2) {
+      EXPECT_TRUE(p.visible[i]) << i;
+    }
+    if (t.neutral(i, 2) < -0.2) {
+      EXPECT_FALSE(p.visible[i]) << i;
+    }
   }
 }
 
 TEST(Posing, DepthTestHidesWhatIsBehindAnotherSurface) {
   // A big quad at z = 0 facing the camera, and a small one at z = 0.5 in front of its centre.
   Eigen::MatrixX3d v(9, 3);
-  v << -1, -1, 0, 1, -1, 0, 1, 1, 0, -1, 1, 0,     // back quad
-      -0.3, -0.3, 0.5, 0.3, -0.3, 0.5, 0.3, 0.3, 0.5, -0.3, 0.3, 0.5,   // front quad
-      0, 0, 0;                                     // a back vertex behind the front quad's centre
+  v << -1, -1, 0, 1, -1, 0, 1, 1, 0, -1, 1, 0,                         // back quad
+      -0.3, -0.3, 0.5, 0.3, -0.3, 0.5, 0.3, 0.3, 0.5, -0.3, 0.3, 0.5,  // front quad
+      0, 0, 0;                                                         // a back vertex behind the front quad's centre
   Eigen::MatrixX3i f(6, 3);
-  f << 0, 1, 8, 1, 2, 8, 2, 3, 8, 3, 0, 8,   // the back quad as a fan around vertex 8
+  f << 0, 1, 8, 1, 2, 8, 2, 3, 8, 3, 0, 8,  // the back quad as a fan around vertex 8
       4, 5, 6, 4, 6, 7;
   const FaceTemplate t = raw(v, f);
   const PosedFace p = pose_face(t, frontal(4)).value();
@@ -110,14 +114,18 @@ TEST(Posing, WeakPerspectiveVisibility) {
   s.camera.principal_px = {50, 50};
   const PosedFace p = pose_face(t, s).value();
   for (Eigen::Index i = 0; i < t.neutral.rows(); ++i) {
-    if (t.neutral(i, 2) > 0.2) { EXPECT_TRUE(p.visible[i]) << i; }
-    if (t.neutral(i, 2) < -0.2) { EXPECT_FALSE(p.visible[i]) << i; }
+    if (t.neutral(i, 2) > 0.2) {
+      EXPECT_TRUE(p.visible[i]) << i;
+    }
+    if (t.neutral(i, 2) < -0.2) {
+      EXPECT_FALSE(p.visible[i]) << i;
+    }
   }
 }
 
 TEST(Posing, BehindTheCameraIsHidden) {
   const FaceTemplate t = sphere(6, 8);
-  FaceState s = frontal(-5);   // the sphere is behind the camera
+  FaceState s = frontal(-5);  // the sphere is behind the camera
   const PosedFace p = pose_face(t, s).value();
   for (bool v : p.visible) EXPECT_FALSE(v);
 }

@@ -59,9 +59,9 @@ TEST(Projection, TemplateUpIsImageUp) {
   // A frontal face 0.5 m in front of the camera: the point above the centre (+Y) projects to a
   // SMALLER image y (higher in the image), the point on the viewer's right (+X) to a larger x.
   Eigen::MatrixX3d pts(3, 3);
-  pts << 0, 0, 0,   // centre
-      0, 0.1, 0,    // up
-      0.1, 0, 0;    // viewer's right
+  pts << 0, 0, 0,  // centre
+      0, 0.1, 0,   // up
+      0.1, 0, 0;   // viewer's right
   schema::Pose pose;
   pose.translation = {0, 0, -0.5};
   schema::Camera cam;
@@ -70,8 +70,8 @@ TEST(Projection, TemplateUpIsImageUp) {
   const Projection p = project(pts, pose, cam);
   EXPECT_DOUBLE_EQ(p.pixels(0, 0), 320);
   EXPECT_DOUBLE_EQ(p.pixels(0, 1), 240);
-  EXPECT_DOUBLE_EQ(p.pixels(1, 1), 240 - 500 * 0.1 / 0.5);   // 140: up in the image
-  EXPECT_DOUBLE_EQ(p.pixels(2, 0), 320 + 500 * 0.1 / 0.5);   // 420: right in the image
+  EXPECT_DOUBLE_EQ(p.pixels(1, 1), 240 - 500 * 0.1 / 0.5);  // 140: up in the image
+  EXPECT_DOUBLE_EQ(p.pixels(2, 0), 320 + 500 * 0.1 / 0.5);  // 420: right in the image
 }
 
 TEST(Projection, BehindTheCameraIsFlagged) {

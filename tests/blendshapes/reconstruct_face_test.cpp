@@ -87,7 +87,7 @@ TEST(ReconstructFace, Step2SimilarityByLeastSquares) {
   EXPECT_NEAR(s.a, 0, 1e-13);
   EXPECT_NEAR(s.b, 2, 1e-13);
   expect_near(s.apply(from), points({{10, 22}, {10, 18}, {8, 20}, {12, 20}}), 1e-12);
-  EXPECT_FALSE(fit_similarity_2d(points({{1, 1}, {1, 1}}), points({{0, 0}, {1, 1}})));   // no spread
+  EXPECT_FALSE(fit_similarity_2d(points({{1, 1}, {1, 1}}), points({{0, 0}, {1, 1}})));  // no spread
 }
 
 TEST(ReconstructFace, Step3PseudoThreeDFlipsY) {
@@ -172,13 +172,13 @@ FaceTemplate synthetic_face(bool flat) {
   t.manifest.id = "synthetic";
   t.manifest.mesh_file = "synthetic.glb";
   t.manifest.vertex_count = n;
-  t.manifest.chin_anchor = nx / 2;   // row 0 is the bottom (y = -0.09)
+  t.manifest.chin_anchor = nx / 2;  // row 0 is the bottom (y = -0.09)
   t.neutral.resize(n, 3);
   for (int j = 0; j < ny; ++j) {
     for (int i = 0; i < nx; ++i) {
       const double x = -0.06 + 0.02 * i + 0.002 * std::sin(3.0 * j), y = -0.09 + 0.0225 * j;
-      const double z = 0.04 * std::max(0.0, 1 - (x / 0.08) * (x / 0.08) - (y / 0.11) * (y / 0.11)) +
-                       0.025 * std::exp(-(x * x + y * y) / (2 * 0.015 * 0.015));
+      const double z =
+          0.04 * std::max(0.0, 1 - (x / 0.08) * (x / 0.08) - (y / 0.11) * (y / 0.11)) + 0.025 * std::exp(-(x * x + y * y) / (2 * 0.015 * 0.015));
       t.neutral.row(j * nx + i) << x, y, flat ? 0.03 : z;
     }
   }
@@ -241,7 +241,7 @@ TEST(ReconstructFace, InPlaneRotationIsUndoneByTheAlignment) {
   const ReconstructedFace b = reconstruct_face(moved, 640, 480, t).value();
   expect_near(b.vertices, a.vertices, 1e-9);
   expect_near(b.vertices, t.neutral, 1e-9);
-  expect_near(b.texcoords, texture_coordinates(moved, 640, 480), 0);   // from the landmarks as given
+  expect_near(b.texcoords, texture_coordinates(moved, 640, 480), 0);  // from the landmarks as given
 }
 
 TEST(ReconstructFace, HigherInTheImageIsLargerY) {

@@ -64,10 +64,9 @@ Mesh read_obj_for_test(const std::filesystem::path& path) {
 }
 
 void report(const std::string& what, const SymmetryResult& s, int n) {
-  std::cout << what << ": " << n << " vertices, paired " << s.paired_ratio * 100 << "% (" << s.unmatched.size()
-            << " unmatched), residual " << std::scientific << std::setprecision(3) << s.residual
-            << " of the width, plane n = (" << s.plane_normal.transpose() << "), d = " << s.plane_offset << std::defaultfloat
-            << std::setprecision(6) << "\n";
+  std::cout << what << ": " << n << " vertices, paired " << s.paired_ratio * 100 << "% (" << s.unmatched.size() << " unmatched), residual "
+            << std::scientific << std::setprecision(3) << s.residual << " of the width, plane n = (" << s.plane_normal.transpose()
+            << "), d = " << s.plane_offset << std::defaultfloat << std::setprecision(6) << "\n";
   ::testing::Test::RecordProperty(what + ".paired_ratio", std::to_string(s.paired_ratio));
   ::testing::Test::RecordProperty(what + ".residual", std::to_string(s.residual));
 }
@@ -167,7 +166,7 @@ TEST(SymmetryData, MediaPipeTopology) {
 
 struct HeadPart {
   std::string node;
-  Mesh local;           // the mesh's own coordinates
+  Mesh local;  // the mesh's own coordinates
   Eigen::Matrix4d world = Eigen::Matrix4d::Identity();
 };
 
@@ -187,8 +186,7 @@ HeadPart load_part(const gltf::Document& doc, const std::vector<Eigen::Matrix4f>
       const Eigen::Index t0 = part.local.triangles.rows();
       part.local.triangles.conservativeResize(t0 + static_cast<Eigen::Index>(p.indices.size() / 3), 3);
       for (std::size_t k = 0; k < p.indices.size(); ++k) {
-        part.local.triangles(t0 + static_cast<Eigen::Index>(k / 3), static_cast<Eigen::Index>(k % 3)) =
-            static_cast<int>(base + p.indices[k]);
+        part.local.triangles(t0 + static_cast<Eigen::Index>(k / 3), static_cast<Eigen::Index>(k % 3)) = static_cast<int>(base + p.indices[k]);
       }
     }
   }

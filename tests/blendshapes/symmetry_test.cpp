@@ -236,7 +236,7 @@ TEST(Symmetry, ToleranceIsAFractionOfTheWidth) {
   for (const double shift : {0.005, 0.02}) {
     Grid g = symmetric_grid(8, 10, true, 0);
     const int a = g.at(11, 6), b = g.at(5, 6);  // mirror partners
-    g.mesh.vertices(a, 1) += shift * 2.0;      // the width (extent in x) is 2
+    g.mesh.vertices(a, 1) += shift * 2.0;       // the width (extent in x) is 2
     const SymmetryResult s = compute_symmetry(g.mesh.vertices, g.mesh.triangles).value();
     if (shift < 0.01) {
       EXPECT_EQ(s.map[static_cast<std::size_t>(a)], b);

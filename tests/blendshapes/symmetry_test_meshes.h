@@ -90,16 +90,14 @@ inline Mesh uv_sphere(int stacks, int slices) {
 // triangulation mirrors too); otherwise every cell is split the same way (it does not).
 struct Grid {
   Mesh mesh;
-  int half_columns = 0;  // K
-  int rows = 0;          // R + 1 rows, r = 0..R
-  std::vector<int> index_of;  // (k, r) -> vertex
+  int half_columns = 0;                   // K
+  int rows = 0;                           // R + 1 rows, r = 0..R
+  std::vector<int> index_of;              // (k, r) -> vertex
   std::vector<std::optional<int>> truth;  // the true mirror map
   int at(int k, int r) const { return index_of[static_cast<std::size_t>(r * (2 * half_columns + 1) + k)]; }
 };
 
-inline double grid_z(double x, double y) {
-  return 0.3 * std::exp(-4 * (x * x + (y - 0.4) * (y - 0.4))) + 0.2 * x * x - 0.15 * y * x * x;
-}
+inline double grid_z(double x, double y) { return 0.3 * std::exp(-4 * (x * x + (y - 0.4) * (y - 0.4))) + 0.2 * x * x - 0.15 * y * x * x; }
 
 // `seed` != 0 shuffles the vertex order (so the map is not index arithmetic).
 inline Grid symmetric_grid(int half_columns, int r_max, bool mirrored_triangulation, unsigned seed = 0) {

@@ -29,7 +29,7 @@
 namespace avateer::face::fit_metrics {
 
 struct Angles {
-  double yaw = 0, pitch = 0, roll = 0;   // degrees
+  double yaw = 0, pitch = 0, roll = 0;  // degrees
 };
 
 // R = Ry(yaw) Rx(pitch) Rz(roll): R(1,2) = -sin(pitch), R(0,2) / R(2,2) = tan(yaw), R(1,0) / R(1,1) = tan(roll).
@@ -77,12 +77,12 @@ inline std::map<std::string, schema::BlendshapeGroup> shape_groups(const FaceTem
 
 // The fit of a photo against the fit of its mirror.
 struct MirrorGap {
-  double pitch = 0;        // |pitch - pitch'|, degrees
-  double yaw = 0;          // |yaw + yaw'|
-  double roll = 0;         // |roll + roll'|
-  double identity = 0;     // max over anthropometric shapes k of |w_k - w'_mirror(k)|
-  double expression = 0;   // the same over expression shapes
-  std::string identity_shape;   // where `identity` is reached
+  double pitch = 0;            // |pitch - pitch'|, degrees
+  double yaw = 0;              // |yaw + yaw'|
+  double roll = 0;             // |roll + roll'|
+  double identity = 0;         // max over anthropometric shapes k of |w_k - w'_mirror(k)|
+  double expression = 0;       // the same over expression shapes
+  std::string identity_shape;  // where `identity` is reached
 };
 
 inline MirrorGap mirror_gap(const schema::Pose& a, const Weights& wa, const schema::Pose& b, const Weights& wb,
@@ -111,9 +111,9 @@ inline MirrorGap mirror_gap(const schema::Pose& a, const Weights& wa, const sche
 inline constexpr double kAtBound = 1e-6;
 
 struct BoundCount {
-  long identity = 0, identity_at_bound = 0;             // anthropometric weights; at -1 or +1
-  long expression = 0, expression_at_upper = 0;         // expression weights; at 1
-  long expression_at_lower = 0;                         // at 0 (the unit off)
+  long identity = 0, identity_at_bound = 0;      // anthropometric weights; at -1 or +1
+  long expression = 0, expression_at_upper = 0;  // expression weights; at 1
+  long expression_at_lower = 0;                  // at 0 (the unit off)
   void add(const Weights& w, const std::map<std::string, schema::BlendshapeGroup>& groups) {
     for (const auto& [name, value] : w) {
       const auto it = groups.find(name);

@@ -27,10 +27,10 @@ FaceTemplate grid_template() {
   t.triangles.resize(8, 3);
   int f = 0;
   for (int r = 0; r < 2; ++r) {
-    const int a = 3 * r, b = a + 1, d = a + 3, e = a + 4;   // left cell: diagonal a-e
+    const int a = 3 * r, b = a + 1, d = a + 3, e = a + 4;  // left cell: diagonal a-e
     t.triangles.row(f++) << a, b, e;
     t.triangles.row(f++) << a, e, d;
-    const int a2 = a + 1, b2 = a + 2, d2 = a + 4, e2 = a + 5;   // right cell: diagonal b2-d2 (the mirror)
+    const int a2 = a + 1, b2 = a + 2, d2 = a + 4, e2 = a + 5;  // right cell: diagonal b2-d2 (the mirror)
     t.triangles.row(f++) << a2, b2, d2;
     t.triangles.row(f++) << b2, e2, d2;
   }
@@ -43,7 +43,7 @@ FaceTemplate grid_template() {
   Eigen::MatrixX3d jaw = Eigen::MatrixX3d::Zero(9, 3);
   jaw.block(0, 1, 3, 1).setConstant(-0.3);
   Eigen::MatrixX3d left = Eigen::MatrixX3d::Zero(9, 3), right = Eigen::MatrixX3d::Zero(9, 3);
-  left.row(2) << 0.05, 0.1, 1.0 / 3.0;    // +X: the face's own left
+  left.row(2) << 0.05, 0.1, 1.0 / 3.0;  // +X: the face's own left
   right.row(0) << -0.05, 0.1, 1.0 / 3.0;
   t.morphs = {{"AU26", jaw}, {"AU12_L", left}, {"AU12_R", right}};
   schema::TemplateManifest& m = t.manifest;
@@ -102,13 +102,13 @@ TEST(TemplateIo, SaveThenLoadGivesExactlyTheSavedForm) {
     EXPECT_EQ(s.morphs[k].deltas, t.morphs[k].deltas.cast<float>().cast<double>()) << k;
   }
   EXPECT_EQ(s.triangles, t.triangles);
-  EXPECT_EQ(s.uv_triangles, t.triangles);   // one UV per vertex now
+  EXPECT_EQ(s.uv_triangles, t.triangles);  // one UV per vertex now
   ASSERT_EQ(s.uvs.rows(), 9);
   for (int i = 0; i < 9; ++i) {
     const Eigen::RowVector2d uv = t.uvs.row(8 - i);
     EXPECT_EQ(s.uvs(i, 0), double(float(uv(0)))) << i;
     EXPECT_EQ(s.uvs(i, 1), 1.0 - double(float(1.0 - uv(1)))) << i;
-    EXPECT_NEAR(s.uvs(i, 1), uv(1), 1e-7) << i;   // v up, as it was
+    EXPECT_NEAR(s.uvs(i, 1), uv(1), 1e-7) << i;  // v up, as it was
   }
   schema::TemplateManifest m = t.manifest;
   m.mesh_file = "grid.glb";
@@ -161,7 +161,7 @@ TEST(TemplateIo, SaveRefusesWhatAGlbCannotHold) {
   FaceTemplate seam = grid_template();
   seam.uvs.conservativeResize(10, 2);
   seam.uvs.row(9) << 0.9, 0.9;
-  seam.uv_triangles(0, 0) = 9;   // vertex 0 gets a second texture coordinate
+  seam.uv_triangles(0, 0) = 9;  // vertex 0 gets a second texture coordinate
   Status s = save_template(seam, dir / "seam.glb");
   ASSERT_FALSE(s);
   EXPECT_EQ(s.error().kind(), ErrorKind::kInvalid);
@@ -185,7 +185,7 @@ TEST(TemplateIo, SaveRefusesWhatAGlbCannotHold) {
   EXPECT_EQ(s.error().field(), "triangles");
 
   FaceTemplate broken = grid_template();
-  broken.morphs.pop_back();   // AU12_R is in the manifest but has no morph target
+  broken.morphs.pop_back();  // AU12_R is in the manifest but has no morph target
   EXPECT_FALSE(save_template(broken, dir / "broken.glb"));
 
   s = save_template(grid_template(), dir / "grid.gltf");
@@ -242,8 +242,8 @@ TEST(TemplateIo, ManifestWhoseVertexCountDiffersIsAClearError) {
 
 TEST(TemplateIo, ManifestBlendshapeWithoutMorphTargetIsRefused) {
   testing::ScratchDir dir;
-  const FaceTemplate t = grid_template();   // its manifest lists AU26, AU12_L, AU12_R
-  ASSERT_TRUE(write_obj(dir / "grid.obj", obj_of(t)));   // an OBJ has no morph targets
+  const FaceTemplate t = grid_template();               // its manifest lists AU26, AU12_L, AU12_R
+  ASSERT_TRUE(write_obj(dir / "grid.obj", obj_of(t)));  // an OBJ has no morph targets
   ASSERT_TRUE(schema::write_template_manifest(dir / "grid.manifest.json", t.manifest));
   auto r = load_template(dir / "grid.manifest.json");
   ASSERT_FALSE(r);
@@ -266,7 +266,7 @@ TEST(TemplateIo, MeshOverrideReadsAnotherMeshWithTheManifest) {
   LoadOptions o;
   o.mesh = dir / "data" / "grid.obj";
   const FaceTemplate loaded = load_ok(dir / "repo" / "grid.manifest.json", o);
-  EXPECT_TRUE(loaded == t);   // the manifest as read, mesh.file included
+  EXPECT_TRUE(loaded == t);  // the manifest as read, mesh.file included
   auto misuse = load_template(dir / "data" / "grid.obj", o);
   ASSERT_FALSE(misuse);
   EXPECT_EQ(misuse.error().field(), "options.mesh");
@@ -300,7 +300,7 @@ gltf::Primitive fan_primitive(int n, float x0, int targets, bool uv, float targe
   for (int i = 1; i + 1 < n; ++i) p.indices.insert(p.indices.end(), {0u, std::uint32_t(i), std::uint32_t(i + 1)});
   if (uv) {
     gltf::Vectors2 t(n, 2);
-    for (int i = 0; i < n; ++i) t.row(i) << 0.1f * float(i), 0.3f + 0.05f * float(i);   // v down, as glTF stores it
+    for (int i = 0; i < n; ++i) t.row(i) << 0.1f * float(i), 0.3f + 0.05f * float(i);  // v down, as glTF stores it
     p.uv0 = t;
   }
   for (int k = 0; k < targets; ++k) {
@@ -322,7 +322,7 @@ gltf::Document one_mesh_document(std::vector<gltf::Primitive> primitives, std::v
   gltf::Node node;
   node.name = "Face";
   node.mesh = 0;
-  node.translation = Eigen::Vector3f(1, 2, 3);   // placement in a scene: not applied to a template
+  node.translation = Eigen::Vector3f(1, 2, 3);  // placement in a scene: not applied to a template
   node.scale = Eigen::Vector3f(100, 100, 100);
   d.nodes.push_back(node);
   d.scenes.push_back({"scene", {0}});
@@ -338,11 +338,11 @@ TEST(TemplateIoGltf, PrimitivesMergeInOrderWithUnnamedTargetsAndFlippedUvs) {
   const gltf::Primitive& p0 = d.meshes[0].primitives[0];
   const gltf::Primitive& p1 = d.meshes[0].primitives[1];
   ASSERT_EQ(t.vertex_count(), 9);
-  EXPECT_EQ(t.neutral.topRows(4), p0.positions.cast<double>());     // the mesh's own coordinates
+  EXPECT_EQ(t.neutral.topRows(4), p0.positions.cast<double>());  // the mesh's own coordinates
   EXPECT_EQ(t.neutral.bottomRows(5), p1.positions.cast<double>());
   ASSERT_EQ(t.triangles.rows(), 2 + 3);
   EXPECT_EQ(t.triangles.row(0), Eigen::RowVector3i(0, 1, 2));
-  EXPECT_EQ(t.triangles.row(2), Eigen::RowVector3i(4, 5, 6));       // shifted by primitive 0's 4 vertices
+  EXPECT_EQ(t.triangles.row(2), Eigen::RowVector3i(4, 5, 6));  // shifted by primitive 0's 4 vertices
   EXPECT_EQ(t.triangles.row(4), Eigen::RowVector3i(4, 7, 8));
   EXPECT_EQ(t.uv_triangles, t.triangles);
   for (int i = 0; i < 9; ++i) {
@@ -363,7 +363,7 @@ TEST(TemplateIoGltf, PrimitivesMergeInOrderWithUnnamedTargetsAndFlippedUvs) {
   EXPECT_EQ(t.manifest.blendshapes[1].group, schema::BlendshapeGroup::kExpression);
   EXPECT_EQ(t.manifest.blendshapes[1].region, std::vector<std::string>{"face"});
   EXPECT_EQ(t.manifest.groups.at("face").size(), 9u);
-  EXPECT_EQ(t.manifest.symmetry.size(), 9u);   // computed at load (LoadOptions::derive_symmetry)
+  EXPECT_EQ(t.manifest.symmetry.size(), 9u);  // computed at load (LoadOptions::derive_symmetry)
 }
 
 TEST(TemplateIoGltf, UvsOnlyWhenEveryPrimitiveHasThem) {
@@ -418,7 +418,7 @@ TEST(TemplateIoGltf, ChoosingTheMesh) {
   testing::ScratchDir dir;
   ASSERT_TRUE(gltf::write_glb(dir / "avatar.glb", three_meshes()));
   const auto path = dir / "avatar.glb";
-  EXPECT_EQ(load_ok(path).vertex_count(), 5);   // default: the first mesh whose targets move something
+  EXPECT_EQ(load_ok(path).vertex_count(), 5);  // default: the first mesh whose targets move something
   LoadOptions o;
   o.node_name = "HeadA";
   EXPECT_EQ(load_ok(path, o).vertex_count(), 4);
@@ -436,8 +436,7 @@ TEST(TemplateIoGltf, ChoosingTheMesh) {
   auto r = load_template(path, o);
   ASSERT_FALSE(r);
   EXPECT_EQ(r.error().field(), "options.node_name");
-  EXPECT_NE(r.error().what().find("[2] \"head_b\" on node \"HeadB\" (5 vertices, 1 morph targets)"), std::string::npos)
-      << r.error().message();
+  EXPECT_NE(r.error().what().find("[2] \"head_b\" on node \"HeadB\" (5 vertices, 1 morph targets)"), std::string::npos) << r.error().message();
   o = {};
   o.mesh_index = 3;
   EXPECT_FALSE(load_template(path, o));

@@ -22,9 +22,7 @@ using testmesh::Mesh;
 Eigen::Vector3d row3(const Eigen::MatrixX3d& m, int i) { return m.row(i).transpose(); }
 
 // z of the cross product of (a - v) and (b - v), seen from +Z.
-double turn_z(const Eigen::MatrixX3d& m, int v, int a, int b) {
-  return (row3(m, a) - row3(m, v)).cross(row3(m, b) - row3(m, v)).z();
-}
+double turn_z(const Eigen::MatrixX3d& m, int v, int a, int b) { return (row3(m, a) - row3(m, v)).cross(row3(m, b) - row3(m, v)).z(); }
 
 TEST(Topology, DiscRingsLoopsAndNormals) {
   const int rings = 3, sectors = 12;
@@ -230,8 +228,8 @@ TEST(ProfileDirections, DiscBoundaryPointsRadially) {
       for (const bool from_behind : {false, true}) {
         schema::Pose pose;
         // Turned about Z (in the image plane) and optionally half a turn about Y (seen from behind).
-        pose.rotation = Eigen::AngleAxisd(from_behind ? std::numbers::pi : 0.0, Eigen::Vector3d::UnitY()) *
-                        Eigen::AngleAxisd(spin, Eigen::Vector3d::UnitZ());
+        pose.rotation =
+            Eigen::AngleAxisd(from_behind ? std::numbers::pi : 0.0, Eigen::Vector3d::UnitY()) * Eigen::AngleAxisd(spin, Eigen::Vector3d::UnitZ());
         pose.translation = {0.1, -0.05, -4};
         schema::Camera cam;
         cam.model = model;

@@ -35,8 +35,10 @@ TEST(Check, ATrueConditionEvaluatesNothingAfterTheStream) {
   AVATEER_CHECK(calls == 0) << counted(calls);
   EXPECT_EQ(calls, 0);
   // It is one expression: safe as the body of an if without braces.
-  if (calls == 0) AVATEER_CHECK(true) << "unused";
-  else ADD_FAILURE();
+  if (calls == 0)
+    AVATEER_CHECK(true) << "unused";
+  else
+    ADD_FAILURE();
 }
 
 }  // namespace

@@ -45,7 +45,7 @@ TEST(Container, EverySingleByteCorruptionIsCaught) {
 
 TEST(Container, BadChecksumNamesTheBlock) {
   auto bytes = good_bytes();
-  bytes.back() ^= 1;   // last payload byte of "profiles.level0"
+  bytes.back() ^= 1;  // last payload byte of "profiles.level0"
   auto r = decode_container(bytes, "m.avtm");
   ASSERT_FALSE(r);
   EXPECT_EQ(r.error().kind(), ErrorKind::kChecksum);
@@ -61,7 +61,7 @@ TEST(Container, WrongVersionAndMagic) {
   EXPECT_EQ(r.error().kind(), ErrorKind::kVersion);
   EXPECT_EQ(r.error().field(), "container_version");
   auto text = bytes;
-  text[4] = '\n';   // a CR lost in text-mode transfer
+  text[4] = '\n';  // a CR lost in text-mode transfer
   r = decode_container(text, "t.avtm");
   ASSERT_FALSE(r);
   EXPECT_EQ(r.error().field(), "magic");
@@ -106,7 +106,7 @@ TEST(Container, WriterRefusesBadNamesAndDuplicates) {
 
 TEST(ByteReader, CountsBeyondTheBytesLeftAreRefused) {
   ByteWriter w;
-  w.u64(std::uint64_t{1} << 60);   // an f64 array "of 2^60 values" with no values
+  w.u64(std::uint64_t{1} << 60);  // an f64 array "of 2^60 values" with no values
   auto bytes = w.take();
   ByteReader r(bytes, "blk");
   auto a = r.f64_array("values", std::uint64_t{1} << 62);

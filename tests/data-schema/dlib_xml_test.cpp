@@ -28,14 +28,14 @@ TEST(DlibXml, ReadsSeveralFacesPerImage) {
   EXPECT_EQ(a.width, 100);
   EXPECT_EQ(a.height, 80);
   ASSERT_EQ(a.boxes[0].parts.size(), 2u);
-  EXPECT_EQ(a.boxes[0].parts[1].xy, Eigen::Vector2d(40, 12));   // 0-based, unchanged
+  EXPECT_EQ(a.boxes[0].parts[1].xy, Eigen::Vector2d(40, 12));  // 0-based, unchanged
   EXPECT_TRUE(a.boxes[1].ignore);
   EXPECT_EQ(a.boxes[1].label, "face");
   EXPECT_FALSE(d->images[1].width.has_value());
   auto pts = parts_as_points(a.boxes[0], 2);
   ASSERT_TRUE(pts);
   EXPECT_EQ((*pts)(0, 0), 21);
-  EXPECT_FALSE(parts_as_points(a.boxes[0], 3));   // part 2 missing
+  EXPECT_FALSE(parts_as_points(a.boxes[0], 3));  // part 2 missing
 }
 
 TEST(DlibXml, RoundTripKeepsFractionalCoordinatesWhenAsked) {
@@ -82,14 +82,19 @@ TEST_P(DlibMalformed, GivesAnErrorNamingTheFileAndField) {
 INSTANTIATE_TEST_SUITE_P(
     All, DlibMalformed,
     ::testing::Values(
-        Bad{"truncated", "<dataset><images><image file='a.jpg'><box top='1'", "line 1"},
-        Bad{"not_xml", "hello", "No document element"},
-        Bad{"wrong_root", "<images/>", "dataset"},
-        Bad{"no_images", "<dataset></dataset>", "dataset.images"},
+        Bad{"truncated", "<dataset><images><image file='a.jpg'><box top='1'", "line 1"}, Bad{"not_xml", "hello", "No document element"},
+        Bad{"wrong_root", "<images/>", "dataset"}, Bad{"no_images", "<dataset></dataset>", "dataset.images"},
         Bad{"no_file", "<dataset><images><image/></images></dataset>", "images[0].file"},
-        Bad{"box_missing_top", "<dataset><images><image file='a'><box left='1' width='1' height='1'/></image></images></dataset>", "images[0].box[0].top"},
-        Bad{"nan_part", "<dataset><images><image file='a'><box top='0' left='1' width='1' height='1'><part name='00' x='nan' y='1'/></box></image></images></dataset>", "part[0].x"},
-        Bad{"duplicate_part", "<dataset><images><image file='a'><box top='0' left='1' width='1' height='1'><part name='00' x='1' y='1'/><part name='00' x='1' y='1'/></box></image></images></dataset>", "part[1].name"},
+        Bad{"box_missing_top", "<dataset><images><image file='a'><box left='1' width='1' height='1'/></image></images></dataset>",
+            "images[0].box[0].top"},
+        Bad{"nan_part",
+            "<dataset><images><image file='a'><box top='0' left='1' width='1' height='1'><part name='00' x='nan' "
+            "y='1'/></box></image></images></dataset>",
+            "part[0].x"},
+        Bad{"duplicate_part",
+            "<dataset><images><image file='a'><box top='0' left='1' width='1' height='1'><part name='00' x='1' y='1'/><part name='00' x='1' "
+            "y='1'/></box></image></images></dataset>",
+            "part[1].name"},
         Bad{"negative_size", "<dataset><images><image file='a'><box top='0' left='1' width='-1' height='1'/></image></images></dataset>", "box[0]"},
         Bad{"bad_width", "<dataset><images><image file='a' width='wide'/></images></dataset>", "images[0].width"},
         Bad{"huge_value", "<dataset><images><image file='a'><box top='1e300' left='1' width='1' height='1'/></image></images></dataset>", "top"}),

@@ -54,21 +54,36 @@ TEST(TemplateManifest, UnmatchedVerticesAreNull) {
 TEST(TemplateManifest, Malformed) {
   const std::string good = format_template_manifest(fixtures::manifest()).value();
   auto parse = [](const std::string& t, const std::string& s) { return parse_template_manifest(t, s); };
-  expect_rejected(good, [](json& j) { j["version"] = 2; }, parse, "version", ErrorKind::kVersion);
-  expect_rejected(good, [](json& j) { j["format"] = "avateer.annotation"; }, parse, "format", ErrorKind::kVersion);
-  expect_rejected(good, [](json& j) { j.erase("id"); }, parse, "id");
-  expect_rejected(good, [](json& j) { j["mesh"]["vertex_count"] = -3; }, parse, "mesh.vertex_count");
-  expect_rejected(good, [](json& j) { j["symmetry"].erase(5); }, parse, "symmetry");                   // wrong count
-  expect_rejected(good, [](json& j) { j["symmetry"][0] = 2; }, parse, "symmetry[0]");                  // not an involution
-  expect_rejected(good, [](json& j) { j["groups"]["mouth"][0] = 6; }, parse, "groups.mouth[0]");       // out of range
-  expect_rejected(good, [](json& j) { j["ibug68"].erase(0); }, parse, "ibug68");
-  expect_rejected(good, [](json& j) { j["chin_anchor"] = "five"; }, parse, "chin_anchor");
-  expect_rejected(good, [](json& j) { j["blendshapes"].erase(1); }, parse, "blendshapes[0].name");     // AU12_L without AU12_R
-  expect_rejected(good, [](json& j) { j["blendshapes"][2]["region"][0] = "nose"; }, parse, "blendshapes[2].region[0]");
-  expect_rejected(good, [](json& j) { j["blendshapes"][2]["group"] = "mood"; }, parse, "blendshapes[2].group");
-  expect_rejected(good, [](json& j) { j["blendshapes"][4]["combination"]["AU99"] = 1; }, parse, "blendshapes[4].combination.AU99");
-  expect_rejected(good, [](json& j) { j["colour"] = "blue"; }, parse, "colour");                       // unknown field
-  expect_rejected(good, [](json& j) { j["mesh"]["units"] = "furlong"; }, parse, "mesh.units");
+  expect_rejected(
+      good, [](json& j) { j["version"] = 2; }, parse, "version", ErrorKind::kVersion);
+  expect_rejected(
+      good, [](json& j) { j["format"] = "avateer.annotation"; }, parse, "format", ErrorKind::kVersion);
+  expect_rejected(
+      good, [](json& j) { j.erase("id"); }, parse, "id");
+  expect_rejected(
+      good, [](json& j) { j["mesh"]["vertex_count"] = -3; }, parse, "mesh.vertex_count");
+  expect_rejected(
+      good, [](json& j) { j["symmetry"].erase(5); }, parse, "symmetry");  // wrong count
+  expect_rejected(
+      good, [](json& j) { j["symmetry"][0] = 2; }, parse, "symmetry[0]");  // not an involution
+  expect_rejected(
+      good, [](json& j) { j["groups"]["mouth"][0] = 6; }, parse, "groups.mouth[0]");  // out of range
+  expect_rejected(
+      good, [](json& j) { j["ibug68"].erase(0); }, parse, "ibug68");
+  expect_rejected(
+      good, [](json& j) { j["chin_anchor"] = "five"; }, parse, "chin_anchor");
+  expect_rejected(
+      good, [](json& j) { j["blendshapes"].erase(1); }, parse, "blendshapes[0].name");  // AU12_L without AU12_R
+  expect_rejected(
+      good, [](json& j) { j["blendshapes"][2]["region"][0] = "nose"; }, parse, "blendshapes[2].region[0]");
+  expect_rejected(
+      good, [](json& j) { j["blendshapes"][2]["group"] = "mood"; }, parse, "blendshapes[2].group");
+  expect_rejected(
+      good, [](json& j) { j["blendshapes"][4]["combination"]["AU99"] = 1; }, parse, "blendshapes[4].combination.AU99");
+  expect_rejected(
+      good, [](json& j) { j["colour"] = "blue"; }, parse, "colour");  // unknown field
+  expect_rejected(
+      good, [](json& j) { j["mesh"]["units"] = "furlong"; }, parse, "mesh.units");
 }
 
 TEST(TemplateManifest, NotJsonIsAParseError) {
@@ -99,22 +114,50 @@ TEST(Annotation, PathsFollowTheNamingRule) {
 TEST(Annotation, Malformed) {
   const std::string good = format_annotation(fixtures::annotation()).value();
   auto parse = [](const std::string& t, const std::string& s) { return parse_annotation(t, s); };
-  expect_rejected(good, [](json& j) { j["version"] = 0; }, parse, "version", ErrorKind::kVersion);
-  expect_rejected(good, [](json& j) { j["faces"][0]["landmarks"].erase(5); }, parse, "faces[0].landmarks");   // count != vertex_count
-  expect_rejected(good, [](json& j) { j["template"]["vertex_count"] = 7; }, parse, "faces[0].landmarks");
-  expect_rejected(good, [](json& j) { j["faces"][1]["landmarks"][3][0] = "12"; }, parse, "faces[1].landmarks[3][0]");
-  expect_rejected(good, [](json& j) { j["faces"][1]["landmarks"][3][2] = 2; }, parse, "faces[1].landmarks[3][2]");
-  expect_rejected(good, [](json& j) { j["faces"][1]["landmarks"][3] = {1, 2}; }, parse, "faces[1].landmarks[3]");
-  expect_rejected(good, [](json& j) { j["faces"][0]["pose"]["rotation"] = {1, 1, 0, 0}; }, parse, "faces[0].pose.rotation");
-  expect_rejected(good, [](json& j) { j["faces"][0]["pose"]["scale"] = 0; }, parse, "faces[0].pose.scale");
-  expect_rejected(good, [](json& j) { j["faces"][0]["camera"]["model"] = "fisheye"; }, parse, "faces[0].camera.model");
-  expect_rejected(good, [](json& j) { j["faces"][0]["offsets"][0][0] = 99; }, parse, "faces[0].offsets[0][0]");
-  expect_rejected(good, [](json& j) { j["faces"][0]["offsets"] = {{4, 0, 0, 0}, {1, 0, 0, 0}}; }, parse, "faces[0].offsets[1]");
-  expect_rejected(good, [](json& j) { j["faces"][0]["origin"] = "guess"; }, parse, "faces[0].origin");
-  expect_rejected(good, [](json& j) { j["faces"][0]["edit_seconds"] = -1; }, parse, "faces[0].edit_seconds");
-  expect_rejected(good, [](json& j) { j["image"]["sha256"] = "xyz"; }, parse, "image.sha256");
-  expect_rejected(good, [](json& j) { j["image"]["width"] = 0; }, parse, "image.width");
-  expect_rejected(good, [](json& j) { j["faces"][0]["weights"]["bad name"] = 1; }, parse, "faces[0].weights");
+  expect_rejected(
+      good, [](json& j) { j["version"] = 0; }, parse, "version", ErrorKind::kVersion);
+  expect_rejected(
+      good, [](json& j) { j["faces"][0]["landmarks"].erase(5); }, parse, "faces[0].landmarks");  // count != vertex_count
+  expect_rejected(
+      good, [](json& j) { j["template"]["vertex_count"] = 7; }, parse, "faces[0].landmarks");
+  expect_rejected(
+      good, [](json& j) { j["faces"][1]["landmarks"][3][0] = "12"; }, parse, "faces[1].landmarks[3][0]");
+  expect_rejected(
+      good, [](json& j) { j["faces"][1]["landmarks"][3][2] = 2; }, parse, "faces[1].landmarks[3][2]");
+  expect_rejected(
+      good,
+      [](json& j) {
+        j["faces"][1]["landmarks"][3] = {1, 2};
+      },
+      parse, "faces[1].landmarks[3]");
+  expect_rejected(
+      good,
+      [](json& j) {
+        j["faces"][0]["pose"]["rotation"] = {1, 1, 0, 0};
+      },
+      parse, "faces[0].pose.rotation");
+  expect_rejected(
+      good, [](json& j) { j["faces"][0]["pose"]["scale"] = 0; }, parse, "faces[0].pose.scale");
+  expect_rejected(
+      good, [](json& j) { j["faces"][0]["camera"]["model"] = "fisheye"; }, parse, "faces[0].camera.model");
+  expect_rejected(
+      good, [](json& j) { j["faces"][0]["offsets"][0][0] = 99; }, parse, "faces[0].offsets[0][0]");
+  expect_rejected(
+      good,
+      [](json& j) {
+        j["faces"][0]["offsets"] = {{4, 0, 0, 0}, {1, 0, 0, 0}};
+      },
+      parse, "faces[0].offsets[1]");
+  expect_rejected(
+      good, [](json& j) { j["faces"][0]["origin"] = "guess"; }, parse, "faces[0].origin");
+  expect_rejected(
+      good, [](json& j) { j["faces"][0]["edit_seconds"] = -1; }, parse, "faces[0].edit_seconds");
+  expect_rejected(
+      good, [](json& j) { j["image"]["sha256"] = "xyz"; }, parse, "image.sha256");
+  expect_rejected(
+      good, [](json& j) { j["image"]["width"] = 0; }, parse, "image.width");
+  expect_rejected(
+      good, [](json& j) { j["faces"][0]["weights"]["bad name"] = 1; }, parse, "faces[0].weights");
 }
 
 TEST(Annotation, NumbersBeyondDoubleAreRejected) {
@@ -145,7 +188,7 @@ TEST(Dataset, RoundTripAndGroupsStayWhole) {
   auto back = read_dataset(dir / "tiny.dataset.json");
   ASSERT_TRUE(back) << back.error().message();
   EXPECT_EQ(*back, d);
-  EXPECT_EQ(back->items_in(Split::kTest).size(), 2u);   // both frames of clip 001
+  EXPECT_EQ(back->items_in(Split::kTest).size(), 2u);  // both frames of clip 001
 }
 
 TEST(Dataset, SplitByGroupNeverSplitsAClip) {
@@ -164,19 +207,25 @@ TEST(Dataset, SplitByGroupNeverSplitsAClip) {
     DatasetManifest d{"clips", "ibug68", items, split};
     EXPECT_TRUE(validate(d));
   }
-  EXPECT_EQ(split_by_group(items, 0.25, 7), split_by_group(items, 0.25, 7));   // deterministic
+  EXPECT_EQ(split_by_group(items, 0.25, 7), split_by_group(items, 0.25, 7));  // deterministic
   EXPECT_NE(split_by_group(items, 0.25, 7), split_by_group(items, 0.25, 8));
 }
 
 TEST(Dataset, Malformed) {
   const std::string good = format_dataset(fixtures::dataset()).value();
   auto parse = [](const std::string& t, const std::string& s) { return parse_dataset(t, s); };
-  expect_rejected(good, [](json& j) { j["split"]["train"].push_back("300vw/001"); }, parse, "split.test[0]");   // a clip in both
-  expect_rejected(good, [](json& j) { j["split"]["test"] = json::array(); }, parse, "items[1].group");          // unassigned group
-  expect_rejected(good, [](json& j) { j["split"]["test"].push_back("ghost"); }, parse, "split.test");            // group with no items
-  expect_rejected(good, [](json& j) { j["items"][2]["image"] = "300vw/001_000006.jpg"; }, parse, "items[2]");     // listed twice
-  expect_rejected(good, [](json& j) { j["items"][0].erase("annotation"); }, parse, "items[0].annotation");
-  expect_rejected(good, [](json& j) { j["version"] = "1"; }, parse, "version", ErrorKind::kInvalid);
+  expect_rejected(
+      good, [](json& j) { j["split"]["train"].push_back("300vw/001"); }, parse, "split.test[0]");  // a clip in both
+  expect_rejected(
+      good, [](json& j) { j["split"]["test"] = json::array(); }, parse, "items[1].group");  // unassigned group
+  expect_rejected(
+      good, [](json& j) { j["split"]["test"].push_back("ghost"); }, parse, "split.test");  // group with no items
+  expect_rejected(
+      good, [](json& j) { j["items"][2]["image"] = "300vw/001_000006.jpg"; }, parse, "items[2]");  // listed twice
+  expect_rejected(
+      good, [](json& j) { j["items"][0].erase("annotation"); }, parse, "items[0].annotation");
+  expect_rejected(
+      good, [](json& j) { j["version"] = "1"; }, parse, "version", ErrorKind::kInvalid);
 }
 
 // ---- names ------------------------------------------------------------------------------------

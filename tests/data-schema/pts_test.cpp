@@ -51,7 +51,7 @@ struct Bad {
   const char* name;
   const char* text;
   ErrorKind kind;
-  const char* field;   // expected in the message
+  const char* field;  // expected in the message
 };
 
 class PtsMalformed : public ::testing::TestWithParam<Bad> {};
@@ -65,30 +65,28 @@ TEST_P(PtsMalformed, GivesAnErrorNamingTheFileAndField) {
   EXPECT_NE(p.error().message().find(b.field), std::string::npos) << p.error().message();
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    All, PtsMalformed,
-    ::testing::Values(
-        Bad{"empty", "", ErrorKind::kParse, "version"},
-        Bad{"no header", "n_points: 1\n{\n1 1\n}\n", ErrorKind::kParse, "version"},
-        Bad{"wrong version", "version: 2\nn_points: 1\n{\n1 1\n}\n", ErrorKind::kVersion, "version"},
-        Bad{"truncated header", "version: 1\n", ErrorKind::kParse, "n_points"},
-        Bad{"truncated points", "version: 1\nn_points: 3\n{\n1 1\n2 2\n", ErrorKind::kParse, "}"},
-        Bad{"too few points", "version: 1\nn_points: 3\n{\n1 1\n2 2\n}\n", ErrorKind::kInvalid, "n_points"},
-        Bad{"too many points", "version: 1\nn_points: 1\n{\n1 1\n2 2\n}\n", ErrorKind::kInvalid, "point 1"},
-        Bad{"nan", "version: 1\nn_points: 2\n{\n1 1\nnan 2\n}\n", ErrorKind::kInvalid, "point 1.x"},
-        Bad{"inf", "version: 1\nn_points: 1\n{\n1 inf\n}\n", ErrorKind::kInvalid, "point 0.y"},
-        Bad{"not a number", "version: 1\nn_points: 1\n{\n1 abc\n}\n", ErrorKind::kInvalid, "point 0.y"},
-        Bad{"missing y", "version: 1\nn_points: 1\n{\n1\n}\n", ErrorKind::kInvalid, "point 0.y"},
-        Bad{"three numbers", "version: 1\nn_points: 1\n{\n1 2 3\n}\n", ErrorKind::kInvalid, "point 0.y"},
-        Bad{"negative count", "version: 1\nn_points: -4\n{\n}\n", ErrorKind::kInvalid, "n_points"},
-        Bad{"oversized count", "version: 1\nn_points: 99999999999\n{\n}\n", ErrorKind::kInvalid, "n_points"},
-        Bad{"no brace", "version: 1\nn_points: 1\n1 1\n}\n", ErrorKind::kParse, "{"},
-        Bad{"trailing junk", "version: 1\nn_points: 1\n{\n1 1\n}\nextra\n", ErrorKind::kParse, "after"}),
-    [](const auto& info) {
-      std::string n = info.param.name;
-      for (char& c : n) c = std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
-      return n;
-    });
+INSTANTIATE_TEST_SUITE_P(All, PtsMalformed,
+                         ::testing::Values(Bad{"empty", "", ErrorKind::kParse, "version"},
+                                           Bad{"no header", "n_points: 1\n{\n1 1\n}\n", ErrorKind::kParse, "version"},
+                                           Bad{"wrong version", "version: 2\nn_points: 1\n{\n1 1\n}\n", ErrorKind::kVersion, "version"},
+                                           Bad{"truncated header", "version: 1\n", ErrorKind::kParse, "n_points"},
+                                           Bad{"truncated points", "version: 1\nn_points: 3\n{\n1 1\n2 2\n", ErrorKind::kParse, "}"},
+                                           Bad{"too few points", "version: 1\nn_points: 3\n{\n1 1\n2 2\n}\n", ErrorKind::kInvalid, "n_points"},
+                                           Bad{"too many points", "version: 1\nn_points: 1\n{\n1 1\n2 2\n}\n", ErrorKind::kInvalid, "point 1"},
+                                           Bad{"nan", "version: 1\nn_points: 2\n{\n1 1\nnan 2\n}\n", ErrorKind::kInvalid, "point 1.x"},
+                                           Bad{"inf", "version: 1\nn_points: 1\n{\n1 inf\n}\n", ErrorKind::kInvalid, "point 0.y"},
+                                           Bad{"not a number", "version: 1\nn_points: 1\n{\n1 abc\n}\n", ErrorKind::kInvalid, "point 0.y"},
+                                           Bad{"missing y", "version: 1\nn_points: 1\n{\n1\n}\n", ErrorKind::kInvalid, "point 0.y"},
+                                           Bad{"three numbers", "version: 1\nn_points: 1\n{\n1 2 3\n}\n", ErrorKind::kInvalid, "point 0.y"},
+                                           Bad{"negative count", "version: 1\nn_points: -4\n{\n}\n", ErrorKind::kInvalid, "n_points"},
+                                           Bad{"oversized count", "version: 1\nn_points: 99999999999\n{\n}\n", ErrorKind::kInvalid, "n_points"},
+                                           Bad{"no brace", "version: 1\nn_points: 1\n1 1\n}\n", ErrorKind::kParse, "{"},
+                                           Bad{"trailing junk", "version: 1\nn_points: 1\n{\n1 1\n}\nextra\n", ErrorKind::kParse, "after"}),
+                         [](const auto& info) {
+                           std::string n = info.param.name;
+                           for (char& c : n) c = std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
+                           return n;
+                         });
 
 TEST(Pts, WriterRefusesNaNAndEmpty) {
   Eigen::MatrixX2d p(2, 2);

@@ -93,7 +93,7 @@ TEST(FaceFrame, RoundTripWithinTheQuantisationTarget) {
   EXPECT_EQ(back->head_pose, f.head_pose);
   EXPECT_EQ(back->weights, f.weights);
   EXPECT_EQ(back->fit_quality, f.fit_quality);
-  EXPECT_TRUE(back->visible.empty());   // all visible
+  EXPECT_TRUE(back->visible.empty());  // all visible
   const Eigen::ArrayX2d err = back->landmarks - f.landmarks;
   EXPECT_LE(std::sqrt(err.col(0).square().mean()), 0.05);
   EXPECT_LE(std::sqrt(err.col(1).square().mean()), 0.05);

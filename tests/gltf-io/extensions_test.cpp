@@ -20,8 +20,8 @@ void quad(JsonAsset& a) {
 json vrm_like() {
   return {{"specVersion", "1.0"},
           {"humanoid", {{"humanBones", {{"hips", {{"node", 0}}}, {"head", {{"node", 2}}}}}}},
-          {"meta", {{"name", "quad"}, {"authors", {"a", "b"}}, {"scale", 1.5}, {"empty", json::object()},
-                    {"nothing", nullptr}, {"list", json::array()}}}};
+          {"meta",
+           {{"name", "quad"}, {"authors", {"a", "b"}}, {"scale", 1.5}, {"empty", json::object()}, {"nothing", nullptr}, {"list", json::array()}}}};
 }
 
 TEST(GltfExtensions, RootExtensionsAreReadAsNormalJsonText) {
@@ -34,9 +34,8 @@ TEST(GltfExtensions, RootExtensionsAreReadAsNormalJsonText) {
     ASSERT_TRUE(d) << d.error().message();
     ASSERT_EQ(d->extensions.size(), 2u);
     // Keys sorted, null and empty containers dropped, floats kept exactly, integers as integers.
-    EXPECT_EQ(d->extensions.at("VRMC_vrm"),
-              R"({"humanoid":{"humanBones":{"head":{"node":2},"hips":{"node":0}}},)"
-              R"("meta":{"authors":["a","b"],"name":"quad","scale":1.5},"specVersion":"1.0"})");
+    EXPECT_EQ(d->extensions.at("VRMC_vrm"), R"({"humanoid":{"humanBones":{"head":{"node":2},"hips":{"node":0}}},)"
+                                            R"("meta":{"authors":["a","b"],"name":"quad","scale":1.5},"specVersion":"1.0"})");
     EXPECT_EQ(d->extensions.at("EXT_other"), "{}");
     EXPECT_EQ(json::parse(d->extensions.at("VRMC_vrm"))["humanoid"]["humanBones"]["head"]["node"], 2);
   }
@@ -95,7 +94,9 @@ TEST(GltfExtensions, ValidateRefusesBadMaterialsAndExtensionText) {
   const std::vector<Case> cases = {
       {"meshes[0].primitives[0].material", [](Document& d) { d.meshes[0].primitives[0].material = 0; }},
       {"materials[0].pbrMetallicRoughness.baseColorFactor",
-       [](Document& d) { d.materials = {Material{"m", Eigen::Vector4f(1, std::numeric_limits<float>::infinity(), 1, 1)}}; }},
+       [](Document& d) {
+         d.materials = {Material{"m", Eigen::Vector4f(1, std::numeric_limits<float>::infinity(), 1, 1)}};
+       }},
       {"extensions.VRM", [](Document& d) { d.extensions["VRM"] = "{ \"a\": 1 }"; }},  // not the normal form
       {"extensions.VRM", [](Document& d) { d.extensions["VRM"] = "[1]"; }},
       {"extensions.VRM", [](Document& d) { d.extensions["VRM"] = "{"; }},
@@ -114,8 +115,7 @@ TEST(GltfExtensions, ValidateRefusesBadMaterialsAndExtensionText) {
 TEST(GltfExtensions, MaterialsAreReadWithTheirBaseColour) {
   JsonAsset a;
   quad(a);
-  a.json["materials"] = {{{"name", "Grey"}, {"pbrMetallicRoughness", {{"baseColorFactor", {0.25, 0.5, 0.75, 1.0}}}}},
-                         {{"name", "textured"}}};
+  a.json["materials"] = {{{"name", "Grey"}, {"pbrMetallicRoughness", {{"baseColorFactor", {0.25, 0.5, 0.75, 1.0}}}}}, {{"name", "textured"}}};
   a.json["meshes"][0]["primitives"][0]["material"] = 1;
   auto d = parse_gltf(a.gltf(), "materials.gltf");
   ASSERT_TRUE(d) << d.error().message();

@@ -84,8 +84,8 @@ Document skinned_quad() {
   step.times = {0.25f};
   step.values = {1.0f, 2.0f, 1.0f};
   anim.samplers = {rot, weights, cubic, step};
-  anim.channels = {{0, 2, AnimationPath::kRotation}, {1, 3, AnimationPath::kWeights},
-                   {2, 1, AnimationPath::kTranslation}, {3, 1, AnimationPath::kScale}};
+  anim.channels = {
+      {0, 2, AnimationPath::kRotation}, {1, 3, AnimationPath::kWeights}, {2, 1, AnimationPath::kTranslation}, {3, 1, AnimationPath::kScale}};
   d.animations = {anim};
   d.scenes = {Scene{"Scene", {0}}};
   d.scene = 0;
@@ -114,11 +114,7 @@ nlohmann::json glb_json(const std::string& glb) {
   return nlohmann::json::parse(glb.substr(20, length));
 }
 
-JsonAsset::JsonAsset() {
-  json = {{"asset", {{"version", "2.0"}}},
-          {"bufferViews", nlohmann::json::array()},
-          {"accessors", nlohmann::json::array()}};
-}
+JsonAsset::JsonAsset() { json = {{"asset", {{"version", "2.0"}}}, {"bufferViews", nlohmann::json::array()}, {"accessors", nlohmann::json::array()}}; }
 
 int JsonAsset::view_bytes(const std::vector<std::uint8_t>& bytes, std::size_t stride) {
   while (bin.size() % 4 != 0) bin.push_back(0);
@@ -129,8 +125,7 @@ int JsonAsset::view_bytes(const std::vector<std::uint8_t>& bytes, std::size_t st
   return static_cast<int>(json["bufferViews"].size()) - 1;
 }
 
-int JsonAsset::accessor(int view, int component_type, const std::string& type, std::size_t count, std::size_t byte_offset,
-                        bool normalized) {
+int JsonAsset::accessor(int view, int component_type, const std::string& type, std::size_t count, std::size_t byte_offset, bool normalized) {
   nlohmann::json a = {{"componentType", component_type}, {"type", type}, {"count", count}};
   if (view >= 0) a["bufferView"] = view;
   if (byte_offset) a["byteOffset"] = byte_offset;

@@ -43,8 +43,7 @@ class JsonAsset {
     return view_bytes(bytes, stride);
   }
   // Adds an accessor; view < 0 leaves out "bufferView". Returns the accessor index.
-  int accessor(int view, int component_type, const std::string& type, std::size_t count, std::size_t byte_offset = 0,
-               bool normalized = false);
+  int accessor(int view, int component_type, const std::string& type, std::size_t count, std::size_t byte_offset = 0, bool normalized = false);
   // A float accessor over its own new view.
   int floats(const std::vector<float>& values, const std::string& type);
 
@@ -52,7 +51,7 @@ class JsonAsset {
   // nodes[0] = {mesh 0}, scenes[0] = {nodes [0]}. Returns the POSITION accessor.
   int quad_mesh();
 
-  std::string gltf() const;                                // buffer as a data URI
+  std::string gltf() const;                                      // buffer as a data URI
   std::string gltf_with_external(const std::string& uri) const;  // buffer named by uri
   std::string glb() const;
 

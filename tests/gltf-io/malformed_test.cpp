@@ -169,8 +169,7 @@ TEST(GltfMalformed, NanPositionsAndDeltas) {
   const float nan = std::numeric_limits<float>::quiet_NaN();
   JsonAsset a;
   const int pos = a.floats({0, 0, 0, 1, nan, 0, 1, 1, 0, 0, 1, 0}, "VEC3");
-  a.json["meshes"] = {{{"primitives", {{{"attributes", {{"POSITION", pos}}},
-                                        {"indices", a.accessor(a.view(kQuadIndices), kUInt, "SCALAR", 6)}}}}}};
+  a.json["meshes"] = {{{"primitives", {{{"attributes", {{"POSITION", pos}}}, {"indices", a.accessor(a.view(kQuadIndices), kUInt, "SCALAR", 6)}}}}}};
   const Error e = refused(a.gltf(), ErrorKind::kInvalid, "meshes[0].primitives[0].attributes.POSITION");
   EXPECT_NE(e.what().find("vertex 1"), std::string::npos) << e.message();
 
@@ -230,8 +229,8 @@ TEST(GltfMalformed, SparseIndicesOutOfOrderOrRange) {
     JsonAsset a = quad();
     const int t = a.accessor(-1, kFloat, "VEC3", 4);
     a.json["accessors"][t]["sparse"] = {{"count", 2},
-                                       {"indices", {{"bufferView", a.view(indices)}, {"componentType", kUByte}}},
-                                       {"values", {{"bufferView", a.view(std::vector<float>(6, 1.0f))}}}};
+                                        {"indices", {{"bufferView", a.view(indices)}, {"componentType", kUByte}}},
+                                        {"values", {{"bufferView", a.view(std::vector<float>(6, 1.0f))}}}};
     primitive0(a)["targets"] = {{{"POSITION", t}}};
     const Error e = refused(a.gltf(), ErrorKind::kInvalid, "meshes[0].primitives[0].targets[0].POSITION");
     EXPECT_NE(e.what().find("sparse.indices[1]"), std::string::npos) << e.message();
@@ -239,8 +238,8 @@ TEST(GltfMalformed, SparseIndicesOutOfOrderOrRange) {
   JsonAsset a = quad();
   const int t = a.accessor(-1, kFloat, "VEC3", 4);
   a.json["accessors"][t]["sparse"] = {{"count", 3},  // values view holds 2
-                                     {"indices", {{"bufferView", a.view(std::vector<std::uint8_t>{0, 1, 2})}, {"componentType", kUByte}}},
-                                     {"values", {{"bufferView", a.view(std::vector<float>(6, 1.0f))}}}};
+                                      {"indices", {{"bufferView", a.view(std::vector<std::uint8_t>{0, 1, 2})}, {"componentType", kUByte}}},
+                                      {"values", {{"bufferView", a.view(std::vector<float>(6, 1.0f))}}}};
   primitive0(a)["targets"] = {{{"POSITION", t}}};
   refused(a.gltf(), ErrorKind::kInvalid, "meshes[0].primitives[0].targets[0].POSITION");
 }

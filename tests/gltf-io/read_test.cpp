@@ -72,16 +72,15 @@ TEST(GltfRead, SparseMorphTargetsWithAndWithoutBufferView) {
   const int ind0 = a.view(std::vector<std::uint8_t>{1, 3});
   const int val0 = a.view(std::vector<float>{0, 0, 1, 0, 0, 2});
   const int t0 = a.accessor(-1, kFloat, "VEC3", 4);
-  a.json["accessors"][t0]["sparse"] = {{"count", 2},
-                                      {"indices", {{"bufferView", ind0}, {"componentType", kUByte}}},
-                                      {"values", {{"bufferView", val0}}}};
+  a.json["accessors"][t0]["sparse"] = {
+      {"count", 2}, {"indices", {{"bufferView", ind0}, {"componentType", kUByte}}}, {"values", {{"bufferView", val0}}}};
   // targets[1]: dense 0.5 everywhere, sparse replaces row 0 (indices as UNSIGNED_INT, with offsets).
   const int t1 = a.floats(std::vector<float>(12, 0.5f), "VEC3");
   const int ind1 = a.view(std::vector<std::uint32_t>{77, 0});
   const int val1 = a.view(std::vector<float>{-1, -1, -1, 9, 9, 9});
   a.json["accessors"][t1]["sparse"] = {{"count", 1},
-                                      {"indices", {{"bufferView", ind1}, {"byteOffset", 4}, {"componentType", kUInt}}},
-                                      {"values", {{"bufferView", val1}, {"byteOffset", 12}}}};
+                                       {"indices", {{"bufferView", ind1}, {"byteOffset", 4}, {"componentType", kUInt}}},
+                                       {"values", {{"bufferView", val1}, {"byteOffset", 12}}}};
   primitive0(a)["targets"] = {{{"POSITION", t0}}, {{"POSITION", t1}}};
   primitive0(a)["indices"] = a.accessor(a.view(kQuadIndices), kUInt, "SCALAR", 6);
   a.json["meshes"][0]["extras"] = {{"targetNames", {"Open", "Wide"}}};
@@ -120,17 +119,14 @@ TEST(GltfRead, NormalizedIntegerAttributesBecomeFloats) {
   p["indices"] = a.accessor(a.view(kQuadIndices), kUInt, "SCALAR", 6);
   // UV as normalized unsigned bytes, 2 bytes per element padded to a stride of 4.
   p["attributes"]["TEXCOORD_0"] =
-      a.accessor(a.view(std::vector<std::uint8_t>{0, 255, 0, 0, 255, 255, 0, 0, 255, 0, 0, 0, 0, 0, 0, 0}, 4), kUByte, "VEC2", 4, 0,
-                 true);
+      a.accessor(a.view(std::vector<std::uint8_t>{0, 255, 0, 0, 255, 255, 0, 0, 255, 0, 0, 0, 0, 0, 0, 0}, 4), kUByte, "VEC2", 4, 0, true);
   // Normals as normalized signed bytes: 127 → 1, -128 → max(-128/127, -1) = -1.
-  p["attributes"]["NORMAL"] = a.accessor(
-      a.view(std::vector<std::int8_t>{0, 0, 127, 0, 0, 0, -128, 0, 0, 127, 0, 0, -127, 0, 0, 0}, 4), kByte, "VEC3", 4, 0, true);
+  p["attributes"]["NORMAL"] =
+      a.accessor(a.view(std::vector<std::int8_t>{0, 0, 127, 0, 0, 0, -128, 0, 0, 127, 0, 0, -127, 0, 0, 0}, 4), kByte, "VEC3", 4, 0, true);
   // Weights as normalized unsigned shorts; joints as unsigned bytes.
-  p["attributes"]["WEIGHTS_0"] = a.accessor(
-      a.view(std::vector<std::uint16_t>{65535, 0, 0, 0, 32768, 32767, 0, 0, 65535, 0, 0, 0, 0, 65535, 0, 0}), kUShort, "VEC4", 4, 0,
-      true);
-  p["attributes"]["JOINTS_0"] =
-      a.accessor(a.view(std::vector<std::uint8_t>{0, 0, 0, 0, 0, 1, 0, 0, 2, 0, 0, 0, 3, 1, 0, 0}), kUByte, "VEC4", 4);
+  p["attributes"]["WEIGHTS_0"] =
+      a.accessor(a.view(std::vector<std::uint16_t>{65535, 0, 0, 0, 32768, 32767, 0, 0, 65535, 0, 0, 0, 0, 65535, 0, 0}), kUShort, "VEC4", 4, 0, true);
+  p["attributes"]["JOINTS_0"] = a.accessor(a.view(std::vector<std::uint8_t>{0, 0, 0, 0, 0, 1, 0, 0, 2, 0, 0, 0, 3, 1, 0, 0}), kUByte, "VEC4", 4);
   const Document d = parse_ok(a.gltf(), "normalized.gltf");
   const Primitive& prim = d.meshes[0].primitives[0];
   ASSERT_TRUE(prim.uv0 && prim.normals && prim.weights0 && prim.joints0);
@@ -168,8 +164,8 @@ TEST(GltfRead, InterleavedPositionsAndNormals) {
   const int view = a.view(interleaved, 24);
   const int pos = a.accessor(view, kFloat, "VEC3", 4, 0);
   const int nrm = a.accessor(view, kFloat, "VEC3", 4, 12);
-  a.json["meshes"] = {{{"primitives", {{{"attributes", {{"POSITION", pos}, {"NORMAL", nrm}}},
-                                        {"indices", a.accessor(a.view(kQuadIndices), kUInt, "SCALAR", 6)}}}}}};
+  a.json["meshes"] = {
+      {{"primitives", {{{"attributes", {{"POSITION", pos}, {"NORMAL", nrm}}}, {"indices", a.accessor(a.view(kQuadIndices), kUInt, "SCALAR", 6)}}}}}};
   const Document d = parse_ok(a.gltf(), "interleaved.gltf");
   const Primitive& p = d.meshes[0].primitives[0];
   EXPECT_EQ(p.positions, Eigen::Map<const Vectors3>(fixtures::kQuadPositions.data(), 4, 3));

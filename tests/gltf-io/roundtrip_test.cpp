@@ -178,7 +178,10 @@ TEST(GltfRoundTrip, WriterRefusesWhatTheReaderWouldRefuse) {
       {"skins[0].joints[1]", [](Document& d) { d.skins[0].joints[1] = 1; }},
       {"nodes[2].parent", [](Document& d) { d.nodes[2].parent.reset(); }},
       {"nodes[1].children[1]", [](Document& d) { d.nodes[1].children.push_back(2); }},
-      {"nodes[0].matrix", [](Document& d) { d.nodes[0].scale = {2, 2, 2}; }},
+      {"nodes[0].matrix",
+       [](Document& d) {
+         d.nodes[0].scale = {2, 2, 2};
+       }},
       {"animations[0].samplers[0].input", [](Document& d) { d.animations[0].samplers[0].times[1] = 0.0f; }},
       {"animations[0].samplers[1].output", [](Document& d) { d.animations[0].samplers[1].values.pop_back(); }},
       {"scenes[0].nodes[0]", [](Document& d) { d.scenes[0].nodes[0] = 2; }},

@@ -54,10 +54,9 @@ int main(int argc, char** argv) {
   put(dir, "indices16.glb", quad_with_indices(5123, {0, 0, 1, 0, 2, 0, 0, 0, 2, 0, 3, 0}).glb());
   fixtures::JsonAsset sparse = quad_with_indices(5121, {0, 1, 2, 0, 2, 3});
   const int target = sparse.accessor(-1, 5126, "VEC3", 4);
-  sparse.json["accessors"][target]["sparse"] = {
-      {"count", 2},
-      {"indices", {{"bufferView", sparse.view(std::vector<std::uint8_t>{1, 3})}, {"componentType", 5121}}},
-      {"values", {{"bufferView", sparse.view(std::vector<float>{0, 0, 1, 0, 0, 2})}}}};
+  sparse.json["accessors"][target]["sparse"] = {{"count", 2},
+                                                {"indices", {{"bufferView", sparse.view(std::vector<std::uint8_t>{1, 3})}, {"componentType", 5121}}},
+                                                {"values", {{"bufferView", sparse.view(std::vector<float>{0, 0, 1, 0, 0, 2})}}}};
   sparse.json["meshes"][0]["primitives"][0]["targets"] = {{{"POSITION", target}}};
   sparse.json["meshes"][0]["extras"] = {{"targetNames", {"Open"}}};
   put(dir, "sparse_target.gltf", sparse.gltf());

@@ -32,7 +32,7 @@ using avateer::testing::wait_program;
 
 const std::string kBody = AVATEER_BODY_BIN;
 const std::string kView = AVATEER_VIEW_BIN;
-constexpr int kFrames = 75;   // 2.5 s at the view's 30 fps
+constexpr int kFrames = 75;  // 2.5 s at the view's 30 fps
 
 bool egl_available(std::string* why) {
   auto d = render::Device::create({.backend = render::Backend::kEglSurfaceless, .width = 16, .height = 16});
@@ -81,8 +81,9 @@ void run_loop(const std::vector<std::string>& body_args, const std::string& what
   fs::create_directories(dir / "body");
   const fs::path frames = dir / "frames";
 
-  const auto view = spawn_program(kView, {"--room", "loop", "--nats", server->url(), "--offscreen", frames.string(), "--frames",
-                                          std::to_string(kFrames), "--size", "320x240", "--no-hud", "--asset-cache", (dir / "cache").string()},
+  const auto view = spawn_program(kView,
+                                  {"--room", "loop", "--nats", server->url(), "--offscreen", frames.string(), "--frames", std::to_string(kFrames),
+                                   "--size", "320x240", "--no-hud", "--asset-cache", (dir / "cache").string()},
                                   dir / "view");
   ASSERT_GT(view.pid, 0) << "cannot start " << kView;
   // Subscribed once it names its room (it prints that after subscribing and opening its output).
@@ -96,8 +97,8 @@ void run_loop(const std::vector<std::string>& body_args, const std::string& what
   if (!net::testing::process_gone(body.pid)) ::kill(body.pid, SIGTERM);
   const auto b = wait_program(body);
   ASSERT_TRUE(ready) << "avateer-view did not report its room: " << v.err;
-  ASSERT_EQ(describe(v), "exited with 0") << "avateer-view --room loop --nats " << server->url() << " --offscreen ... --frames " << kFrames
-                                          << ":\n" << v.err << v.out;
+  ASSERT_EQ(describe(v), "exited with 0") << "avateer-view --room loop --nats " << server->url() << " --offscreen ... --frames " << kFrames << ":\n"
+                                          << v.err << v.out;
   EXPECT_EQ(describe(b), "exited with 0") << what << ":\n" << b.err << b.out;
   EXPECT_NE(v.out.find("frames " + std::to_string(kFrames) + "  written " + std::to_string(kFrames)), std::string::npos) << v.out;
   EXPECT_NE(v.err.find("joined walker"), std::string::npos) << v.err;
@@ -119,7 +120,7 @@ void run_loop(const std::vector<std::string>& body_args, const std::string& what
   // Once there, it stays, and it moves: its outline changes from frame to frame.
   int moved = 0;
   double centroid_travel = 0, box_change = 0;
-  const int from = first_with_avatar + 3;   // past the first frames (the camera settles on the user)
+  const int from = first_with_avatar + 3;  // past the first frames (the camera settles on the user)
   for (int i = from; i < kFrames; ++i) {
     const Silhouette& s = seen[static_cast<std::size_t>(i)];
     EXPECT_GT(s.pixels, 500) << "frame " << i << ": the avatar vanished";
@@ -136,8 +137,10 @@ void run_loop(const std::vector<std::string>& body_args, const std::string& what
   EXPECT_GT(moved, pairs / 2) << "the silhouette changed in " << moved << " of " << pairs << " frame pairs";
   EXPECT_GT(centroid_travel, 5.0) << "the centroid moved " << centroid_travel << " px in all";
   EXPECT_GE(box_change, 1.0) << "the silhouette's box never changed";
-  std::printf("%s: the avatar from frame %d of %d; the silhouette changed in %d of %d frame pairs, its centroid travelled %.1f px, its box changed by up to %.0f px\n",
-              what.c_str(), first_with_avatar, kFrames, moved, pairs, centroid_travel, box_change);
+  std::printf(
+      "%s: the avatar from frame %d of %d; the silhouette changed in %d of %d frame pairs, its centroid travelled %.1f px, its box changed by up to "
+      "%.0f px\n",
+      what.c_str(), first_with_avatar, kFrames, moved, pairs, centroid_travel, box_change);
   if (::testing::Test::HasFailure()) {
     const std::string keep = ::testing::TempDir() + "body_view_loop_frames";
     std::error_code ec;
@@ -146,9 +149,7 @@ void run_loop(const std::vector<std::string>& body_args, const std::string& what
   }
 }
 
-TEST(BodyViewLoop, ASyntheticWalkOnTheChannelMovesTheAvatar) {
-  run_loop({"--synthetic", "--loop", "--quiet"}, "avateer-body --synthetic --loop");
-}
+TEST(BodyViewLoop, ASyntheticWalkOnTheChannelMovesTheAvatar) { run_loop({"--synthetic", "--loop", "--quiet"}, "avateer-body --synthetic --loop"); }
 
 TEST(BodyViewLoop, TheCmuWalkOnTheChannelMovesTheAvatar) {
   AVATEER_REQUIRE_DATA(bvh, "body/bvh/cmu_131/131_01.bvh");

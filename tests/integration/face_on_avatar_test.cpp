@@ -134,9 +134,9 @@ class FaceOnAvatar : public ::testing::Test {
     if (video.empty()) return;
     scratch_ = std::make_unique<ScratchDir>();
     const fs::path rec = *scratch_ / "franck.avrec";
-    track_ = run_program(kTrack, {"--video", video.string(), "--max-frames", std::to_string(kTrackedFrames), "--offline", "--record", rec.string(),
-                                  "--quiet"},
-                         scratch_->path());
+    track_ = run_program(
+        kTrack, {"--video", video.string(), "--max-frames", std::to_string(kTrackedFrames), "--offline", "--record", rec.string(), "--quiet"},
+        scratch_->path());
     if (track_.exited && track_.status == 0) recording_ = rec;
   }
   static void TearDownTestSuite() { scratch_.reset(); }
@@ -165,8 +165,9 @@ void FaceOnAvatar::check_avatar(const std::string& avatar_name) {
   ScratchDir dir;
   const std::string size = std::to_string(kSize.width) + "x" + std::to_string(kSize.height);
   for (const char* name : {"with", "without"}) {
-    std::vector<std::string> args = {"--bvh",   bvh.string(), "--avatar", avatar.string(), "--offscreen", (dir / name).string(), "--frames",
-                                     std::to_string(kViewFrames), "--size", size, "--no-hud"};
+    std::vector<std::string> args = {
+        "--bvh",  bvh.string(), "--avatar", avatar.string(), "--offscreen", (dir / name).string(), "--frames", std::to_string(kViewFrames),
+        "--size", size,         "--no-hud"};
     if (std::string(name) == "with") {
       args.push_back("--face-recording");
       args.push_back(recording_.string());
@@ -222,8 +223,9 @@ void FaceOnAvatar::check_avatar(const std::string& avatar_name) {
     cv::Scalar mean, stddev;
     cv::meanStdDev(grey, mean, stddev, face);
     EXPECT_GT(stddev[0], 8.0) << "a textured face, not one flat shade";
-    if (i == kViewFrames - 1) std::printf("%s: %d changed pixels, %d of the face (box %dx%d) in a silhouette of %dx%d; grey stddev %.1f\n", avatar_name.c_str(),
-                            n_changed, n, fb.width, fb.height, sil.width, sil.height, stddev[0]);
+    if (i == kViewFrames - 1)
+      std::printf("%s: %d changed pixels, %d of the face (box %dx%d) in a silhouette of %dx%d; grey stddev %.1f\n", avatar_name.c_str(), n_changed, n,
+                  fb.width, fb.height, sil.width, sil.height, stddev[0]);
   }
   if (::testing::Test::HasFailure()) {
     const std::string keep = ::testing::TempDir() + "face_on_avatar_" + avatar_name;

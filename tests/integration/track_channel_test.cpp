@@ -26,7 +26,7 @@ namespace avateer::tracker {
 namespace {
 
 using namespace std::chrono_literals;
-constexpr int kFrames = 48;   // two seconds of video
+constexpr int kFrames = 48;  // two seconds of video
 
 TEST(TrackChannel, EveryFrameArrivesDecodesAndRebuilds) {
   AVATEER_REQUIRE_DATA(video, "video/fgnet_talking_face/franck.mp4");
@@ -76,7 +76,7 @@ TEST(TrackChannel, EveryFrameArrivesDecodesAndRebuilds) {
   for (int i = 0; i < kFrames; ++i) {
     auto f = frames->next();
     ASSERT_TRUE(f && *f);
-    if (i >= 20 && i < 24) (**f).image.setTo(cv::Scalar(128, 128, 128));   // four frames without a face
+    if (i >= 20 && i < 24) (**f).image.setTo(cv::Scalar(128, 128, 128));  // four frames without a face
     auto face = tr->step(**f);
     ASSERT_TRUE(face) << face.error().message();
     ASSERT_TRUE(pub->publish(*face, (**f).image));
@@ -86,21 +86,23 @@ TEST(TrackChannel, EveryFrameArrivesDecodesAndRebuilds) {
   ASSERT_TRUE(done) << done.error().message();
   EXPECT_EQ(done->face_frames, static_cast<std::uint64_t>(kFrames));
   EXPECT_EQ(done->publish_failed, 0u);
-  ASSERT_TRUE(net::testing::wait_until([&] {
-    std::lock_guard lock(m);
-    return faces.size() >= static_cast<std::size_t>(kFrames) && announce.has_value();
-  }, 10s));
+  ASSERT_TRUE(net::testing::wait_until(
+      [&] {
+        std::lock_guard lock(m);
+        return faces.size() >= static_cast<std::size_t>(kFrames) && announce.has_value();
+      },
+      10s));
 
   std::lock_guard lock(m);
   ASSERT_EQ(faces.size(), static_cast<std::size_t>(kFrames));
   for (int i = 0; i < kFrames; ++i) {
     const schema::FaceFrame& f = faces[static_cast<std::size_t>(i)];
     const TrackedFace& s = sent[static_cast<std::size_t>(i)];
-    EXPECT_EQ(f.sequence, static_cast<std::uint64_t>(i));   // one per frame, in order, no gaps
+    EXPECT_EQ(f.sequence, static_cast<std::uint64_t>(i));  // one per frame, in order, no gaps
     EXPECT_EQ(f.capture_time_ns, s.capture_time_ns);
     EXPECT_EQ(f.template_id, tmpl.manifest.id);
     EXPECT_EQ(s.found, i < 20 || i >= 24) << i;
-    if (!s.found) {   // sent all the same: no landmarks, no pose, quality 0
+    if (!s.found) {  // sent all the same: no landmarks, no pose, quality 0
       EXPECT_EQ(f.landmarks.rows(), 0);
       EXPECT_FALSE(f.head_pose);
       EXPECT_EQ(f.fit_quality, std::optional<float>(0.0f));

@@ -25,7 +25,8 @@ TEST(ChannelStats, TypedSubscriptionsCountEachChannel) {
   SubscribeOptions o;
   o.channel_stats = std::make_shared<StreamStats>();
   std::atomic<int> got{0};
-  auto s = sub->subscribe_body({"lab"}, [&](const Channel&, schema::SkeletonFrame) { got.fetch_add(1); }, o);
+  auto s = sub->subscribe_body(
+      {"lab"}, [&](const Channel&, schema::SkeletonFrame) { got.fetch_add(1); }, o);
   ASSERT_TRUE(s) << s.error().message();
   ASSERT_TRUE(sub->flush(2000ms));
   // alice: 60 frames with 10 never sent (a gap), each captured 5 ms before it is published;

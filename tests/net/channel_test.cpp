@@ -82,7 +82,9 @@ TEST(Channel, RejectsHostileSubjects) {
       {"avateer.lab.alice.body\n", "stream"},
       {"avateer.lab.alice.body\r\nPUB x 1", "stream"},
       {std::string("avateer.lab.ali\0ce.body", 23), "user"},
-      {"avateer.l\xff" "b.alice.body", "room"},
+      {"avateer.l\xff"
+       "b.alice.body",
+       "room"},
       {"avateer." + std::string(65, 'r') + ".alice.body", "room"},
       {"avateer.lab." + std::string(65, 'u') + ".body", "user"},
   };
@@ -109,7 +111,9 @@ TEST(Channel, RejectsHugeSubjectWithoutReadingIt) {
 // build itself, byte for byte.
 TEST(Channel, RandomInputIsRejectedOrRoundTrips) {
   std::mt19937 rng(11);
-  const std::string alphabet = "avteroblcifdxnu.*>_- \t\n\x01\xff" "AZ09";
+  const std::string alphabet =
+      "avteroblcifdxnu.*>_- \t\n\x01\xff"
+      "AZ09";
   int accepted = 0;
   for (int trial = 0; trial < 20000; ++trial) {
     std::string s;

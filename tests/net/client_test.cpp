@@ -239,10 +239,13 @@ TEST_F(TwoClients, SlowConsumerDropsAreCounted) {
   std::atomic<int> calls{0};
   SubscribeOptions o;
   o.pending_messages_limit = 5;
-  auto sub = slow->subscribe("slow.x", [&](const MessageView&) {
-    calls.fetch_add(1);
-    gate.wait();
-  }, o);
+  auto sub = slow->subscribe(
+      "slow.x",
+      [&](const MessageView&) {
+        calls.fetch_add(1);
+        gate.wait();
+      },
+      o);
   ASSERT_TRUE(sub);
   const Releaser releaser{gate};  // destroyed before `sub`
   ASSERT_TRUE(slow->flush(std::chrono::milliseconds(2000)));
@@ -270,7 +273,8 @@ TEST_F(TwoClients, SlowConsumerEventAfterTheSubscriptionIsGone) {
   for (int round = 0; round < 20; ++round) {
     SubscribeOptions o;
     o.pending_messages_limit = 1;
-    auto sub = subscriber_->subscribe("gone.x", [](const MessageView&) { std::this_thread::sleep_for(std::chrono::milliseconds(2)); }, o);
+    auto sub = subscriber_->subscribe(
+        "gone.x", [](const MessageView&) { std::this_thread::sleep_for(std::chrono::milliseconds(2)); }, o);
     ASSERT_TRUE(sub);
     sync_subscriber();
     for (int i = 0; i < 20; ++i) ASSERT_TRUE(publisher_->publish("gone.x", bytes_of("x")));

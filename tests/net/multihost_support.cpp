@@ -133,8 +133,10 @@ CommandResult run_command(const std::vector<std::string>& argv, const std::vecto
   }
   char buffer[4096];
   for (ssize_t n; (n = ::read(out[0], buffer, sizeof buffer)) != 0;) {
-    if (n > 0) result.output.append(buffer, static_cast<std::size_t>(n));
-    else if (errno != EINTR) break;
+    if (n > 0)
+      result.output.append(buffer, static_cast<std::size_t>(n));
+    else if (errno != EINTR)
+      break;
   }
   ::close(out[0]);
   int status = 0;
@@ -253,13 +255,13 @@ Result<NetnsStar> NetnsStar::create(const std::string& ip_tool, const std::strin
       return s.error();
     }
     star.veths_.push_back(hub_end);
-    for (const std::vector<std::string>& args : std::vector<std::vector<std::string>>{
-             {"-n", hub, "addr", "add", hub_address(k) + "/24", "dev", hub_end},
-             {"-n", site, "addr", "add", site_address(k) + "/24", "dev", site_end},
-             {"-n", hub, "link", "set", hub_end, "up"},
-             {"-n", site, "link", "set", site_end, "up"},
-             {"-n", site, "link", "set", "lo", "up"},
-             {"-n", site, "route", "add", "default", "via", hub_address(k)}}) {
+    for (const std::vector<std::string>& args :
+         std::vector<std::vector<std::string>>{{"-n", hub, "addr", "add", hub_address(k) + "/24", "dev", hub_end},
+                                               {"-n", site, "addr", "add", site_address(k) + "/24", "dev", site_end},
+                                               {"-n", hub, "link", "set", hub_end, "up"},
+                                               {"-n", site, "link", "set", site_end, "up"},
+                                               {"-n", site, "link", "set", "lo", "up"},
+                                               {"-n", site, "route", "add", "default", "via", hub_address(k)}}) {
       if (Status s = star.ip(args); !s) return s.error();
     }
   }

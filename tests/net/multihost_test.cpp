@@ -80,7 +80,8 @@ class Processes {
   }
   // Starts `argv` (stdout to <name>.out, stderr to <name>.err); nullptr when it could not start.
   ChildProcess* start(const std::string& name, std::vector<std::string> argv, std::vector<std::string> env = {}, bool stdin_pipe = false) {
-    auto child = ChildProcess::start({.argv = std::move(argv), .env_changes = std::move(env), .stdout_path = out(name), .stderr_path = err(name), .stdin_pipe = stdin_pipe});
+    auto child = ChildProcess::start(
+        {.argv = std::move(argv), .env_changes = std::move(env), .stdout_path = out(name), .stderr_path = err(name), .stdin_pipe = stdin_pipe});
     EXPECT_TRUE(child) << name << ": " << child.error().message();
     if (!child) return nullptr;
     names_.push_back(name);
@@ -184,10 +185,13 @@ TEST(MultiHost, LeafSitesReachTheHubRenderer) {
     ASSERT_TRUE(procs.start(name, in(star->site(k), {AVATEER_NATS_SERVER, "-c", config("leaf.conf").string()}),
                             leaf_env("site-" + std::to_string(k), NetnsStar::hub_address(k))));
   }
-  ASSERT_TRUE(wait_until([&] {
-    auto leafz = hub_leafz(*star);
-    return leafz && json_number(*leafz, "leafnodes").value_or(0) == 2;
-  }, 10s)) << "the leaf nodes did not connect to the hub";
+  ASSERT_TRUE(wait_until(
+      [&] {
+        auto leafz = hub_leafz(*star);
+        return leafz && json_number(*leafz, "leafnodes").value_or(0) == 2;
+      },
+      10s))
+      << "the leaf nodes did not connect to the hub";
   for (int k = 1; k <= 2; ++k) ASSERT_TRUE(wait_until([&] { return nats_greets_in_netns(star->site(k), kClientPort); }));
 
   // Renderer at the hub (alice and bob); a viewer of alice at site 2.
@@ -200,7 +204,8 @@ TEST(MultiHost, LeafSitesReachTheHubRenderer) {
     auto leafz = hub_leafz(*star);
     auto site2 = leafz ? find_leaf(*leafz, NetnsStar::site_address(2)) : std::nullopt;
     return site2 && site2->subscriptions.find("avateer.lab.alice.body") != std::string::npos;
-  })) << "site 2's subscription did not reach the hub: " << leafz_text(*star);
+  })) << "site 2's subscription did not reach the hub: "
+      << leafz_text(*star);
   auto before = hub_leafz(*star);
   ASSERT_TRUE(before) << before.error().message();
   const LeafLink site1_before = find_leaf(*before, NetnsStar::site_address(1)).value_or(LeafLink{});
@@ -219,15 +224,17 @@ TEST(MultiHost, LeafSitesReachTheHubRenderer) {
 
   // Let the last frames cross the links (normally at once), then stop the renderers.
   LeafLink site1, site2;
-  (void)wait_until([&] {
-    auto leafz = hub_leafz(*star);
-    if (!leafz) return false;
-    site1 = find_leaf(*leafz, NetnsStar::site_address(1)).value_or(LeafLink{});
-    site2 = find_leaf(*leafz, NetnsStar::site_address(2)).value_or(LeafLink{});
-    return site1.in_msgs - site1_before.in_msgs >= static_cast<std::uint64_t>(alice_sent) &&
-           site2.in_msgs - site2_before.in_msgs >= static_cast<std::uint64_t>(bob_sent) &&
-           site2.out_msgs - site2_before.out_msgs >= static_cast<std::uint64_t>(alice_sent);
-  }, 3s);
+  (void)wait_until(
+      [&] {
+        auto leafz = hub_leafz(*star);
+        if (!leafz) return false;
+        site1 = find_leaf(*leafz, NetnsStar::site_address(1)).value_or(LeafLink{});
+        site2 = find_leaf(*leafz, NetnsStar::site_address(2)).value_or(LeafLink{});
+        return site1.in_msgs - site1_before.in_msgs >= static_cast<std::uint64_t>(alice_sent) &&
+               site2.in_msgs - site2_before.in_msgs >= static_cast<std::uint64_t>(bob_sent) &&
+               site2.out_msgs - site2_before.out_msgs >= static_cast<std::uint64_t>(alice_sent);
+      },
+      3s);
   std::this_thread::sleep_for(200ms);
   for (ChildProcess* c : {renderer, viewer}) {
     c->close_stdin();
@@ -296,10 +303,13 @@ TEST(MultiHost, ClusterExampleFormsAFullMesh) {
   }
   // Each node routes to the two others.
   for (int i = 0; i < 3; ++i) {
-    EXPECT_TRUE(wait_until([&] {
-      auto routez = http_get_in_netns(node_ns[i], kMonitorPort, "/routez");
-      return routez && json_number(*routez, "num_routes").value_or(0) == 2;
-    }, 10s)) << "node " << i + 1 << " has not routed to both others";
+    EXPECT_TRUE(wait_until(
+        [&] {
+          auto routez = http_get_in_netns(node_ns[i], kMonitorPort, "/routez");
+          return routez && json_number(*routez, "num_routes").value_or(0) == 2;
+        },
+        10s))
+        << "node " << i + 1 << " has not routed to both others";
   }
   // A frame published at node 3 reaches a renderer at node 2 through the routes.
   const std::string local = "nats://127.0.0.1:" + std::to_string(kClientPort);

@@ -63,8 +63,9 @@ class ScriptedServer {
     for (const std::string& nonce : nonces_) {
       const int c = ::accept(fd_, nullptr, nullptr);
       if (c < 0) return;
-      const std::string info = "INFO {\"server_id\":\"scripted\",\"version\":\"2.9.10\",\"proto\":1,\"host\":\"127.0.0.1\",\"port\":" +
-                               std::to_string(port_) + ",\"headers\":true,\"max_payload\":1048576,\"auth_required\":true,\"nonce\":\"" + nonce + "\"}\r\n";
+      const std::string info =
+          "INFO {\"server_id\":\"scripted\",\"version\":\"2.9.10\",\"proto\":1,\"host\":\"127.0.0.1\",\"port\":" + std::to_string(port_) +
+          ",\"headers\":true,\"max_payload\":1048576,\"auth_required\":true,\"nonce\":\"" + nonce + "\"}\r\n";
       (void)!::send(c, info.data(), info.size(), MSG_NOSIGNAL);
       std::string got;
       bool ponged = false;

@@ -184,7 +184,8 @@ TEST_F(Presence, WhoCollectsEveryLivePublisherOfTheRoom) {
 
   // A rogue responder: garbage, and a valid announce of another room. Both counted, neither kept.
   auto garbage = publisher_->serve("avateer.A._who", [](const MessageView&) { return bytes_of("garbage"); });
-  auto foreign = publisher_->serve("avateer.A._who", [](const MessageView&) { return schema::encode_channel_announce(announce_of("B", "dave")).value(); });
+  auto foreign =
+      publisher_->serve("avateer.A._who", [](const MessageView&) { return schema::encode_channel_announce(announce_of("B", "dave")).value(); });
   ASSERT_TRUE(garbage && foreign);
   sync_publisher();
   auto mixed = who(*subscriber_, "A", 300ms);

@@ -72,7 +72,8 @@ schema::Recording timed_recording(std::initializer_list<int> offsets_ms) {
   r.header.patterns = {"avateer.lab.*.*"};
   std::uint64_t seq = 1;
   for (int t : offsets_ms) {
-    r.messages.push_back({"avateer.lab.alice.body", std::int64_t{t} * 1'000'000, schema::encode_skeleton_frame(test_skeleton("alice", seq++)).value()});
+    r.messages.push_back(
+        {"avateer.lab.alice.body", std::int64_t{t} * 1'000'000, schema::encode_skeleton_frame(test_skeleton("alice", seq++)).value()});
   }
   return r;
 }
@@ -222,7 +223,8 @@ TEST_F(RecordingTest, AnnouncesAreMovedToTheNewRoom) {
   r.header.patterns = {"avateer.lab.>"};
   r.messages = {{"avateer.lab.alice.announce", 0, schema::encode_channel_announce(a).value()}};
   Inbox<std::string> rooms;
-  auto sub = subscriber_->subscribe_announce({"studio"}, [&](const Channel& ch, schema::ChannelAnnounce got) { rooms.push(ch.room + "/" + got.room); });
+  auto sub =
+      subscriber_->subscribe_announce({"studio"}, [&](const Channel& ch, schema::ChannelAnnounce got) { rooms.push(ch.room + "/" + got.room); });
   ASSERT_TRUE(sub);
   sync_subscriber();
   ASSERT_TRUE(replay(*publisher_, r, {.room = "studio"}));

@@ -135,7 +135,7 @@ TEST(SecurityConfig, CredentialsAndNkeysAreChecked) {
   EXPECT_FALSE(is_safe_nats_credential("caf\xc3\xa9"));
   EXPECT_FALSE(is_safe_nats_credential(std::string(kMaxCredentialBytes + 1, 'a')));
   EXPECT_TRUE(is_valid_user_nkey(kCarolNkey));
-  EXPECT_FALSE(is_valid_user_nkey(kCarolSeed));                            // a seed is not a public key
+  EXPECT_FALSE(is_valid_user_nkey(kCarolSeed));                           // a seed is not a public key
   EXPECT_FALSE(is_valid_user_nkey(std::string("N") + (kCarolNkey + 1)));  // another key type
   EXPECT_FALSE(is_valid_user_nkey(std::string(kCarolNkey).substr(0, 55)));
   EXPECT_TRUE(is_valid_user_seed(kCarolSeed));
@@ -146,9 +146,10 @@ TEST(SecurityConfig, CredentialsAndNkeysAreChecked) {
   EXPECT_FALSE(is_valid_user_seed(std::string(kCarolSeed) + "A"));
   // A seed file: the seed alone, or a NATS .creds file (a JWT block, then the seed block).
   EXPECT_EQ(find_user_seed(std::string("  ") + kCarolSeed + "\r\n", "carol.nk").value(), kCarolSeed);
-  const std::string creds = std::string("-----BEGIN NATS USER JWT-----\neyJ0eXAiOiJKV1QiLCJhbGciOiJlZDI1NTE5LW5rZXkifQ.e30.sig\n------END NATS USER JWT------\n\n") +
-                            "************************* IMPORTANT *************************\n\n-----BEGIN USER NKEY SEED-----\n" + kCarolSeed +
-                            "\n------END USER NKEY SEED------\n";
+  const std::string creds =
+      std::string("-----BEGIN NATS USER JWT-----\neyJ0eXAiOiJKV1QiLCJhbGciOiJlZDI1NTE5LW5rZXkifQ.e30.sig\n------END NATS USER JWT------\n\n") +
+      "************************* IMPORTANT *************************\n\n-----BEGIN USER NKEY SEED-----\n" + kCarolSeed +
+      "\n------END USER NKEY SEED------\n";
   EXPECT_EQ(find_user_seed(creds, "carol.creds").value(), kCarolSeed);
   auto none = find_user_seed(seed_typo + "\n" + kCarolNkey, "carol.nk");
   ASSERT_FALSE(none);
@@ -196,8 +197,7 @@ class Secured : public ::testing::Test {
     ASSERT_NO_FATAL_FAILURE(connect(alice_, {.name = "alice", .user = "alice", .password = kAlicePassword, .on_event = alice_events_.sink()}));
     ASSERT_NO_FATAL_FAILURE(connect(bob_, {.name = "bob", .user = "bob", .password = "bob-pw", .on_event = bob_events_.sink()}));
     const fs::path seed = scratch_.write("carol.nk", std::string(kCarolSeed) + "\n");
-    ASSERT_NO_FATAL_FAILURE(
-        connect(carol_, {.name = "carol", .nkey_public = kCarolNkey, .nkey_seed_file = seed, .on_event = carol_events_.sink()}));
+    ASSERT_NO_FATAL_FAILURE(connect(carol_, {.name = "carol", .nkey_public = kCarolNkey, .nkey_seed_file = seed, .on_event = carol_events_.sink()}));
     ASSERT_NO_FATAL_FAILURE(connect(olga_, {.name = "olga", .user = "olga", .password = "olga-pw"}));
   }
 
@@ -243,7 +243,7 @@ TEST_F(Secured, PublishOnAnotherUsersChannelIsRefused) {
   EXPECT_TRUE(wait_until([&] { return alice_events_.has_error("Permissions Violation for Publish to \"avateer.lab.bob.body\""); }, 2s));
   std::this_thread::sleep_for(300ms);
   EXPECT_EQ(got.size(), 0u);
-  EXPECT_TRUE(alice_->connected());  // a violation does not drop the connection
+  EXPECT_TRUE(alice_->connected());                                          // a violation does not drop the connection
   ASSERT_TRUE(alice_->publish("avateer.lab.alice.body", bytes_of("mine")));  // and the next own publish goes through
   ASSERT_TRUE(alice_->flush(2s));
   ASSERT_TRUE(wait_until([&] { return got.size() == 1; }));

@@ -94,8 +94,8 @@ TEST(LocalServer, AChosenPortInUseFailsWithTheServersReason) {
 }
 
 TEST(LocalServer, KeepsAGivenWorkFolderAndHonoursMaxPayload) {
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
-                                    ("avateer-net-test-" + std::to_string(::getpid()) + "-" + std::to_string(std::random_device{}()));
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("avateer-net-test-" + std::to_string(::getpid()) + "-" + std::to_string(std::random_device{}()));
   {
     LocalServerOptions o = server_options();
     o.work_dir = dir;

@@ -122,11 +122,10 @@ TEST(SharedState, ParsesAndRefuses) {
   EXPECT_EQ(s->pid, 42);
   EXPECT_EQ(s->members, (std::vector<int>{7, 8}));
   EXPECT_EQ(net::format_shared_state(*s), good);
-  for (const std::string bad : {"", "avateer-shared-nats 2\n", "other 1\nurl nats://h:1\npid 2\n",
-                                "avateer-shared-nats 1\nurl nats://h:1\n", "avateer-shared-nats 1\nurl http://h:1\npid 2\n",
-                                "avateer-shared-nats 1\nurl nats://h:1\npid -3\n", "avateer-shared-nats 1\nurl nats://h:1\npid 2\nmember x\n",
-                                "avateer-shared-nats 1\nurl nats://h\npid 2\n", "avateer-shared-nats 1\nnonsense\n",
-                                "avateer-shared-nats 1\nurl nats://h:1\npid 2\ncolour blue\n"}) {
+  for (const std::string bad : {"", "avateer-shared-nats 2\n", "other 1\nurl nats://h:1\npid 2\n", "avateer-shared-nats 1\nurl nats://h:1\n",
+                                "avateer-shared-nats 1\nurl http://h:1\npid 2\n", "avateer-shared-nats 1\nurl nats://h:1\npid -3\n",
+                                "avateer-shared-nats 1\nurl nats://h:1\npid 2\nmember x\n", "avateer-shared-nats 1\nurl nats://h\npid 2\n",
+                                "avateer-shared-nats 1\nnonsense\n", "avateer-shared-nats 1\nurl nats://h:1\npid 2\ncolour blue\n"}) {
     auto r = net::parse_shared_state(bad, "state");
     EXPECT_FALSE(r) << bad;
     if (!r) {

@@ -51,7 +51,7 @@ int main(int argc, char** argv) {
   sub->reset();
   std::lock_guard lock(mu);
   for (const std::string& u : filter.users) std::cout << "received " << u << " " << frames[u] << "\n";
-  std::cout << "stats " << stats.received << " " << stats.delivered << " " << stats.malformed << " " << stats.dropped << " "
-            << stats.lost << std::endl;
+  std::cout << "stats " << stats.received << " " << stats.delivered << " " << stats.malformed << " " << stats.dropped << " " << stats.lost
+            << std::endl;
   return 0;
 }

@@ -72,7 +72,7 @@ TEST(StreamStats, TotalOverChannelsAndSkips) {
 TEST(LatestWins, KeepsTheNewestAndCountsSkips) {
   LatestWins<int> box;
   EXPECT_FALSE(box.put(kAlice, 1));
-  EXPECT_TRUE(box.put(kAlice, 2));   // 1 was never taken: a skip
+  EXPECT_TRUE(box.put(kAlice, 2));  // 1 was never taken: a skip
   EXPECT_FALSE(box.put(kBob, 10));
   auto got = box.take_all();
   ASSERT_EQ(got.size(), 2u);

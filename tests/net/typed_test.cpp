@@ -49,7 +49,7 @@ TEST_F(TwoClients, RoomWideSubscriptionHearsEveryUserOfTheRoomOnly) {
     ASSERT_TRUE(publisher_->publish_body("test", test_skeleton("alice", i)));
     ASSERT_TRUE(publisher_->publish_body("test", test_skeleton("bob", 100 + i)));
   }
-  ASSERT_TRUE(publisher_->publish_face("test", test_face("alice", 1)));       // another stream
+  ASSERT_TRUE(publisher_->publish_face("test", test_face("alice", 1)));         // another stream
   ASSERT_TRUE(publisher_->publish_body("elsewhere", test_skeleton("eve", 0)));  // another room
   sync_publisher();
   ASSERT_TRUE(wait_until([&] { return bodies.size() >= 20 && raw.size() >= 21; }));
@@ -109,7 +109,8 @@ TEST_F(TwoClients, MalformedMessagesAreCountedAndNotDelivered) {
   Inbox<Error> errors;
   SubscribeOptions options;
   options.on_malformed = [&](const Error& e) { errors.push(e); };
-  auto sub = subscriber_->subscribe_face({"test"}, [&](const Channel&, FaceFrame f) { inbox.push(std::move(f)); }, options);
+  auto sub = subscriber_->subscribe_face(
+      {"test"}, [&](const Channel&, FaceFrame f) { inbox.push(std::move(f)); }, options);
   ASSERT_TRUE(sub) << sub.error().message();
   sync_subscriber();
 

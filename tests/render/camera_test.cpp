@@ -13,8 +13,7 @@ namespace avateer::render {
 namespace {
 
 void expect_matrix(const Eigen::Matrix4f& actual, const Eigen::Matrix4f& expected) {
-  EXPECT_TRUE(actual.isApprox(expected, 1e-6f) || (actual - expected).norm() < 1e-6f)
-      << "actual:\n" << actual << "\nexpected:\n" << expected;
+  EXPECT_TRUE(actual.isApprox(expected, 1e-6f) || (actual - expected).norm() < 1e-6f) << "actual:\n" << actual << "\nexpected:\n" << expected;
 }
 
 Eigen::Vector3f ndc(const Eigen::Matrix4f& m, const Eigen::Vector3f& p) {
@@ -26,10 +25,7 @@ TEST(Camera, PerspectiveMatchesTheGluFormula) {
   // fovy 90 degrees: f = 1 / tan(45 deg) = 1. aspect 2: m00 = f / 2. near 1, far 3:
   // m22 = (3 + 1) / (1 - 3) = -2, m23 = 2 * 3 * 1 / (1 - 3) = -3, m32 = -1.
   Eigen::Matrix4f expected;
-  expected << 0.5f, 0, 0, 0,
-              0, 1, 0, 0,
-              0, 0, -2, -3,
-              0, 0, -1, 0;
+  expected << 0.5f, 0, 0, 0, 0, 1, 0, 0, 0, 0, -2, -3, 0, 0, -1, 0;
   const Eigen::Matrix4f p = perspective(std::numbers::pi_v<float> / 2.0f, 2.0f, 1.0f, 3.0f);
   expect_matrix(p, expected);
   // The camera looks down -Z: the near plane maps to NDC z = -1, the far plane to +1, and a
@@ -52,17 +48,11 @@ TEST(Camera, OrthographicMatchesTheGlOrthoFormula) {
   // glOrtho(-2, 2, -1, 1, 1, 5): 2/(r-l) = 0.5, 2/(t-b) = 1, -2/(f-n) = -0.5,
   // tz = -(f+n)/(f-n) = -1.5.
   Eigen::Matrix4f expected;
-  expected << 0.5f, 0, 0, 0,
-              0, 1, 0, 0,
-              0, 0, -0.5f, -1.5f,
-              0, 0, 0, 1;
+  expected << 0.5f, 0, 0, 0, 0, 1, 0, 0, 0, 0, -0.5f, -1.5f, 0, 0, 0, 1;
   expect_matrix(orthographic(-2, 2, -1, 1, 1, 5), expected);
   // An off-centre box: glOrtho(0, 4, 0, 2, -1, 1): tx = -(4+0)/4 = -1, ty = -(2+0)/2 = -1.
   Eigen::Matrix4f offset;
-  offset << 0.5f, 0, 0, -1,
-            0, 1, 0, -1,
-            0, 0, -1, 0,
-            0, 0, 0, 1;
+  offset << 0.5f, 0, 0, -1, 0, 1, 0, -1, 0, 0, -1, 0, 0, 0, 0, 1;
   expect_matrix(orthographic(0, 4, 0, 2, -1, 1), offset);
   EXPECT_NEAR(ndc(offset, {4, 2, 0}).x(), 1.0f, 1e-6f);
   EXPECT_NEAR(ndc(offset, {4, 2, 0}).y(), 1.0f, 1e-6f);
@@ -78,10 +68,7 @@ TEST(Camera, LookAtFromTheSide) {
   // Eye on +X looking at the origin, +Y up: forward f = (-1, 0, 0), side s = f x up = (0, 0, -1),
   // true up u = s x f = (0, 1, 0). Rows s, u, -f; translation (-s.eye, -u.eye, f.eye) = (0, 0, -1).
   Eigen::Matrix4f expected;
-  expected << 0, 0, -1, 0,
-              0, 1, 0, 0,
-              1, 0, 0, -1,
-              0, 0, 0, 1;
+  expected << 0, 0, -1, 0, 0, 1, 0, 0, 1, 0, 0, -1, 0, 0, 0, 1;
   const Eigen::Matrix4f v = look_at({1, 0, 0}, {0, 0, 0}, {0, 1, 0});
   expect_matrix(v, expected);
   const Eigen::Vector4f target = v * Eigen::Vector4f(0, 0, 0, 1);
@@ -95,10 +82,7 @@ TEST(Camera, IntrinsicsMatchHandComputedValues) {
   // m00 = 2 fx / W = 3.125, m11 = 2 fy / H = 8.3333, m02 = 1 - (2 cx + 1) / W = 0, m12 = 0.
   Eigen::Matrix4f centred = perspective_from_intrinsics(100, 200, 31.5f, 23.5f, 64, 48, 1, 3);
   Eigen::Matrix4f expected;
-  expected << 3.125f, 0, 0, 0,
-              0, 400.0f / 48.0f, 0, 0,
-              0, 0, -2, -3,
-              0, 0, -1, 0;
+  expected << 3.125f, 0, 0, 0, 0, 400.0f / 48.0f, 0, 0, 0, 0, -2, -3, 0, 0, -1, 0;
   expect_matrix(centred, expected);
   // Off centre, cx = 10, cy = 5: m02 = 1 - 21/64 = 43/64, m12 = 11/48 - 1 = -37/48.
   const Eigen::Matrix4f off = perspective_from_intrinsics(100, 200, 10, 5, 64, 48, 1, 3);

@@ -60,9 +60,9 @@ TEST_F(EglDeviceTest, ViewportsAreMeasuredFromTheTopRow) {
   device().set_viewport({0, 0, kWidth / 2, kHeight / 2});  // the top-left quadrant
   draw(mesh(rect(-1, -1, 1, 1)), BuiltinProgram::kUnlitColor, {.color = rgba8(0, 255, 0)});
   const cv::Mat image = read();
-  EXPECT_EQ(bgra_at(image, 8, 6), bgra(0, 255, 0));                      // top-left
-  EXPECT_EQ(bgra_at(image, kWidth - 8, 6), bgra(0, 0, 0));               // top-right
-  EXPECT_EQ(bgra_at(image, 8, kHeight - 6), bgra(0, 0, 0));              // bottom-left
+  EXPECT_EQ(bgra_at(image, 8, 6), bgra(0, 255, 0));                             // top-left
+  EXPECT_EQ(bgra_at(image, kWidth - 8, 6), bgra(0, 0, 0));                      // top-right
+  EXPECT_EQ(bgra_at(image, 8, kHeight - 6), bgra(0, 0, 0));                     // bottom-left
   EXPECT_EQ(bgra_at(image, kWidth / 2 - 1, kHeight / 2 - 1), bgra(0, 255, 0));  // its last pixel
   EXPECT_EQ(bgra_at(image, kWidth / 2, kHeight / 2 - 1), bgra(0, 0, 0));
   EXPECT_EQ(bgra_at(image, kWidth / 2 - 1, kHeight / 2), bgra(0, 0, 0));

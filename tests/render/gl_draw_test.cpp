@@ -75,8 +75,7 @@ TEST_F(EglDeviceTest, RepeatWrapTilesTheTexture) {
   cv::Mat texels(1, 2, CV_8UC3);
   texels.at<cv::Vec3b>(0, 0) = {0, 0, 200};
   texels.at<cv::Vec3b>(0, 1) = {0, 200, 0};
-  const TextureHandle t =
-      device().create_texture(texels, {.filter = TextureFilter::kNearest, .wrap = TextureWrap::kRepeat}).value();
+  const TextureHandle t = device().create_texture(texels, {.filter = TextureFilter::kNearest, .wrap = TextureWrap::kRepeat}).value();
   MeshData quad = rect(-1, -1, 1, 1);
   quad.uvs *= 2.0f;  // u from 0 to 2: the two texels twice across
   ASSERT_TRUE(device().clear());
@@ -90,8 +89,7 @@ TEST_F(EglDeviceTest, RepeatWrapTilesTheTexture) {
 }
 
 TEST_F(EglDeviceTest, MipmappedTexturesSampleWhenMinified) {
-  const TextureHandle t =
-      device().create_texture(cv::Mat(256, 256, CV_8UC3, cv::Scalar(12, 34, 56)), {.mipmaps = true}).value();
+  const TextureHandle t = device().create_texture(cv::Mat(256, 256, CV_8UC3, cv::Scalar(12, 34, 56)), {.mipmaps = true}).value();
   ASSERT_TRUE(device().clear());
   draw(mesh(rect(-0.5f, -0.5f, 0.5f, 0.5f)), BuiltinProgram::kTextured, {.texture = t});
   EXPECT_EQ(bgra_at(read(), kW / 2, kH / 2), bgra(12, 34, 56));
@@ -128,9 +126,9 @@ TEST_F(EglDeviceTest, BlendingMixesByAlpha) {
   const MeshHandle quad = mesh(rect(-1, -1, 1, 1));
   draw(quad, BuiltinProgram::kUnlitColor, {.color = Eigen::Vector4f(1, 1, 1, 0.2f), .blend = true});
   cv::Mat image = read();
-  expect_near_gray(image, kW / 2, kH / 2, 51);  // 0.2 * 255 + 0.8 * 0
+  expect_near_gray(image, kW / 2, kH / 2, 51);             // 0.2 * 255 + 0.8 * 0
   EXPECT_EQ(image.at<cv::Vec4b>(kH / 2, kW / 2)[3], 255);  // alpha: 0.2 + 1 * (1 - 0.2)
-  ASSERT_TRUE(device().clear({.clear_color = false}));  // depth only: the blended grey stays
+  ASSERT_TRUE(device().clear({.clear_color = false}));     // depth only: the blended grey stays
   draw(quad, BuiltinProgram::kUnlitColor, {.color = Eigen::Vector4f(1, 1, 1, 0.2f)});
   image = read();
   EXPECT_EQ(bgra_at(image, kW / 2, kH / 2), bgra(255, 255, 255, 51));  // no blending: replaced
@@ -199,8 +197,7 @@ TEST_F(EglDeviceTest, PointsLandOnThePixelsTheIntrinsicsPredict) {
     pts.positions.row(i) << (u - cx) * depth / fx, -(v - cy) * depth / fy, -depth;
   }
   ASSERT_TRUE(device().clear());
-  draw(mesh(pts), BuiltinProgram::kUnlitColor,
-       {.mvp = perspective_from_intrinsics(fx, fy, cx, cy, kW, kH, 0.1f, 10.0f), .point_size = 3.0f});
+  draw(mesh(pts), BuiltinProgram::kUnlitColor, {.mvp = perspective_from_intrinsics(fx, fy, cx, cy, kW, kH, 0.1f, 10.0f), .point_size = 3.0f});
   const cv::Mat image = read();
   for (const auto& t : targets) {
     const int u = t[0], v = t[1];
@@ -236,7 +233,7 @@ TEST_F(EglDeviceTest, LineMeshesDrawThroughPixelCentres) {
   MeshData line;
   line.primitive = Primitive::kLines;
   line.positions.resize(2, 3);
-  line.positions << -1, y, 0,  1, y, 0;
+  line.positions << -1, y, 0, 1, y, 0;
   ASSERT_TRUE(device().clear());
   draw(mesh(line), BuiltinProgram::kUnlitColor, {});
   const cv::Mat image = read();

@@ -21,15 +21,10 @@ using render::testing::top_half_triangle;
 class GlfwWindowTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    auto made = Device::create({.backend = Backend::kGlfwWindow,
-                                .width = 96,
-                                .height = 64,
-                                .window_title = "avateer render test",
-                                .vsync = false});
+    auto made = Device::create({.backend = Backend::kGlfwWindow, .width = 96, .height = 64, .window_title = "avateer render test", .vsync = false});
     if (!made) {
       if (made.error().kind() == ErrorKind::kUnsupported) {
-        GTEST_SKIP() << "no window with an OpenGL context can be opened here (run under xvfb-run): "
-                     << made.error().message();
+        GTEST_SKIP() << "no window with an OpenGL context can be opened here (run under xvfb-run): " << made.error().message();
       }
       FAIL() << made.error().message();
     }

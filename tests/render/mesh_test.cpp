@@ -81,8 +81,8 @@ TEST(Mesh, NormalsAreAreaWeightedAndUnusedVerticesGetPlusZ) {
   // Two triangles sharing vertex 0: one in the XY plane (area 2, normal +Z), one in the XZ plane
   // (area 0.5, normal -Y). Vertex 0's normal is their area-weighted mean: (0, -0.5, 2) / |.|.
   VertexPositions p(6, 3);
-  p << 0, 0, 0,  2, 0, 0,  0, 2, 0,  0, 0, 1,  1, 0, 0,  5, 5, 5;
-  const std::vector<std::uint32_t> idx = {0, 1, 2,  0, 4, 3};
+  p << 0, 0, 0, 2, 0, 0, 0, 2, 0, 0, 0, 1, 1, 0, 0, 5, 5, 5;
+  const std::vector<std::uint32_t> idx = {0, 1, 2, 0, 4, 3};
   const VertexNormals n = compute_vertex_normals(p, idx);
   const Eigen::RowVector3f expected = Eigen::RowVector3f(0, -0.5f, 2).normalized();
   EXPECT_TRUE(n.row(0).isApprox(expected, 1e-6f)) << n.row(0);

@@ -35,7 +35,7 @@ TEST(NullDevice, CreatesWithTheRequestedSize) {
   EXPECT_EQ(d.native_window(), nullptr);
   const DeviceStats s = d.stats();
   EXPECT_EQ(s.meshes, 0u);
-  EXPECT_EQ(s.programs, 5u);  // the built-ins
+  EXPECT_EQ(s.programs, 5u);                // the built-ins
   EXPECT_TRUE(d.recorded_calls().empty());  // making the built-ins is not logged
 }
 
@@ -285,9 +285,8 @@ TEST(NullDevice, RecordsEveryCallWithItsSizes) {
   const std::vector<RecordedCall>& calls = d.recorded_calls();
   std::vector<CallKind> kinds;
   for (const RecordedCall& c : calls) kinds.push_back(c.kind);
-  EXPECT_EQ(kinds, (std::vector<CallKind>{CallKind::kCreateMesh, CallKind::kCreateTexture, CallKind::kClear,
-                                          CallKind::kDraw, CallKind::kDraw, CallKind::kReadPixels,
-                                          CallKind::kSwapBuffers, CallKind::kDestroyMesh}));
+  EXPECT_EQ(kinds, (std::vector<CallKind>{CallKind::kCreateMesh, CallKind::kCreateTexture, CallKind::kClear, CallKind::kDraw, CallKind::kDraw,
+                                          CallKind::kReadPixels, CallKind::kSwapBuffers, CallKind::kDestroyMesh}));
   EXPECT_EQ(calls[0].count, 4);  // vertices
   EXPECT_EQ(calls[1].size, (Size{5, 3}));
   EXPECT_EQ(calls[1].count, 4);  // channels

@@ -16,9 +16,9 @@ namespace avateer::render::testing {
 inline MeshData rect(float x0, float y0, float x1, float y1, float z = 0.0f) {
   MeshData m;
   m.positions.resize(4, 3);
-  m.positions << x0, y0, z,  x1, y0, z,  x1, y1, z,  x0, y1, z;
+  m.positions << x0, y0, z, x1, y0, z, x1, y1, z, x0, y1, z;
   m.uvs.resize(4, 2);
-  m.uvs << 0, 1,  1, 1,  1, 0,  0, 0;
+  m.uvs << 0, 1, 1, 1, 1, 0, 0, 0;
   m.normals.resize(4, 3);
   m.normals.rowwise() = Eigen::RowVector3f(0, 0, 1);
   m.indices = {0, 1, 2, 0, 2, 3};
@@ -29,14 +29,12 @@ inline MeshData rect(float x0, float y0, float x1, float y1, float z = 0.0f) {
 inline MeshData top_half_triangle() {
   MeshData m;
   m.positions.resize(3, 3);
-  m.positions << -1, 0, 0,  3, 0, 0,  -1, 4, 0;
+  m.positions << -1, 0, 0, 3, 0, 0, -1, 4, 0;
   return m;
 }
 
 // RGBA in [0, 1] from 8-bit values, so that expected bytes are exact.
-inline Eigen::Vector4f rgba8(int r, int g, int b, int a = 255) {
-  return Eigen::Vector4f(r / 255.0f, g / 255.0f, b / 255.0f, a / 255.0f);
-}
+inline Eigen::Vector4f rgba8(int r, int g, int b, int a = 255) { return Eigen::Vector4f(r / 255.0f, g / 255.0f, b / 255.0f, a / 255.0f); }
 
 // The pixel at column x, row y (row 0 at the top) of a CV_8UC4 image, as "B G R A" for messages.
 inline std::string bgra_at(const cv::Mat& image, int x, int y) {

@@ -33,9 +33,7 @@ using render::testing::translation;
 constexpr int kW = EglDeviceTest::kWidth;
 constexpr int kH = EglDeviceTest::kHeight;
 
-std::vector<Eigen::Matrix4f> identities(std::size_t n) {
-  return std::vector<Eigen::Matrix4f>(n, Eigen::Matrix4f::Identity());
-}
+std::vector<Eigen::Matrix4f> identities(std::size_t n) { return std::vector<Eigen::Matrix4f>(n, Eigen::Matrix4f::Identity()); }
 
 // An NDC rectangle with every vertex bound to `joint` with weight 1 (the other slots joint 0, weight 0).
 MeshData skinned_rect(float x0, float y0, float x1, float y1, std::uint16_t joint) {
@@ -121,7 +119,7 @@ TEST_F(EglDeviceTest, SkinPositionsFollowUpdatesAndLeaveTheFramebufferAlone) {
   ASSERT_TRUE(device().clear({.color = rgba8(10, 20, 30)}));
   const MeshHandle m = mesh(skinned_rect(-1, -1, 1, 1, 1));
   VertexPositions moved(4, 3);
-  moved << 0, 0, 0,  1, 0, 0,  1, 1, 0,  0, 1, 0.5f;
+  moved << 0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0.5f;
   ASSERT_TRUE(device().update_positions(m, moved));
   const VertexPositions skinned = device().skin_positions(m, {Eigen::Matrix4f::Identity(), translation(2, -1, 4)}).value();
   VertexPositions expected = moved;
@@ -277,9 +275,7 @@ TEST_F(EglDeviceTest, RefusedSkinnedDrawsLeaveTheFrameUntouched) {
   EXPECT_EQ(device().stats().draws, 0u);
 }
 
-TEST_F(EglDeviceTest, AllFiveBuiltInProgramsCompile) {
-  EXPECT_EQ(device().stats().programs, 5u);
-}
+TEST_F(EglDeviceTest, AllFiveBuiltInProgramsCompile) { EXPECT_EQ(device().stats().programs, 5u); }
 
 TEST_F(EglDeviceTest, ACustomBonesBlockMustBeTheSharedOne) {
   const std::string fragment = "#version 330 core\nout vec4 c;\nvoid main() { c = vec4(1.0); }\n";

@@ -110,8 +110,6 @@ inline VertexNormals skin_normals_reference(const MeshData& m, const std::vector
 }
 
 // The largest |a - b| over all coordinates.
-inline float max_abs_diff(const VertexPositions& a, const VertexPositions& b) {
-  return (a - b).cwiseAbs().maxCoeff();
-}
+inline float max_abs_diff(const VertexPositions& a, const VertexPositions& b) { return (a - b).cwiseAbs().maxCoeff(); }
 
 }  // namespace avateer::render::testing

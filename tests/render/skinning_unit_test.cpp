@@ -37,9 +37,7 @@ MeshData skinned_rect(std::uint16_t joint) {
   return m;
 }
 
-std::vector<Eigen::Matrix4f> identities(std::size_t n) {
-  return std::vector<Eigen::Matrix4f>(n, Eigen::Matrix4f::Identity());
-}
+std::vector<Eigen::Matrix4f> identities(std::size_t n) { return std::vector<Eigen::Matrix4f>(n, Eigen::Matrix4f::Identity()); }
 
 // --- MeshData ---
 
@@ -138,8 +136,7 @@ TEST(SkinnedPrograms, AreBuiltInAndShareOneSkinningSnippet) {
   EXPECT_NE(lambert.find("mat4 u_bones[" + std::to_string(kMaxBones) + "]"), std::string::npos) << lambert;
   EXPECT_NE(lambert.find("layout(std140) uniform Bones"), std::string::npos) << lambert;
   // The unskinned programs do not change.
-  EXPECT_EQ(builtin_program_source(BuiltinProgram::kLambert).fragment,
-            builtin_program_source(BuiltinProgram::kSkinnedLambert).fragment);
+  EXPECT_EQ(builtin_program_source(BuiltinProgram::kLambert).fragment, builtin_program_source(BuiltinProgram::kSkinnedLambert).fragment);
   EXPECT_EQ(builtin_program_source(BuiltinProgram::kLambert).vertex.find("u_bones"), std::string::npos);
 }
 
@@ -167,8 +164,7 @@ TEST(SkinnedDraw, NeedsOneToMaxBonesBones) {
   const Status none = d.draw(m, skinned, {});
   ASSERT_FALSE(none);
   EXPECT_EQ(none.error().field(), "params.bones");
-  EXPECT_NE(none.error().what().find("expected 1 to 256 bone matrices, found 0"), std::string::npos)
-      << none.error().message();
+  EXPECT_NE(none.error().what().find("expected 1 to 256 bone matrices, found 0"), std::string::npos) << none.error().message();
 
   const Status too_many = d.draw(m, skinned, {.bones = identities(kMaxBones + 1)});
   ASSERT_FALSE(too_many);

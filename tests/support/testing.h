@@ -36,9 +36,9 @@ class ScratchDir {
 
 // Declares `var` as the path of a shared-data file or folder, or skips the test with a message
 // naming the missing path.
-#define AVATEER_REQUIRE_DATA(var, relative)                                                         \
-  const std::filesystem::path var = ::avateer::testing::shared_data(relative);                     \
-  if (var.empty()) {                                                                                \
+#define AVATEER_REQUIRE_DATA(var, relative)                                                                   \
+  const std::filesystem::path var = ::avateer::testing::shared_data(relative);                                \
+  if (var.empty()) {                                                                                          \
     GTEST_SKIP() << "shared data missing: " << (::avateer::testing::shared_data_root() / (relative)).string() \
-                 << " (tests that need ../shared/data skip without it)";                          \
+                 << " (tests that need ../shared/data skip without it)";                                      \
   }

@@ -47,7 +47,7 @@ AsmModel ring_cascade_model() {
 
 TEST(AsmCascade, HatOfAVerticalEdgeSitsInTheHorizontalGradientBins) {
   cv::Mat img(64, 64, CV_8UC1, cv::Scalar(20));
-  img.colRange(32, 64).setTo(200);   // bright on the right: gradient +x, direction 0
+  img.colRange(32, 64).setTo(200);  // bright on the right: gradient +x, direction 0
   cv::Mat gx, gy, mag, dir;
   cv::Sobel(img, gx, CV_32F, 1, 0, 1, 0.5);
   cv::Sobel(img, gy, CV_32F, 0, 1, 1, 0.5);
@@ -61,7 +61,7 @@ TEST(AsmCascade, HatOfAVerticalEdgeSitsInTheHorizontalGradientBins) {
     if (k % 8 == 0 || k % 8 == 7) bin0 += d[static_cast<std::size_t>(k)] * d[static_cast<std::size_t>(k)];
   }
   EXPECT_NEAR(norm, 1.0, 1e-5);
-  EXPECT_GT(bin0 / norm, 0.95);   // direction 0 (and its neighbour across the wrap)
+  EXPECT_GT(bin0 / norm, 0.95);  // direction 0 (and its neighbour across the wrap)
   for (float v : d) EXPECT_LE(v, 1.0f + 1e-6f);
 
   // A flat image: no gradient, all zeros (not NaN).
@@ -84,7 +84,7 @@ TEST(AsmCascade, HatTurnsWithTheGradient) {
   const HatLayout layout{1, 8};
   std::vector<float> d(8);
   hat_descriptor(mag, dir, layout, Eigen::Vector2d(31.5, 31.5), 10, d.data());
-  EXPECT_GT(d[2], 0.9f);   // bin 2 of 8 = pi / 2
+  EXPECT_GT(d[2], 0.9f);  // bin 2 of 8 = pi / 2
 }
 
 TEST(AsmCascade, UpdateTowardIsTheInverseOfTheUpdate) {
@@ -143,10 +143,10 @@ TEST(AsmCascade, ZeroRegressorsKeepTheConformedStart) {
   ASSERT_TRUE(f->set_image(img, Eigen::Vector2d(100, 100), 28).ok());
   ASSERT_TRUE(f->start(start));
   const Eigen::MatrixX2d before = f->shape();
-  EXPECT_LT((before - start).cwiseAbs().maxCoeff(), 1e-9);   // the mean is in the model
+  EXPECT_LT((before - start).cwiseAbs().maxCoeff(), 1e-9);  // the mean is in the model
   f->run();
   EXPECT_LT((f->shape() - before).cwiseAbs().maxCoeff(), 1e-9);
-  EXPECT_EQ(f->quality(), 1.0);   // no off-face test
+  EXPECT_EQ(f->quality(), 1.0);  // no off-face test
   std::vector<float> phi(static_cast<std::size_t>(f->descriptor_size()));
   f->describe(1, phi.data());
   EXPECT_EQ(f->canvas().cols, 2 * frame_half_side(m.shape, m.cascade->stages[1]) + 1);
@@ -156,7 +156,7 @@ TEST(AsmCascade, UpdateMovesInTheFacesOwnFrame) {
   const AsmModel m = ring_cascade_model();
   auto f = CascadeFitter::create(m);
   ASSERT_TRUE(f);
-  const Similarity pose{0, 40, {100, 100}};   // the face turned by 90 degrees, 40 px per model unit
+  const Similarity pose{0, 40, {100, 100}};  // the face turned by 90 degrees, 40 px per model unit
   f->set_state(pose, Eigen::VectorXd::Zero(1));
   // tx = 0.25 model units along the face's own x axis: 10 px along the image's y axis here.
   Eigen::VectorXd u = Eigen::VectorXd::Zero(f->update_count());
@@ -206,7 +206,7 @@ TEST(AsmCascade, ModelFileRoundTripsAsVersion2) {
   bad = m;
   bad.cascade->stages[0].frame_radius = 256;
   bad.cascade->stages[0].patch_half = 4;
-  bad.shape.mean *= 1.0;   // r_max 1: (1 + 0.4 + 4) * 256 = 1383 px, allowed
+  bad.shape.mean *= 1.0;  // r_max 1: (1 + 0.4 + 4) * 256 = 1383 px, allowed
   EXPECT_TRUE(encode_model(bad));
   bad.landmarks.weights[0] = 1;
   bad.cascade->feature_landmarks = {0, 0, 1, 2};

@@ -18,7 +18,7 @@ namespace fs = std::filesystem;
 
 struct Photo {
   cv::Mat image;
-  Eigen::MatrixX2d truth;   // 68 x 2, 0-based pixels
+  Eigen::MatrixX2d truth;  // 68 x 2, 0-based pixels
 };
 
 // A faces68 photo and its points (read with OpenCV; Debian's dlib::load_image decodes JPEGs wrongly).
@@ -71,8 +71,8 @@ TEST(AsmDetectData, HaarFindsTheFaceInAFaces68Photo) {
 TEST(AsmDetectData, DlibFindsTheFacesOfFaces68Photos) {
   AVATEER_REQUIRE_DATA(root, "faces68");
   FaceDetector d = dlib_detector();
-  for (const char* name : {"lfpw/image_0001.png", "lfpw/image_0002.png", "lfpw/image_0003.png", "lfpw/image_0004.png",
-                           "helen/2086996835_5.jpg", "helen/3854178896_1.jpg", "helen/9545523490_2.jpg"}) {
+  for (const char* name : {"lfpw/image_0001.png", "lfpw/image_0002.png", "lfpw/image_0003.png", "lfpw/image_0004.png", "helen/2086996835_5.jpg",
+                           "helen/3854178896_1.jpg", "helen/9545523490_2.jpg"}) {
     SCOPED_TRACE(name);
     const Photo p = read_photo(root / name);
     Result<std::vector<FaceBox>> boxes = d.detect(p.image);
@@ -87,17 +87,17 @@ TEST(AsmDetectData, DlibFindsTheFacesOfFaces68Photos) {
 // The same face below and above 800 px: 2x only, then 1x only; the boxes, in input pixels, sit on
 // the scaled ground truth, and the 1x box agrees with the always-2x box of the same image.
 TEST(AsmDetectData, TheUpsamplingRuleAndBoxesInInputPixels) {
-  AVATEER_REQUIRE_DATA(image_path, "faces68/lfpw/image_0004.png");   // 728 x 1023, face about 220 px
+  AVATEER_REQUIRE_DATA(image_path, "faces68/lfpw/image_0004.png");  // 728 x 1023, face about 220 px
   const Photo p = read_photo(image_path);
   FaceDetector d = dlib_detector();
-  const Photo below = scaled(p, 0.7);   // 510 x 716
+  const Photo below = scaled(p, 0.7);  // 510 x 716
   Result<std::vector<FaceBox>> b = d.detect(below.image);
   ASSERT_TRUE(b) << b.error().message();
   EXPECT_EQ(d.last_passes(), (DetectPasses{false, true}));
   const auto mb = match_box(*b, below.truth);
   ASSERT_TRUE(mb);
 
-  const Photo above = scaled(p, 1.2);   // 874 x 1228
+  const Photo above = scaled(p, 1.2);  // 874 x 1228
   Result<std::vector<FaceBox>> a = d.detect(above.image);
   ASSERT_TRUE(a) << a.error().message();
   EXPECT_EQ(d.last_passes(), (DetectPasses{true, false}));
@@ -129,7 +129,7 @@ TEST(AsmDetectData, TheUpsamplingRuleAndBoxesInInputPixels) {
 // nothing, the 2x pass finds it, and its box is in the large image's pixels.
 TEST(AsmDetectData, ALargeImageWithASmallFaceGetsThe2xPass) {
   AVATEER_REQUIRE_DATA(image_path, "faces68/lfpw/image_0004.png");
-  const Photo small = scaled(read_photo(image_path), 0.12);   // 146 x 205, face about 44 px
+  const Photo small = scaled(read_photo(image_path), 0.12);  // 146 x 205, face about 44 px
   cv::Mat canvas(1000, 1000, CV_8UC3, cv::Scalar(120, 120, 120));
   const cv::Point at(400, 300);
   small.image.copyTo(canvas(cv::Rect(at, small.image.size())));
@@ -141,7 +141,8 @@ TEST(AsmDetectData, ALargeImageWithASmallFaceGetsThe2xPass) {
   FaceDetector d1 = dlib_detector(once);
   Result<std::vector<FaceBox>> b1 = d1.detect(canvas);
   ASSERT_TRUE(b1) << b1.error().message();
-  EXPECT_TRUE(b1->empty()) << "1x alone misses a 33 px face: " << b1->size() << " boxes, first " << (b1->empty() ? 0.0 : (*b1)[0].width) << " wide at " << (b1->empty() ? 0.0 : (*b1)[0].x) << "," << (b1->empty() ? 0.0 : (*b1)[0].y);
+  EXPECT_TRUE(b1->empty()) << "1x alone misses a 33 px face: " << b1->size() << " boxes, first " << (b1->empty() ? 0.0 : (*b1)[0].width)
+                           << " wide at " << (b1->empty() ? 0.0 : (*b1)[0].x) << "," << (b1->empty() ? 0.0 : (*b1)[0].y);
   FaceDetector d = dlib_detector();
   Result<std::vector<FaceBox>> b = d.detect(canvas);
   ASSERT_TRUE(b) << b.error().message();

@@ -52,8 +52,7 @@ TEST(AsmDetectLandmarker, RunsTheDetectorTheModelNames) {
   Result<Landmarker> missing = Landmarker::create(model_for("my_cascade"));
   ASSERT_FALSE(missing);
   EXPECT_EQ(missing.error().kind(), ErrorKind::kIo);
-  EXPECT_NE(missing.error().message().find("/usr/share/opencv4/haarcascades/my_cascade.xml"), std::string::npos)
-      << missing.error().message();
+  EXPECT_NE(missing.error().message().find("/usr/share/opencv4/haarcascades/my_cascade.xml"), std::string::npos) << missing.error().message();
   DetectOptions elsewhere;
   elsewhere.cascade = "/opt/cascades/any.xml";
   Result<Landmarker> missing2 = Landmarker::create(model_for("my_cascade"), elsewhere);

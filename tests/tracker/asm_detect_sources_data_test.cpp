@@ -66,8 +66,7 @@ TEST(AsmDetectSourcesData, TheTrainerLearnsThePlacementForDlibByDefault) {
   }
   EXPECT_LT(off / static_cast<double>(samples->size()), 0.1);
 
-  Result<trainer::PlacementResult> haar =
-      trainer::learn_box_placement(*samples, std::string(asm_core::kDefaultCascadePath), defaults.detect, true);
+  Result<trainer::PlacementResult> haar = trainer::learn_box_placement(*samples, std::string(asm_core::kDefaultCascadePath), defaults.detect, true);
   ASSERT_TRUE(haar) << haar.error().message();
   EXPECT_EQ(haar->placement.detector, "haarcascade_frontalface_alt2");
   EXPECT_NE(haar->placement.scale, dlib->placement.scale) << "learnt per detector";

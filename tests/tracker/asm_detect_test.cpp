@@ -90,7 +90,7 @@ TEST(AsmDetect, DlibUpsamplesSmallImagesAndLargeOnesOnlyWhenNothingIsFound) {
     EXPECT_TRUE(r && r->empty());
     return d->last_passes();
   };
-  const DetectOptions rule;   // upsample_below_side 800
+  const DetectOptions rule;  // upsample_below_side 800
   EXPECT_EQ(passes(rule, 640, 480), (DetectPasses{false, true})) << "shorter side 480 < 800: 2x only";
   EXPECT_EQ(passes(rule, 800, 800), (DetectPasses{true, true})) << "800: 1x, then 2x since 1x found nothing";
   DetectOptions lower = rule;  // the same rule at a smaller (cheaper) threshold

@@ -19,7 +19,7 @@ cv::Mat vertical_step(int width, int height, int edge_x, float low, float high) 
 }
 
 TEST(AsmProfile, AVerticalStepGivesAProfilePeakedAtTheCentreAlongX) {
-  const cv::Mat img = vertical_step(40, 30, 20, 0, 100);   // columns 0..19 dark, 20.. bright
+  const cv::Mat img = vertical_step(40, 30, 20, 0, 100);  // columns 0..19 dark, 20.. bright
   ProfileLevel level;
   level.half_length = 3;
   // Halfway between columns 19 and 20: d_0 = (I(20.5) - I(18.5)) / 2 = 50, d_+-1 = 25, else 0.
@@ -48,9 +48,9 @@ TEST(AsmProfile, TheNormalOfAHorizontalContourIsVertical) {
   landmark_directions(info, kinds, shape, Similarity{}, dirs);
   for (int i = 0; i < 3; ++i) {
     EXPECT_NEAR(dirs(i, 0), 0, 1e-15);
-    EXPECT_NEAR(dirs(i, 1), 1, 1e-15);   // n = (-t.y, t.x): down in the image for a left-to-right contour
+    EXPECT_NEAR(dirs(i, 1), 1, 1e-15);  // n = (-t.y, t.x): down in the image for a left-to-right contour
   }
-  EXPECT_NEAR(dirs(3, 0), 1, 1e-15);     // the model normal under the identity pose
+  EXPECT_NEAR(dirs(3, 0), 1, 1e-15);  // the model normal under the identity pose
   // A pose turned 90 degrees (and scaled) turns the model normal and a patch's axis with it.
   const Similarity turned{0, 2, {3, 4}};
   std::vector<ProfileKind> mixed = kinds;
@@ -104,7 +104,7 @@ TEST(AsmProfile, CandidatesEqualDescriptorsSampledAtTheirOffsets) {
     for (int c = 0; c < s.candidate_count(); ++c) {
       const Eigen::VectorXd direct = sample_descriptor(img, kind, level, p + s.image_offset(c), u);
       EXPECT_LT((direct - s.descriptor(c)).cwiseAbs().maxCoeff(), 1e-9) << "candidate " << c;
-      EXPECT_NEAR(s.descriptor(c).cwiseAbs().sum(), 1.0, 1e-6);   // L1-normalised
+      EXPECT_NEAR(s.descriptor(c).cwiseAbs().sum(), 1.0, 1e-6);  // L1-normalised
     }
   }
   EXPECT_EQ(descriptor_size(ProfileKind::kPatch2d, level), 50);
@@ -170,7 +170,7 @@ TEST(AsmProfile, Ibug68TablesAreConsistent) {
   EXPECT_EQ(info.neighbours[17][0], 17);
   // Mirror partners' contours run in opposite directions, so their normals mirror each other.
   for (int i = 0; i < 68; ++i) {
-    if (i >= 27 && i <= 30) continue;   // the nose bridge: on the midline and vertical
+    if (i >= 27 && i <= 30) continue;  // the nose bridge: on the midline and vertical
     const int m = info.mirror[static_cast<std::size_t>(i)];
     const auto nb = info.neighbours[static_cast<std::size_t>(i)];
     const auto nm = info.neighbours[static_cast<std::size_t>(m)];

@@ -49,7 +49,7 @@ void* realloc(void* p, std::size_t n) {
 int posix_memalign(void** out, std::size_t align, std::size_t n) {
   note();
   *out = __libc_memalign(align, n);
-  return *out ? 0 : 12;   // ENOMEM
+  return *out ? 0 : 12;  // ENOMEM
 }
 void* aligned_alloc(std::size_t align, std::size_t n) {
   note();
@@ -165,7 +165,7 @@ TEST(AsmSearch, AWarmSearcherDoesNotAllocate) {
   const cv::Mat img = ring_image();
   Result<Searcher> s = Searcher::create(model);
   ASSERT_TRUE(s);
-  ASSERT_TRUE(s->fit(img, {110, 70, 100, 100}));   // warm-up: sizes every buffer
+  ASSERT_TRUE(s->fit(img, {110, 70, 100, 100}));  // warm-up: sizes every buffer
   ASSERT_TRUE(s->fit_from(img, s->result().shape));
   const Pyramid pyramid = s->pyramid();
   const Eigen::MatrixX2d start = s->result().shape;
@@ -281,7 +281,7 @@ TEST(AsmSearch, AWarmSubsetSearcherDoesNotAllocate) {
   const Eigen::MatrixX2d start = r.truth.rowwise() + Eigen::RowVector2d(3, 2);
   Result<Searcher> s = Searcher::create(r.model, {.search_stride = 3, .full_level0 = true});
   ASSERT_TRUE(s);
-  ASSERT_TRUE(s->fit_pyramid(r.pyramid, start, 1));   // warm-up
+  ASSERT_TRUE(s->fit_pyramid(r.pyramid, start, 1));  // warm-up
   g_allocations = 0;
   g_counting = true;
   for (int k = 0; k < 5; ++k) {

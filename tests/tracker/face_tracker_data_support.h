@@ -70,7 +70,7 @@ inline void expect_plausible(const TrackedFace& f) {
   EXPECT_LT(std::min(angle, 2 * M_PI - angle), 35.0 * M_PI / 180) << "frame " << f.index;
   EXPECT_LT(f.head_pose->translation.z(), -0.1f);
   EXPECT_GT(f.head_pose->translation.z(), -5.0f);
-  EXPECT_LT(f.pose_rms_px, 0.12 * inter_ocular_px(f.points68));   // the neutral is rigid; the face is not
+  EXPECT_LT(f.pose_rms_px, 0.12 * inter_ocular_px(f.points68));  // the neutral is rigid; the face is not
   std::set<std::string> expression;
   for (const auto& b : tmpl().manifest.blendshapes) {
     if (b.group == schema::BlendshapeGroup::kExpression) expression.insert(b.name);
@@ -98,7 +98,7 @@ inline Tracked run(std::unique_ptr<LandmarkSource> source, const std::vector<Fra
     if (face) out.faces.push_back(std::move(face).value());
   }
   out.stats = tr->stats();
-  EXPECT_EQ(out.faces.size(), frames.size());   // every step succeeded (callers index by frame)
+  EXPECT_EQ(out.faces.size(), frames.size());  // every step succeeded (callers index by frame)
   return out;
 }
 

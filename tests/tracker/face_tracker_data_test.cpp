@@ -20,7 +20,7 @@ TEST(FaceTrackerData, EmbeddedDefaultTracksEveryFrameSteadily) {
   ASSERT_TRUE(src) << src.error().message();
   const Tracked t = run(std::move(src).value(), frames);
   EXPECT_EQ(t.stats.found, 120);
-  EXPECT_EQ(t.stats.detections, 1);   // the first frame only
+  EXPECT_EQ(t.stats.detections, 1);  // the first frame only
   EXPECT_EQ(t.stats.losses, 0);
   EXPECT_TRUE(t.faces[0].detected);
   EXPECT_FALSE(t.faces[1].detected);
@@ -44,17 +44,17 @@ TEST(FaceTrackerData, ALostFaceIsReDetectedWhenItReturns) {
   for (int i = 20; i < 30; ++i) frames[static_cast<std::size_t>(i)].image.setTo(cv::Scalar(128, 128, 128));
   const Tracked t = run(std::move(dlib_landmark_source()).value(), frames);
   for (int i = 0; i < 20; ++i) EXPECT_TRUE(t.faces[static_cast<std::size_t>(i)].found) << i;
-  EXPECT_TRUE(t.faces[20].lost);            // tracking from frame 19's shape fails the quality test
+  EXPECT_TRUE(t.faces[20].lost);  // tracking from frame 19's shape fails the quality test
   for (int i = 20; i < 30; ++i) EXPECT_FALSE(t.faces[static_cast<std::size_t>(i)].found) << i;
   EXPECT_TRUE(t.faces[30].found);
   EXPECT_TRUE(t.faces[30].detected);
-  EXPECT_EQ(t.faces[30].landmarks, t.faces[30].raw);   // after a detection the filter starts afresh
+  EXPECT_EQ(t.faces[30].landmarks, t.faces[30].raw);  // after a detection the filter starts afresh
   for (int i = 31; i < 40; ++i) EXPECT_TRUE(t.faces[static_cast<std::size_t>(i)].found && !t.faces[static_cast<std::size_t>(i)].detected) << i;
   EXPECT_EQ(t.stats.losses, 1);
   EXPECT_EQ(t.stats.not_found, 10);
-  EXPECT_EQ(t.stats.detections, 12);         // frame 0, then frames 20-30 each ran the detector
-  EXPECT_EQ(t.stats.redetections, 1);        // frame 30 found the face again
-  EXPECT_EQ(t.stats.fit_ms.size(), 31u);     // frames 0-19 and 30-39, and frame 20's failed track
+  EXPECT_EQ(t.stats.detections, 12);      // frame 0, then frames 20-30 each ran the detector
+  EXPECT_EQ(t.stats.redetections, 1);     // frame 30 found the face again
+  EXPECT_EQ(t.stats.fit_ms.size(), 31u);  // frames 0-19 and 30-39, and frame 20's failed track
 }
 
 TEST(FaceTrackerData, AChangeOfFrameSizeStartsAgain) {

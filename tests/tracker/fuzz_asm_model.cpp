@@ -26,7 +26,8 @@ namespace {
 using avateer::asm_core::AsmModel;
 
 avateer::schema::Container as_container(std::span<const std::uint8_t> in) {
-  static constexpr const char* kNames[] = {"mean_shape", "eigen", "profiles", "landmarks", "box", "template", "ibug68", "training_options", "extra", "cascade"};
+  static constexpr const char* kNames[] = {"mean_shape", "eigen",  "profiles",         "landmarks", "box",
+                                           "template",   "ibug68", "training_options", "extra",     "cascade"};
   avateer::schema::Container c{std::string(avateer::asm_core::kModelFormat), avateer::asm_core::kProfileModelFormatVersion, {}};
   std::set<std::string> seen;
   std::size_t pos = 0;
@@ -37,7 +38,9 @@ avateer::schema::Container as_container(std::span<const std::uint8_t> in) {
     pos += 5;
     const std::size_t n = std::min<std::size_t>(length, in.size() - pos);
     if (name == "cascade") c.format_version = avateer::asm_core::kModelFormatVersion;
-    if (seen.insert(name).second) c.blocks.push_back({name, std::vector<std::uint8_t>(in.begin() + static_cast<std::ptrdiff_t>(pos), in.begin() + static_cast<std::ptrdiff_t>(pos + n))});
+    if (seen.insert(name).second)
+      c.blocks.push_back(
+          {name, std::vector<std::uint8_t>(in.begin() + static_cast<std::ptrdiff_t>(pos), in.begin() + static_cast<std::ptrdiff_t>(pos + n))});
     pos += n;
   }
   return c;
@@ -52,7 +55,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   std::span<const std::uint8_t> file = in;
   if (size < 4 || std::memcmp(data, kMagic, 4) != 0) {
     auto bytes = avateer::schema::encode_container(as_container(in));
-    if (!bytes) std::abort();   // names from the table, unique: always encodable
+    if (!bytes) std::abort();  // names from the table, unique: always encodable
     wrapped = std::move(*bytes);
     file = wrapped;
   }
@@ -62,10 +65,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     return 0;
   }
   auto encoded = avateer::asm_core::encode_model(*model);
-  if (!encoded) std::abort();   // the reader accepted it, so the writer must too
+  if (!encoded) std::abort();  // the reader accepted it, so the writer must too
   auto back = avateer::asm_core::decode_model(*encoded, "fuzz-again");
   if (!back || !(*back == *model)) std::abort();
   auto again = avateer::asm_core::encode_model(*back);
-  if (!again || *again != *encoded) std::abort();   // deterministic
+  if (!again || *again != *encoded) std::abort();  // deterministic
   return 0;
 }

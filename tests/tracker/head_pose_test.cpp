@@ -46,13 +46,9 @@ schema::Pose known_pose() {
   return p;
 }
 
-Eigen::MatrixX2d landmarks_at(const schema::Pose& pose, const Eigen::MatrixX3d& shape) {
-  return face::project(shape, pose, camera()).pixels;
-}
+Eigen::MatrixX2d landmarks_at(const schema::Pose& pose, const Eigen::MatrixX3d& shape) { return face::project(shape, pose, camera()).pixels; }
 
-double angle_between(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) {
-  return a.normalized().angularDistance(b.normalized());
-}
+double angle_between(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) { return a.normalized().angularDistance(b.normalized()); }
 
 TEST(HeadPose, DefaultCameraIsFitAnnotations) {
   const schema::Camera c = default_camera(640, 480);
@@ -73,8 +69,8 @@ TEST(HeadPose, PoseFromOpenCvEqualsProjectPoints) {
     // A face in front of an OpenCV camera: z forward, so tvec.z > 0; its rotation turns it to face
     // the camera (a half turn about x) and a little more.
     const Eigen::Vector3d small(0.5 * u(rng), 0.5 * u(rng), 0.3 * u(rng));
-    const Eigen::Matrix3d r_cv = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix() *
-                                 Eigen::AngleAxisd(small.norm(), small.normalized()).toRotationMatrix();
+    const Eigen::Matrix3d r_cv =
+        Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix() * Eigen::AngleAxisd(small.norm(), small.normalized()).toRotationMatrix();
     const Eigen::AngleAxisd aa(r_cv);
     const Eigen::Vector3d rvec = aa.axis() * aa.angle();
     const Eigen::Vector3d tvec(0.05 * u(rng), 0.05 * u(rng), 0.6 + 0.2 * u(rng));
@@ -138,7 +134,7 @@ TEST(HeadPose, FromAGuessAndFromABadGuess) {
   const schema::Pose truth = known_pose();
   const Eigen::MatrixX2d l = landmarks_at(truth, tmpl().neutral);
   HeadPoseOptions o;
-  schema::Pose guess = truth;   // last frame: 5 degrees and 2 cm away
+  schema::Pose guess = truth;  // last frame: 5 degrees and 2 cm away
   guess.rotation = Eigen::AngleAxisd(deg(5), Eigen::Vector3d(1, 1, 0).normalized()) * truth.rotation;
   guess.translation += Eigen::Vector3d(0.02, 0, 0.02);
   o.initial_pose = guess;
@@ -168,8 +164,8 @@ TEST(HeadPose, OnePixelNoiseKeepsTheRotationWithinADegree) {
     const Result<HeadPoseResult> r = estimate_head_pose(neutral_target(), l, camera());
     ASSERT_TRUE(r) << r.error().message();
     EXPECT_LT(angle_between(r->pose.rotation, truth.rotation), deg(1)) << "trial " << trial;
-    EXPECT_LT((r->pose.translation - truth.translation).norm(), 0.01) << "trial " << trial;   // 1 cm at 60 cm
-    EXPECT_NEAR(r->rms_px, std::sqrt(2.0), 0.15);   // the noise (1 px per axis), no more
+    EXPECT_LT((r->pose.translation - truth.translation).norm(), 0.01) << "trial " << trial;  // 1 cm at 60 cm
+    EXPECT_NEAR(r->rms_px, std::sqrt(2.0), 0.15);                                            // the noise (1 px per axis), no more
   }
 }
 
@@ -183,7 +179,7 @@ TEST(HeadPose, PosedShapeTargetAndVisibility) {
   o.visible.assign(static_cast<std::size_t>(l.rows()), true);
   for (Eigen::Index i = 0; i < l.rows(); i += 2) {
     o.visible[static_cast<std::size_t>(i)] = false;
-    l.row(i).setConstant(std::numeric_limits<double>::quiet_NaN());   // unused: may be anything
+    l.row(i).setConstant(std::numeric_limits<double>::quiet_NaN());  // unused: may be anything
   }
   const Result<HeadPoseResult> r = estimate_head_pose(*target, l, camera(), o);
   ASSERT_TRUE(r) << r.error().message();
@@ -204,7 +200,7 @@ TEST(HeadPose, UnitsBecomeMetres) {
   EXPECT_EQ(metres_per_unit("m").value(), 1.0);
   EXPECT_EQ(metres_per_unit("cm").value(), 0.01);
   EXPECT_EQ(metres_per_unit("mm").value(), 0.001);
-  EXPECT_EQ(metres_per_unit("unit").value(), 1.0);   // unknown scale: taken as metres
+  EXPECT_EQ(metres_per_unit("unit").value(), 1.0);  // unknown scale: taken as metres
   EXPECT_EQ(metres_per_unit("inch").error().field(), "manifest.units");
 
   // The default template in centimetres: the pose is in centimetres, the HeadPose in metres.
@@ -260,7 +256,7 @@ TEST(HeadPose, BadInputsAreRefusedNamingTheField) {
   EXPECT_EQ(field_of(t, l, c, none), "camera.principal_px");
 
   HeadPoseOptions o;
-  o.vertices = {0, 1, 2, 3, 4};   // fewer than 6
+  o.vertices = {0, 1, 2, 3, 4};  // fewer than 6
   EXPECT_EQ(field_of(t, l, camera(), o), "options.vertices");
   o.vertices = {0, 1, 2, 3, 4, 5, 5};
   EXPECT_EQ(field_of(t, l, camera(), o), "options.vertices[6]");

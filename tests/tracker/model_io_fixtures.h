@@ -39,9 +39,9 @@ struct ModelSpec {
   int landmarks = 68;
   int modes = 10;
   int levels = 3;
-  bool dense = false;     // sets template_link
-  bool patches = true;    // every third landmark kPatch2d; else all kNormal1d
-  bool cascade = false;   // adds a 2-stage regression cascade (version 2) reading 3 landmarks
+  bool dense = false;    // sets template_link
+  bool patches = true;   // every third landmark kPatch2d; else all kNormal1d
+  bool cascade = false;  // adds a 2-stage regression cascade (version 2) reading 3 landmarks
   std::uint64_t seed = 1;
 };
 
@@ -63,7 +63,7 @@ inline AsmModel make_model(const ModelSpec& spec) {
   const std::vector<int> perm = rng.permutation(2 * n);
   m.shape.eigenvectors = Eigen::MatrixXd::Zero(2 * n, spec.modes);
   m.shape.eigenvalues.resize(spec.modes);
-  double t = 0;   // the angle of the current pair
+  double t = 0;  // the angle of the current pair
   for (int k = 0; k < spec.modes; ++k) {
     const int a = perm[static_cast<std::size_t>(k / 2 * 2)], b = perm[static_cast<std::size_t>(k / 2 * 2 + 1)];
     if (k % 2 == 0) t = rng.uniform(0, 6.283185307179586);
@@ -92,7 +92,7 @@ inline AsmModel make_model(const ModelSpec& spec) {
       for (int r = 0; r < d; ++r) {
         for (int c = 0; c < d; ++c) a(r, c) = rng.uniform(-0.1, 0.1);
       }
-      p.inv_covariance = (a + a.transpose()) * 0.5;   // exactly symmetric
+      p.inv_covariance = (a + a.transpose()) * 0.5;  // exactly symmetric
       for (int j = 0; j < d; ++j) p.inv_covariance(j, j) += d * 0.1 + rng.uniform(0.5, 1.5);
       level.kinds.push_back(kind);
       level.profiles.push_back(std::move(p));
@@ -104,7 +104,7 @@ inline AsmModel make_model(const ModelSpec& spec) {
   m.landmarks.weights.resize(n);
   for (int i = 0; i < n; ++i) {
     m.landmarks.mirror.push_back(n - 1 - i);
-    if (i % 3 == 2) {   // no contour: a fixed model normal (kPatch2d landmarks, or 1D ones of a dense model)
+    if (i % 3 == 2) {  // no contour: a fixed model normal (kPatch2d landmarks, or 1D ones of a dense model)
       m.landmarks.neighbours.push_back({-1, -1});
       const double t = rng.uniform(0, 6.283185307179586);
       m.landmarks.model_normals.row(i) << std::cos(t), std::sin(t);
@@ -116,7 +116,7 @@ inline AsmModel make_model(const ModelSpec& spec) {
   m.box = {"haarcascade_frontalface_alt2", rng.uniform(-0.1, 0.1), rng.uniform(0, 0.2), rng.uniform(0.25, 0.35)};
   if (spec.dense) m.template_link = TemplateLink{"default", schema::sha256_hex(std::string_view("manifest bytes"))};
   if (n >= 68) {
-    const std::vector<int> p = rng.permutation(n);   // 68 landmarks: 0..67 in order
+    const std::vector<int> p = rng.permutation(n);  // 68 landmarks: 0..67 in order
     for (int k = 0; k < 68; ++k) m.ibug68.push_back(n == 68 ? k : p[static_cast<std::size_t>(k)]);
   }
   if (spec.cascade) {

@@ -72,13 +72,13 @@ TEST(AsmModelFile, RoundTrip500LandmarksDense) {
 
 TEST(AsmModelFile, RoundTripEdgeCases) {
   AsmModel m = small_model();
-  m.shape.eigenvectors.resize(12, 0);   // a rigid model: no modes
+  m.shape.eigenvectors.resize(12, 0);  // a rigid model: no modes
   m.shape.eigenvalues.resize(0);
   m.training_options_json = "";
   m.template_link.reset();
   m.box.dx = -0.0;
   expect_round_trip(m);
-  m = make_model({.landmarks = 3, .modes = 6, .levels = 1, .patches = false});   // M = 2N
+  m = make_model({.landmarks = 3, .modes = 6, .levels = 1, .patches = false});  // M = 2N
   expect_round_trip(m);
 }
 
@@ -168,7 +168,7 @@ TEST(AsmModelFile, EverySingleByteCorruptionIsRejected) {
 struct BadModel {
   const char* name;
   std::function<void(AsmModel&)> change;
-  std::string field;   // the error's field
+  std::string field;  // the error's field
   std::string what_part;
 };
 
@@ -178,7 +178,8 @@ TEST(AsmModelFile, SemanticErrorsNameTheBlockAndField) {
   const std::vector<BadModel> cases = {
       {"NaN in the mean", [](AsmModel& m) { m.shape.mean[3] = kNaN; }, "block \"mean_shape\": shape.mean[3]", "nan"},
       {"ascending eigenvalues", [](AsmModel& m) { m.shape.eigenvalues[1] = 10; }, "block \"eigen\": shape.eigenvalues[1]", "descending"},
-      {"infinite eigenvalue", [](AsmModel& m) { m.shape.eigenvalues[2] = std::numeric_limits<double>::infinity(); }, "block \"eigen\": shape.eigenvalues[2]", "finite"},
+      {"infinite eigenvalue", [](AsmModel& m) { m.shape.eigenvalues[2] = std::numeric_limits<double>::infinity(); },
+       "block \"eigen\": shape.eigenvalues[2]", "finite"},
       {"zero clamp", [](AsmModel& m) { m.shape.clamp_sigmas = 0; }, "block \"eigen\": shape.clamp_sigmas", "> 0"},
       {"modes not orthonormal", [](AsmModel& m) { m.shape.eigenvectors.col(1) *= 2; }, "block \"eigen\": shape.eigenvectors", "orthonormal"},
       {"NaN in an inverse covariance",
@@ -192,31 +193,41 @@ TEST(AsmModelFile, SemanticErrorsNameTheBlockAndField) {
        "block \"profiles\": levels[0].profiles[0].mean", "2k+1"},
       {"levels of fewer landmarks than the mean",
        [](AsmModel& m) {
-         for (ProfileLevel& l : m.levels) { l.kinds.pop_back(); l.profiles.pop_back(); }
+         for (ProfileLevel& l : m.levels) {
+           l.kinds.pop_back();
+           l.profiles.pop_back();
+         }
        },
        "block \"profiles\": levels[0].kinds", "expected N = 6"},
-      {"unknown profile kind", [](AsmModel& m) { m.levels[0].kinds[0] = static_cast<ProfileKind>(7); }, "block \"profiles\": levels[0].kinds[0]", "value 7"},
+      {"unknown profile kind", [](AsmModel& m) { m.levels[0].kinds[0] = static_cast<ProfileKind>(7); }, "block \"profiles\": levels[0].kinds[0]",
+       "value 7"},
       {"zero half length", [](AsmModel& m) { m.levels[0].half_length = 0; }, "block \"profiles\": levels[0].half_length", "1..1024"},
       {"negative training cost", [](AsmModel& m) { m.levels[1].train_cost_mean = -1; }, "block \"profiles\": levels[1].train_cost_mean", ">= 0"},
       {"zero face radius", [](AsmModel& m) { m.face_radius = 0; }, "block \"profiles\": face_radius", "> 0"},
       {"no levels", [](AsmModel& m) { m.levels.clear(); }, "block \"profiles\": levels", "0 levels"},
-      {"mirror not an involution", [](AsmModel& m) { m.landmarks.mirror[0] = 1; }, "block \"landmarks\": landmarks.mirror[0]", "mirror[mirror[i]] == i"},
+      {"mirror not an involution", [](AsmModel& m) { m.landmarks.mirror[0] = 1; }, "block \"landmarks\": landmarks.mirror[0]",
+       "mirror[mirror[i]] == i"},
       {"mirror out of range", [](AsmModel& m) { m.landmarks.mirror[2] = 6; }, "block \"landmarks\": landmarks.mirror[2]", "0..5"},
       {"neighbour out of range", [](AsmModel& m) { m.landmarks.neighbours[0][1] = 99; }, "block \"landmarks\": landmarks.neighbours[0][1]", "99"},
-      {"model normal not unit", [](AsmModel& m) { m.landmarks.model_normals.row(2) << 0.5, 0; }, "block \"landmarks\": landmarks.model_normals[2]", "unit"},
+      {"model normal not unit", [](AsmModel& m) { m.landmarks.model_normals.row(2) << 0.5, 0; }, "block \"landmarks\": landmarks.model_normals[2]",
+       "unit"},
       {"negative weight", [](AsmModel& m) { m.landmarks.weights[4] = -1; }, "block \"landmarks\": landmarks.weights[4]", "> 0"},
-      {"landmarks of another model",
-       [](AsmModel& m) {
-         m.landmarks = make_model({.landmarks = 5, .modes = 1, .levels = 1}).landmarks;
-       },
+      {"landmarks of another model", [](AsmModel& m) { m.landmarks = make_model({.landmarks = 5, .modes = 1, .levels = 1}).landmarks; },
        "block \"landmarks\": landmarks.mirror", "5 entries, expected N = 6"},
       {"NaN box scale", [](AsmModel& m) { m.box.scale = kNaN; }, "block \"box\": box.scale", "finite"},
       {"detector name with a newline", [](AsmModel& m) { m.box.detector = "haar\n"; }, "block \"box\": box.detector", "printable"},
-      {"upper-case manifest hash", [](AsmModel& m) { m.template_link->manifest_sha256[0] = 'A'; }, "block \"template\": template_link.manifest_sha256", "hex"},
+      {"upper-case manifest hash", [](AsmModel& m) { m.template_link->manifest_sha256[0] = 'A'; },
+       "block \"template\": template_link.manifest_sha256", "hex"},
       {"bad template id", [](AsmModel& m) { m.template_link->id = "-x"; }, "block \"template\": template_link.id", "not a valid id"},
-      {"three ibug68 entries", [](AsmModel& m) { m.ibug68 = {0, 1, 2}; }, "block \"ibug68\": ibug68", "0 or 68"},
-      {"training options not JSON", [](AsmModel& m) { m.training_options_json = R"({"a": })"; }, "block \"training_options\": training_options_json", "not JSON"},
-      {"training options not UTF-8", [](AsmModel& m) { m.training_options_json = "\"\xff\""; }, "block \"training_options\": training_options_json", "UTF-8"},
+      {"three ibug68 entries",
+       [](AsmModel& m) {
+         m.ibug68 = {0, 1, 2};
+       },
+       "block \"ibug68\": ibug68", "0 or 68"},
+      {"training options not JSON", [](AsmModel& m) { m.training_options_json = R"({"a": })"; }, "block \"training_options\": training_options_json",
+       "not JSON"},
+      {"training options not UTF-8", [](AsmModel& m) { m.training_options_json = "\"\xff\""; }, "block \"training_options\": training_options_json",
+       "UTF-8"},
   };
   for (const BadModel& c : cases) {
     SCOPED_TRACE(c.name);
@@ -239,42 +250,43 @@ struct BadBytes {
 // over the bytes left (kParse), zero descriptor sizes, bytes after a block's last field.
 TEST(AsmModelFile, StructuralErrorsNameTheBlockAndField) {
   // Offsets in the small model's blocks (data-schema/docs/asm-model.md).
-  constexpr std::size_t kFirstProfileSize = 4 + 4 + 8 + 4 * 4 + 8 + 1;   // counts, face_radius, level fields, kind
+  constexpr std::size_t kFirstProfileSize = 4 + 4 + 8 + 4 * 4 + 8 + 1;  // counts, face_radius, level fields, kind
   const std::vector<BadBytes> cases = {
-      {"landmark count over the limit", [](schema::Container& c) { set_u32(block(c, "mean_shape").bytes, 0, 0xFFFFFFFFu); },
-       ErrorKind::kTooLarge, "block \"mean_shape\": landmark_count", "limit is 1000000"},
-      {"landmark count over the bytes left", [](schema::Container& c) { set_u32(block(c, "mean_shape").bytes, 0, 900000); },
-       ErrorKind::kParse, "block \"mean_shape\": shape.mean", "truncated"},
-      {"mode count over the limit", [](schema::Container& c) { set_u32(block(c, "eigen").bytes, 4, 3000000); },
-       ErrorKind::kTooLarge, "block \"eigen\": mode_count", "limit"},
-      {"mode count over the bytes left", [](schema::Container& c) { set_u32(block(c, "eigen").bytes, 4, 1000000); },
-       ErrorKind::kParse, "block \"eigen\": shape.eigenvalues", "truncated"},
-      {"eigenvectors over the bytes left", [](schema::Container& c) { set_u32(block(c, "eigen").bytes, 0, 1000000); },
-       ErrorKind::kParse, "block \"eigen\": shape.eigenvectors", "truncated"},
-      {"17 levels", [](schema::Container& c) { set_u32(block(c, "profiles").bytes, 0, 17); },
-       ErrorKind::kTooLarge, "block \"profiles\": level_count", "limit is 16"},
-      {"profile landmarks over the bytes left", [](schema::Container& c) { set_u32(block(c, "profiles").bytes, 4, 900000); },
-       ErrorKind::kParse, "block \"profiles\": levels[0].profiles", "truncated"},
+      {"landmark count over the limit", [](schema::Container& c) { set_u32(block(c, "mean_shape").bytes, 0, 0xFFFFFFFFu); }, ErrorKind::kTooLarge,
+       "block \"mean_shape\": landmark_count", "limit is 1000000"},
+      {"landmark count over the bytes left", [](schema::Container& c) { set_u32(block(c, "mean_shape").bytes, 0, 900000); }, ErrorKind::kParse,
+       "block \"mean_shape\": shape.mean", "truncated"},
+      {"mode count over the limit", [](schema::Container& c) { set_u32(block(c, "eigen").bytes, 4, 3000000); }, ErrorKind::kTooLarge,
+       "block \"eigen\": mode_count", "limit"},
+      {"mode count over the bytes left", [](schema::Container& c) { set_u32(block(c, "eigen").bytes, 4, 1000000); }, ErrorKind::kParse,
+       "block \"eigen\": shape.eigenvalues", "truncated"},
+      {"eigenvectors over the bytes left", [](schema::Container& c) { set_u32(block(c, "eigen").bytes, 0, 1000000); }, ErrorKind::kParse,
+       "block \"eigen\": shape.eigenvectors", "truncated"},
+      {"17 levels", [](schema::Container& c) { set_u32(block(c, "profiles").bytes, 0, 17); }, ErrorKind::kTooLarge, "block \"profiles\": level_count",
+       "limit is 16"},
+      {"profile landmarks over the bytes left", [](schema::Container& c) { set_u32(block(c, "profiles").bytes, 4, 900000); }, ErrorKind::kParse,
+       "block \"profiles\": levels[0].profiles", "truncated"},
       {"descriptor size over the limit", [&](schema::Container& c) { set_u32(block(c, "profiles").bytes, kFirstProfileSize, 5000); },
        ErrorKind::kTooLarge, "block \"profiles\": levels[0].profiles[0].size", "limit is 4096"},
       {"descriptor size over the bytes left", [&](schema::Container& c) { set_u32(block(c, "profiles").bytes, kFirstProfileSize, 4000); },
        ErrorKind::kParse, "block \"profiles\": levels[0].profiles[0].mean", "truncated"},
-      {"empty descriptor", [&](schema::Container& c) { set_u32(block(c, "profiles").bytes, kFirstProfileSize, 0); },
-       ErrorKind::kInvalid, "block \"profiles\": levels[0].profiles[0].size", "1..4096"},
-      {"landmark info over the bytes left", [](schema::Container& c) { set_u32(block(c, "landmarks").bytes, 0, 900000); },
-       ErrorKind::kParse, "block \"landmarks\": landmarks", "truncated"},
-      {"detector name over the limit", [](schema::Container& c) { set_u32(block(c, "box").bytes, 0, 0xFFFFFFFFu); },
-       ErrorKind::kTooLarge, "block \"box\": box.detector", "limit is 256"},
+      {"empty descriptor", [&](schema::Container& c) { set_u32(block(c, "profiles").bytes, kFirstProfileSize, 0); }, ErrorKind::kInvalid,
+       "block \"profiles\": levels[0].profiles[0].size", "1..4096"},
+      {"landmark info over the bytes left", [](schema::Container& c) { set_u32(block(c, "landmarks").bytes, 0, 900000); }, ErrorKind::kParse,
+       "block \"landmarks\": landmarks", "truncated"},
+      {"detector name over the limit", [](schema::Container& c) { set_u32(block(c, "box").bytes, 0, 0xFFFFFFFFu); }, ErrorKind::kTooLarge,
+       "block \"box\": box.detector", "limit is 256"},
       {"training options over the limit", [](schema::Container& c) { set_u32(block(c, "training_options").bytes, 0, 1u << 21); },
        ErrorKind::kTooLarge, "block \"training_options\": training_options_json", "limit"},
-      {"ibug68 count over the limit", [](schema::Container& c) { set_u32(block(c, "ibug68").bytes, 0, 1000); },
-       ErrorKind::kTooLarge, "block \"ibug68\": count", "limit is 68"},
-      {"a byte after the box", [](schema::Container& c) { block(c, "box").bytes.push_back(0); },
-       ErrorKind::kInvalid, "block \"box\": end", "1 unexpected bytes"},
-      {"a cut template block", [](schema::Container& c) { block(c, "template").bytes.resize(70); },
-       ErrorKind::kParse, "block \"template\": template_link.manifest_sha256", "truncated"},
+      {"ibug68 count over the limit", [](schema::Container& c) { set_u32(block(c, "ibug68").bytes, 0, 1000); }, ErrorKind::kTooLarge,
+       "block \"ibug68\": count", "limit is 68"},
+      {"a byte after the box", [](schema::Container& c) { block(c, "box").bytes.push_back(0); }, ErrorKind::kInvalid, "block \"box\": end",
+       "1 unexpected bytes"},
+      {"a cut template block", [](schema::Container& c) { block(c, "template").bytes.resize(70); }, ErrorKind::kParse,
+       "block \"template\": template_link.manifest_sha256", "truncated"},
       {"another format", [](schema::Container& c) { c.format = "avateer.pca"; }, ErrorKind::kVersion, "format", "expected \"avateer.asm\""},
-      {"format version 3", [](schema::Container& c) { c.format_version = 3; }, ErrorKind::kVersion, "format_version", "reads versions 1 and 2, found 3"},
+      {"format version 3", [](schema::Container& c) { c.format_version = 3; }, ErrorKind::kVersion, "format_version",
+       "reads versions 1 and 2, found 3"},
       {"version 2 without a cascade", [](schema::Container& c) { c.format_version = 2; }, ErrorKind::kInvalid, "block \"cascade\"", "missing"},
       {"format version 0", [](schema::Container& c) { c.format_version = 0; }, ErrorKind::kVersion, "format_version", "found 0"},
   };
@@ -303,14 +315,16 @@ TEST(AsmModelFile, CascadeBlockIsCheckedAndVersioned) {
   // first stage's radius at 28, patch at 36, rows at 44, cols at 48.
   const std::vector<BadCascade> cases = {
       {"a cascade in a version-1 file", [](schema::Container& c) { c.format_version = 1; }, ErrorKind::kInvalid, "block \"cascade\"", "version-1"},
-      {"33 stages", [](schema::Container& c) { set_u32(block(c, "cascade").bytes, 24, 33); }, ErrorKind::kTooLarge, "block \"cascade\": cascade.stage_count", "limit is 32"},
-      {"a regressor over the bytes left", [](schema::Container& c) { set_u32(block(c, "cascade").bytes, 44, 1000000); },
-       ErrorKind::kParse, "block \"cascade\": cascade.stages[0].regressor", "truncated"},
-      {"feature landmarks over the bytes left", [](schema::Container& c) { set_u32(block(c, "cascade").bytes, 0, 900000); },
-       ErrorKind::kParse, "block \"cascade\": cascade.feature_landmarks", "truncated"},
-      {"a landmark out of range", [](schema::Container& c) { set_u32(block(c, "cascade").bytes, 4, 77); },
-       ErrorKind::kInvalid, "block \"cascade\": cascade.feature_landmarks[0]", "expected 0..5"},
-      {"a byte after the cascade", [](schema::Container& c) { block(c, "cascade").bytes.push_back(0); }, ErrorKind::kInvalid, "block \"cascade\": end", "unexpected"},
+      {"33 stages", [](schema::Container& c) { set_u32(block(c, "cascade").bytes, 24, 33); }, ErrorKind::kTooLarge,
+       "block \"cascade\": cascade.stage_count", "limit is 32"},
+      {"a regressor over the bytes left", [](schema::Container& c) { set_u32(block(c, "cascade").bytes, 44, 1000000); }, ErrorKind::kParse,
+       "block \"cascade\": cascade.stages[0].regressor", "truncated"},
+      {"feature landmarks over the bytes left", [](schema::Container& c) { set_u32(block(c, "cascade").bytes, 0, 900000); }, ErrorKind::kParse,
+       "block \"cascade\": cascade.feature_landmarks", "truncated"},
+      {"a landmark out of range", [](schema::Container& c) { set_u32(block(c, "cascade").bytes, 4, 77); }, ErrorKind::kInvalid,
+       "block \"cascade\": cascade.feature_landmarks[0]", "expected 0..5"},
+      {"a byte after the cascade", [](schema::Container& c) { block(c, "cascade").bytes.push_back(0); }, ErrorKind::kInvalid,
+       "block \"cascade\": end", "unexpected"},
   };
   for (const BadCascade& bad : cases) {
     SCOPED_TRACE(bad.name);
@@ -349,8 +363,8 @@ TEST(AsmModelFile, TemplateBlockIsOptionalAndUnknownBlocksAreIgnored) {
   auto back = decode(c);
   ASSERT_TRUE(back.ok()) << back.error().message();
   EXPECT_TRUE(*back == m);
-  c.blocks.insert(c.blocks.begin(), {"notes.v2", {1, 2, 3}});   // from a later writer
-  std::swap(c.blocks[1], c.blocks[3]);                          // block order does not matter
+  c.blocks.insert(c.blocks.begin(), {"notes.v2", {1, 2, 3}});  // from a later writer
+  std::swap(c.blocks[1], c.blocks[3]);                         // block order does not matter
   back = decode(c);
   ASSERT_TRUE(back.ok()) << back.error().message();
   EXPECT_TRUE(*back == m);
@@ -361,7 +375,8 @@ TEST(AsmModelFile, TemplateBlockIsOptionalAndUnknownBlocksAreIgnored) {
 // The fuzzer's second input form (fuzz_asm_model.cpp): blocks without a container, each
 // u8 name index, u32 length, payload; the fuzzer wraps them in a container with good checksums.
 std::vector<std::uint8_t> as_block_list(const schema::Container& c) {
-  const std::vector<std::string> names = {"mean_shape", "eigen", "profiles", "landmarks", "box", "template", "ibug68", "training_options", "extra", "cascade"};
+  const std::vector<std::string> names = {"mean_shape", "eigen",  "profiles",         "landmarks", "box",
+                                          "template",   "ibug68", "training_options", "extra",     "cascade"};
   schema::ByteWriter w;
   for (const schema::Block& b : c.blocks) {
     w.u8(static_cast<std::uint8_t>(std::find(names.begin(), names.end(), b.name) - names.begin()));
@@ -385,7 +400,8 @@ TEST(AsmModelFile, SeedCorpus) {
       {"tiny_1d.avtm", encode_model(tiny).value()},
       {"two_levels_1d.avtm", encode_model(two_levels).value()},
       {"mixed_dense.avtm", mixed_bytes},
-      {"truncated.avtm", std::vector<std::uint8_t>(mixed_bytes.begin(), mixed_bytes.begin() + static_cast<std::ptrdiff_t>(mixed_bytes.size() * 3 / 5))},
+      {"truncated.avtm",
+       std::vector<std::uint8_t>(mixed_bytes.begin(), mixed_bytes.begin() + static_cast<std::ptrdiff_t>(mixed_bytes.size() * 3 / 5))},
       {"tiny_1d.blocks", as_block_list(doc_container(tiny))},
       {"mixed_dense.blocks", as_block_list(doc_container(mixed))},
       {"cascade.avtm", encode_model(cascade).value()},

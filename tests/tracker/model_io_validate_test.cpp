@@ -42,9 +42,14 @@ TEST(AsmModelValidate, EveryRuleNamesItsField) {
       {"empty mean", [](AsmModel& m) { m.shape.mean.resize(0); }, "shape.mean", "0 values"},
       {"one landmark", [](AsmModel& m) { m.shape.mean = Eigen::VectorXd::Zero(2); }, "shape.mean", "N >= 2"},
       {"infinite mean", [](AsmModel& m) { m.shape.mean[0] = kInf; }, "shape.mean[0]", "inf"},
-      {"mean not centred", [](AsmModel& m) { for (int i = 0; i < 9; ++i) m.shape.mean[2 * i] += 0.01; }, "shape.mean", "centroid"},
+      {"mean not centred",
+       [](AsmModel& m) {
+         for (int i = 0; i < 9; ++i) m.shape.mean[2 * i] += 0.01;
+       },
+       "shape.mean", "centroid"},
       {"mean not unit RMS", [](AsmModel& m) { m.shape.mean *= 1.01; }, "shape.mean", "RMS radius"},
-      {"eigenvectors of the wrong height", [](AsmModel& m) { m.shape.eigenvectors.conservativeResize(16, 3); }, "shape.eigenvectors", "expected 2N x M = 18 x 3"},
+      {"eigenvectors of the wrong height", [](AsmModel& m) { m.shape.eigenvectors.conservativeResize(16, 3); }, "shape.eigenvectors",
+       "expected 2N x M = 18 x 3"},
       {"fewer eigenvectors than eigenvalues", [](AsmModel& m) { m.shape.eigenvectors.conservativeResize(18, 2); }, "shape.eigenvectors", "18 x 2"},
       {"NaN eigenvector", [](AsmModel& m) { m.shape.eigenvectors(5, 1) = kNaN; }, "shape.eigenvectors", "(5, 1) is nan"},
       {"eigenvectors not unit", [](AsmModel& m) { m.shape.eigenvectors.col(2) *= 1.001; }, "shape.eigenvectors", "columns 2 and 2"},
@@ -84,14 +89,14 @@ TEST(AsmModelValidate, EveryRuleNamesItsField) {
        "levels[0].profiles[4].inv_covariance", "positive definite"},
       {"1D profile of 2k+2 values",
        [](AsmModel& m) {
-         m.levels[0].profiles[0].mean.resize(8);   // half_length 3
+         m.levels[0].profiles[0].mean.resize(8);  // half_length 3
          m.levels[0].profiles[0].mean.setZero();
          set_inv_cov(m.levels[0].profiles[0], Eigen::MatrixXd::Identity(8, 8));
        },
        "levels[0].profiles[0].mean", "expected 2k+1 = 7 or 2k = 6"},
       {"1D profiles of two sizes on one level",
        [](AsmModel& m) {
-         m.levels[0].profiles[4].mean.resize(6);   // 2k, while the others have 2k+1
+         m.levels[0].profiles[4].mean.resize(6);  // 2k, while the others have 2k+1
          m.levels[0].profiles[4].mean.setZero();
          set_inv_cov(m.levels[0].profiles[4], Eigen::MatrixXd::Identity(6, 6));
        },
@@ -107,9 +112,17 @@ TEST(AsmModelValidate, EveryRuleNamesItsField) {
       {"mirror negative", [](AsmModel& m) { m.landmarks.mirror[4] = -1; }, "landmarks.mirror[4]", "expected 0..8"},
       {"mirror not an involution", [](AsmModel& m) { m.landmarks.mirror[4] = 3; }, "landmarks.mirror[4]", "mirror[3] = 5, expected 4"},
       {"neighbours missing", [](AsmModel& m) { m.landmarks.neighbours.pop_back(); }, "landmarks.neighbours", "8 entries"},
-      {"half a contour", [](AsmModel& m) { m.landmarks.neighbours[2] = {-1, 4}; }, "landmarks.neighbours[2][0]", "or -1 with [1]"},
+      {"half a contour",
+       [](AsmModel& m) {
+         m.landmarks.neighbours[2] = {-1, 4};
+       },
+       "landmarks.neighbours[2][0]", "or -1 with [1]"},
       {"neighbour past the end", [](AsmModel& m) { m.landmarks.neighbours[0][1] = 9; }, "landmarks.neighbours[0][1]", "9, expected 0..8"},
-      {"neighbours the same", [](AsmModel& m) { m.landmarks.neighbours[1] = {3, 3}; }, "landmarks.neighbours[1]", "different"},
+      {"neighbours the same",
+       [](AsmModel& m) {
+         m.landmarks.neighbours[1] = {3, 3};
+       },
+       "landmarks.neighbours[1]", "different"},
       {"model normals missing", [](AsmModel& m) { m.landmarks.model_normals.conservativeResize(8, 2); }, "landmarks.model_normals", "8 x 2"},
       {"NaN model normal", [](AsmModel& m) { m.landmarks.model_normals(0, 1) = kNaN; }, "landmarks.model_normals[0]", "finite"},
       {"model normal not unit", [](AsmModel& m) { m.landmarks.model_normals.row(5) *= 1.1; }, "landmarks.model_normals[5]", "unit"},
@@ -160,7 +173,11 @@ TEST(AsmModelValidate, EveryRuleNamesItsField) {
 
 TEST(AsmModelValidate, WhatTheRulesAllow) {
   const std::vector<std::pair<const char*, std::function<void(AsmModel&)>>> allowed = {
-      {"no modes", [](AsmModel& m) { m.shape.eigenvectors.resize(18, 0); m.shape.eigenvalues.resize(0); }},
+      {"no modes",
+       [](AsmModel& m) {
+         m.shape.eigenvectors.resize(18, 0);
+         m.shape.eigenvalues.resize(0);
+       }},
       {"equal eigenvalues", [](AsmModel& m) { m.shape.eigenvalues[1] = m.shape.eigenvalues[2] = m.shape.eigenvalues[0]; }},
       {"three landmarks, M = 2N", [](AsmModel& m) { m = make_model({.landmarks = 3, .modes = 6, .levels = 1, .patches = false}); }},
       {"16 levels", [](AsmModel& m) { m.levels.resize(16, m.levels[0]); }},
@@ -179,13 +196,49 @@ TEST(AsmModelValidate, WhatTheRulesAllow) {
 }
 
 TEST(AsmModelValidate, TrainingOptionsAreOneJsonValue) {
-  const std::vector<std::string> good = {
-      "{}", "[]", " {\"a\": 1}\n", "0", "-0.5e+10", "\"text\"", "true", "null", R"({"a": [1, {"b": false}], "c": "\u00e9\ud83d\ude00"})",
-      "\"caf\xc3\xa9 \xe2\x98\x95 \xf0\x9f\x98\x80\"", R"(["\"\\\/\b\f\n\r\t"])", "1E5", "[0, -0, 1.0, 12e-3]"};
-  const std::vector<std::string> bad = {
-      "{", "}", "[1,]", "{\"a\" 1}", "{a: 1}", "01", "1.", ".5", "-", "1e", "+1", "tru", "nul", "'a'", "\"a", "\"\\x\"", "\"\\u12\"",
-      "\"\\ud800\"", "\"\\udc00\"", "\"\\ud800\\u0041\"", "\"\t\"", "\"\xc3\"", "\"\xc0\xaf\"", "\"\xed\xa0\x80\"", "\"\xf4\x90\x80\x80\"",
-      "1 2", "{} x", std::string("[1]\0", 4), "NaN", "Infinity"};
+  const std::vector<std::string> good = {"{}",
+                                         "[]",
+                                         " {\"a\": 1}\n",
+                                         "0",
+                                         "-0.5e+10",
+                                         "\"text\"",
+                                         "true",
+                                         "null",
+                                         R"({"a": [1, {"b": false}], "c": "\u00e9\ud83d\ude00"})",
+                                         "\"caf\xc3\xa9 \xe2\x98\x95 \xf0\x9f\x98\x80\"",
+                                         R"(["\"\\\/\b\f\n\r\t"])",
+                                         "1E5",
+                                         "[0, -0, 1.0, 12e-3]"};
+  const std::vector<std::string> bad = {"{",
+                                        "}",
+                                        "[1,]",
+                                        "{\"a\" 1}",
+                                        "{a: 1}",
+                                        "01",
+                                        "1.",
+                                        ".5",
+                                        "-",
+                                        "1e",
+                                        "+1",
+                                        "tru",
+                                        "nul",
+                                        "'a'",
+                                        "\"a",
+                                        "\"\\x\"",
+                                        "\"\\u12\"",
+                                        "\"\\ud800\"",
+                                        "\"\\udc00\"",
+                                        "\"\\ud800\\u0041\"",
+                                        "\"\t\"",
+                                        "\"\xc3\"",
+                                        "\"\xc0\xaf\"",
+                                        "\"\xed\xa0\x80\"",
+                                        "\"\xf4\x90\x80\x80\"",
+                                        "1 2",
+                                        "{} x",
+                                        std::string("[1]\0", 4),
+                                        "NaN",
+                                        "Infinity"};
   for (const std::string& text : good) {
     AsmModel m = base();
     m.training_options_json = text;

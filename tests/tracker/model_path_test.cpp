@@ -43,7 +43,7 @@ TEST(ModelPath, ThenXdgDataHomeThenHome) {
   ScopedEnv m(kFaceModelEnv, ""), x("XDG_DATA_HOME", "/xdg"), h("HOME", "/home/u");
   EXPECT_EQ(default_face_model_path(), std::filesystem::path("/xdg/avateer/face.avtm"));
   {
-    ScopedEnv relative("XDG_DATA_HOME", "relative/dir");   // the XDG spec ignores relative paths
+    ScopedEnv relative("XDG_DATA_HOME", "relative/dir");  // the XDG spec ignores relative paths
     EXPECT_EQ(default_face_model_path(), std::filesystem::path("/home/u/.local/share/avateer/face.avtm"));
   }
   ScopedEnv none("XDG_DATA_HOME", nullptr);

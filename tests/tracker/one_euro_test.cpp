@@ -12,13 +12,13 @@
 namespace avateer::tracker {
 namespace {
 
-constexpr std::int64_t kFrameNs = 40'000'000;   // 25 fps
+constexpr std::int64_t kFrameNs = 40'000'000;  // 25 fps
 
 TEST(OneEuro, AlphaMatchesTheFormula) {
   // tau = 1 / (2 pi f); a = 1 / (1 + tau / T).
   const double tau = 1.0 / (2 * M_PI * 1.0);
   EXPECT_NEAR(one_euro_alpha(1.0, 0.04), 1.0 / (1.0 + tau / 0.04), 1e-15);
-  EXPECT_GT(one_euro_alpha(10.0, 0.04), one_euro_alpha(1.0, 0.04));   // a higher cutoff follows faster
+  EXPECT_GT(one_euro_alpha(10.0, 0.04), one_euro_alpha(1.0, 0.04));  // a higher cutoff follows faster
 }
 
 TEST(OneEuro, FirstSamplePassesAndAConstantStays) {
@@ -31,7 +31,7 @@ TEST(OneEuro, ScalarStepIsLowPassed) {
   OneEuroFilter f({.min_cutoff_hz = 1.0, .beta = 0.0});
   f.filter(0.0, 0.0);
   const double a = one_euro_alpha(1.0, 0.04);
-  EXPECT_NEAR(f.filter(1.0, 0.04), a, 1e-12);          // beta 0: a plain exponential smoother
+  EXPECT_NEAR(f.filter(1.0, 0.04), a, 1e-12);  // beta 0: a plain exponential smoother
   EXPECT_NEAR(f.filter(1.0, 0.08), a + (1 - a) * a, 1e-12);
 }
 
@@ -40,7 +40,7 @@ TEST(OneEuro, TimeThatDoesNotAdvanceKeepsTheOutput) {
   Eigen::MatrixX2d p = Eigen::MatrixX2d::Constant(3, 2, 10.0);
   f.filter(p, 0, 50);
   const Eigen::MatrixX2d once = f.filter(p.array() + 5.0, kFrameNs, 50);
-  EXPECT_EQ(f.filter(p.array() + 100.0, kFrameNs, 50), once);   // a repeated frame changes nothing
+  EXPECT_EQ(f.filter(p.array() + 100.0, kFrameNs, 50), once);  // a repeated frame changes nothing
   EXPECT_EQ(f.filter(p.array() + 100.0, kFrameNs / 2, 50), once);
 }
 
@@ -61,7 +61,7 @@ TEST(OneEuro, StillNoiseIsRemovedAndBetaCutsTheLagOfMotion) {
   Eigen::MatrixX2d base(68, 2);
   for (int i = 0; i < 68; ++i) base.row(i) << 100 + 2 * i, 120 + (i % 7) * 5;
   base.row(36) << 100, 100;
-  base.row(45) << 180, 100;   // IOD 80 px
+  base.row(45) << 180, 100;  // IOD 80 px
   LandmarkFilter still({.min_cutoff_hz = 1.0, .beta = 4.0});
   JitterMeter raw_j, filtered_j;
   for (int t = 0; t < 300; ++t) {
@@ -75,7 +75,7 @@ TEST(OneEuro, StillNoiseIsRemovedAndBetaCutsTheLagOfMotion) {
   auto lag_after = [&](double beta) {
     LandmarkFilter f({.min_cutoff_hz = 1.0, .beta = beta});
     Eigen::MatrixX2d out;
-    for (int t = 0; t < 50; ++t) out = f.filter(base.array() + 4.0 * t, t * kFrameNs, 80);   // 100 px/s
+    for (int t = 0; t < 50; ++t) out = f.filter(base.array() + 4.0 * t, t * kFrameNs, 80);  // 100 px/s
     return std::abs((base.array() + 4.0 * 49).matrix()(0, 0) - out(0, 0));
   };
   EXPECT_LT(lag_after(4.0), 0.5 * lag_after(0.0));
@@ -125,7 +125,7 @@ TEST(StabilisedFilter, PassesHoldsDenoisesAndKeepsTheShapeUnderRigidMotion) {
 
 TEST(Jitter, ConstantVelocityHasNoneAndNoiseHasItsShare) {
   Eigen::MatrixX2d base = Eigen::MatrixX2d::Zero(68, 2);
-  base.row(45) << 100, 0;   // IOD 100
+  base.row(45) << 100, 0;  // IOD 100
   JitterMeter j;
   for (int t = 0; t < 10; ++t) j.add(base.array() + 3.0 * t);
   EXPECT_NEAR(j.jitter_percent(), 0.0, 1e-9);

@@ -26,14 +26,14 @@ Eigen::MatrixX2d truth_shape(double x0 = 0) {
 FaceOutcome face_with(double nme) {
   const Eigen::MatrixX2d t = truth_shape();
   Eigen::MatrixX2d s = t;
-  s.col(0).array() += nme;   // nme px of 100 px inter-ocular = nme %
+  s.col(0).array() += nme;  // nme px of 100 px inter-ocular = nme %
   return face_error(s, t).value();
 }
 
 TEST(Evaluation, NmeIsMeanPointErrorOverInterOcular) {
   const Eigen::MatrixX2d t = truth_shape();
   Eigen::MatrixX2d s = t;
-  s.rowwise() += Eigen::RowVector2d(3, 4);   // 5 px everywhere, inter-ocular 100 px
+  s.rowwise() += Eigen::RowVector2d(3, 4);  // 5 px everywhere, inter-ocular 100 px
   auto e = face_error(s, t);
   ASSERT_TRUE(e) << e.error().message();
   EXPECT_NEAR(e->nme, 5.0, 1e-12);
@@ -50,7 +50,7 @@ TEST(Evaluation, NmeIsMeanPointErrorOverInterOcular) {
 
   // The eye-corner distance of the ground truth, not of the shape, is the denominator.
   Eigen::MatrixX2d wide = t;
-  wide.row(45) << 300, 100;   // 100 px error at one point: 100 / 68 %
+  wide.row(45) << 300, 100;  // 100 px error at one point: 100 / 68 %
   EXPECT_NEAR(face_error(wide, t)->nme, 100.0 / 68.0, 1e-12);
 }
 
@@ -90,8 +90,8 @@ TEST(Evaluation, SummaryOfThreeFacesAndAMiss) {
 
 TEST(Evaluation, MedianOfAnEvenCountAndTheThresholdItself) {
   const EvaluationSummary s = summarize({face_with(12), face_with(2), face_with(8), face_with(4)});
-  EXPECT_NEAR(s.median_nme, 6.0, 1e-12);   // (4 + 8) / 2
-  EXPECT_NEAR(s.fail8, 25.0, 1e-12);       // only 12: exactly 8 is not a failure
+  EXPECT_NEAR(s.median_nme, 6.0, 1e-12);  // (4 + 8) / 2
+  EXPECT_NEAR(s.fail8, 25.0, 1e-12);      // only 12: exactly 8 is not a failure
   EXPECT_NEAR(s.fail10, 25.0, 1e-12);
   EXPECT_NEAR(s.auc8, 100.0 / 4 * (6.0 / 8 + 4.0 / 8), 1e-12);
   // A perfect landmarker scores AUC 100; all missed scores 0 with no mean.
@@ -115,8 +115,8 @@ TEST(Evaluation, AucIsTheExactAreaUnderTheCed) {
   double area = 0;
   for (int i = 0; i < steps; ++i) area += ced_at(c, (i + 0.5) * 8.0 / steps) / steps;
   EXPECT_NEAR(summarize(faces).auc8, 100.0 * area, 1e-4);
-  EXPECT_NEAR(ced_at(c, 3.3), 2.0 / 5.0, 1e-12);   // <= includes the face at 3.3
-  EXPECT_NEAR(ced_at(c, 100), 4.0 / 5.0, 1e-12);   // the miss never counts
+  EXPECT_NEAR(ced_at(c, 3.3), 2.0 / 5.0, 1e-12);  // <= includes the face at 3.3
+  EXPECT_NEAR(ced_at(c, 100), 4.0 / 5.0, 1e-12);  // the miss never counts
 }
 
 TEST(Evaluation, SummaryJson) {
@@ -189,7 +189,7 @@ TEST(Evaluation, CedLegendAvoidsTheCurves) {
   for (int y = 0; y < img->rows; ++y)
     for (int x = 0; x < img->cols; ++x) {
       if (img.value().at<cv::Vec3b>(y, x) != cv::Vec3b(160, 160, 160)) continue;
-      if (x < img->cols / 6 || y < img->rows / 8 || y > img->rows * 7 / 8) continue;   // outside the axes
+      if (x < img->cols / 6 || y < img->rows / 8 || y > img->rows * 7 / 8) continue;  // outside the axes
       (x < img->cols / 2 && y < img->rows / 2 ? frame_top_left : frame_elsewhere) += 1;
     }
   EXPECT_GT(frame_elsewhere, 100) << "a legend is drawn";
@@ -275,9 +275,9 @@ TEST(Evaluation, CrossValidationPassesErrorsOnWithTheirPlace) {
   TrainFold ok = [](const std::vector<int>&, int) -> Result<Predictor> {
     return Predictor([](int) -> Result<std::optional<Eigen::MatrixX2d>> { return std::optional<Eigen::MatrixX2d>(); });
   };
-  EXPECT_FALSE(cross_validate(truth, {0, 0, 2, 2}, ok));   // fold 1 empty
-  EXPECT_FALSE(cross_validate(truth, {0, 0, 0, 0}, ok));   // one fold
-  EXPECT_FALSE(cross_validate(truth, {0, 1, 0}, ok));      // sizes differ
+  EXPECT_FALSE(cross_validate(truth, {0, 0, 2, 2}, ok));  // fold 1 empty
+  EXPECT_FALSE(cross_validate(truth, {0, 0, 0, 0}, ok));  // one fold
+  EXPECT_FALSE(cross_validate(truth, {0, 1, 0}, ok));     // sizes differ
   EXPECT_FALSE(cross_validate(truth, {0, -1, 0, 1}, ok));
 }
 
@@ -286,7 +286,7 @@ TEST(Evaluation, EvaluateItemsScoresOneLandmarker) {
   Predictor p = [&](int item) -> Result<std::optional<Eigen::MatrixX2d>> {
     if (item == 1) return std::optional<Eigen::MatrixX2d>();
     Eigen::MatrixX2d s = truth[static_cast<std::size_t>(item)];
-    s.col(1).array() += 2 * item + 2;   // items 0, 2: NME 2, 6
+    s.col(1).array() += 2 * item + 2;  // items 0, 2: NME 2, 6
     return std::optional<Eigen::MatrixX2d>(s);
   };
   auto e = evaluate_items(truth, {2, 1, 0}, p);

@@ -21,7 +21,7 @@ namespace avateer::trainer::faces68 {
 namespace fs = std::filesystem;
 
 struct Face {
-  std::string relative;   // e.g. "helen/18489332_4.jpg"
+  std::string relative;  // e.g. "helen/18489332_4.jpg"
   TrainingSample sample;
 };
 

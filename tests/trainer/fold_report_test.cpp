@@ -68,7 +68,8 @@ TEST(FoldReport, BadFilesNameTheField) {
       {R"({"format": "avateer.eval_faces", "version": 1, "faces": [{"image": "a", "found": true, "nme": -2}]})", "faces[0].nme", ErrorKind::kInvalid},
       {R"({"format": "avateer.eval_faces", "version": 1, "faces": [{"image": "a", "found": false, "nme": 2}]})", "faces[0].nme", ErrorKind::kInvalid},
       {R"({"format": "avateer.eval_faces", "version": 1, "faces": [{"image": "a", "found": 1}]})", "faces[0].found", ErrorKind::kInvalid},
-      {R"({"format": "avateer.eval_faces", "version": 1, "faces": [{"image": "a", "fold": -3, "found": false}]})", "faces[0].fold", ErrorKind::kInvalid},
+      {R"({"format": "avateer.eval_faces", "version": 1, "faces": [{"image": "a", "fold": -3, "found": false}]})", "faces[0].fold",
+       ErrorKind::kInvalid},
       {R"({"format": "avateer.eval_faces", "version": 1, "seed": 1.5, "faces": []})", "seed", ErrorKind::kInvalid},
   };
   for (const Case& c : cases) {

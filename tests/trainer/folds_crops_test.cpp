@@ -47,7 +47,7 @@ TEST(CropsCsv, ParsesRowsAndNamesTheSourcePhoto) {
   ASSERT_EQ(r->size(), 2u);
   EXPECT_EQ((*r)[0], (CropRow{"afw", "111076519_2", "afw/111076519"}));
   EXPECT_EQ((*r)[1].source_photo, "helen_train/100040721");
-  auto bare = parse_crops_csv("stem,folder\nphoto,x\n", "c.csv");   // any column order, a stem without '_'
+  auto bare = parse_crops_csv("stem,folder\nphoto,x\n", "c.csv");  // any column order, a stem without '_'
   ASSERT_TRUE(bare) << bare.error().message();
   EXPECT_EQ((*bare)[0].source_photo, "x/photo");
 }

@@ -19,8 +19,8 @@ TEST(Folds, GroupIsTheNameUpToItsLastUnderscore) {
   EXPECT_EQ(fold_group_of("lfpw/image_0010.png"), "lfpw/image");
   EXPECT_EQ(fold_group_of("helen/SAN_test_1.jpg"), "helen/SAN_test");
   EXPECT_EQ(fold_group_of("a/b/clip_7_000001.png"), "a/b/clip_7");
-  EXPECT_EQ(fold_group_of("photo.jpg"), "photo");          // no underscore: its own group
-  EXPECT_EQ(fold_group_of("x/_1.jpg"), "x/_1");            // only a leading underscore: its own group
+  EXPECT_EQ(fold_group_of("photo.jpg"), "photo");  // no underscore: its own group
+  EXPECT_EQ(fold_group_of("x/_1.jpg"), "x/_1");    // only a leading underscore: its own group
 }
 
 TEST(Folds, ManifestGroupsAreTheItemsGroups) {

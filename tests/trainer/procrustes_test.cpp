@@ -43,7 +43,8 @@ TEST(Procrustes, NoisyShapesConvergeToTheTrueMean) {
   EXPECT_LT(r->iterations, 100);
   // The mean equals the base shape up to a similarity, to within the noise averaged over 200 shapes.
   auto to_base = asm_core::align_similarity(r->mean, base).value();
-  const double rel = asm_core::rms_distance(to_base.apply(r->mean), base) / std::sqrt((base.rowwise() - base.colwise().mean()).rowwise().squaredNorm().mean());
+  const double rel =
+      asm_core::rms_distance(to_base.apply(r->mean), base) / std::sqrt((base.rowwise() - base.colwise().mean()).rowwise().squaredNorm().mean());
   EXPECT_LT(rel, 0.01);
 }
 
@@ -58,7 +59,7 @@ TEST(ImportIbug, GroupsKeepVideoClipsWhole) {
   EXPECT_EQ(group_of("300vw/001_000009.jpg"), "300vw/001");
   EXPECT_EQ(group_of("helen/18489332_4.jpg"), "helen/18489332_4");
   EXPECT_EQ(group_of("lfpw/image_0001.png"), "lfpw/image_0001");
-  EXPECT_EQ(group_of("x/clip_12345.png"), "x/clip_12345");   // 5 digits: not a frame number
+  EXPECT_EQ(group_of("x/clip_12345.png"), "x/clip_12345");  // 5 digits: not a frame number
 }
 
 }  // namespace

@@ -19,29 +19,28 @@ namespace {
 using namespace synthetic;
 
 const asm_core::AsmModel& trained(SearchKind kind) {
-  static const asm_core::AsmModel models[2] = {
-      [] {
-        std::mt19937 rng(21);
-        std::vector<TrainingSample> s;
-        for (int k = 0; k < 8; ++k) s.push_back(random_face(rng));
-        TrainOptions o;
-        o.search = SearchKind::kProfiles;
-        o.landmarks = synthetic_landmarks();
-        o.detector_cascade.clear();
-        return train(s, o).value();
-      }(),
-      [] {
-        std::mt19937 rng(22);
-        std::vector<TrainingSample> s;
-        for (int k = 0; k < 8; ++k) s.push_back(random_face(rng));
-        TrainOptions o;
-        o.landmarks = synthetic_landmarks();
-        o.detector_cascade.clear();
-        o.cascade.quality = false;
-        o.cascade.stages = {{24, 0.5}, {32, 0.3}};
-        o.cascade.starts = 2;
-        return train(s, o).value();
-      }()};
+  static const asm_core::AsmModel models[2] = {[] {
+                                                 std::mt19937 rng(21);
+                                                 std::vector<TrainingSample> s;
+                                                 for (int k = 0; k < 8; ++k) s.push_back(random_face(rng));
+                                                 TrainOptions o;
+                                                 o.search = SearchKind::kProfiles;
+                                                 o.landmarks = synthetic_landmarks();
+                                                 o.detector_cascade.clear();
+                                                 return train(s, o).value();
+                                               }(),
+                                               [] {
+                                                 std::mt19937 rng(22);
+                                                 std::vector<TrainingSample> s;
+                                                 for (int k = 0; k < 8; ++k) s.push_back(random_face(rng));
+                                                 TrainOptions o;
+                                                 o.landmarks = synthetic_landmarks();
+                                                 o.detector_cascade.clear();
+                                                 o.cascade.quality = false;
+                                                 o.cascade.stages = {{24, 0.5}, {32, 0.3}};
+                                                 o.cascade.starts = 2;
+                                                 return train(s, o).value();
+                                               }()};
   return models[kind == SearchKind::kProfiles ? 0 : 1];
 }
 
@@ -76,13 +75,21 @@ TEST_P(SearchExtent, FacesOfEverySizeAtEveryBorderAndCorner) {
     // Centre, the four corners (box corner on the image corner), the four borders (box centre on
     // the border: half outside), and beyond each corner (three quarters outside).
     const double w = image.cols, h = image.rows;
-    const std::vector<std::pair<double, double>> at = {
-        {0.5 * (w - width), 0.5 * (h - width)}, {0, 0}, {w - width, 0}, {0, h - width}, {w - width, h - width},
-        {0.5 * (w - width), -0.5 * width}, {0.5 * (w - width), h - 0.5 * width}, {-0.5 * width, 0.5 * (h - width)},
-        {w - 0.5 * width, 0.5 * (h - width)}, {-0.75 * width, -0.75 * width}, {w - 0.25 * width, h - 0.25 * width},
-        {0.5 * (w - width), h - width}};   // the chin on the bottom edge (the reported photo)
+    const std::vector<std::pair<double, double>> at = {{0.5 * (w - width), 0.5 * (h - width)},
+                                                       {0, 0},
+                                                       {w - width, 0},
+                                                       {0, h - width},
+                                                       {w - width, h - width},
+                                                       {0.5 * (w - width), -0.5 * width},
+                                                       {0.5 * (w - width), h - 0.5 * width},
+                                                       {-0.5 * width, 0.5 * (h - width)},
+                                                       {w - 0.5 * width, 0.5 * (h - width)},
+                                                       {-0.75 * width, -0.75 * width},
+                                                       {w - 0.25 * width, h - 0.25 * width},
+                                                       {0.5 * (w - width), h - width}};  // the chin on the bottom edge (the reported photo)
     for (const auto& [x, y] : at) {
-      expect_fits(model, image, {x, y, width, width}, "box " + std::to_string(width) + " px at (" + std::to_string(x) + ", " + std::to_string(y) + ")");
+      expect_fits(model, image, {x, y, width, width},
+                  "box " + std::to_string(width) + " px at (" + std::to_string(x) + ", " + std::to_string(y) + ")");
     }
   }
 }

@@ -56,7 +56,7 @@ inline asm_core::LandmarkInfo synthetic_landmarks() {
   loop(kEyeB, kEye);
   loop(kMouthAt, kMouth);
   for (int i = 0; i < kOuter; ++i) info.mirror[static_cast<std::size_t>(i)] = (kOuter - i) % kOuter;
-  const int eye_mirror[4] = {0, 3, 2, 1};   // top, right, bottom, left -> top, left, bottom, right
+  const int eye_mirror[4] = {0, 3, 2, 1};  // top, right, bottom, left -> top, left, bottom, right
   for (int k = 0; k < kEye; ++k) {
     info.mirror[static_cast<std::size_t>(kEyeA + k)] = kEyeB + eye_mirror[k];
     info.mirror[static_cast<std::size_t>(kEyeB + k)] = kEyeA + eye_mirror[k];
@@ -69,7 +69,7 @@ inline asm_core::LandmarkInfo synthetic_landmarks() {
 
 inline cv::Mat render(const Eigen::MatrixX2d& shape, std::uint64_t noise_seed) {
   cv::Mat image(240, 240, CV_8UC1);
-  cv::RNG noise(noise_seed);   // never cv::theRNG(): tests must not depend on each other's order
+  cv::RNG noise(noise_seed);  // never cv::theRNG(): tests must not depend on each other's order
   noise.fill(image, cv::RNG::NORMAL, 110, 25);
   cv::GaussianBlur(image, image, cv::Size(0, 0), 4);
   auto poly = [&shape](int first, int count) {

@@ -10,8 +10,8 @@
 
 #include <algorithm>
 #include <iostream>
-#include <optional>
 #include <opencv2/imgcodecs.hpp>
+#include <optional>
 
 #include "avateer/asm_core/landmarker.h"
 #include "avateer/trainer/cascade_training.h"
@@ -111,7 +111,7 @@ TEST(TrainCascadeData, BeatsTheProfileSearchOnPhotosItNeverSaw) {
   ASSERT_TRUE(test) << test.error().message();
   ASSERT_EQ(test->size(), 21u);
 
-  TrainOptions cascade;   // the defaults: the regression cascade, dlib's detector
+  TrainOptions cascade;  // the defaults: the regression cascade, dlib's detector
   cascade.flip = true;
   cascade.cascade.starts = 4;
   Result<asm_core::AsmModel> c = train(samples, cascade);
@@ -119,7 +119,7 @@ TEST(TrainCascadeData, BeatsTheProfileSearchOnPhotosItNeverSaw) {
   ASSERT_TRUE(c->cascade);
   TrainOptions profiles = cascade;
   profiles.search = SearchKind::kProfiles;
-  profiles.clamp_sigmas = 1.5;   // the profile search's best settings on faces68 (train_faces68_data_test.cpp)
+  profiles.clamp_sigmas = 1.5;  // the profile search's best settings on faces68 (train_faces68_data_test.cpp)
   profiles.shrinkage = 0.5;
   Result<asm_core::AsmModel> p = train(samples, profiles);
   ASSERT_TRUE(p) << p.error().message();
@@ -129,8 +129,8 @@ TEST(TrainCascadeData, BeatsTheProfileSearchOnPhotosItNeverSaw) {
   const EvaluationSummary a = summarize(sc.outcomes), b = summarize(sp.outcomes);
   std::cout << "cascade:  " << a.report() << "\nprofiles: " << b.report() << "\noff-face test: " << sc.good_rejected << " of " << sc.good
             << " good fits rejected, " << sc.wrong_kept << " of " << sc.wrong << " wrong-box fits kept\n";
-  EXPECT_EQ(a.found, b.found);   // one detector's boxes
-  EXPECT_GE(a.found, 17);        // dlib's HOG detector with the upsampling rule finds 17 of the 21 (detect.h)
+  EXPECT_EQ(a.found, b.found);  // one detector's boxes
+  EXPECT_GE(a.found, 17);       // dlib's HOG detector with the upsampling rule finds 17 of the 21 (detect.h)
   EXPECT_LT(a.mean_nme, 0.6 * b.mean_nme) << "the Must: at least 40% lower than the profile search";
   EXPECT_LT(a.mean_nme, 7.0);
   EXPECT_GT(sc.wrong, 15);

@@ -21,9 +21,9 @@ TrainOptions cascade_options() {
   TrainOptions o;
   o.search = SearchKind::kCascade;
   o.landmarks = synthetic_landmarks();
-  o.detector_cascade.clear();   // no real faces: place by shape bounds
+  o.detector_cascade.clear();  // no real faces: place by shape bounds
   o.variance_share = 0.99;
-  o.cascade.quality = false;    // the off-face test needs the 68-point scheme (train_cascade_data_test.cpp)
+  o.cascade.quality = false;  // the off-face test needs the 68-point scheme (train_cascade_data_test.cpp)
   o.cascade.stages = {{24, 0.5}, {24, 0.4}, {32, 0.3}};
   o.cascade.starts = 8;
   o.cascade.start_shift = 0.08;
@@ -53,7 +53,7 @@ TEST(TrainCascade, FindsHeldOutFacesFromBoxesThatAreOff) {
   EXPECT_EQ(last_done, last_total);
   EXPECT_GT(calls, 3);
   EXPECT_EQ(model->cascade->stages.size(), 3u);
-  EXPECT_EQ(static_cast<int>(model->cascade->feature_landmarks.size()), kN);   // not 68 points: every landmark read
+  EXPECT_EQ(static_cast<int>(model->cascade->feature_landmarks.size()), kN);  // not 68 points: every landmark read
   // Saved and read back as a version-2 file, identical.
   auto bytes = asm_core::encode_model(*model);
   ASSERT_TRUE(bytes) << bytes.error().message();
@@ -78,7 +78,7 @@ TEST(TrainCascade, FindsHeldOutFacesFromBoxesThatAreOff) {
     sum_error += error;
     // 2 px is 4% of the eye distance (about 50 px).
     EXPECT_LT(error, 2.0) << "face " << k << ": RMS error " << error << " px from a start " << start_error << " px off";
-    EXPECT_EQ(r->quality, 1.0);   // no off-face test in this model
+    EXPECT_EQ(r->quality, 1.0);  // no off-face test in this model
     // Tracking from the answer stays there.
     Result<asm_core::FitResult> again = asm_core::fit_from(*model, f.image, r->shape);
     ASSERT_TRUE(again);
@@ -103,7 +103,7 @@ TEST(TrainCascade, TrainingIsDeterministicAndIndependentOfThreads) {
   o.cascade.seed = 2;
   Result<asm_core::AsmModel> c = train(train_set, o);
   ASSERT_TRUE(c);
-  EXPECT_TRUE(a->shape == c->shape);   // the seed moves the starts only
+  EXPECT_TRUE(a->shape == c->shape);  // the seed moves the starts only
   EXPECT_FALSE(a->cascade == c->cascade);
 }
 
@@ -125,7 +125,7 @@ TEST(TrainCascade, RefusesBadOptions) {
   ASSERT_FALSE(r);
   EXPECT_NE(r.error().message().find("options.feature_landmarks"), std::string::npos) << r.error().message();
   o = cascade_options();
-  o.cascade.quality = true;   // 40 synthetic points: no 68-point map for the off-face test
+  o.cascade.quality = true;  // 40 synthetic points: no 68-point map for the off-face test
   r = train(train_set, o);
   ASSERT_FALSE(r);
   EXPECT_NE(r.error().message().find("ibug68"), std::string::npos) << r.error().message();

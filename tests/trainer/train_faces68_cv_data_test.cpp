@@ -56,8 +56,8 @@ TEST(TrainFaces68Data, CrossValidatesSevenFoldsByGroup) {
       ++fits;
       ASSERT_TRUE(ok) << ok.error().message();
       const double e = nme(searcher->result().shape, s.shape);
-      std::cout << "  fold " << fold << " " << faces[i].relative << (m ? "" : " (detector missed: GT box)") << " NME "
-                << 100 * e << "%  quality " << searcher->result().quality << "\n";
+      std::cout << "  fold " << fold << " " << faces[i].relative << (m ? "" : " (detector missed: GT box)") << " NME " << 100 * e << "%  quality "
+                << searcher->result().quality << "\n";
       sum_all += e;
       errors.push_back(e);
       if (m) {
@@ -70,10 +70,11 @@ TEST(TrainFaces68Data, CrossValidatesSevenFoldsByGroup) {
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::sort(errors.begin(), errors.end());
-  std::cout << "faces68 7-fold CV: mean NME " << 100 * sum_all / 21 << "% over 21 (median " << 100 * errors[10] << "%); "
-            << detected << " detected (mean NME " << (detected ? 100 * sum_detected / detected : 0) << "%), " << missed
-            << " missed (GT box); the start (mean in the box) " << 100 * sum_start / 21 << "%; fit " << 1000 * fit_seconds / fits << " ms per face; total " << seconds << " s\n";
-  EXPECT_LT(sum_all / 21, 0.20);   // a guard against regressions; the target is 9.82% (dlib's trainer)
+  std::cout << "faces68 7-fold CV: mean NME " << 100 * sum_all / 21 << "% over 21 (median " << 100 * errors[10] << "%); " << detected
+            << " detected (mean NME " << (detected ? 100 * sum_detected / detected : 0) << "%), " << missed
+            << " missed (GT box); the start (mean in the box) " << 100 * sum_start / 21 << "%; fit " << 1000 * fit_seconds / fits
+            << " ms per face; total " << seconds << " s\n";
+  EXPECT_LT(sum_all / 21, 0.20);  // a guard against regressions; the target is 9.82% (dlib's trainer)
 }
 
 }  // namespace

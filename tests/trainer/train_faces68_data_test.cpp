@@ -20,10 +20,10 @@ TEST(TrainFaces68Data, OverfitsThreePhotos) {
   std::vector<TrainingSample> train_set;
   for (int k : {0, 5, 12}) train_set.push_back(faces[static_cast<std::size_t>(k)].sample);
   TrainOptions o = faces68_options();
-  o.detector_cascade.clear();   // GT boxes: shape bounds
-  o.variance_share = 1.0;       // every mode: the training shapes are then exactly representable
+  o.detector_cascade.clear();  // GT boxes: shape bounds
+  o.variance_share = 1.0;      // every mode: the training shapes are then exactly representable
   o.clamp_sigmas = 3.0;
-  o.flip = false;               // the three faces themselves (mirrors would add three others)
+  o.flip = false;  // the three faces themselves (mirrors would add three others)
   Result<asm_core::AsmModel> model = train(train_set, o);
   ASSERT_TRUE(model) << model.error().message();
   for (const TrainingSample& s : train_set) {

@@ -35,7 +35,7 @@ TEST(TrainFlip, FlippingTwiceIsTheIdentity) {
   ASSERT_TRUE(once) << once.error().message();
   Result<TrainingSample> twice = flip_sample(*once, m);
   ASSERT_TRUE(twice);
-  EXPECT_LT((twice->shape - s.shape).cwiseAbs().maxCoeff(), 1e-12);   // (W-1) - ((W-1) - x), rounded
+  EXPECT_LT((twice->shape - s.shape).cwiseAbs().maxCoeff(), 1e-12);  // (W-1) - ((W-1) - x), rounded
   EXPECT_EQ(cv::norm(twice->image, s.image, cv::NORM_INF), 0.0);
   // x' = W - 1 - x of the partner; the pixel under a landmark moves with it.
   EXPECT_DOUBLE_EQ(once->shape(36, 0), 99 - s.shape(45, 0));

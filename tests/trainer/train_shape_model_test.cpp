@@ -49,12 +49,12 @@ TEST(TrainShapeModel, FindsTheTwoModesOfSyntheticShapes) {
 
 TEST(TrainShapeModel, GramAndCovarianceRoutesAgree) {
   std::mt19937 rng(2);
-  const auto many = two_mode_shapes(60, rng);               // 60 shapes > 40 values: covariance route
-  const std::vector<Eigen::MatrixX2d> few(many.begin(), many.begin() + 30);   // 30 < 40: Gram route
+  const auto many = two_mode_shapes(60, rng);                                // 60 shapes > 40 values: covariance route
+  const std::vector<Eigen::MatrixX2d> few(many.begin(), many.begin() + 30);  // 30 < 40: Gram route
   auto a = train_shape_model(few, {}, {.variance_share = 0.999});
   ASSERT_TRUE(a);
   std::vector<Eigen::MatrixX2d> doubled = few;
-  doubled.insert(doubled.end(), few.begin(), few.end());   // same distribution, 60 shapes
+  doubled.insert(doubled.end(), few.begin(), few.end());  // same distribution, 60 shapes
   auto b = train_shape_model(doubled, {}, {.variance_share = 0.999});
   ASSERT_TRUE(b);
   ASSERT_EQ(a->mode_count(), b->mode_count());

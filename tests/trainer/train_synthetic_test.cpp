@@ -3,9 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <iostream>
 #include <opencv2/imgproc.hpp>
 #include <random>
-#include <iostream>
 
 #include "avateer/asm_core/search.h"
 #include "avateer/trainer/train.h"
@@ -22,7 +22,7 @@ TrainOptions synthetic_options() {
   o.search = SearchKind::kProfiles;
   o.levels = 3;
   o.landmarks = synthetic_landmarks();
-  o.detector_cascade.clear();   // no real faces: place by shape bounds
+  o.detector_cascade.clear();  // no real faces: place by shape bounds
   o.variance_share = 0.99;
   return o;
 }
@@ -47,7 +47,7 @@ TEST(TrainSynthetic, RecoversAHeldOutShapeFromItsImage) {
   });
   ASSERT_TRUE(model) << model.error().message();
   EXPECT_EQ(last_done, last_total);
-  EXPECT_EQ(calls, 32);   // 16 samples and their flips
+  EXPECT_EQ(calls, 32);  // 16 samples and their flips
   EXPECT_EQ(model->box.detector, "shape_bounds");
   EXPECT_GE(model->shape.mode_count(), 3);
   double sum_error = 0;
@@ -83,7 +83,7 @@ TEST(TrainSynthetic, TrainingIsDeterministic) {
   std::vector<TrainingSample> samples;
   for (int k = 0; k < 6; ++k) samples.push_back(random_face(rng));
   TrainOptions o = synthetic_options();
-  o.max_profile_samples = 8;   // exercises the seeded subset too
+  o.max_profile_samples = 8;  // exercises the seeded subset too
   o.seed = 5;
   Result<asm_core::AsmModel> a = train(samples, o);
   Result<asm_core::AsmModel> b = train(samples, o);
@@ -93,7 +93,7 @@ TEST(TrainSynthetic, TrainingIsDeterministic) {
   o.seed = 6;
   Result<asm_core::AsmModel> c = train(samples, o);
   ASSERT_TRUE(c);
-  EXPECT_TRUE(a->shape == c->shape);        // the seed only picks the profile subset
+  EXPECT_TRUE(a->shape == c->shape);  // the seed only picks the profile subset
   EXPECT_FALSE(a->levels == c->levels);
 }
 
@@ -103,7 +103,7 @@ TEST(TrainSynthetic, TwoDimensionalDescriptorsTrainAndSearch) {
   for (int k = 0; k < 12; ++k) samples.push_back(random_face(rng));
   TrainOptions o = synthetic_options();
   o.patch_landmarks.assign(kN, false);
-  for (int i = kOuter; i < kN; ++i) o.patch_landmarks[static_cast<std::size_t>(i)] = true;   // eyes and mouth
+  for (int i = kOuter; i < kN; ++i) o.patch_landmarks[static_cast<std::size_t>(i)] = true;  // eyes and mouth
   o.patch_max_level = 1;
   Result<asm_core::AsmModel> model = train(samples, o);
   ASSERT_TRUE(model) << model.error().message();

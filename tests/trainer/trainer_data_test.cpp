@@ -49,7 +49,7 @@ TEST(TrainerData, ProcrustesOfTheRealShapes) {
   EXPECT_LT(m(36, 0), m(45, 0));
   EXPECT_NEAR(m(36, 1), m(45, 1), 0.05) << "eye corners level in the mean";
   EXPECT_LT(m(36, 1), m(48, 1));
-  EXPECT_LT(m(27, 1), m(33, 1));   // nose bridge above nose tip
+  EXPECT_LT(m(27, 1), m(33, 1));  // nose bridge above nose tip
 }
 
 }  // namespace

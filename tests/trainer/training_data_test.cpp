@@ -78,12 +78,12 @@ TEST(TrainingData, BadFilesAreCountedByNameAndTheLoadGoesOn) {
   write_photo(dir / "good_1.png", &a);
   write_photo(dir / "good_2.png", &a);
   write_photo(dir / "cut.png", nullptr);
-  std::ofstream(dir / "cut.pts") << "version: 1\nn_points: 68\n{\n1 2\n3 4\n";                     // truncated
+  std::ofstream(dir / "cut.pts") << "version: 1\nn_points: 68\n{\n1 2\n3 4\n";  // truncated
   write_photo(dir / "five.png", nullptr);
   std::ofstream(dir / "five.pts") << "version: 1\nn_points: 5\n{\n1 2\n3 4\n5 6\n7 8\n9 10\n}\n";  // not 68 points
   std::ofstream(dir / "garbage.jpg") << "\xff\xd8 these are not the bytes of a JPEG";              // undecodable
   ASSERT_TRUE(schema::write_pts(dir / "garbage.pts", a));
-  std::ofstream(dir / "broken.avateer.json") << "{\"format\": \"avateer.annotation\", ";        // cut JSON
+  std::ofstream(dir / "broken.avateer.json") << "{\"format\": \"avateer.annotation\", ";  // cut JSON
 
   auto d = load_labelled_data({dir.path()});
   ASSERT_TRUE(d) << d.error().message();

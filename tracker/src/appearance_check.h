@@ -24,8 +24,8 @@ inline constexpr int kPatchSide = 40;
 inline constexpr double kReferenceRate = 0.05;
 
 struct Appearance {
-  double contrast = 0;     // grey levels
-  double similarity = 1;   // NCC with the reference; 1 when there is no reference yet
+  double contrast = 0;    // grey levels
+  double similarity = 1;  // NCC with the reference; 1 when there is no reference yet
 };
 
 class AppearanceCheck {
@@ -39,8 +39,8 @@ class AppearanceCheck {
   void reset() { has_reference_ = false; }
 
  private:
-  Eigen::MatrixX2d canonical_;   // 68 x 2, patch pixels
-  cv::Mat colour_, grey_, patch_, reference_;   // 8-bit patches, then CV_32F
+  Eigen::MatrixX2d canonical_;                 // 68 x 2, patch pixels
+  cv::Mat colour_, grey_, patch_, reference_;  // 8-bit patches, then CV_32F
   bool has_reference_ = false;
 };
 

@@ -29,7 +29,7 @@ Error invalid(const std::string& field, const std::string& what) { return Error(
 Result<std::pair<std::vector<std::uint8_t>, std::vector<std::uint8_t>>> template_bytes(const face::FaceTemplate& t) {
   std::error_code ec;
   const fs::path dir = fs::temp_directory_path(ec) / ("avateer-track-" + std::to_string(::getpid()) + "-" +
-                                                     std::to_string(std::chrono::steady_clock::now().time_since_epoch().count()));
+                                                      std::to_string(std::chrono::steady_clock::now().time_since_epoch().count()));
   if (!fs::create_directories(dir, ec)) return Error(ErrorKind::kIo, dir.string(), "", "cannot create a folder for the template asset");
   const fs::path glb = dir / "template.glb";
   Status saved = face::save_template(t, glb);
@@ -43,8 +43,7 @@ Result<std::pair<std::vector<std::uint8_t>, std::vector<std::uint8_t>>> template
 
 }  // namespace
 
-schema::FaceFrame to_face_frame(const TrackedFace& f, const std::string& user, const std::string& template_id,
-                                std::uint64_t sequence) {
+schema::FaceFrame to_face_frame(const TrackedFace& f, const std::string& user, const std::string& template_id, std::uint64_t sequence) {
   schema::FaceFrame out;
   out.user = user;
   out.sequence = sequence;
@@ -92,7 +91,7 @@ struct FacePublisher::Impl {
   std::optional<schema::RecordingWriter> recording;
   std::int64_t start_ns = 0;
   std::uint64_t sequence = 0;
-  std::optional<std::int64_t> next_texture_ns;   // capture time the next texture is due
+  std::optional<std::int64_t> next_texture_ns;  // capture time the next texture is due
   PublisherStats stats;
 
   // Records, then publishes. A recording's error is returned (the run cannot keep its promise);
@@ -160,7 +159,7 @@ Result<FacePublisher> FacePublisher::start(net::Client* client, const face::Face
     if (!announcer) return announcer.error();
     impl->announcer.emplace(std::move(announcer).value());
   }
-  if (impl->recording) {   // the recording opens with the announce, so a replay announces too
+  if (impl->recording) {  // the recording opens with the announce, so a replay announces too
     auto subject = net::channel_subject(options.room, options.user, net::Stream::kAnnounce);
     if (!subject) return subject.error();
     auto bytes = schema::encode_channel_announce(a);
@@ -175,7 +174,7 @@ Status FacePublisher::publish(const TrackedFace& face, const cv::Mat& image) {
   Impl& s = *impl_;
   auto bytes = schema::encode_face_frame(to_face_frame(face, s.options.user, s.template_id, s.sequence), s.options.encode);
   if (!bytes) return bytes.error();
-  const std::uint64_t sequence = s.sequence++;   // used only once the frame is encoded: no gap
+  const std::uint64_t sequence = s.sequence++;  // used only once the frame is encoded: no gap
   if (Status sent = s.send(s.face_subject, *bytes); !sent) return sent;
   ++s.stats.face_frames;
   if (s.options.texture_hz > 0) {
@@ -184,8 +183,8 @@ Status FacePublisher::publish(const TrackedFace& face, const cv::Mat& image) {
     const auto period_ns = static_cast<std::int64_t>(1e9 / s.options.texture_hz);
     const std::int64_t t = face.capture_time_ns;
     if (!s.next_texture_ns || t >= *s.next_texture_ns || t < *s.next_texture_ns - 2 * period_ns) {
-      s.next_texture_ns = (s.next_texture_ns && t >= *s.next_texture_ns && t - *s.next_texture_ns < period_ns) ? *s.next_texture_ns + period_ns
-                                                                                                           : t + period_ns;
+      s.next_texture_ns =
+          (s.next_texture_ns && t >= *s.next_texture_ns && t - *s.next_texture_ns < period_ns) ? *s.next_texture_ns + period_ns : t + period_ns;
       auto jpeg = encode_jpeg(image, s.options.jpeg_quality, s.options.texture_max_side);
       if (!jpeg) return jpeg.error();
       auto tf = schema::encode_texture_frame({s.options.user, sequence, std::move(jpeg).value()});

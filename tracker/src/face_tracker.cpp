@@ -6,11 +6,11 @@
 #include <string>
 #include <utility>
 
+#include "appearance_check.h"
 #include "avateer/blendshapes/expression_weights.h"
 #include "avateer/data_schema/names.h"
 #include "avateer/tracker/head_pose.h"
 #include "avateer/tracker/sparse_to_dense.h"
-#include "appearance_check.h"
 
 namespace avateer::tracker {
 namespace {
@@ -26,7 +26,7 @@ struct Candidate {
   double quality = 0;
   double iod = 0;
   detail::Appearance appearance;
-  face::Weights identity;   // a cold template fit's anthropometric weights (sparse sources)
+  face::Weights identity;  // a cold template fit's anthropometric weights (sparse sources)
 };
 
 }  // namespace
@@ -40,7 +40,7 @@ struct FaceTracker::Impl {
   std::unique_ptr<LandmarkSource> source;
   const face::FaceTemplate* t = nullptr;
   TrackerOptions options;
-  std::optional<SparseToDense> densify;   // sparse sources only
+  std::optional<SparseToDense> densify;  // sparse sources only
   LandmarkFilter filter;
   StabilisedLandmarkFilter stabilised{OneEuroParams{}, OneEuroParams{}};
   PoseTarget target;
@@ -48,12 +48,12 @@ struct FaceTracker::Impl {
   std::vector<int> ibug68;
   std::optional<detail::AppearanceCheck> appearance;
 
-  std::optional<Candidate> previous;        // the last frame's kept fit (raw)
+  std::optional<Candidate> previous;  // the last frame's kept fit (raw)
   std::optional<schema::Pose> previous_pose;
   Eigen::VectorXd previous_weights;
   bool ever_found = false;
-  bool searching = false;                   // the last frame had no face, after one had been found
-  int width = 0, height = 0;                // the last frame's size
+  bool searching = false;     // the last frame had no face, after one had been found
+  int width = 0, height = 0;  // the last frame's size
   TrackerStats stats;
 
   // The pose target and the expression basis of the template shaped by `identity`.
@@ -123,8 +123,7 @@ FaceTracker::FaceTracker(FaceTracker&&) noexcept = default;
 FaceTracker& FaceTracker::operator=(FaceTracker&&) noexcept = default;
 FaceTracker::~FaceTracker() = default;
 
-Result<FaceTracker> FaceTracker::create(std::unique_ptr<LandmarkSource> source, const face::FaceTemplate& t,
-                                        const TrackerOptions& options) {
+Result<FaceTracker> FaceTracker::create(std::unique_ptr<LandmarkSource> source, const face::FaceTemplate& t, const TrackerOptions& options) {
   auto bad = [](const std::string& field, const std::string& what) { return Error(ErrorKind::kInvalid, "face tracker", field, what); };
   if (!source) return bad("source", "no landmark source");
   if (Status s = validate(options.filter); !s) return bad("options.filter." + s.error().field(), s.error().what());
@@ -139,8 +138,8 @@ Result<FaceTracker> FaceTracker::create(std::unique_ptr<LandmarkSource> source, 
   auto impl = std::make_unique<Impl>();
   const int n = t.vertex_count();
   if (source->dense_count() != 0 && source->dense_count() != n) {
-    return bad("source", source->name() + " gives " + std::to_string(source->dense_count()) + " landmarks, the template " +
-                             t.manifest.id + " has " + std::to_string(n) + " vertices");
+    return bad("source", source->name() + " gives " + std::to_string(source->dense_count()) + " landmarks, the template " + t.manifest.id + " has " +
+                             std::to_string(n) + " vertices");
   }
   if (source->dense_count() == 0) impl->densify.emplace(t);
   impl->source = std::move(source);
@@ -210,7 +209,7 @@ Result<TrackedFace> FaceTracker::step(const Frame& frame) {
     out.detect_ms = ms_since(t0);
     ++s.stats.detections;
     const bool after_loss = out.lost || s.searching;
-    s.previous.reset();   // the size test does not apply to a new detection
+    s.previous.reset();  // the size test does not apply to a new detection
     if (!boxes->empty()) {
       const auto t1 = std::chrono::steady_clock::now();
       if (s.densify) s.densify->reset();
@@ -237,7 +236,7 @@ Result<TrackedFace> FaceTracker::step(const Frame& frame) {
     return out;
   }
   s.searching = false;
-  if (out.detected) {   // a new start: the old trajectory says nothing about this face
+  if (out.detected) {  // a new start: the old trajectory says nothing about this face
     s.filter.reset();
     s.stabilised.reset();
     s.previous_pose.reset();
@@ -257,9 +256,12 @@ Result<TrackedFace> FaceTracker::step(const Frame& frame) {
   out.raw = kept->dense;
 
   // Step 4.
-  if (!s.options.filter_enabled) out.landmarks = out.raw;
-  else if (s.options.stabilise) out.landmarks = s.stabilised.filter(out.raw, frame.capture_time_ns, kept->iod);
-  else out.landmarks = s.filter.filter(out.raw, frame.capture_time_ns, kept->iod);
+  if (!s.options.filter_enabled)
+    out.landmarks = out.raw;
+  else if (s.options.stabilise)
+    out.landmarks = s.stabilised.filter(out.raw, frame.capture_time_ns, kept->iod);
+  else
+    out.landmarks = s.filter.filter(out.raw, frame.capture_time_ns, kept->iod);
   out.points68.resize(68, 2);
   for (int k = 0; k < 68; ++k) out.points68.row(k) = out.landmarks.row(s.ibug68[static_cast<std::size_t>(k)]);
   s.previous = std::move(kept);
@@ -303,8 +305,10 @@ Result<TrackedFace> FaceTracker::step(const Frame& frame) {
 Status validate_extra_weights(const std::vector<schema::NamedWeight>& weights) {
   for (std::size_t i = 0; i < weights.size(); ++i) {
     const std::string field = "extra_weights[" + std::to_string(i) + "]";
-    if (!schema::is_valid_blendshape_name(weights[i].name)) return Error(ErrorKind::kInvalid, "face tracker", field + ".name", "\"" + weights[i].name + "\" is not a valid blendshape name");
-    if (!std::isfinite(weights[i].value) || std::abs(weights[i].value) > 100) return Error(ErrorKind::kInvalid, "face tracker", field + ".value", "expected a finite weight within [-100, 100]");
+    if (!schema::is_valid_blendshape_name(weights[i].name))
+      return Error(ErrorKind::kInvalid, "face tracker", field + ".name", "\"" + weights[i].name + "\" is not a valid blendshape name");
+    if (!std::isfinite(weights[i].value) || std::abs(weights[i].value) > 100)
+      return Error(ErrorKind::kInvalid, "face tracker", field + ".value", "expected a finite weight within [-100, 100]");
   }
   return Ok{};
 }

@@ -13,9 +13,9 @@
 #include <iostream>
 #include <string>
 
+#include "avateer/data_schema/check.h"
 #include "avateer/data_schema/names.h"
 #include "frame_source_readers.h"
-#include "avateer/data_schema/check.h"
 
 namespace avateer::tracker {
 
@@ -66,10 +66,14 @@ struct FieldUse {
 
 FieldUse fields_of(SourceSpec::Kind kind) {
   switch (kind) {
-    case SourceSpec::Kind::kCamera: return {.device = true, .size = true, .fps = true};
-    case SourceSpec::Kind::kVideo: return {.path = true};
-    case SourceSpec::Kind::kImages: return {.path = true, .fps = true};
-    case SourceSpec::Kind::kReplay: return {.path = true, .user = true};
+    case SourceSpec::Kind::kCamera:
+      return {.device = true, .size = true, .fps = true};
+    case SourceSpec::Kind::kVideo:
+      return {.path = true};
+    case SourceSpec::Kind::kImages:
+      return {.path = true, .fps = true};
+    case SourceSpec::Kind::kReplay:
+      return {.path = true, .user = true};
   }
   return {};
 }
@@ -81,8 +85,8 @@ namespace frame_source_detail {
 Result<CameraDevice> parse_device(std::string_view text) {
   const auto expected = [&] {
     return Error(ErrorKind::kInvalid, "camera device", "",
-                 "expected a camera index (0.." + std::to_string(kMaxCameraIndex) +
-                     ") or an absolute device path such as /dev/video0, found '" + std::string(text) + "'");
+                 "expected a camera index (0.." + std::to_string(kMaxCameraIndex) + ") or an absolute device path such as /dev/video0, found '" +
+                     std::string(text) + "'");
   };
   if (text.empty()) return expected();
   if (text.front() == '/') {
@@ -100,20 +104,38 @@ cv::Mat to_bgr8(const cv::Mat& image) {
   if (image.empty()) return {};
   cv::Mat eight;
   switch (image.depth()) {
-    case CV_8U: eight = image; break;
-    case CV_8S: image.convertTo(eight, CV_8U, 1.0, 128.0); break;
-    case CV_16U: image.convertTo(eight, CV_8U, 1.0 / 256.0); break;
-    case CV_16S: image.convertTo(eight, CV_8U, 1.0 / 256.0, 128.0); break;
+    case CV_8U:
+      eight = image;
+      break;
+    case CV_8S:
+      image.convertTo(eight, CV_8U, 1.0, 128.0);
+      break;
+    case CV_16U:
+      image.convertTo(eight, CV_8U, 1.0 / 256.0);
+      break;
+    case CV_16S:
+      image.convertTo(eight, CV_8U, 1.0 / 256.0, 128.0);
+      break;
     case CV_32F:
-    case CV_64F: image.convertTo(eight, CV_8U, 255.0); break;
-    default: return {};
+    case CV_64F:
+      image.convertTo(eight, CV_8U, 255.0);
+      break;
+    default:
+      return {};
   }
   cv::Mat bgr;
   switch (eight.channels()) {
-    case 1: cv::cvtColor(eight, bgr, cv::COLOR_GRAY2BGR); break;
-    case 3: bgr = eight; break;
-    case 4: cv::cvtColor(eight, bgr, cv::COLOR_BGRA2BGR); break;
-    default: return {};
+    case 1:
+      cv::cvtColor(eight, bgr, cv::COLOR_GRAY2BGR);
+      break;
+    case 3:
+      bgr = eight;
+      break;
+    case 4:
+      cv::cvtColor(eight, bgr, cv::COLOR_BGRA2BGR);
+      break;
+    default:
+      return {};
   }
   return bgr;
 }
@@ -122,10 +144,14 @@ cv::Mat to_bgr8(const cv::Mat& image) {
 
 const char* to_string(SourceSpec::Kind kind) {
   switch (kind) {
-    case SourceSpec::Kind::kCamera: return "camera";
-    case SourceSpec::Kind::kVideo: return "video";
-    case SourceSpec::Kind::kImages: return "images";
-    case SourceSpec::Kind::kReplay: return "replay";
+    case SourceSpec::Kind::kCamera:
+      return "camera";
+    case SourceSpec::Kind::kVideo:
+      return "video";
+    case SourceSpec::Kind::kImages:
+      return "images";
+    case SourceSpec::Kind::kReplay:
+      return "replay";
   }
   return "unknown";
 }
@@ -165,20 +191,20 @@ Status validate(const SourceSpec& spec) {
   if (use.device) {
     if (Result<CameraDevice> d = frame_source_detail::parse_device(spec.device); !d) return bad_field("device", d.error().what());
   }
-  if (use.path && spec.path.empty()) return bad_field("path", "missing: a " + kind + " source reads a " +
-                                                                  (spec.kind == SourceSpec::Kind::kImages ? "folder" : "file"));
+  if (use.path && spec.path.empty())
+    return bad_field("path", "missing: a " + kind + " source reads a " + (spec.kind == SourceSpec::Kind::kImages ? "folder" : "file"));
   if (use.user && !spec.user.empty() && !schema::is_valid_channel_name(spec.user)) {
     return bad_field("user", "expected a user name of 1-64 characters [A-Za-z0-9_-], found '" + spec.user + "'");
   }
   for (const auto& [field, side] : {std::pair{"width", spec.width}, std::pair{"height", spec.height}}) {
     if (side < 0 || side > kMaxRequestedSide) {
-      return bad_field(field, "expected 0 (the camera's default) or 1.." + std::to_string(kMaxRequestedSide) + " pixels, found " +
-                                  std::to_string(side));
+      return bad_field(field,
+                       "expected 0 (the camera's default) or 1.." + std::to_string(kMaxRequestedSide) + " pixels, found " + std::to_string(side));
     }
   }
   if (!std::isfinite(spec.fps) || spec.fps < 0 || spec.fps > kMaxFps) {
-    return bad_field("fps", "expected 0 (the default) or a rate up to " + std::to_string(static_cast<int>(kMaxFps)) +
-                                " frames per second, found " + std::to_string(spec.fps));
+    return bad_field("fps", "expected 0 (the default) or a rate up to " + std::to_string(static_cast<int>(kMaxFps)) + " frames per second, found " +
+                                std::to_string(spec.fps));
   }
   return Ok{};
 }
@@ -198,10 +224,14 @@ Result<FrameSource> FrameSource::open(const SourceSpec& spec) {
   if (Status s = validate(spec); !s) return s.error();
   Result<OpenedReader> opened = [&]() -> Result<OpenedReader> {
     switch (spec.kind) {
-      case SourceSpec::Kind::kCamera: return frame_source_detail::open_camera(spec);
-      case SourceSpec::Kind::kVideo: return open_video(spec);
-      case SourceSpec::Kind::kImages: return frame_source_detail::open_image_folder(spec);
-      case SourceSpec::Kind::kReplay: return frame_source_detail::open_replay(spec);
+      case SourceSpec::Kind::kCamera:
+        return frame_source_detail::open_camera(spec);
+      case SourceSpec::Kind::kVideo:
+        return open_video(spec);
+      case SourceSpec::Kind::kImages:
+        return frame_source_detail::open_image_folder(spec);
+      case SourceSpec::Kind::kReplay:
+        return frame_source_detail::open_replay(spec);
     }
     return bad_field("kind", "unknown source kind");
   }();

@@ -73,8 +73,9 @@ Status check_capture_device(const std::string& name, const std::string& path) {
   if (rc != 0) return io("not a V4L2 video device (VIDIOC_QUERYCAP: " + errno_text(errno) + ")");
   const std::uint32_t caps = (cap.capabilities & V4L2_CAP_DEVICE_CAPS) ? cap.device_caps : cap.capabilities;
   if (!(caps & (V4L2_CAP_VIDEO_CAPTURE | V4L2_CAP_VIDEO_CAPTURE_MPLANE))) {
-    return io("a V4L2 device that does not capture video (a camera's metadata or output node? "
-              "try a neighbouring /dev/videoN)");
+    return io(
+        "a V4L2 device that does not capture video (a camera's metadata or output node? "
+        "try a neighbouring /dev/videoN)");
   }
   return Ok{};
 }

@@ -28,7 +28,9 @@ cv::Mat decode_image(const std::uint8_t* bytes, std::size_t size) {
 
 namespace {
 
-std::int64_t period_time_ns(std::int64_t index, double fps) { return static_cast<std::int64_t>(std::llround(static_cast<double>(index) * 1e9 / fps)); }
+std::int64_t period_time_ns(std::int64_t index, double fps) {
+  return static_cast<std::int64_t>(std::llround(static_cast<double>(index) * 1e9 / fps));
+}
 
 // ---- a folder of images ----------------------------------------------------------------------
 
@@ -45,8 +47,9 @@ class ImageFolderReader final : public FrameReader {
     f.image = decode_image(reinterpret_cast<const std::uint8_t*>(bytes->data()), bytes->size());
     if (f.image.empty()) {
       return Error(ErrorKind::kParse, file.string(), "",
-                   "image " + std::to_string(index) + " of the folder cannot be decoded (damaged, truncated, or a format this "
-                   "OpenCV build does not read)");
+                   "image " + std::to_string(index) +
+                       " of the folder cannot be decoded (damaged, truncated, or a format this "
+                       "OpenCV build does not read)");
     }
     f.capture_time_ns = period_time_ns(index, fps_);
     ++next_;
@@ -115,7 +118,8 @@ Result<OpenedReader> open_image_folder(const SourceSpec& spec) {
   const std::string folder = spec.path.string();
   std::error_code ec;
   if (!std::filesystem::exists(spec.path, ec)) return Error(ErrorKind::kIo, folder, "", "no such folder");
-  if (!std::filesystem::is_directory(spec.path, ec)) return Error(ErrorKind::kIo, folder, "", "not a folder (an image folder source reads a folder of images)");
+  if (!std::filesystem::is_directory(spec.path, ec))
+    return Error(ErrorKind::kIo, folder, "", "not a folder (an image folder source reads a folder of images)");
   std::vector<std::filesystem::path> files;
   std::size_t skipped = 0;
   std::filesystem::directory_iterator it(spec.path, ec), end;
@@ -132,8 +136,8 @@ Result<OpenedReader> open_image_folder(const SourceSpec& spec) {
   if (ec) return Error(ErrorKind::kIo, folder, "", "cannot list the folder: " + ec.message());
   if (files.empty()) {
     return Error(ErrorKind::kIo, folder, "",
-                 "no images in this folder (looked for .jpg .jpeg .png .bmp .ppm .pgm .tif .tiff .webp files; " +
-                     std::to_string(skipped) + " other entries skipped)");
+                 "no images in this folder (looked for .jpg .jpeg .png .bmp .ppm .pgm .tif .tiff .webp files; " + std::to_string(skipped) +
+                     " other entries skipped)");
   }
   std::sort(files.begin(), files.end(), [](const auto& a, const auto& b) { return a.filename().string() < b.filename().string(); });
   SourceInfo info;
@@ -168,8 +172,7 @@ Result<OpenedReader> open_replay(const SourceSpec& spec) {
     return Error(ErrorKind::kInvalid, path, "user", what);
   }
   if (textures.empty()) {
-    std::string what = "no texture messages (subjects avateer.<room>.<user>.texture) among its " + std::to_string(messages.size()) +
-                       " messages";
+    std::string what = "no texture messages (subjects avateer.<room>.<user>.texture) among its " + std::to_string(messages.size()) + " messages";
     if (!spec.user.empty()) {
       what = "no texture messages from user '" + spec.user + "' among its " + std::to_string(messages.size()) + " messages";
       if (!users.empty()) {

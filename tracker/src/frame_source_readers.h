@@ -8,8 +8,8 @@
 
 #include <cstdint>
 #include <memory>
-#include <optional>
 #include <opencv2/core/mat.hpp>
+#include <optional>
 
 #include "avateer/data_schema/result.h"
 #include "avateer/tracker/frame_source.h"

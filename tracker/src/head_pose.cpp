@@ -28,9 +28,7 @@ Error invalid(const std::string& field, const std::string& what) { return Error(
 // OpenCV camera axes from ours and back: X_cv = F c, F = diag(1, -1, -1) = F^-1.
 Eigen::Matrix3d flip_yz() { return Eigen::Vector3d(1, -1, -1).asDiagonal(); }
 
-bool finite_pose(const schema::Pose& p) {
-  return p.rotation.coeffs().allFinite() && p.translation.allFinite() && std::isfinite(p.scale);
-}
+bool finite_pose(const schema::Pose& p) { return p.rotation.coeffs().allFinite() && p.translation.allFinite() && std::isfinite(p.scale); }
 
 // The indices of the landmarks to use, or the error naming the option that is wrong.
 Result<std::vector<int>> chosen_vertices(int n, const HeadPoseOptions& o) {
@@ -39,8 +37,7 @@ Result<std::vector<int>> chosen_vertices(int n, const HeadPoseOptions& o) {
   return out;
 }
 
-Status validate_inputs(const PoseTarget& target, const Eigen::MatrixX2d& landmarks, const schema::Camera& camera,
-                       const HeadPoseOptions& o) {
+Status validate_inputs(const PoseTarget& target, const Eigen::MatrixX2d& landmarks, const schema::Camera& camera, const HeadPoseOptions& o) {
   const Eigen::Index n = target.points.rows();
   if (n == 0) return invalid("target.points", "empty: expected N x 3 template points");
   if (landmarks.rows() != n) {
@@ -73,8 +70,7 @@ struct Solution {
 };
 
 // RMS (face::project, our convention) of the chosen points under `pose`.
-Solution score(const schema::Pose& pose, const Eigen::MatrixX3d& points, const Eigen::MatrixX2d& pixels,
-               const schema::Camera& camera) {
+Solution score(const schema::Pose& pose, const Eigen::MatrixX3d& points, const Eigen::MatrixX2d& pixels, const schema::Camera& camera) {
   Solution s;
   s.pose = pose;
   const Eigen::MatrixX3d cam = face::to_camera(points, pose);
@@ -137,8 +133,7 @@ schema::Camera default_camera(int width, int height) {
 
 schema::Pose pose_from_opencv(const Eigen::Vector3d& rvec, const Eigen::Vector3d& tvec) {
   const double angle = rvec.norm();
-  const Eigen::Matrix3d r_cv =
-      angle > 0 ? Eigen::AngleAxisd(angle, rvec / angle).toRotationMatrix() : Eigen::Matrix3d::Identity();
+  const Eigen::Matrix3d r_cv = angle > 0 ? Eigen::AngleAxisd(angle, rvec / angle).toRotationMatrix() : Eigen::Matrix3d::Identity();
   schema::Pose p;
   p.rotation = Eigen::Quaterniond(flip_yz() * r_cv).normalized();
   p.translation = flip_yz() * tvec;
@@ -161,8 +156,8 @@ schema::HeadPose to_head_pose(const schema::Pose& pose, double metres_per_unit) 
   return h;
 }
 
-Result<HeadPoseResult> estimate_head_pose(const PoseTarget& target, const Eigen::MatrixX2d& landmarks,
-                                          const schema::Camera& camera, const HeadPoseOptions& options) {
+Result<HeadPoseResult> estimate_head_pose(const PoseTarget& target, const Eigen::MatrixX2d& landmarks, const schema::Camera& camera,
+                                          const HeadPoseOptions& options) {
   if (Status s = validate_inputs(target, landmarks, camera, options); !s) return s.error();
   Result<std::vector<int>> chosen = chosen_vertices(static_cast<int>(target.points.rows()), options);
   if (!chosen) return chosen.error();

@@ -30,8 +30,9 @@ class AsmSource final : public LandmarkSource {
     if (bgr.type() != CV_8UC3) return Error(ErrorKind::kInvalid, name_, "image", "expected 8-bit BGR");
     const Eigen::MatrixX2d& from = dense_ > 0 ? previous.dense : previous.points68;
     if (from.rows() != lm_.model().shape.landmark_count()) {
-      return Error(ErrorKind::kInvalid, name_, "previous", "the previous fit has " + std::to_string(from.rows()) + " points, the model " +
-                                                               std::to_string(lm_.model().shape.landmark_count()));
+      return Error(
+          ErrorKind::kInvalid, name_, "previous",
+          "the previous fit has " + std::to_string(from.rows()) + " points, the model " + std::to_string(lm_.model().shape.landmark_count()));
     }
     auto f = lm_.track(bgr, from);
     if (!f) return f.error();

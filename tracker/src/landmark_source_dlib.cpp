@@ -22,7 +22,7 @@ constexpr double kSmallFacePx = 80;
 // + offset * bounds width, and its side is side * bounds width. Learned at each detection, used
 // to place the predictor's box on the previous shape when tracking.
 struct BoxRule {
-  double offset_x = 0, offset_y = -0.05, side = 1.0;   // until the first detection: about dlib's habit
+  double offset_x = 0, offset_y = -0.05, side = 1.0;  // until the first detection: about dlib's habit
 };
 
 class DlibSource final : public LandmarkSource {
@@ -31,7 +31,7 @@ class DlibSource final : public LandmarkSource {
 
   Result<std::vector<FaceBox>> detect(const cv::Mat& bgr) override {
     if (bgr.type() != CV_8UC3) return Error(ErrorKind::kInvalid, kName, "image", "expected 8-bit BGR");
-    return detector_.detect(bgr);   // dlib's HOG detector with asm-core's upsampling rule, largest first
+    return detector_.detect(bgr);  // dlib's HOG detector with asm-core's upsampling rule, largest first
   }
 
   Result<SourceFit> fit(const cv::Mat& bgr, const FaceBox& box) override {
@@ -91,7 +91,8 @@ class DlibSource final : public LandmarkSource {
     f.points68.resize(68, 2);
     const double offset = upscale ? -0.25 : 0.0;
     for (unsigned long i = 0; i < 68; ++i) {
-      f.points68.row(static_cast<Eigen::Index>(i)) << shape.part(i).x() / scale + offset + origin.x(), shape.part(i).y() / scale + offset + origin.y();
+      f.points68.row(static_cast<Eigen::Index>(i)) << shape.part(i).x() / scale + offset + origin.x(),
+          shape.part(i).y() / scale + offset + origin.y();
     }
     f.quality = std::numeric_limits<double>::quiet_NaN();
     return f;
@@ -113,7 +114,7 @@ Result<std::unique_ptr<LandmarkSource>> dlib_landmark_source(const std::filesyst
     return Error(ErrorKind::kIo, predictor.string(), "predictor", std::string("cannot load dlib's shape predictor: ") + e.what());
   }
   if (sp.num_parts() != 68) return Error(ErrorKind::kInvalid, predictor.string(), "num_parts", "expected a 68-point predictor");
-  auto detector = asm_core::FaceDetector::load();   // DetectOptions{}: dlib's HOG detector, the default rule
+  auto detector = asm_core::FaceDetector::load();  // DetectOptions{}: dlib's HOG detector, the default rule
   if (!detector) return detector.error();
   return std::unique_ptr<LandmarkSource>(new DlibSource(std::move(sp), std::move(detector).value()));
 }

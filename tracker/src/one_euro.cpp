@@ -72,7 +72,7 @@ Eigen::MatrixX2d StabilisedLandmarkFilter::filter(const Eigen::MatrixX2d& points
     local_.reset();
   }
   auto sim = face::fit_similarity_2d(reference_, points);
-  if (!sim) return points;   // degenerate input: nothing to stabilise
+  if (!sim) return points;  // degenerate input: nothing to stabilise
   // The local shape: the sample with the similarity undone (reference frame, pixels).
   const Eigen::Matrix2d inv = sim->linear().inverse();
   const Eigen::MatrixX2d local = ((points.rowwise() - sim->t.transpose()) * inv.transpose());

@@ -15,7 +15,7 @@ Result<DenseFit> SparseToDense::fit(const Eigen::MatrixX2d& points68, int width,
     o.initial_pose = pose_;
     o.initial_weights = weights_;
     o.pose_stage = false;
-    o.anthropometric = false;   // the identity found by the cold fit is held
+    o.anthropometric = false;  // the identity found by the cold fit is held
     o.max_iterations = warm_iterations_;
   }
   auto f = face::fit_annotation(*t_, *points, width, height, o);

@@ -63,8 +63,7 @@ Result<std::optional<Frame>> VideoSource::next() {
     s.ended = true;
     if (info_.frame_count > 0 && f.index < info_.frame_count - kFrameCountSlack) {
       return Error(ErrorKind::kParse, s.path, "frame " + std::to_string(f.index),
-                   "the stream ends here, but the file declares " + std::to_string(info_.frame_count) +
-                       " frames (truncated or damaged)");
+                   "the stream ends here, but the file declares " + std::to_string(info_.frame_count) + " frames (truncated or damaged)");
     }
     return std::optional<Frame>();
   }

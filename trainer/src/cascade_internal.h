@@ -5,10 +5,10 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <functional>
+#include <opencv2/core/mat.hpp>
 #include <optional>
 #include <string>
 #include <vector>
-#include <opencv2/core/mat.hpp>
 
 #include "avateer/asm_core/detect.h"
 #include "avateer/asm_core/model.h"
@@ -23,8 +23,8 @@ class Random {
  public:
   explicit Random(std::uint64_t seed) : state_(seed) {}
   std::uint64_t next();
-  double uniform();                       // [0, 1)
-  double normal();                        // N(0, 1), Box-Muller
+  double uniform();  // [0, 1)
+  double normal();   // N(0, 1), Box-Muller
  private:
   std::uint64_t state_;
 };
@@ -36,8 +36,8 @@ std::uint64_t item_seed(std::uint64_t seed, std::uint64_t index);
 // it has reached (pose, b).
 struct Start {
   int sample = 0;
-  Eigen::MatrixX2d shape;          // the start shape, image pixels
-  Eigen::Vector2d centre = Eigen::Vector2d::Zero();   // its centroid and RMS radius: the ROI
+  Eigen::MatrixX2d shape;                            // the start shape, image pixels
+  Eigen::Vector2d centre = Eigen::Vector2d::Zero();  // its centroid and RMS radius: the ROI
   double radius = 1;
   asm_core::Similarity pose;
   Eigen::VectorXd b;
@@ -67,8 +67,8 @@ void parallel_ranges(int n, int threads, const std::function<void(int begin, int
 // empty or S values >= 0. Returns the (F + 1) x U map (bias in the last row) minimising
 // sum_j w_j |y_j - W^T [x_j; 1]|^2 + lambda |W_x|^2, lambda = ridge trace(G_c) / F. Fails
 // (kInvalid) when the system is not positive definite.
-Result<Eigen::MatrixXd> ridge_regression(const Eigen::MatrixXf& x, const Eigen::MatrixXf& y, const Eigen::VectorXd& weights,
-                                         double ridge, int threads);
+Result<Eigen::MatrixXd> ridge_regression(const Eigen::MatrixXf& x, const Eigen::MatrixXf& y, const Eigen::VectorXd& weights, double ridge,
+                                         int threads);
 
 // The NME (percent, outer eye corners) of a shape's 68 points against the truth's; ibug68 maps them.
 double nme68(const Eigen::MatrixX2d& shape, const Eigen::MatrixX2d& truth, const std::vector<int>& ibug68);

@@ -18,7 +18,7 @@ std::uint64_t Random::next() {
 double Random::uniform() { return static_cast<double>(next() >> 11) * (1.0 / 9007199254740992.0); }
 
 double Random::normal() {
-  const double u1 = 1.0 - uniform(), u2 = uniform();   // u1 in (0, 1]
+  const double u1 = 1.0 - uniform(), u2 = uniform();  // u1 in (0, 1]
   return std::sqrt(-2.0 * std::log(u1)) * std::cos(6.283185307179586 * u2);
 }
 
@@ -59,7 +59,7 @@ namespace {
 Eigen::MatrixX2d tracking_start(const Eigen::MatrixX2d& truth, Random& r, const CascadeTrainOptions& o) {
   const Eigen::Vector2d c(truth.col(0).mean(), truth.col(1).mean());
   const double radius = std::sqrt(((truth.col(0).array() - c.x()).square() + (truth.col(1).array() - c.y()).square()).mean());
-  const double shift = 0.5 * o.start_shift * 2.5 * radius;   // box width ~ 2.5 RMS radii
+  const double shift = 0.5 * o.start_shift * 2.5 * radius;  // box width ~ 2.5 RMS radii
   const Eigen::Vector2d t(shift * r.normal(), shift * r.normal());
   const double scale = std::exp(0.5 * o.start_log_scale * r.normal());
   const double angle = 0.5 * o.start_rotation_deg * r.normal() * 3.14159265358979 / 180.0;
@@ -100,7 +100,8 @@ std::vector<Start> make_starts(const std::vector<Eigen::MatrixX2d>& truths, cons
           // Mirror the error half of the time: flips make the pool symmetric in expectation.
           if (r.uniform() < 0.5) e.dx = -e.dx;
           const double width = truth_box.width / std::exp(e.log_scale + o.start_log_scale * r.normal());
-          const Eigen::Vector2d centre = truth_box.centre() - width * Eigen::Vector2d(e.dx + o.start_shift * r.normal(), e.dy + o.start_shift * r.normal());
+          const Eigen::Vector2d centre =
+              truth_box.centre() - width * Eigen::Vector2d(e.dx + o.start_shift * r.normal(), e.dy + o.start_shift * r.normal());
           box = {centre.x() - 0.5 * width, centre.y() - 0.5 * width, width, width};
           angle = o.start_rotation_deg * kDegree * r.normal();
         }

@@ -18,8 +18,8 @@ Error invalid(const std::string& field, const std::string& what) { return Error(
 
 // Descriptors and true updates of every start at stage `stage`, read with one fitter per thread.
 struct StageData {
-  Eigen::MatrixXf x;   // F x S
-  Eigen::MatrixXf y;   // U x S
+  Eigen::MatrixXf x;  // F x S
+  Eigen::MatrixXf y;  // U x S
 };
 
 }  // namespace
@@ -51,9 +51,8 @@ Status validate(const CascadeTrainOptions& o, int n) {
 }
 
 Result<asm_core::RegressionCascade> train_cascade(const std::vector<TrainingSample>& samples,
-                                                  const std::vector<std::optional<asm_core::FaceBox>>& boxes,
-                                                  const asm_core::AsmModel& model, const CascadeTrainOptions& options,
-                                                  const Progress& progress) {
+                                                  const std::vector<std::optional<asm_core::FaceBox>>& boxes, const asm_core::AsmModel& model,
+                                                  const CascadeTrainOptions& options, const Progress& progress) {
   const int n = model.landmark_count();
   if (Status s = validate(options, n); !s) return s.error();
   if (samples.size() < 2) return invalid("samples", "needs at least 2 samples");
@@ -65,7 +64,8 @@ Result<asm_core::RegressionCascade> train_cascade(const std::vector<TrainingSamp
   greys.reserve(samples.size());
   for (std::size_t i = 0; i < samples.size(); ++i) {
     const TrainingSample& s = samples[i];
-    if (s.shape.rows() != n || !s.shape.allFinite()) return invalid("samples[" + std::to_string(i) + "].shape", "expected " + std::to_string(n) + " finite points");
+    if (s.shape.rows() != n || !s.shape.allFinite())
+      return invalid("samples[" + std::to_string(i) + "].shape", "expected " + std::to_string(n) + " finite points");
     if (s.image.empty() || s.image.depth() != CV_8U) return invalid("samples[" + std::to_string(i) + "].image", "expected a non-empty 8-bit image");
     truths.push_back(s.shape);
     cv::Mat g;

@@ -22,7 +22,8 @@ void use_dense_tables(const DenseTables& tables, TrainOptions& options) {
 
 Result<DenseTables> dense_tables(const face::FaceTemplate& t, double interior_weight) {
   const std::string source = "template \"" + t.manifest.id + "\"";
-  if (!(interior_weight > 0 && interior_weight <= 1)) return Error(ErrorKind::kInvalid, "dense_tables", "interior_weight", "expected a value in (0, 1]");
+  if (!(interior_weight > 0 && interior_weight <= 1))
+    return Error(ErrorKind::kInvalid, "dense_tables", "interior_weight", "expected a value in (0, 1]");
   if (t.manifest.ibug68.size() != 68) return Error(ErrorKind::kInvalid, source, "ibug68", "a dense model needs the template's 68-point map");
   auto topo = face::build_topology(t.neutral, t.triangles);
   if (!topo) return topo.error();

@@ -16,13 +16,9 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-Error invalid(const std::string& field, const std::string& what) {
-  return Error(ErrorKind::kInvalid, "face_error", field, what);
-}
+Error invalid(const std::string& field, const std::string& what) { return Error(ErrorKind::kInvalid, "face_error", field, what); }
 
-std::string size_text(const Eigen::MatrixX2d& m) {
-  return std::to_string(m.rows()) + " x " + std::to_string(m.cols());
-}
+std::string size_text(const Eigen::MatrixX2d& m) { return std::to_string(m.rows()) + " x " + std::to_string(m.cols()); }
 
 std::string fixed2(double v) {
   if (!std::isfinite(v)) return "n/a";
@@ -31,9 +27,7 @@ std::string fixed2(double v) {
   return buf;
 }
 
-nlohmann::ordered_json number_or_null(double v) {
-  return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(nullptr);
-}
+nlohmann::ordered_json number_or_null(double v) { return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(nullptr); }
 
 }  // namespace
 
@@ -97,9 +91,8 @@ EvaluationSummary summarize(const std::vector<FaceOutcome>& faces) {
 }
 
 std::string EvaluationSummary::report() const {
-  std::string out = "n " + std::to_string(n) + ", found " + std::to_string(found) + ", NME mean " + fixed2(mean_nme) +
-                    " median " + fixed2(median_nme) + ", fail8 " + fixed2(fail8) + " fail10 " + fixed2(fail10) +
-                    ", AUC8 " + fixed2(auc8) + " (%);";
+  std::string out = "n " + std::to_string(n) + ", found " + std::to_string(found) + ", NME mean " + fixed2(mean_nme) + " median " +
+                    fixed2(median_nme) + ", fail8 " + fixed2(fail8) + " fail10 " + fixed2(fail10) + ", AUC8 " + fixed2(auc8) + " (%);";
   for (std::size_t r = 0; r < regions.size(); ++r) {
     out += " " + std::string(kIbug68Regions[r].name) + " " + fixed2(regions[r]);
   }

@@ -14,9 +14,8 @@ Error in_item(const Error& e, const std::string& where) {
 }
 
 // Predicts and scores items[j] for every j, appending to shapes and faces.
-Status predict_items(const std::vector<Eigen::MatrixX2d>& truth, const std::vector<int>& items, const Predictor& predict,
-                     const std::string& where, std::vector<std::optional<Eigen::MatrixX2d>>& shapes,
-                     std::vector<FaceOutcome>& faces) {
+Status predict_items(const std::vector<Eigen::MatrixX2d>& truth, const std::vector<int>& items, const Predictor& predict, const std::string& where,
+                     std::vector<std::optional<Eigen::MatrixX2d>>& shapes, std::vector<FaceOutcome>& faces) {
   for (int item : items) {
     const std::string at = where + "item[" + std::to_string(item) + "]";
     Result<std::optional<Eigen::MatrixX2d>> shape = predict(item);
@@ -36,8 +35,8 @@ Status predict_items(const std::vector<Eigen::MatrixX2d>& truth, const std::vect
 
 }  // namespace
 
-Result<CrossValidation> cross_validate(const std::vector<Eigen::MatrixX2d>& truth, const std::vector<int>& folds,
-                                       const TrainFold& train, const FoldDone& fold_done) {
+Result<CrossValidation> cross_validate(const std::vector<Eigen::MatrixX2d>& truth, const std::vector<int>& folds, const TrainFold& train,
+                                       const FoldDone& fold_done) {
   const std::string src = "cross_validate";
   if (truth.empty()) return Error(ErrorKind::kInvalid, src, "truth", "no item");
   if (truth.size() != folds.size()) {
@@ -57,7 +56,8 @@ Result<CrossValidation> cross_validate(const std::vector<Eigen::MatrixX2d>& trut
   for (int f = 0; f < k; ++f) {
     const std::string at = "fold[" + std::to_string(f) + "]";
     const std::vector<int> test = items_in_fold(folds, f);
-    if (test.empty()) return Error(ErrorKind::kInvalid, src, "folds", "fold " + std::to_string(f) + " of 0 .. " + std::to_string(k - 1) + " has no item");
+    if (test.empty())
+      return Error(ErrorKind::kInvalid, src, "folds", "fold " + std::to_string(f) + " of 0 .. " + std::to_string(k - 1) + " has no item");
     Result<Predictor> predictor = train(items_not_in_fold(folds, f), f);
     if (!predictor) return in_item(predictor.error(), at);
     if (!*predictor) return Error(ErrorKind::kInvalid, src, at, "the training callback returned an empty Predictor");
@@ -75,8 +75,7 @@ Result<CrossValidation> cross_validate(const std::vector<Eigen::MatrixX2d>& trut
   return cv;
 }
 
-Result<ItemsEvaluation> evaluate_items(const std::vector<Eigen::MatrixX2d>& truth, const std::vector<int>& items,
-                                       const Predictor& predict) {
+Result<ItemsEvaluation> evaluate_items(const std::vector<Eigen::MatrixX2d>& truth, const std::vector<int>& items, const Predictor& predict) {
   if (!predict) return Error(ErrorKind::kInvalid, "evaluate_items", "predict", "no Predictor");
   for (int item : items) {
     if (item < 0 || item >= static_cast<int>(truth.size())) {

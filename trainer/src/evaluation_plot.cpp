@@ -15,9 +15,8 @@ namespace avateer::trainer {
 namespace {
 
 // Distinct BGR colours, in legend order: blue, red, green, orange, purple, brown, pink, grey.
-constexpr std::array<std::array<int, 3>, kCedMaxCurves> kPalette = {{
-    {180, 119, 31}, {40, 39, 214}, {44, 160, 44}, {14, 127, 255},
-    {189, 103, 148}, {75, 86, 140}, {194, 119, 227}, {127, 127, 127}}};
+constexpr std::array<std::array<int, 3>, kCedMaxCurves> kPalette = {
+    {{180, 119, 31}, {40, 39, 214}, {44, 160, 44}, {14, 127, 255}, {189, 103, 148}, {75, 86, 140}, {194, 119, 227}, {127, 127, 127}}};
 
 constexpr int kMarginLeft = 64;
 constexpr int kMarginRight = 20;
@@ -26,9 +25,7 @@ constexpr int kMarginBottom = 52;
 constexpr int kFont = cv::FONT_HERSHEY_SIMPLEX;
 constexpr double kFontScale = 0.45;
 
-Error invalid(const std::string& field, const std::string& what) {
-  return Error(ErrorKind::kInvalid, "draw_ced", field, what);
-}
+Error invalid(const std::string& field, const std::string& what) { return Error(ErrorKind::kInvalid, "draw_ced", field, what); }
 
 cv::Scalar colour(std::size_t i) {
   const auto& c = kPalette[i];
@@ -44,8 +41,7 @@ std::string tick_label(double v, int decimals) {
 void put_centred(cv::Mat& img, const std::string& text, cv::Point centre_bottom, double scale) {
   int baseline = 0;
   const cv::Size sz = cv::getTextSize(text, kFont, scale, 1, &baseline);
-  cv::putText(img, text, {centre_bottom.x - sz.width / 2, centre_bottom.y}, kFont, scale, cv::Scalar(0, 0, 0), 1,
-              cv::LINE_AA);
+  cv::putText(img, text, {centre_bottom.x - sz.width / 2, centre_bottom.y}, kFont, scale, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
 }
 
 }  // namespace
@@ -68,9 +64,7 @@ Result<cv::Mat> draw_ced(const std::vector<CedCurve>& curves, const CedPlotOptio
 
   cv::Mat img(o.height, o.width, CV_8UC3, cv::Scalar(255, 255, 255));
   const int x0 = kMarginLeft, x1 = o.width - kMarginRight, y0 = o.height - kMarginBottom, y1 = kMarginTop;
-  auto px = [&](double nme) {
-    return x0 + static_cast<int>(std::lround(std::clamp(nme / o.max_nme, 0.0, 1.0) * (x1 - x0)));
-  };
+  auto px = [&](double nme) { return x0 + static_cast<int>(std::lround(std::clamp(nme / o.max_nme, 0.0, 1.0) * (x1 - x0))); };
   auto py = [&](double proportion) { return y0 - static_cast<int>(std::lround(std::clamp(proportion, 0.0, 1.0) * (y0 - y1))); };
 
   // Grid, ticks and labels: one tick per percent (labels thinned when crowded), one per 0.1.
@@ -147,7 +141,7 @@ Result<cv::Mat> draw_ced(const std::vector<CedCurve>& curves, const CedPlotOptio
   cv::Rect box = corners[0];
   double least = -1;
   for (const cv::Rect& r : corners) {
-    double hidden = 0;   // the curves' pixels inside r
+    double hidden = 0;  // the curves' pixels inside r
     for (const auto& pts : lines) {
       for (std::size_t i = 1; i < pts.size(); ++i) {
         cv::LineIterator it(pts[i - 1], pts[i]);

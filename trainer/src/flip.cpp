@@ -15,8 +15,8 @@ Status check_mirror(const std::vector<int>& mirror, int n) {
     const int m = mirror[static_cast<std::size_t>(i)];
     if (m < 0 || m >= n) return invalid("entry " + std::to_string(i) + " is " + std::to_string(m) + ", outside 0.." + std::to_string(n - 1));
     if (mirror[static_cast<std::size_t>(m)] != i) {
-      return invalid("not an involution: mirror[" + std::to_string(i) + "] = " + std::to_string(m) + " but mirror[" +
-                     std::to_string(m) + "] = " + std::to_string(mirror[static_cast<std::size_t>(m)]));
+      return invalid("not an involution: mirror[" + std::to_string(i) + "] = " + std::to_string(m) + " but mirror[" + std::to_string(m) +
+                     "] = " + std::to_string(mirror[static_cast<std::size_t>(m)]));
     }
   }
   return Ok{};

@@ -45,9 +45,7 @@ namespace {
 
 using Json = nlohmann::json;
 
-Error bad(const std::string& source, const std::string& field, const std::string& what) {
-  return Error(ErrorKind::kInvalid, source, field, what);
-}
+Error bad(const std::string& source, const std::string& field, const std::string& what) { return Error(ErrorKind::kInvalid, source, field, what); }
 
 // The field `key` of object `o` as a string / integer / boolean; `optional` allows it to be absent
 // or null (then `fallback`).

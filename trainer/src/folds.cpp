@@ -8,7 +8,7 @@ namespace avateer::trainer {
 
 std::string fold_group_of(const std::filesystem::path& image) {
   std::string stem = image.stem().string();
-  if (stem.size() > 5 && stem.ends_with("_flip")) stem.resize(stem.size() - 5);   // a mirror joins its original
+  if (stem.size() > 5 && stem.ends_with("_flip")) stem.resize(stem.size() - 5);  // a mirror joins its original
   const std::filesystem::path folder = image.parent_path();
   const auto us = stem.rfind('_');
   const std::string name = (us == std::string::npos || us == 0) ? stem : stem.substr(0, us);
@@ -24,22 +24,22 @@ std::vector<std::string> groups_of(const schema::DatasetManifest& d) {
 
 Result<std::vector<int>> assign_folds(const std::vector<std::string>& groups, int k, std::uint64_t seed) {
   if (k < 2) return Error(ErrorKind::kInvalid, "assign_folds", "k", "expected at least 2 folds, found " + std::to_string(k));
-  std::map<std::string, int> size;   // sorted by name
+  std::map<std::string, int> size;  // sorted by name
   for (const std::string& g : groups) ++size[g];
   if (static_cast<int>(size.size()) < k) {
     return Error(ErrorKind::kInvalid, "assign_folds", "k",
-                 std::to_string(k) + " folds need at least " + std::to_string(k) + " groups, found " +
-                     std::to_string(size.size()) + " groups in " + std::to_string(groups.size()) + " items");
+                 std::to_string(k) + " folds need at least " + std::to_string(k) + " groups, found " + std::to_string(size.size()) + " groups in " +
+                     std::to_string(groups.size()) + " items");
   }
   const std::vector<std::pair<std::string, int>> sorted(size.begin(), size.end());
   std::vector<std::pair<std::string, int>> order;
-  for (std::size_t i : schema::seeded_permutation(sorted.size(), seed)) order.push_back(sorted[i]);   // as schema::split_by_group
+  for (std::size_t i : schema::seeded_permutation(sorted.size(), seed)) order.push_back(sorted[i]);  // as schema::split_by_group
   std::stable_sort(order.begin(), order.end(), [](const auto& a, const auto& b) { return a.second > b.second; });
 
   std::vector<int> load(static_cast<std::size_t>(k), 0);
   std::map<std::string, int> fold_of;
   for (const auto& [name, count] : order) {
-    const auto emptiest = std::min_element(load.begin(), load.end());   // first minimum: lowest index
+    const auto emptiest = std::min_element(load.begin(), load.end());  // first minimum: lowest index
     fold_of[name] = static_cast<int>(emptiest - load.begin());
     *emptiest += count;
   }

@@ -39,7 +39,7 @@ std::string source_photo_of(const std::string& folder, const std::string& stem) 
 
 Result<std::vector<CropRow>> parse_crops_csv(std::string_view text, const std::string& source) {
   std::vector<CropRow> rows;
-  std::optional<std::map<std::string, std::size_t>> column;   // header name -> index
+  std::optional<std::map<std::string, std::size_t>> column;  // header name -> index
   std::size_t n_columns = 0, c_folder = 0, c_stem = 0;
   std::set<std::pair<std::string, std::string>> seen;
   std::size_t line_no = 0, pos = 0;
@@ -94,7 +94,7 @@ class CropTables {
  public:
   struct Table {
     fs::path path;
-    std::map<std::pair<std::string, std::string>, const CropRow*> by_crop;   // (folder, stem)
+    std::map<std::pair<std::string, std::string>, const CropRow*> by_crop;  // (folder, stem)
     std::vector<CropRow> rows;
     std::set<std::string> folders_used;
   };
@@ -129,7 +129,7 @@ Result<FoldPlan> assign_dataset_folds(const std::vector<FoldItem>& items, int k,
   FoldPlan plan;
   plan.group.resize(items.size());
   plan.name.resize(items.size());
-  std::vector<std::string> universe;   // one entry per crop row of the folders used, one per other item
+  std::vector<std::string> universe;  // one entry per crop row of the folders used, one per other item
   for (std::size_t i = 0; i < items.size(); ++i) {
     const FoldItem& it = items[i];
     fs::path looked_up = it.mirror_of;
@@ -176,9 +176,10 @@ Result<FoldPlan> assign_dataset_folds(const std::vector<FoldItem>& items, int k,
   }
   for (int f = 0; f < k; ++f) {
     if (count[static_cast<std::size_t>(f)] == 0) {
-      return Error(ErrorKind::kInvalid, "assign_dataset_folds", "k",
-                   "fold " + std::to_string(f) + " of " + std::to_string(k) + " holds none of the " + std::to_string(items.size()) +
-                       " items (the folds are made over every crop their crops.csv lists for their folders): give more of the dataset or fewer folds");
+      return Error(
+          ErrorKind::kInvalid, "assign_dataset_folds", "k",
+          "fold " + std::to_string(f) + " of " + std::to_string(k) + " holds none of the " + std::to_string(items.size()) +
+              " items (the folds are made over every crop their crops.csv lists for their folders): give more of the dataset or fewer folds");
     }
   }
   return plan;

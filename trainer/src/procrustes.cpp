@@ -54,7 +54,8 @@ Status iterate(const std::vector<Eigen::MatrixX2d>& shapes, const Eigen::VectorX
 }  // namespace
 
 Result<ProcrustesResult> align_shapes(const std::vector<Eigen::MatrixX2d>& shapes, const ProcrustesOptions& options) {
-  if (shapes.size() < 2) return Error(ErrorKind::kInvalid, "align_shapes", "shapes", "needs at least 2 shapes, found " + std::to_string(shapes.size()));
+  if (shapes.size() < 2)
+    return Error(ErrorKind::kInvalid, "align_shapes", "shapes", "needs at least 2 shapes, found " + std::to_string(shapes.size()));
   const Eigen::Index n = shapes[0].rows();
   for (std::size_t k = 0; k < shapes.size(); ++k) {
     if (shapes[k].rows() != n) {
@@ -64,9 +65,11 @@ Result<ProcrustesResult> align_shapes(const std::vector<Eigen::MatrixX2d>& shape
   }
   const Eigen::VectorXd& w = options.weights;
   if (w.size() != 0 && w.size() != n) {
-    return Error(ErrorKind::kInvalid, "align_shapes", "options.weights", "expected " + std::to_string(n) + " values, found " + std::to_string(w.size()));
+    return Error(ErrorKind::kInvalid, "align_shapes", "options.weights",
+                 "expected " + std::to_string(n) + " values, found " + std::to_string(w.size()));
   }
-  if (w.size() != 0 && (!w.allFinite() || !(w.array() > 0).all())) return Error(ErrorKind::kInvalid, "align_shapes", "options.weights", "expected finite values > 0");
+  if (w.size() != 0 && (!w.allFinite() || !(w.array() > 0).all()))
+    return Error(ErrorKind::kInvalid, "align_shapes", "options.weights", "expected finite values > 0");
   for (std::size_t k = 0; k < shapes.size(); ++k) {
     const Eigen::MatrixX2d c = shapes[k].rowwise() - shapes[k].colwise().mean();
     if (!shapes[k].allFinite() || !(c.rowwise().squaredNorm().sum() > 1e-300)) {

@@ -29,7 +29,8 @@ Status check_options(const ProfileTrainingOptions& o, std::size_t n) {
     }
     for (std::size_t l = 0; l < o.kinds.size(); ++l) {
       if (o.kinds[l].size() != n) {
-        return invalid("options.kinds[" + std::to_string(l) + "]", "expected " + std::to_string(n) + " entries, found " + std::to_string(o.kinds[l].size()));
+        return invalid("options.kinds[" + std::to_string(l) + "]",
+                       "expected " + std::to_string(n) + " entries, found " + std::to_string(o.kinds[l].size()));
       }
     }
   }
@@ -40,16 +41,15 @@ Status check_options(const ProfileTrainingOptions& o, std::size_t n) {
 
 struct Accumulator {
   Eigen::VectorXd sum;
-  Eigen::MatrixXd outer;   // lower triangle of sum g g^T
+  Eigen::MatrixXd outer;  // lower triangle of sum g g^T
   long count = 0;
 };
 
 }  // namespace
 
-Result<std::vector<asm_core::ProfileLevel>> train_profiles(const std::vector<TrainingSample>& samples,
-                                                          const asm_core::LandmarkInfo& landmarks,
-                                                          const asm_core::ShapeModel& shape_model, double face_radius,
-                                                          const ProfileTrainingOptions& options, const Progress& progress) {
+Result<std::vector<asm_core::ProfileLevel>> train_profiles(const std::vector<TrainingSample>& samples, const asm_core::LandmarkInfo& landmarks,
+                                                           const asm_core::ShapeModel& shape_model, double face_radius,
+                                                           const ProfileTrainingOptions& options, const Progress& progress) {
   const Eigen::Index n = shape_model.mean.size() / 2;
   const std::size_t un = static_cast<std::size_t>(n);
   if (samples.empty()) return invalid("samples", "no samples");
@@ -90,8 +90,7 @@ Result<std::vector<asm_core::ProfileLevel>> train_profiles(const std::vector<Tra
     }
     const Eigen::RowVector2d c = sample.shape.colwise().mean();
     const double radius = std::sqrt((sample.shape.rowwise() - c).rowwise().squaredNorm().mean());
-    Result<asm_core::FaceRegion> region =
-        asm_core::extract_face_region(sample.image, c.transpose(), radius, face_radius, scratch, region_image);
+    Result<asm_core::FaceRegion> region = asm_core::extract_face_region(sample.image, c.transpose(), radius, face_radius, scratch, region_image);
     if (!region) return region.error().with_source("train_profiles: " + field);
     const Eigen::MatrixX2d shape = region->to_region(sample.shape);
     Result<asm_core::Similarity> pose = asm_core::align_similarity(mean, shape);
@@ -104,8 +103,8 @@ Result<std::vector<asm_core::ProfileLevel>> train_profiles(const std::vector<Tra
       const double scale = asm_core::level_scale(static_cast<int>(l));
       asm_core::landmark_directions(landmarks, pl.kinds, shape, *pose, directions);
       for (Eigen::Index i = 0; i < n; ++i) {
-        sampler.sample(pyramid.levels[l], pl.kinds[static_cast<std::size_t>(i)], pl, shape.row(i).transpose() * scale,
-                       directions.row(i).transpose(), 0);
+        sampler.sample(pyramid.levels[l], pl.kinds[static_cast<std::size_t>(i)], pl, shape.row(i).transpose() * scale, directions.row(i).transpose(),
+                       0);
         const Eigen::Map<const Eigen::VectorXd> g = sampler.descriptor(0);
         Accumulator& a = acc[l][static_cast<std::size_t>(i)];
         a.sum += g;
@@ -125,7 +124,7 @@ Result<std::vector<asm_core::ProfileLevel>> train_profiles(const std::vector<Tra
       const Eigen::VectorXd m = a.sum / cnt;
       Eigen::MatrixXd outer = a.outer.selfadjointView<Eigen::Lower>();
       Eigen::MatrixXd cov_ml = outer / cnt - m * m.transpose();
-      cov_ml = (0.5 * (cov_ml + cov_ml.transpose())).eval();   // eval: no aliasing through the transpose
+      cov_ml = (0.5 * (cov_ml + cov_ml.transpose())).eval();  // eval: no aliasing through the transpose
       const Eigen::MatrixXd cov = a.count > 1 ? Eigen::MatrixXd(cov_ml * (cnt / (cnt - 1))) : cov_ml;
       const double shrink = options.shrinkage >= 0 ? options.shrinkage : static_cast<double>(d) / (cnt + static_cast<double>(d));
       Eigen::MatrixXd reg = (1 - shrink) * cov;

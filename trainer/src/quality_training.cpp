@@ -10,7 +10,7 @@
 namespace avateer::trainer::detail {
 namespace {
 
-constexpr int kProbesPerSample = 4;   // the fit from start 0, one wrong box, two moved truths
+constexpr int kProbesPerSample = 4;  // the fit from start 0, one wrong box, two moved truths
 constexpr double kPi = 3.14159265358979323846;
 
 // The true shape moved by a random similarity: up to 0.6 eye distances, a scale of about
@@ -95,8 +95,8 @@ Status train_quality(const std::vector<cv::Mat>& greys, const std::vector<Eigen:
           x.col(col) = last_stage_x.col(k);
           fit.set_state(s.pose, s.b);
         } else {
-          const Eigen::MatrixX2d from = p == 1 ? placed_start(model, wrong_box(asm_core::box_for_shape(model.box, truth), r), 0.0)
-                                               : moved_truth(truth, iod, r);
+          const Eigen::MatrixX2d from =
+              p == 1 ? placed_start(model, wrong_box(asm_core::box_for_shape(model.box, truth), r), 0.0) : moved_truth(truth, iod, r);
           ok = fit.set_image(grey, centroid(from), rms_radius(from));
           if (ok && !fit.start(from)) ok = Error(ErrorKind::kInvalid, "train_quality", "start", "zero size");
           if (ok) {
@@ -123,8 +123,8 @@ Status train_quality(const std::vector<cv::Mat>& greys, const std::vector<Eigen:
   if (progress) progress(samples / 2, samples);
   const int on = static_cast<int>((y.array() > 0).count()), off = probes - on;
   if (on == 0 || off == 0) {
-    return Error(ErrorKind::kInvalid, "train_quality", "probes", "the training fits are all " + std::string(on ? "on" : "off") +
-                                                                     " the face: the off-face test cannot be learned");
+    return Error(ErrorKind::kInvalid, "train_quality", "probes",
+                 "the training fits are all " + std::string(on ? "on" : "off") + " the face: the off-face test cannot be learned");
   }
   // Classes weighted equally (the weights sum to the probe count).
   Eigen::VectorXd w(probes);
@@ -144,8 +144,9 @@ Status train_quality(const std::vector<cv::Mat>& greys, const std::vector<Eigen:
     const double balanced = 0.5 * (static_cast<double>(off_below) / off + static_cast<double>(on - on_below) / on);
     if (balanced > best) {
       best = balanced;
-      threshold = k == 0 ? scored[0].first - 1 : k == probes ? scored[static_cast<std::size_t>(k - 1)].first + 1
-                                                           : 0.5 * (scored[static_cast<std::size_t>(k - 1)].first + scored[static_cast<std::size_t>(k)].first);
+      threshold = k == 0        ? scored[0].first - 1
+                  : k == probes ? scored[static_cast<std::size_t>(k - 1)].first + 1
+                                : 0.5 * (scored[static_cast<std::size_t>(k - 1)].first + scored[static_cast<std::size_t>(k)].first);
     }
     if (k < probes) (scored[static_cast<std::size_t>(k)].second ? on_below : off_below) += 1;
   }

@@ -78,14 +78,14 @@ Result<Eigen::MatrixXd> ridge_regression(const Eigen::MatrixXf& x, const Eigen::
     out.topRows(f) = llt.solve(c);
   } else {
     const Eigen::MatrixXf xt = xc.transpose();
-    Eigen::MatrixXd k = gram(xt, threads);   // X_c^T X_c, S x S
+    Eigen::MatrixXd k = gram(xt, threads);  // X_c^T X_c, S x S
     const double lambda = ridge * k.diagonal().sum() / static_cast<double>(f);
     k.diagonal().array() += std::max(lambda, 1e-12);
     Eigen::LLT<Eigen::MatrixXd, Eigen::Lower> llt(k);
     if (llt.info() != Eigen::Success) {
       return Error(ErrorKind::kInvalid, "ridge_regression", "descriptors", "the regularised kernel matrix is not positive definite");
     }
-    const Eigen::MatrixXf a = llt.solve(yc.transpose().cast<double>()).cast<float>();   // S x U
+    const Eigen::MatrixXf a = llt.solve(yc.transpose().cast<double>()).cast<float>();  // S x U
     out.topRows(f) = (xc * a).cast<double>();
   }
   out.row(f) = (my - out.topRows(f).transpose() * mx).transpose();

@@ -41,13 +41,13 @@ Result<asm_core::ShapeModel> train_shape_model(const std::vector<Eigen::MatrixX2
   }
   const double denom = static_cast<double>(std::max<Eigen::Index>(count - 1, 1));
   Eigen::VectorXd values;
-  Eigen::MatrixXd vectors;   // dim x K, descending
+  Eigen::MatrixXd vectors;  // dim x K, descending
   if (count <= dim) {
     const Eigen::MatrixXd gram = (x * x.transpose()) / denom;
     Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(gram);
     values = es.eigenvalues().reverse();
     const Eigen::MatrixXd u = es.eigenvectors().rowwise().reverse();
-    vectors = x.transpose() * u;   // columns scaled below
+    vectors = x.transpose() * u;  // columns scaled below
     for (Eigen::Index c = 0; c < vectors.cols(); ++c) {
       const double len = vectors.col(c).norm();
       if (len > 0) vectors.col(c) /= len;

@@ -44,21 +44,25 @@ std::string json_string(const std::string& s) {
 Status validate(const TrainOptions& o, int n) {
   if (o.levels < 1 || o.levels > 8) return invalid("options.levels", "expected 1..8, found " + std::to_string(o.levels));
   if (!o.level_settings.empty() && static_cast<int>(o.level_settings.size()) != o.levels) {
-    return invalid("options.level_settings", "expected " + std::to_string(o.levels) + " entries (or none), found " + std::to_string(o.level_settings.size()));
+    return invalid("options.level_settings",
+                   "expected " + std::to_string(o.levels) + " entries (or none), found " + std::to_string(o.level_settings.size()));
   }
   if (!(o.face_radius >= 8 && o.face_radius <= 1024)) return invalid("options.face_radius", "expected 8..1024 pixels, found " + num(o.face_radius));
-  if (!(o.variance_share > 0 && o.variance_share <= 1)) return invalid("options.variance_share", "expected 0 < share <= 1, found " + num(o.variance_share));
+  if (!(o.variance_share > 0 && o.variance_share <= 1))
+    return invalid("options.variance_share", "expected 0 < share <= 1, found " + num(o.variance_share));
   if (o.max_modes < 0) return invalid("options.max_modes", "expected >= 0");
   if (!(o.clamp_sigmas > 0)) return invalid("options.clamp_sigmas", "expected > 0, found " + num(o.clamp_sigmas));
   if (o.max_profile_samples < 0) return invalid("options.max_profile_samples", "expected >= 0");
   if (!o.patch_landmarks.empty() && static_cast<int>(o.patch_landmarks.size()) != n) {
-    return invalid("options.patch_landmarks", "expected " + std::to_string(n) + " entries (or none), found " + std::to_string(o.patch_landmarks.size()));
+    return invalid("options.patch_landmarks",
+                   "expected " + std::to_string(n) + " entries (or none), found " + std::to_string(o.patch_landmarks.size()));
   }
   if (o.shrinkage > 1) return invalid("options.shrinkage", "expected <= 1 (< 0: automatic), found " + num(o.shrinkage));
   if (!(o.ridge >= 0)) return invalid("options.ridge", "expected >= 0, found " + num(o.ridge));
   const asm_core::LandmarkInfo& li = o.landmarks;
   if (li.mirror.empty()) {
-    if (n != 68) return invalid("options.landmarks", "no landmark table given, and the iBUG 68 default needs 68 landmarks, found " + std::to_string(n));
+    if (n != 68)
+      return invalid("options.landmarks", "no landmark table given, and the iBUG 68 default needs 68 landmarks, found " + std::to_string(n));
   } else {
     if (Status s = check_mirror(li.mirror, n); !s) return s.error().with_source("train: options.landmarks");
     if (static_cast<int>(li.neighbours.size()) != n || li.model_normals.rows() != n) {
@@ -98,9 +102,8 @@ std::string to_json(const TrainOptions& o) {
   for (bool b : o.patch_landmarks) patches += b ? 1 : 0;
   j << "],\"face_radius\":" << num(o.face_radius) << ",\"variance_share\":" << num(o.variance_share) << ",\"max_modes\":" << o.max_modes
     << ",\"clamp_sigmas\":" << num(o.clamp_sigmas) << ",\"flip\":" << (o.flip ? "true" : "false") << ",\"seed\":" << o.seed
-    << ",\"max_profile_samples\":" << o.max_profile_samples << ",\"patch_landmarks\":" << patches
-    << ",\"patch_max_level\":" << o.patch_max_level << ",\"shrinkage\":" << num(o.shrinkage) << ",\"ridge\":" << num(o.ridge)
-    << ",\"detector_cascade\":" << json_string(o.detector_cascade)
+    << ",\"max_profile_samples\":" << o.max_profile_samples << ",\"patch_landmarks\":" << patches << ",\"patch_max_level\":" << o.patch_max_level
+    << ",\"shrinkage\":" << num(o.shrinkage) << ",\"ridge\":" << num(o.ridge) << ",\"detector_cascade\":" << json_string(o.detector_cascade)
     << ",\"search\":" << (o.search == SearchKind::kCascade ? "\"cascade\"" : "\"profiles\"");
   if (o.search == SearchKind::kCascade) {
     const CascadeTrainOptions& c = o.cascade;
@@ -123,7 +126,8 @@ Result<asm_core::AsmModel> train(const std::vector<TrainingSample>& samples, con
   for (std::size_t k = 0; k < samples.size(); ++k) {
     const std::string f = "samples[" + std::to_string(k) + "]";
     if (samples[k].shape.rows() != n || !samples[k].shape.allFinite()) {
-      return invalid(f + ".shape", "expected " + std::to_string(n) + " finite points (as samples[0]), found " + std::to_string(samples[k].shape.rows()));
+      return invalid(f + ".shape",
+                     "expected " + std::to_string(n) + " finite points (as samples[0]), found " + std::to_string(samples[k].shape.rows()));
     }
     if (samples[k].image.empty() || samples[k].image.depth() != CV_8U) return invalid(f + ".image", "expected a non-empty 8-bit image");
   }
@@ -142,7 +146,7 @@ Result<asm_core::AsmModel> train(const std::vector<TrainingSample>& samples, con
   }
   const bool detect = !options.detector_cascade.empty();
   const bool cascade = options.search == SearchKind::kCascade;
-  const int profile_count = cascade ? 0
+  const int profile_count = cascade                           ? 0
                             : options.max_profile_samples > 0 ? std::min(options.max_profile_samples, static_cast<int>(all.size()))
                                                               : static_cast<int>(all.size());
   const int total = (detect ? static_cast<int>(samples.size()) : 0) + profile_count;
@@ -217,7 +221,7 @@ Result<asm_core::AsmModel> train(const std::vector<TrainingSample>& samples, con
     std::vector<std::size_t> idx(all.size());
     std::iota(idx.begin(), idx.end(), 0);
     std::mt19937_64 rng(options.seed);
-    for (std::size_t i = idx.size() - 1; i > 0; --i) std::swap(idx[i], idx[rng() % (i + 1)]);   // Fisher-Yates, portable
+    for (std::size_t i = idx.size() - 1; i > 0; --i) std::swap(idx[i], idx[rng() % (i + 1)]);  // Fisher-Yates, portable
     idx.resize(static_cast<std::size_t>(options.max_profile_samples));
     std::sort(idx.begin(), idx.end());
     for (std::size_t i : idx) subset.push_back(all[i]);

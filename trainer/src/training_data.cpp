@@ -111,8 +111,7 @@ class Loader {
 
   // Every face of the annotation, or only face `only` (a dataset item's). `image` is the dataset
   // item's image, or empty: the annotation's image.path from its folder. `root` names the faces.
-  void add_annotation(const fs::path& json, const fs::path& root, fs::path image, std::string group,
-                      std::optional<int> only = std::nullopt) {
+  void add_annotation(const fs::path& json, const fs::path& root, fs::path image, std::string group, std::optional<int> only = std::nullopt) {
     auto a = schema::read_annotation(json);
     if (!a) {
       problems.push_back(a.error());
@@ -121,7 +120,7 @@ class Loader {
     if (image.empty()) image = json.parent_path() / a->image.path;
     const std::string name = name_in(image, root, json);
     if (group.empty()) group = fold_group_of(name);
-    fs::path mirror_by_name;   // <stem>_flip.avateer.json beside <stem>.avateer.json
+    fs::path mirror_by_name;  // <stem>_flip.avateer.json beside <stem>.avateer.json
     if (const std::string stem = annotation_stem(json); stem.size() > 5 && stem.ends_with("_flip")) {
       const auto original = image_of_annotation_.find(json.parent_path() / (stem.substr(0, stem.size() - 5) + kAnnotationSuffix));
       if (original != image_of_annotation_.end()) mirror_by_name = original->second;
@@ -130,8 +129,8 @@ class Loader {
     const bool sparse = a->template_ref.id == "ibug68";
     if (!sparse) {
       if (!t) {
-        problems.push_back(invalid(json.string(), "template.id",
-                                   "a dense annotation of template \"" + a->template_ref.id + "\": give --template to train on it"));
+        problems.push_back(
+            invalid(json.string(), "template.id", "a dense annotation of template \"" + a->template_ref.id + "\": give --template to train on it"));
         return;
       }
       if (a->template_ref.id != t->manifest.id || a->template_ref.vertex_count != t->vertex_count()) {
@@ -152,7 +151,7 @@ class Loader {
       if (only && static_cast<int>(k) != *only) continue;
       const schema::AnnotatedFace& af = a->faces[k];
       const int face = static_cast<int>(k);
-      fs::path mirror_of = mirror_by_name;   // the face's own record of its original first
+      fs::path mirror_of = mirror_by_name;  // the face's own record of its original first
       if (af.flipped_from) {
         const auto original = image_of_annotation_.find(json.parent_path() / af.flipped_from->annotation);
         if (original != image_of_annotation_.end()) mirror_of = original->second;
@@ -241,7 +240,7 @@ class Loader {
 
  private:
   const DataOptions& options_;
-  std::map<fs::path, fs::path> image_of_annotation_;   // the annotations read: their images (for mirror_of)
+  std::map<fs::path, fs::path> image_of_annotation_;  // the annotations read: their images (for mirror_of)
 };
 
 // "N problems; the first: ..." for an error message.
@@ -276,8 +275,7 @@ Result<LabelledData> load_labelled_data(const std::vector<fs::path>& inputs, con
     if (!s) return s.error();
     if (loader.faces.size() == before) {
       return invalid(in.string(), "faces",
-                     "no annotated face found (images need a .pts or .avateer.json beside them)" +
-                         first_problems(loader.problems, problems_before));
+                     "no annotated face found (images need a .pts or .avateer.json beside them)" + first_problems(loader.problems, problems_before));
     }
   }
   return LabelledData{std::move(loader.faces), std::move(loader.problems)};

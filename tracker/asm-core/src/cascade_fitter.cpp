@@ -15,25 +15,25 @@ struct CascadeFitter::State {
   const RegressionCascade* cascade = nullptr;
   int rounds = 3;
   Eigen::Index n = 0, m = 0, descriptor_size = 0;
-  std::vector<int> half_sides;        // per stage
+  std::vector<int> half_sides;  // per stage
   // The conform (search_conform.h).
   Eigen::VectorXd weights, limit;
   Eigen::LLT<Eigen::MatrixXd> llt;
   bool uniform = true;
-  detail::ConformBuffers conform;     // start(); the state is conform.pose and conform.b
+  detail::ConformBuffers conform;  // start(); the state is conform.pose and conform.b
   Eigen::VectorXd suggested, u;
   // The whole shape, made from the state when asked (shape()).
   mutable Eigen::MatrixX2d shape;
   mutable bool shape_valid = false;
-  Eigen::MatrixX2d features;          // K x 2: the feature landmarks at the current state, image pixels
-  std::vector<float> phi;             // scratch for run_stage / quality_score
+  Eigen::MatrixX2d features;  // K x 2: the feature landmarks at the current state, image pixels
+  std::vector<float> phi;     // scratch for run_stage / quality_score
   // The off-face score of the descriptors the last stage read, while valid (see quality_score).
   double last_score = 0;
   bool last_score_valid = false;
   // The image.
   cv::Mat grey_roi, colour_scratch;
   Eigen::Vector2d roi_origin = Eigen::Vector2d::Zero();
-  std::vector<cv::Mat> octaves;       // octaves[k - 1] = pyrDown^k(grey_roi)
+  std::vector<cv::Mat> octaves;  // octaves[k - 1] = pyrDown^k(grey_roi)
   int octaves_ready = 0;
   cv::Mat canvas, gx, gy, magnitude, direction;
 

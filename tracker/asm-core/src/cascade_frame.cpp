@@ -11,8 +11,7 @@ Similarity update_similarity(const Eigen::VectorXd& u) {
   return Similarity{1 + alpha, beta, Eigen::Vector2d(u[2], u[3])};
 }
 
-Eigen::VectorXd update_toward(const Similarity& pose, const Eigen::VectorXd& b, const Similarity& target_pose,
-                              const Eigen::VectorXd& target_b) {
+Eigen::VectorXd update_toward(const Similarity& pose, const Eigen::VectorXd& b, const Similarity& target_pose, const Eigen::VectorXd& target_b) {
   const Similarity rel = pose.inverse() * target_pose;
   Eigen::VectorXd u(4 + b.size());
   u << rel.a - 1, rel.b, rel.t.x(), rel.t.y(), target_b - b;

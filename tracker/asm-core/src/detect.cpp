@@ -40,9 +40,7 @@ std::optional<DetectOptions> options_for_detector(const std::string& name, Detec
 namespace {
 
 Status validate(const DetectOptions& o) {
-  auto invalid = [](const std::string& field, const std::string& what) {
-    return Error(ErrorKind::kInvalid, "FaceDetector::load", field, what);
-  };
+  auto invalid = [](const std::string& field, const std::string& what) { return Error(ErrorKind::kInvalid, "FaceDetector::load", field, what); };
   if (o.kind != DetectorKind::kDlibHog && o.kind != DetectorKind::kHaarCascade) {
     return invalid("options.kind", "expected kDlibHog or kHaarCascade, found " + std::to_string(static_cast<int>(o.kind)));
   }
@@ -51,7 +49,8 @@ Status validate(const DetectOptions& o) {
       return invalid("options.upsampling", "expected kSmallOrMissed, kNever or kAlways, found " + std::to_string(static_cast<int>(o.upsampling)));
     }
     if (o.upsample_below_side < 0) return invalid("options.upsample_below_side", "expected >= 0, found " + std::to_string(o.upsample_below_side));
-    if (!std::isfinite(o.hog_threshold)) return invalid("options.hog_threshold", "expected a finite number, found " + std::to_string(o.hog_threshold));
+    if (!std::isfinite(o.hog_threshold))
+      return invalid("options.hog_threshold", "expected a finite number, found " + std::to_string(o.hog_threshold));
     if (o.max_upsampled_side < 64) return invalid("options.max_upsampled_side", "expected >= 64, found " + std::to_string(o.max_upsampled_side));
     return Ok{};
   }

@@ -29,7 +29,7 @@ class DlibHogDetector final : public DetectorBackend {
 
   Status load() {
     try {
-      detector_ = prototype();   // dlib's built-in model, no file
+      detector_ = prototype();  // dlib's built-in model, no file
     } catch (const std::exception& e) {
       return Error(ErrorKind::kIo, "FaceDetector::load", "dlib::get_frontal_face_detector", e.what());
     }
@@ -50,9 +50,17 @@ class DlibHogDetector final : public DetectorBackend {
       const bool small = std::min(in->cols, in->rows) < options_.upsample_below_side;
       bool at_1x = false, at_2x = false;
       switch (options_.upsampling) {
-        case Upsampling::kNever: at_1x = true; break;
-        case Upsampling::kAlways: at_2x = can_upsample; at_1x = !can_upsample; break;
-        case Upsampling::kSmallOrMissed: at_2x = small && can_upsample; at_1x = !at_2x; break;
+        case Upsampling::kNever:
+          at_1x = true;
+          break;
+        case Upsampling::kAlways:
+          at_2x = can_upsample;
+          at_1x = !can_upsample;
+          break;
+        case Upsampling::kSmallOrMissed:
+          at_2x = small && can_upsample;
+          at_1x = !at_2x;
+          break;
       }
       if (at_1x) {
         passes.at_1x = true;
@@ -67,7 +75,7 @@ class DlibHogDetector final : public DetectorBackend {
       }
     } catch (const cv::Exception& e) {
       return Error(ErrorKind::kInvalid, "FaceDetector::detect", "image", std::string("OpenCV: ") + e.what());
-    } catch (const std::exception& e) {   // dlib::error, std::bad_alloc
+    } catch (const std::exception& e) {  // dlib::error, std::bad_alloc
       return Error(ErrorKind::kInvalid, "FaceDetector::detect", "image", std::string("dlib's HOG detector: ") + e.what());
     }
     return boxes;

@@ -17,8 +17,8 @@ class HaarDetector final : public DetectorBackend {
     const std::string path = options_.cascade.string();
     std::error_code ec;
     if (!std::filesystem::is_regular_file(options_.cascade, ec)) {
-      return Error(ErrorKind::kIo, path, "", "Haar cascade file not found (Debian package opencv-data installs " +
-                                                 std::string(kDefaultCascadePath) + ")");
+      return Error(ErrorKind::kIo, path, "",
+                   "Haar cascade file not found (Debian package opencv-data installs " + std::string(kDefaultCascadePath) + ")");
     }
     try {
       if (!cascade_.load(path) || cascade_.empty()) return Error(ErrorKind::kIo, path, "", "OpenCV could not load this file as a Haar cascade");

@@ -20,8 +20,8 @@ void normalise(float* v, int d) {
 }
 }  // namespace
 
-void hat_descriptor(const cv::Mat& magnitude, const cv::Mat& direction, const HatLayout& layout, const Eigen::Vector2d& point,
-                    double half, float* out) {
+void hat_descriptor(const cv::Mat& magnitude, const cv::Mat& direction, const HatLayout& layout, const Eigen::Vector2d& point, double half,
+                    float* out) {
   const int cells = layout.cells, bins = layout.bins, d = layout.size();
   std::memset(out, 0, sizeof(float) * static_cast<std::size_t>(d));
   const int x0 = std::max(0, static_cast<int>(std::ceil(point.x() - half)));
@@ -29,7 +29,7 @@ void hat_descriptor(const cv::Mat& magnitude, const cv::Mat& direction, const Ha
   const int y0 = std::max(0, static_cast<int>(std::ceil(point.y() - half)));
   const int y1 = std::min(magnitude.rows - 1, static_cast<int>(std::floor(point.y() + half)));
   if (x0 > x1 || y0 > y1 || !(half > 0)) return;
-  const double to_cell = cells / (2.0 * half);   // cells per pixel
+  const double to_cell = cells / (2.0 * half);  // cells per pixel
   const double to_bin = bins / kTwoPi;
   const double inv_two_sigma2 = 1.0 / (2.0 * half * half);
   // The Gaussian weight and the cell coordinate factor into x and y: tabulate the columns once.
@@ -37,7 +37,7 @@ void hat_descriptor(const cv::Mat& magnitude, const cv::Mat& direction, const Ha
   std::array<double, kMaxTable> gx{}, fxs{};
   std::array<int, kMaxTable> i0s{};
   const bool tabulated = x1 - x0 + 1 <= kMaxTable;
-  const int step = half > kHatDenseHalf ? 2 : 1;   // every other pixel of a large patch
+  const int step = half > kHatDenseHalf ? 2 : 1;  // every other pixel of a large patch
   if (tabulated) {
     for (int x = x0; x <= x1; x += step) {
       const double dx = x - point.x();

@@ -7,7 +7,7 @@
 namespace avateer::asm_core {
 
 struct Landmarker::Impl {
-  std::unique_ptr<AsmModel> model;   // stable address: the searcher refers to it
+  std::unique_ptr<AsmModel> model;  // stable address: the searcher refers to it
   FaceDetector detector;
   Searcher searcher;
   std::string note;

@@ -30,9 +30,9 @@ constexpr std::string_view kBox = "box";
 constexpr std::string_view kTemplate = "template";
 constexpr std::string_view kIbug68 = "ibug68";
 constexpr std::string_view kTrainingOptions = "training_options";
-constexpr std::string_view kCascade = "cascade";   // version 2
+constexpr std::string_view kCascade = "cascade";  // version 2
 
-constexpr std::size_t kMaxTemplateIdBytes = 64;     // names.h id rule
+constexpr std::size_t kMaxTemplateIdBytes = 64;  // names.h id rule
 constexpr std::size_t kSha256HexBytes = 64;
 // The fewest bytes one landmark's profile takes in the profiles block: kind, D, and D = 1.
 constexpr std::uint64_t kMinProfileBytes = 1 + 4 + 8 + 8;
@@ -76,7 +76,7 @@ std::vector<std::uint8_t> eigen_block(const ShapeModel& s) {
   put_count(w, static_cast<std::size_t>(s.mode_count()));
   w.f64(s.clamp_sigmas);
   put_doubles(w, s.eigenvalues.data(), s.eigenvalues.size());
-  put_doubles(w, s.eigenvectors.data(), s.eigenvectors.size());   // column-major: mode by mode
+  put_doubles(w, s.eigenvectors.data(), s.eigenvectors.size());  // column-major: mode by mode
   return w.take();
 }
 
@@ -96,7 +96,7 @@ std::vector<std::uint8_t> profiles_block(const AsmModel& m) {
       w.u8(static_cast<std::uint8_t>(level.kinds[i]));
       put_count(w, static_cast<std::size_t>(p.mean.size()));
       put_doubles(w, p.mean.data(), p.mean.size());
-      for (Eigen::Index r = 0; r < p.inv_covariance.rows(); ++r) {   // upper triangle, row by row
+      for (Eigen::Index r = 0; r < p.inv_covariance.rows(); ++r) {  // upper triangle, row by row
         for (Eigen::Index c = r; c < p.inv_covariance.cols(); ++c) w.f64(p.inv_covariance(r, c));
       }
     }
@@ -155,7 +155,7 @@ std::vector<std::uint8_t> cascade_block(const RegressionCascade& c) {
     w.f64(st.patch_half);
     put_count(w, static_cast<std::size_t>(st.regressor.rows()));
     put_count(w, static_cast<std::size_t>(st.regressor.cols()));
-    for (Eigen::Index i = 0; i < st.regressor.size(); ++i) w.f32(st.regressor.data()[i]);   // column-major
+    for (Eigen::Index i = 0; i < st.regressor.size(); ++i) w.f32(st.regressor.data()[i]);  // column-major
   }
   put_count(w, static_cast<std::size_t>(c.quality_weights.size()));
   for (Eigen::Index i = 0; i < c.quality_weights.size(); ++i) w.f32(c.quality_weights[i]);
@@ -214,8 +214,9 @@ class BlockIn {
   Status need(std::uint64_t count, std::uint64_t item_bytes, const std::string& f) const {
     // count < 2^43 (at most 2 N M) and item_bytes <= 36 in every call: the product cannot overflow.
     if (count * item_bytes > r_.remaining()) {
-      return error(ErrorKind::kParse, f, "truncated: " + std::to_string(count) + " values need " + std::to_string(count * item_bytes) + " bytes, " +
-                                             std::to_string(r_.remaining()) + " remain");
+      return error(ErrorKind::kParse, f,
+                   "truncated: " + std::to_string(count) + " values need " + std::to_string(count * item_bytes) + " bytes, " +
+                       std::to_string(r_.remaining()) + " remain");
     }
     return Ok{};
   }
@@ -241,7 +242,8 @@ class BlockIn {
   }
 
   Status finish() const {
-    if (r_.remaining() != 0) return error(ErrorKind::kInvalid, "end", std::to_string(r_.remaining()) + " unexpected bytes after the block's last field");
+    if (r_.remaining() != 0)
+      return error(ErrorKind::kInvalid, "end", std::to_string(r_.remaining()) + " unexpected bytes after the block's last field");
     return Ok{};
   }
 
@@ -252,8 +254,8 @@ class BlockIn {
 };
 
 // Unwraps a Result into `var`, returning its error from the enclosing function.
-#define AVATEER_TRY(var, expr)            \
-  auto var##_result = (expr);             \
+#define AVATEER_TRY(var, expr)                    \
+  auto var##_result = (expr);                     \
   if (!var##_result) return var##_result.error(); \
   auto var = std::move(var##_result).value()
 
@@ -269,7 +271,7 @@ Status read_eigen(BlockIn in, ShapeModel& s) {
   AVATEER_TRY(m, in.count("mode_count", 2 * static_cast<std::size_t>(kMaxLandmarks)));
   AVATEER_TRY(clamp, in.f64("shape.clamp_sigmas"));
   AVATEER_TRY(values, in.doubles(m, "shape.eigenvalues"));
-  const std::uint64_t cells = std::uint64_t{2} * n * m;   // <= 2^21 * 2^21
+  const std::uint64_t cells = std::uint64_t{2} * n * m;  // <= 2^21 * 2^21
   if (auto st = in.need(cells, 8, "shape.eigenvectors"); !st) return st;
   Eigen::MatrixXd vectors(static_cast<Eigen::Index>(2 * n), static_cast<Eigen::Index>(m));
   if (auto st = in.raw(vectors.data(), static_cast<std::size_t>(cells), "shape.eigenvectors"); !st) return st;
@@ -387,7 +389,7 @@ Status read_cascade(BlockIn in, std::optional<RegressionCascade>& out) {
     AVATEER_TRY(patch, in.f64(f + ".patch_half"));
     AVATEER_TRY(rows, in.count(f + ".regressor.rows", kMaxRegressorRows));
     AVATEER_TRY(cols, in.count(f + ".regressor.cols", 4 + 2 * static_cast<std::size_t>(kMaxLandmarks)));
-    const std::uint64_t cells_count = std::uint64_t{rows} * cols;   // < 2^24 * 2^22
+    const std::uint64_t cells_count = std::uint64_t{rows} * cols;  // < 2^24 * 2^22
     if (auto st2 = in.need(cells_count, 4, f + ".regressor"); !st2) return st2;
     st.frame_radius = radius;
     st.patch_half = patch;
@@ -455,13 +457,13 @@ Result<AsmModel> decode_model(std::span<const std::uint8_t> bytes, const std::st
   for (const std::string_view name : {kMeanShape, kEigen, kProfiles, kLandmarks, kBox, kIbug68, kTrainingOptions}) {
     auto in = required(name);
     if (!in) return in.error();
-    Status s = name == kMeanShape ? read_mean_shape(*in, m.shape)
-             : name == kEigen     ? read_eigen(*in, m.shape)
-             : name == kProfiles  ? read_profiles(*in, m.levels, m.face_radius)
-             : name == kLandmarks ? read_landmarks(*in, m.landmarks)
-             : name == kBox       ? read_box(*in, m.box)
-             : name == kIbug68    ? read_ibug68(*in, m.ibug68)
-                                  : read_training_options(*in, m.training_options_json);
+    Status s = name == kMeanShape   ? read_mean_shape(*in, m.shape)
+               : name == kEigen     ? read_eigen(*in, m.shape)
+               : name == kProfiles  ? read_profiles(*in, m.levels, m.face_radius)
+               : name == kLandmarks ? read_landmarks(*in, m.landmarks)
+               : name == kBox       ? read_box(*in, m.box)
+               : name == kIbug68    ? read_ibug68(*in, m.ibug68)
+                                    : read_training_options(*in, m.training_options_json);
     if (!s) return s.error();
   }
   if (const schema::Block* t = c->find(kTemplate)) {

@@ -3,11 +3,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 #include <string_view>
 #include <vector>
-#include <nlohmann/json.hpp>
 
 #include "avateer/asm_core/cascade.h"
 #include "avateer/asm_core/model_io.h"
@@ -40,7 +40,8 @@ template <class M>
 Status check_finite_matrix(const M& m, const std::string& f) {
   for (Eigen::Index c = 0; c < m.cols(); ++c) {
     for (Eigen::Index r = 0; r < m.rows(); ++r) {
-      if (!std::isfinite(m(r, c))) return invalid(f, "(" + std::to_string(r) + ", " + std::to_string(c) + ") is " + num(m(r, c)) + ", expected a finite value");
+      if (!std::isfinite(m(r, c)))
+        return invalid(f, "(" + std::to_string(r) + ", " + std::to_string(c) + ") is " + num(m(r, c)) + ", expected a finite value");
     }
   }
   return Ok{};
@@ -95,7 +96,8 @@ Status validate_shape(const ShapeModel& s) {
     const double v = s.eigenvalues[k];
     const std::string f = "shape.eigenvalues" + idx(static_cast<std::size_t>(k));
     if (!std::isfinite(v) || v <= 0) return invalid(f, num(v) + ", expected a finite value > 0");
-    if (k > 0 && v > s.eigenvalues[k - 1]) return invalid(f, num(v) + " is larger than the previous " + num(s.eigenvalues[k - 1]) + ", expected descending");
+    if (k > 0 && v > s.eigenvalues[k - 1])
+      return invalid(f, num(v) + " is larger than the previous " + num(s.eigenvalues[k - 1]) + ", expected descending");
   }
   if (m > 0) {
     const Eigen::MatrixXd gram = s.eigenvectors.transpose() * s.eigenvectors;
@@ -109,18 +111,20 @@ Status validate_shape(const ShapeModel& s) {
       }
     }
   }
-  if (!std::isfinite(s.clamp_sigmas) || s.clamp_sigmas <= 0) return invalid("shape.clamp_sigmas", num(s.clamp_sigmas) + ", expected a finite value > 0");
+  if (!std::isfinite(s.clamp_sigmas) || s.clamp_sigmas <= 0)
+    return invalid("shape.clamp_sigmas", num(s.clamp_sigmas) + ", expected a finite value > 0");
   return Ok{};
 }
 
 Status validate_profile(const ProfileModel& p, const std::string& f) {
   const Eigen::Index d = p.mean.size();
-  if (d < 1 || d > kMaxDescriptorSize) return invalid(f + ".mean", std::to_string(d) + " values, expected D in 1.." + std::to_string(kMaxDescriptorSize));
+  if (d < 1 || d > kMaxDescriptorSize)
+    return invalid(f + ".mean", std::to_string(d) + " values, expected D in 1.." + std::to_string(kMaxDescriptorSize));
   if (auto st = check_finite(p.mean, f + ".mean"); !st) return st;
   const std::string fc = f + ".inv_covariance";
   if (p.inv_covariance.rows() != d || p.inv_covariance.cols() != d) {
-    return invalid(fc, std::to_string(p.inv_covariance.rows()) + " x " + std::to_string(p.inv_covariance.cols()) + ", expected D x D = " +
-                           std::to_string(d) + " x " + std::to_string(d) + " (D = mean.size())");
+    return invalid(fc, std::to_string(p.inv_covariance.rows()) + " x " + std::to_string(p.inv_covariance.cols()) +
+                           ", expected D x D = " + std::to_string(d) + " x " + std::to_string(d) + " (D = mean.size())");
   }
   if (auto st = check_finite_matrix(p.inv_covariance, fc); !st) return st;
   for (Eigen::Index c = 0; c < d; ++c) {
@@ -131,7 +135,8 @@ Status validate_profile(const ProfileModel& p, const std::string& f) {
       }
     }
     if (p.inv_covariance(c, c) <= 0) {
-      return invalid(fc, "diagonal (" + std::to_string(c) + ", " + std::to_string(c) + ") = " + num(p.inv_covariance(c, c)) + ", expected > 0 (positive definite)");
+      return invalid(fc, "diagonal (" + std::to_string(c) + ", " + std::to_string(c) + ") = " + num(p.inv_covariance(c, c)) +
+                             ", expected > 0 (positive definite)");
     }
   }
   return Ok{};
@@ -148,15 +153,17 @@ Status validate_level(const ProfileLevel& level, std::size_t n, const std::strin
     return invalid(f + ".patch_half_size", std::to_string(level.patch_half_size) + ", expected 1.." + std::to_string(kMaxProfileHalfLength));
   }
   if (level.patch_search_half_range < 1 || level.patch_search_half_range > kMaxSearchHalfRange) {
-    return invalid(f + ".patch_search_half_range", std::to_string(level.patch_search_half_range) + ", expected 1.." + std::to_string(kMaxSearchHalfRange));
+    return invalid(f + ".patch_search_half_range",
+                   std::to_string(level.patch_search_half_range) + ", expected 1.." + std::to_string(kMaxSearchHalfRange));
   }
   if (!std::isfinite(level.train_cost_mean) || level.train_cost_mean < 0) {
     return invalid(f + ".train_cost_mean", num(level.train_cost_mean) + ", expected a finite value >= 0 (0: unknown)");
   }
   if (level.kinds.size() != n) return invalid(f + ".kinds", std::to_string(level.kinds.size()) + " entries, expected N = " + std::to_string(n));
-  if (level.profiles.size() != n) return invalid(f + ".profiles", std::to_string(level.profiles.size()) + " entries, expected N = " + std::to_string(n));
+  if (level.profiles.size() != n)
+    return invalid(f + ".profiles", std::to_string(level.profiles.size()) + " entries, expected N = " + std::to_string(n));
   const Eigen::Index k = level.half_length;
-  Eigen::Index d_of_kind[3] = {0, 0, 0};   // by ProfileKind value; 0: none seen yet
+  Eigen::Index d_of_kind[3] = {0, 0, 0};  // by ProfileKind value; 0: none seen yet
   std::size_t first_of_kind[3] = {0, 0, 0};
   for (std::size_t i = 0; i < n; ++i) {
     const auto kind = static_cast<int>(level.kinds[i]);
@@ -189,11 +196,13 @@ Status validate_landmarks(const LandmarkInfo& lm, std::size_t n) {
     const int m = lm.mirror[i];
     if (!in_range(m)) return invalid("landmarks.mirror" + idx(i), std::to_string(m) + range);
     if (lm.mirror[static_cast<std::size_t>(m)] != static_cast<int>(i)) {
-      return invalid("landmarks.mirror" + idx(i), std::to_string(m) + ", but mirror[" + std::to_string(m) + "] = " +
-                                                     std::to_string(lm.mirror[static_cast<std::size_t>(m)]) + ", expected " + std::to_string(i) + " (mirror[mirror[i]] == i)");
+      return invalid("landmarks.mirror" + idx(i), std::to_string(m) + ", but mirror[" + std::to_string(m) +
+                                                      "] = " + std::to_string(lm.mirror[static_cast<std::size_t>(m)]) + ", expected " +
+                                                      std::to_string(i) + " (mirror[mirror[i]] == i)");
     }
   }
-  if (lm.neighbours.size() != n) return invalid("landmarks.neighbours", std::to_string(lm.neighbours.size()) + " entries, expected N = " + std::to_string(n));
+  if (lm.neighbours.size() != n)
+    return invalid("landmarks.neighbours", std::to_string(lm.neighbours.size()) + " entries, expected N = " + std::to_string(n));
   if (lm.model_normals.rows() != static_cast<Eigen::Index>(n)) {
     return invalid("landmarks.model_normals", std::to_string(lm.model_normals.rows()) + " x 2, expected N x 2 = " + std::to_string(n) + " x 2");
   }
@@ -240,10 +249,12 @@ Status validate_rest(const AsmModel& model, std::size_t n) {
 
   if (model.template_link) {
     if (!schema::is_valid_id(model.template_link->id)) {
-      return invalid("template_link.id", "\"" + model.template_link->id + "\" is not a valid id (1-64 of [A-Za-z0-9_.-], not starting with '.' or '-')");
+      return invalid("template_link.id",
+                     "\"" + model.template_link->id + "\" is not a valid id (1-64 of [A-Za-z0-9_.-], not starting with '.' or '-')");
     }
     if (!schema::is_sha256_hex(model.template_link->manifest_sha256)) {
-      return invalid("template_link.manifest_sha256", "expected 64 lower-case hex digits, found " + std::to_string(model.template_link->manifest_sha256.size()) + " bytes");
+      return invalid("template_link.manifest_sha256",
+                     "expected 64 lower-case hex digits, found " + std::to_string(model.template_link->manifest_sha256.size()) + " bytes");
     }
   }
 
@@ -254,7 +265,8 @@ Status validate_rest(const AsmModel& model, std::size_t n) {
       const int v = model.ibug68[k];
       if (v < 0 || static_cast<std::size_t>(v) >= n) return invalid("ibug68" + idx(k), std::to_string(v) + ", expected 0.." + std::to_string(n - 1));
       if (owner[static_cast<std::size_t>(v)] >= 0) {
-        return invalid("ibug68" + idx(k), std::to_string(v) + " is also ibug68[" + std::to_string(owner[static_cast<std::size_t>(v)]) + "], expected 68 different landmarks");
+        return invalid("ibug68" + idx(k), std::to_string(v) + " is also ibug68[" + std::to_string(owner[static_cast<std::size_t>(v)]) +
+                                              "], expected 68 different landmarks");
       }
       owner[static_cast<std::size_t>(v)] = static_cast<int>(k);
     }
@@ -262,7 +274,8 @@ Status validate_rest(const AsmModel& model, std::size_t n) {
 
   const std::string& json = model.training_options_json;
   if (json.size() > kMaxTrainingOptionsBytes) {
-    return Error(ErrorKind::kTooLarge, "", "training_options_json", std::to_string(json.size()) + " bytes, the limit is " + std::to_string(kMaxTrainingOptionsBytes));
+    return Error(ErrorKind::kTooLarge, "", "training_options_json",
+                 std::to_string(json.size()) + " bytes, the limit is " + std::to_string(kMaxTrainingOptionsBytes));
   }
   if (!json.empty()) {
     if (auto e = json_problem(json); !e.empty()) return invalid("training_options_json", "not JSON: " + e);
@@ -278,18 +291,22 @@ Status validate_cascade(const AsmModel& model, std::size_t n) {
   std::vector<bool> seen(n, false);
   for (std::size_t k = 0; k < c.feature_landmarks.size(); ++k) {
     const int v = c.feature_landmarks[k];
-    if (v < 0 || static_cast<std::size_t>(v) >= n) return invalid("cascade.feature_landmarks" + idx(k), std::to_string(v) + ", expected 0.." + std::to_string(n - 1));
+    if (v < 0 || static_cast<std::size_t>(v) >= n)
+      return invalid("cascade.feature_landmarks" + idx(k), std::to_string(v) + ", expected 0.." + std::to_string(n - 1));
     if (seen[static_cast<std::size_t>(v)]) return invalid("cascade.feature_landmarks" + idx(k), std::to_string(v) + " appears twice");
     seen[static_cast<std::size_t>(v)] = true;
   }
-  if (c.hat.cells < 1 || c.hat.cells > kMaxHatCells) return invalid("cascade.hat.cells", std::to_string(c.hat.cells) + ", expected 1.." + std::to_string(kMaxHatCells));
-  if (c.hat.bins < 2 || c.hat.bins > kMaxHatBins) return invalid("cascade.hat.bins", std::to_string(c.hat.bins) + ", expected 2.." + std::to_string(kMaxHatBins));
+  if (c.hat.cells < 1 || c.hat.cells > kMaxHatCells)
+    return invalid("cascade.hat.cells", std::to_string(c.hat.cells) + ", expected 1.." + std::to_string(kMaxHatCells));
+  if (c.hat.bins < 2 || c.hat.bins > kMaxHatBins)
+    return invalid("cascade.hat.bins", std::to_string(c.hat.bins) + ", expected 2.." + std::to_string(kMaxHatBins));
   if (c.stages.empty() || c.stages.size() > kMaxCascadeStages) {
     return invalid("cascade.stages", std::to_string(c.stages.size()) + " stages, expected 1.." + std::to_string(kMaxCascadeStages));
   }
   const auto rows = static_cast<Eigen::Index>(c.feature_landmarks.size()) * c.hat.size() + 1;
   if (static_cast<std::size_t>(rows) > kMaxRegressorRows) {
-    return Error(ErrorKind::kTooLarge, "", "cascade.feature_landmarks", std::to_string(rows) + " regressor rows, the limit is " + std::to_string(kMaxRegressorRows));
+    return Error(ErrorKind::kTooLarge, "", "cascade.feature_landmarks",
+                 std::to_string(rows) + " regressor rows, the limit is " + std::to_string(kMaxRegressorRows));
   }
   const Eigen::Index cols = update_count(model.shape);
   for (std::size_t k = 0; k < c.stages.size(); ++k) {
@@ -302,12 +319,13 @@ Status validate_cascade(const AsmModel& model, std::size_t n) {
       return invalid(f + ".patch_half", num(st.patch_half) + ", expected a value in (0, " + num(kMaxPatchHalf) + "] mean radii");
     }
     if (frame_half_side(model.shape, st) > kMaxFrameHalfSide) {
-      return Error(ErrorKind::kTooLarge, "", f + ".frame_radius", "a canvas of half side " + std::to_string(frame_half_side(model.shape, st)) +
-                                                                  " pixels, the limit is " + std::to_string(kMaxFrameHalfSide));
+      return Error(
+          ErrorKind::kTooLarge, "", f + ".frame_radius",
+          "a canvas of half side " + std::to_string(frame_half_side(model.shape, st)) + " pixels, the limit is " + std::to_string(kMaxFrameHalfSide));
     }
     if (st.regressor.rows() != rows || st.regressor.cols() != cols) {
-      return invalid(f + ".regressor", std::to_string(st.regressor.rows()) + " x " + std::to_string(st.regressor.cols()) + ", expected (K D + 1) x (4 + M) = " +
-                                           std::to_string(rows) + " x " + std::to_string(cols));
+      return invalid(f + ".regressor", std::to_string(st.regressor.rows()) + " x " + std::to_string(st.regressor.cols()) +
+                                           ", expected (K D + 1) x (4 + M) = " + std::to_string(rows) + " x " + std::to_string(cols));
     }
     if (!st.regressor.allFinite()) return invalid(f + ".regressor", "non-finite values");
   }

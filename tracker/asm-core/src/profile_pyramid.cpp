@@ -11,9 +11,7 @@ namespace avateer::asm_core {
 double level_scale(int level) { return 1.0 / static_cast<double>(1 << level); }
 
 Status rebuild_pyramid(const cv::Mat& image, int level_count, Pyramid& pyramid) {
-  auto invalid = [](const std::string& field, const std::string& what) {
-    return Error(ErrorKind::kInvalid, "build_pyramid", field, what);
-  };
+  auto invalid = [](const std::string& field, const std::string& what) { return Error(ErrorKind::kInvalid, "build_pyramid", field, what); };
   if (image.empty()) return invalid("image", "is empty");
   if (level_count < 1) return invalid("level_count", "expected >= 1, found " + std::to_string(level_count));
   const int channels = image.channels();
@@ -50,8 +48,6 @@ Result<Pyramid> build_pyramid(const cv::Mat& image, int level_count) {
   return p;
 }
 
-double sample_bilinear(const cv::Mat& m, double x, double y) {
-  return detail::bilinear_at(m.ptr<float>(0), m.step1(), m.cols, m.rows, x, y);
-}
+double sample_bilinear(const cv::Mat& m, double x, double y) { return detail::bilinear_at(m.ptr<float>(0), m.step1(), m.cols, m.rows, x, y); }
 
 }  // namespace avateer::asm_core

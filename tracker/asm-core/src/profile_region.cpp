@@ -14,11 +14,9 @@ Eigen::MatrixX2d FaceRegion::to_region(const Eigen::MatrixX2d& s) const { return
 
 Eigen::MatrixX2d FaceRegion::to_image(const Eigen::MatrixX2d& s) const { return (s.rowwise() - offset.transpose()) / scale; }
 
-Result<FaceRegion> extract_face_region(const cv::Mat& image, const Eigen::Vector2d& centre, double radius, double face_radius,
-                                       RegionScratch& scratch, cv::Mat& region) {
-  auto invalid = [](const std::string& field, const std::string& what) {
-    return Error(ErrorKind::kInvalid, "extract_face_region", field, what);
-  };
+Result<FaceRegion> extract_face_region(const cv::Mat& image, const Eigen::Vector2d& centre, double radius, double face_radius, RegionScratch& scratch,
+                                       cv::Mat& region) {
+  auto invalid = [](const std::string& field, const std::string& what) { return Error(ErrorKind::kInvalid, "extract_face_region", field, what); };
   if (image.empty()) return invalid("image", "is empty");
   if (image.depth() != CV_8U) return invalid("image", "expected 8-bit pixels, found depth " + std::to_string(image.depth()));
   const int ch = image.channels();
@@ -33,7 +31,7 @@ Result<FaceRegion> extract_face_region(const cv::Mat& image, const Eigen::Vector
       cv::cvtColor(image, scratch.grey, ch == 3 ? cv::COLOR_BGR2GRAY : cv::COLOR_BGRA2GRAY);
       src = &scratch.grey;
     }
-    double scale = face_radius / radius;   // region pixels per source pixel
+    double scale = face_radius / radius;  // region pixels per source pixel
     int octave = 0;
     // Sized once, before `src` may point into it: growing the vector inside the loop moved the
     // cv::Mat headers, so a face needing two or more halvings on a first call read freed memory

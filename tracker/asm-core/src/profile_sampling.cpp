@@ -6,8 +6,8 @@
 #include <cstdlib>
 
 #include "avateer/asm_core/profile.h"
-#include "bilinear.h"
 #include "avateer/data_schema/check.h"
+#include "bilinear.h"
 
 namespace avateer::asm_core {
 namespace {
@@ -36,8 +36,8 @@ struct LevelView {
 
 }  // namespace
 
-void landmark_directions(const LandmarkInfo& landmarks, const std::vector<ProfileKind>& kinds,
-                         const Eigen::MatrixX2d& shape, const Similarity& pose, Eigen::MatrixX2d& directions) {
+void landmark_directions(const LandmarkInfo& landmarks, const std::vector<ProfileKind>& kinds, const Eigen::MatrixX2d& shape, const Similarity& pose,
+                         Eigen::MatrixX2d& directions) {
   const Eigen::Index n = shape.rows();
   if (directions.rows() != n) directions.resize(n, 2);
   double s = pose.scale();
@@ -94,8 +94,8 @@ void ProfileSampler::reserve(const std::vector<ProfileLevel>& levels) {
   grow(descriptors_, desc);
 }
 
-void ProfileSampler::sample(const cv::Mat& img, ProfileKind kind, const ProfileLevel& level,
-                            const Eigen::Vector2d& p, const Eigen::Vector2d& dir, int range) {
+void ProfileSampler::sample(const cv::Mat& img, ProfileKind kind, const ProfileLevel& level, const Eigen::Vector2d& p, const Eigen::Vector2d& dir,
+                            int range) {
   kind_ = kind;
   range_ = range;
   u_ = dir;
@@ -135,8 +135,7 @@ void ProfileSampler::sample(const cv::Mat& img, ProfileKind kind, const ProfileL
   const double vx = -uy, vy = ux;
   for (int j = -outer; j <= outer; ++j) {
     for (int i = -outer; i <= outer; ++i) {
-      grey_[static_cast<std::size_t>((j + outer) * gside + (i + outer))] =
-          view.at(p.x() + i * ux + j * vx, p.y() + i * uy + j * vy);
+      grey_[static_cast<std::size_t>((j + outer) * gside + (i + outer))] = view.at(p.x() + i * ux + j * vx, p.y() + i * uy + j * vy);
     }
   }
   for (int j = -span; j <= span; ++j) {
@@ -180,8 +179,8 @@ Eigen::Vector2d ProfileSampler::image_offset(int c) const {
   return o.x() * u_ + o.y() * v;
 }
 
-Eigen::VectorXd sample_descriptor(const cv::Mat& level_image, ProfileKind kind, const ProfileLevel& level,
-                                  const Eigen::Vector2d& point, const Eigen::Vector2d& direction) {
+Eigen::VectorXd sample_descriptor(const cv::Mat& level_image, ProfileKind kind, const ProfileLevel& level, const Eigen::Vector2d& point,
+                                  const Eigen::Vector2d& direction) {
   ProfileSampler s;
   s.sample(level_image, kind, level, point, direction, 0);
   return s.descriptor(0);

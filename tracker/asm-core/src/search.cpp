@@ -35,7 +35,7 @@ struct Searcher::State {
   Eigen::LLT<Eigen::MatrixXd> subset_llt;
   // Version-2 models: the regression search (cascade.h) instead of the profile search.
   std::optional<CascadeFitter> cascade;
-  bool tracking = false;   // run_cascade is serving fit_from
+  bool tracking = false;  // run_cascade is serving fit_from
 
   bool uses_subset(int level) const { return !subset.empty() && !(options.full_level0 && level == 0); }
   Eigen::Index searched_count(bool sub) const { return sub ? static_cast<Eigen::Index>(subset.size()) : n; }
@@ -49,7 +49,7 @@ struct Searcher::State {
   }
   int suggest_shape(const Pyramid& pyramid, int level, bool sub);
   double level0_cost(const Pyramid& pyramid);
-  bool begin(const Eigen::MatrixX2d& start);   // conform the start (b from 0)
+  bool begin(const Eigen::MatrixX2d& start);  // conform the start (b from 0)
   void run_level(const Pyramid& pyramid, int level);
   void finish(const Pyramid& pyramid);
   void map_state(double scale, const Eigen::Vector2d& offset);
@@ -92,7 +92,7 @@ Result<Searcher> Searcher::create_cascade(const AsmModel& model, const SearchOpt
   st->options = options;
   st->n = model.landmark_count();
   st->cascade.emplace(std::move(fitter).value());
-  st->shape.resize(st->n, 2);   // fit() places the mean here
+  st->shape.resize(st->n, 2);  // fit() places the mean here
   st->result.shape.resize(st->n, 2);
   st->result.b.resize(model.shape.mode_count());
   st->result.iterations.assign(model.cascade->stages.size(), 0);
@@ -149,8 +149,8 @@ Result<Searcher> Searcher::create(const AsmModel& model, const SearchOptions& op
       const ProfileModel& p = pl.profiles[static_cast<std::size_t>(i)];
       const int d = descriptor_size(pl.kinds[static_cast<std::size_t>(i)], pl);
       if (p.mean.size() != d || p.inv_covariance.rows() != d || p.inv_covariance.cols() != d) {
-        return invalid_model(f + ".profiles[" + num(i) + "]", "expected a descriptor of " + num(d) + " values, found mean " +
-                                                                  num(p.mean.size()) + ", inv_covariance " + num(p.inv_covariance.rows()));
+        return invalid_model(f + ".profiles[" + num(i) + "]", "expected a descriptor of " + num(d) + " values, found mean " + num(p.mean.size()) +
+                                                                  ", inv_covariance " + num(p.inv_covariance.rows()));
       }
     }
   }
@@ -202,7 +202,7 @@ Result<Searcher> Searcher::create(const AsmModel& model, const SearchOptions& op
   for (const ProfileLevel& pl : model.levels) {
     max_d = std::max({max_d, descriptor_size(ProfileKind::kNormal1d, pl), descriptor_size(ProfileKind::kPatch2d, pl)});
   }
-  st->cost_scratch.resize(2 * max_d);   // mahalanobis() needs 2D
+  st->cost_scratch.resize(2 * max_d);  // mahalanobis() needs 2D
   st->result.shape.resize(n, 2);
   st->result.b.resize(sm.mode_count());
   st->result.iterations.assign(model.levels.size(), 0);
@@ -265,8 +265,7 @@ double Searcher::State::level0_cost(const Pyramid& pyr) {
   for (Eigen::Index k = 0; k < count; ++k) {
     const Eigen::Index i = searched(sub, k);
     const ProfileKind kind = pl.kinds[static_cast<std::size_t>(i)];
-    sampler.sample(pyr.levels[0], kind, pl, Eigen::Vector2d(shape(i, 0), shape(i, 1)),
-                   Eigen::Vector2d(directions(i, 0), directions(i, 1)), 0);
+    sampler.sample(pyr.levels[0], kind, pl, Eigen::Vector2d(shape(i, 0), shape(i, 1)), Eigen::Vector2d(directions(i, 0), directions(i, 1)), 0);
     sum += mahalanobis(pl.profiles[static_cast<std::size_t>(i)], sampler.descriptor(0), cost_scratch);
   }
   return sum / static_cast<double>(count);
@@ -289,7 +288,7 @@ void Searcher::State::run_level(const Pyramid& pyr, int level) {
   bool level_converged = false;
   for (int it = 0; it < options.max_iterations; ++it) {
     const int near = suggest_shape(pyr, level, sub);
-    detail::conform(in, suggested, options.conform_rounds, conform);   // keeps the last good pose if degenerate
+    detail::conform(in, suggested, options.conform_rounds, conform);  // keeps the last good pose if degenerate
     xy_to_shape();
     result.iterations[static_cast<std::size_t>(level)] = it + 1;
     if (near >= needed) {
@@ -354,7 +353,7 @@ Status Searcher::search_region(const cv::Mat& image, const Eigen::Vector2d& cent
       continue;
     }
     if (!first) {
-      s.map_state(1.0 / region.scale, -region.offset / region.scale);   // back to image pixels
+      s.map_state(1.0 / region.scale, -region.offset / region.scale);  // back to image pixels
       c = Eigen::Vector2d(s.shape.col(0).mean(), s.shape.col(1).mean());
       double r2 = 0;
       for (Eigen::Index i = 0; i < s.n; ++i) {
@@ -390,8 +389,8 @@ Status Searcher::search_region(const cv::Mat& image, const Eigen::Vector2d& cent
 
 Status Searcher::fit(const cv::Mat& image, const FaceBox& box) {
   if (!(box.width > 0) || !(box.height > 0) || !std::isfinite(box.x) || !std::isfinite(box.y)) {
-    return Error(ErrorKind::kInvalid, "Searcher::fit", "box", "expected a finite box of positive size, found width " +
-                                                               std::to_string(box.width) + " height " + std::to_string(box.height));
+    return Error(ErrorKind::kInvalid, "Searcher::fit", "box",
+                 "expected a finite box of positive size, found width " + std::to_string(box.width) + " height " + std::to_string(box.height));
   }
   State& s = *state_;
   // The mean placed in the box (place_in_box, without its allocation).
@@ -418,7 +417,7 @@ Status Searcher::fit_from(const cv::Mat& image, const Eigen::MatrixX2d& previous
     if (!r) return r.error().with_source("Searcher::fit_from");
     return Ok{};
   }
-  s.shape = previous;   // same size: no allocation; also safe when previous is result().shape
+  s.shape = previous;  // same size: no allocation; also safe when previous is result().shape
   double cx = 0, cy = 0;
   for (Eigen::Index i = 0; i < s.n; ++i) cx += s.shape(i, 0), cy += s.shape(i, 1);
   cx /= static_cast<double>(s.n), cy /= static_cast<double>(s.n);

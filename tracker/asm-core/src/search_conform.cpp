@@ -82,8 +82,8 @@ bool conform(const ConformInputs& in, const Eigen::VectorXd& suggested, int roun
   return ok;
 }
 
-void prepare(const ShapeModel& model, const Eigen::VectorXd& weights, double clamp_sigmas, Eigen::VectorXd& limit,
-             Eigen::LLT<Eigen::MatrixXd>& llt, bool& uniform) {
+void prepare(const ShapeModel& model, const Eigen::VectorXd& weights, double clamp_sigmas, Eigen::VectorXd& limit, Eigen::LLT<Eigen::MatrixXd>& llt,
+             bool& uniform) {
   limit = clamp_sigmas * model.eigenvalues.cwiseSqrt();
   uniform = (weights.array() == weights[0]).all();
   if (!uniform) {
@@ -113,11 +113,9 @@ Eigen::MatrixX2d model_shape(const ShapeModel& model, const Eigen::VectorXd& b) 
   return Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 2, Eigen::RowMajor>>(x.data(), x.size() / 2, 2);
 }
 
-Result<Conformed> conform_to_model(const ShapeModel& model, const Eigen::MatrixX2d& suggested, const Eigen::VectorXd& weights,
-                                   double clamp_sigmas, int rounds) {
-  auto invalid = [](const std::string& field, const std::string& what) {
-    return Error(ErrorKind::kInvalid, "conform_to_model", field, what);
-  };
+Result<Conformed> conform_to_model(const ShapeModel& model, const Eigen::MatrixX2d& suggested, const Eigen::VectorXd& weights, double clamp_sigmas,
+                                   int rounds) {
+  auto invalid = [](const std::string& field, const std::string& what) { return Error(ErrorKind::kInvalid, "conform_to_model", field, what); };
   const Eigen::Index n = model.mean.size() / 2;
   if (n < 2 || model.eigenvectors.rows() != 2 * n || model.eigenvectors.cols() != model.eigenvalues.size()) {
     return invalid("model", "mean, eigenvectors and eigenvalues disagree in size");

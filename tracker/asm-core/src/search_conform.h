@@ -11,13 +11,13 @@ namespace avateer::asm_core::detail {
 
 struct ConformInputs {
   const ShapeModel* model;
-  const Eigen::VectorXd* weights;            // N, > 0
-  const Eigen::VectorXd* limit;              // M: clamp_sigmas sqrt(lambda)
-  const Eigen::LLT<Eigen::MatrixXd>* llt;    // of P^T W P (unused when uniform)
-  bool uniform;                              // all weights equal: P^T W P = w I
+  const Eigen::VectorXd* weights;          // N, > 0
+  const Eigen::VectorXd* limit;            // M: clamp_sigmas sqrt(lambda)
+  const Eigen::LLT<Eigen::MatrixXd>* llt;  // of P^T W P (unused when uniform)
+  bool uniform;                            // all weights equal: P^T W P = w I
 };
 
-struct ConformBuffers {                      // all 2N except rhs and b (M)
+struct ConformBuffers {  // all 2N except rhs and b (M)
   Eigen::VectorXd model_xy, local, residual, xy, rhs, b;
   Similarity pose;
 };
@@ -30,8 +30,8 @@ void apply_similarity(const Similarity& s, const Eigen::VectorXd& in, Eigen::Vec
 // (and io.pose left at its last good value) when the suggestion is degenerate.
 bool conform(const ConformInputs& in, const Eigen::VectorXd& suggested, int rounds, ConformBuffers& io);
 
-void prepare(const ShapeModel& model, const Eigen::VectorXd& weights, double clamp_sigmas, Eigen::VectorXd& limit,
-             Eigen::LLT<Eigen::MatrixXd>& llt, bool& uniform);
+void prepare(const ShapeModel& model, const Eigen::VectorXd& weights, double clamp_sigmas, Eigen::VectorXd& limit, Eigen::LLT<Eigen::MatrixXd>& llt,
+             bool& uniform);
 void resize_buffers(Eigen::Index n, Eigen::Index m, ConformBuffers& io);
 
 }  // namespace avateer::asm_core::detail

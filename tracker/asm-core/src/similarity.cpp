@@ -14,9 +14,7 @@ Eigen::Matrix2d Similarity::linear() const {
   return m;
 }
 
-Eigen::MatrixX2d Similarity::apply(const Eigen::MatrixX2d& shape) const {
-  return (shape * linear().transpose()).rowwise() + t.transpose();
-}
+Eigen::MatrixX2d Similarity::apply(const Eigen::MatrixX2d& shape) const { return (shape * linear().transpose()).rowwise() + t.transpose(); }
 
 Similarity Similarity::inverse() const {
   const double s2 = a * a + b * b;
@@ -40,7 +38,8 @@ Result<Similarity> align_similarity(const Eigen::MatrixX2d& from, const Eigen::M
   auto invalid = [](const std::string& field, const std::string& what) { return Error(ErrorKind::kInvalid, "align_similarity", field, what); };
   if (to.rows() != n) return invalid("to", "expected " + std::to_string(n) + " points, found " + std::to_string(to.rows()));
   if (n < 2) return invalid("from", "needs at least 2 points, found " + std::to_string(n));
-  if (weights.size() != 0 && weights.size() != n) return invalid("weights", "expected 0 or " + std::to_string(n) + " weights, found " + std::to_string(weights.size()));
+  if (weights.size() != 0 && weights.size() != n)
+    return invalid("weights", "expected 0 or " + std::to_string(n) + " weights, found " + std::to_string(weights.size()));
   if (!from.allFinite() || !to.allFinite()) return invalid("from/to", "non-finite coordinate");
   const Eigen::VectorXd w = weights.size() == 0 ? Eigen::VectorXd::Ones(n) : weights;
   if ((w.array() < 0).any() || !w.allFinite()) return invalid("weights", "expected finite weights >= 0");

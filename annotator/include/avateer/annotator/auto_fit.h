@@ -50,8 +50,8 @@ Result<std::unique_ptr<SparseSource>> dlib_sparse_source(const std::filesystem::
 Result<std::unique_ptr<SparseSource>> asm_sparse_source(const std::filesystem::path& model);
 
 struct AutoFitFace {
-  Eigen::MatrixX2d sparse;   // the source's 68 points
-  double fit_rms_px = 0;     // the template fit's RMS at those points before its landing
+  Eigen::MatrixX2d sparse;  // the source's 68 points
+  double fit_rms_px = 0;    // the template fit's RMS at those points before its landing
 };
 
 struct AutoFitResult {

@@ -50,11 +50,11 @@ namespace avateer::annotator {
 
 // One face as the user controls it.
 struct FaceEdit {
-  face::FaceState state;                  // pose, camera, weights, offsets (sorted by vertex, unique)
-  std::map<int, bool> visibility_marks;   // vertex -> forced visible (true) or occluded (false)
+  face::FaceState state;                 // pose, camera, weights, offsets (sorted by vertex, unique)
+  std::map<int, bool> visibility_marks;  // vertex -> forced visible (true) or occluded (false)
   std::optional<schema::FlipSource> flipped_from;
   schema::AnnotationOrigin origin = schema::AnnotationOrigin::kHuman;
-  double edit_seconds = 0;                // seconds of human editing so far
+  double edit_seconds = 0;  // seconds of human editing so far
 
   bool operator==(const FaceEdit& o) const;
 };
@@ -88,8 +88,8 @@ struct DragOptions {
 // the edit as it was when the drag began and the mouse's total displacement, so that a drag never
 // drifts. Fails when `vertices` is empty or names a vertex out of range, when the radius is
 // negative, or (pinhole) when a dragged vertex is at or behind the camera plane.
-Result<FaceEdit> drag_vertices(const face::FaceTemplate& t, const FaceEdit& e, const std::vector<int>& vertices,
-                               const Eigen::Vector2d& image_delta, const DragOptions& options = {});
+Result<FaceEdit> drag_vertices(const face::FaceTemplate& t, const FaceEdit& e, const std::vector<int>& vertices, const Eigen::Vector2d& image_delta,
+                               const DragOptions& options = {});
 
 // The vertices whose offsets are cleared get their template position back. Empty: all offsets.
 FaceEdit clear_offsets(const FaceEdit& e, const std::vector<int>& vertices = {});
@@ -101,8 +101,8 @@ FaceEdit mark_visibility(const FaceEdit& e, const std::vector<int>& vertices, st
 // The vertex nearest to an image point among the posed landmarks, if one lies within
 // max_distance_px. Vertices hidden by pose_face's visibility and not marked visible are skipped
 // unless include_hidden.
-std::optional<int> pick_vertex(const schema::AnnotatedFace& posed, const Eigen::Vector2d& image_point,
-                               double max_distance_px, bool include_hidden = false);
+std::optional<int> pick_vertex(const schema::AnnotatedFace& posed, const Eigen::Vector2d& image_point, double max_distance_px,
+                               bool include_hidden = false);
 
 // --- Blendshape controls (the sliders) -----------------------------------------------------------
 
@@ -131,10 +131,10 @@ FaceEdit reset_group(const face::FaceTemplate& t, const FaceEdit& e, schema::Ble
 // --- The session -----------------------------------------------------------------------------------
 
 struct SessionOptions {
-  double autosave_seconds = 30;      // save() while dirty, at most this long after the last save
-  double recovery_seconds = 2;       // write the recovery file while dirty, at most this often
-  double idle_seconds = 10;          // tick() counts edit time only within this long of activity
-  std::size_t max_undo = 200;        // undo steps kept
+  double autosave_seconds = 30;  // save() while dirty, at most this long after the last save
+  double recovery_seconds = 2;   // write the recovery file while dirty, at most this often
+  double idle_seconds = 10;      // tick() counts edit time only within this long of activity
+  std::size_t max_undo = 200;    // undo steps kept
 };
 
 class EditSession {
@@ -144,17 +144,16 @@ class EditSession {
   // that annotation instead, e.g. an auto-fit; it is unsaved (dirty) until save(). Fails when a
   // file exists but does not parse, naming it; a bad recovery file is ignored and reported by
   // recovery_note(). The session keeps a reference to `t`, which must outlive it.
-  static Result<EditSession> open(const face::FaceTemplate& t, const std::filesystem::path& image,
-                                  const SessionOptions& options = {},
+  static Result<EditSession> open(const face::FaceTemplate& t, const std::filesystem::path& image, const SessionOptions& options = {},
                                   const std::optional<schema::Annotation>& annotation = std::nullopt);
 
   const std::filesystem::path& image_path() const;
   const std::filesystem::path& annotation_path() const;
   const std::filesystem::path& recovery_path() const;
-  bool has_faces() const;                      // false: no annotation and none given, or one with no faces
-  const schema::Annotation& header() const;    // image and template references (faces empty)
+  bool has_faces() const;                    // false: no annotation and none given, or one with no faces
+  const schema::Annotation& header() const;  // image and template references (faces empty)
   int face_count() const;
-  const FaceEdit& face(int k) const;           // k in [0, face_count())
+  const FaceEdit& face(int k) const;  // k in [0, face_count())
   // The posed face k as it would be saved (cached; recomputed after a change).
   const schema::AnnotatedFace& posed(int k) const;
 
@@ -170,13 +169,13 @@ class EditSession {
   Status set_annotation(const schema::Annotation& a);
   bool can_undo() const;
   bool can_redo() const;
-  bool undo();   // false when there is nothing to undo
+  bool undo();  // false when there is nothing to undo
   bool redo();
 
-  bool dirty() const;       // edits not yet in the annotation file (edit time aside)
-  bool edit_time_unsaved() const;  // the file's edit time lags the session's (save() on leaving)
-  bool recovered() const;   // open() took the recovery file
-  const std::string& recovery_note() const;   // why a recovery file was ignored, or empty
+  bool dirty() const;                        // edits not yet in the annotation file (edit time aside)
+  bool edit_time_unsaved() const;            // the file's edit time lags the session's (save() on leaving)
+  bool recovered() const;                    // open() took the recovery file
+  const std::string& recovery_note() const;  // why a recovery file was ignored, or empty
 
   // Writes the annotation atomically, removes the recovery file, clears dirty.
   Status save();

@@ -32,7 +32,7 @@ Result<FlipOutcome> flip_photo(const std::filesystem::path& image, const face::F
 
 struct FlipFolderReport {
   int written = 0, existed = 0, unannotated = 0;
-  std::vector<Error> problems;   // photos whose flip failed (each names its file); the others are still written
+  std::vector<Error> problems;  // photos whose flip failed (each names its file); the others are still written
 };
 // flip_photo for every photo of the folder. Fails only when the folder cannot be listed.
 Result<FlipFolderReport> flip_folder(const std::filesystem::path& folder, const face::FaceTemplate& t, bool force = false,

@@ -24,13 +24,11 @@ std::string import_template_id(int n);
 
 // One annotation for `image` with one face per .pts file (all with the same point count). The
 // image is read for its size and hashed. Errors name the file and the field.
-Result<schema::Annotation> import_pts_annotation(const std::filesystem::path& image,
-                                                 const std::vector<std::filesystem::path>& pts_files);
+Result<schema::Annotation> import_pts_annotation(const std::filesystem::path& image, const std::vector<std::filesystem::path>& pts_files);
 
 // One annotation per image of a dlib dataset (images resolved against the XML's folder); boxes
 // marked ignore are skipped. Every face must have parts named 0..n-1, the same n throughout.
-Result<std::vector<schema::Annotation>> import_dlib_annotations(const schema::DlibDataset& dataset,
-                                                                const std::filesystem::path& xml_folder);
+Result<std::vector<schema::Annotation>> import_dlib_annotations(const schema::DlibDataset& dataset, const std::filesystem::path& xml_folder);
 
 // The landmarks of every face, as .pts files "<stem>_face<k>.pts" in `folder`; returns their paths.
 Result<std::vector<std::filesystem::path>> export_pts(const schema::Annotation& a, const std::filesystem::path& folder);

@@ -18,15 +18,15 @@
 namespace avateer::annotator {
 
 enum class AnnotationState {
-  kMissing,    // no annotation file yet
-  kPresent,    // an annotation file exists (not validated by the scan)
+  kMissing,  // no annotation file yet
+  kPresent,  // an annotation file exists (not validated by the scan)
 };
 
 struct PhotoEntry {
-  std::filesystem::path image;        // the photo
-  std::filesystem::path annotation;   // where its annotation is or will be
+  std::filesystem::path image;       // the photo
+  std::filesystem::path annotation;  // where its annotation is or will be
   AnnotationState state = AnnotationState::kMissing;
-  bool is_flip = false;               // the photo is a mirrored copy (<stem>_flip.<ext>)
+  bool is_flip = false;  // the photo is a mirrored copy (<stem>_flip.<ext>)
 };
 
 // Lists the photos (.jpg .jpeg .png .bmp, any case) directly inside `folder`, sorted by name.

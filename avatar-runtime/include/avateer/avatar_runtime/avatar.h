@@ -69,7 +69,7 @@ inline const Eigen::Vector3f kDefaultChinOffset{0.0f, -0.02f, 0.08f};
 // A bone map as written in a bone-map file (docs/avatar/bone-map.md).
 struct BoneMap {
   std::array<std::optional<std::string>, kJointCount> nodes{};  // node name per joint, DESIGN.md order
-  std::optional<Eigen::Vector3f> chin_offset;                  // metres, avatar axes, from the head bone
+  std::optional<Eigen::Vector3f> chin_offset;                   // metres, avatar axes, from the head bone
   // Expression weight name (FaceFrame::weights, e.g. "AU26") -> the avatar's morph target name:
   // the target's weight is gain * the expression's weight (summed over the expressions naming
   // the target), clamped to [0, 1]; see expression_weights().
@@ -92,60 +92,60 @@ Result<BoneMap> read_bone_map(const std::filesystem::path& path);
 Result<BoneMap> parse_bone_map(std::string_view json_text, const std::string& source);
 
 struct AvatarOptions {
-  std::optional<std::filesystem::path> bone_map;   // rule 1; overrides the VRM and name rules
+  std::optional<std::filesystem::path> bone_map;  // rule 1; overrides the VRM and name rules
 };
 
 // One drawable piece: a primitive of a skinned (or rigid) mesh node, N vertices.
 struct SkinnedPart {
-  std::size_t node = 0;            // the glTF node drawing it
+  std::size_t node = 0;  // the glTF node drawing it
   std::size_t mesh = 0, primitive = 0;
   // The skin; nullopt: a rigid part, placed by its node's world matrix (AvatarPose::world[node]).
   std::optional<std::size_t> skin;
-  gltf::Vectors3 positions;        // N x 3, the file's POSITION (the skin's or the node's mesh space)
-  gltf::Vectors3 normals;          // N x 3, the file's NORMAL, or area-weighted face normals when it
-                                   // has none (+Z for a vertex on no proper triangle)
+  gltf::Vectors3 positions;  // N x 3, the file's POSITION (the skin's or the node's mesh space)
+  gltf::Vectors3 normals;    // N x 3, the file's NORMAL, or area-weighted face normals when it
+                             // has none (+Z for a vertex on no proper triangle)
   std::optional<gltf::Vectors2> uv0;
-  gltf::Joints4 joints;            // N x 4, indices into the skin's joints (zeros for a rigid part)
-  gltf::Vectors4 weights;          // N x 4, each row >= 0 and summing to 1 (L1); a rigid part has
-                                   // (1, 0, 0, 0): it is skinned by the one matrix world[node]
-  std::vector<std::uint32_t> indices;          // 3T, counter-clockwise front faces
-  std::vector<std::string> target_names;       // K: the mesh's extras.targetNames, or "0", "1", ...
-  std::vector<gltf::Vectors3> target_deltas;   // K x (N x 3) position deltas
+  gltf::Joints4 joints;                              // N x 4, indices into the skin's joints (zeros for a rigid part)
+  gltf::Vectors4 weights;                            // N x 4, each row >= 0 and summing to 1 (L1); a rigid part has
+                                                     // (1, 0, 0, 0): it is skinned by the one matrix world[node]
+  std::vector<std::uint32_t> indices;                // 3T, counter-clockwise front faces
+  std::vector<std::string> target_names;             // K: the mesh's extras.targetNames, or "0", "1", ...
+  std::vector<gltf::Vectors3> target_deltas;         // K x (N x 3) position deltas
   std::vector<gltf::Vectors3> target_normal_deltas;  // K x (N x 3), zeros where the file has none;
                                                      // empty when no target has normal deltas
-  std::vector<float> default_weights;          // K, the file's morph weights (node's, else mesh's)
+  std::vector<float> default_weights;                // K, the file's morph weights (node's, else mesh's)
   // The material's base colour factor (linear RGBA), white without a material. Textures are not
   // loaded, so a textured material (CesiumMan, Kenney) reads as its factor, usually white.
   Eigen::Vector4f base_color = Eigen::Vector4f::Ones();
-  int zero_weight_vertices = 0;    // rows that summed to 0 in the file (given to joint 0)
+  int zero_weight_vertices = 0;  // rows that summed to 0 in the file (given to joint 0)
 };
 
 // Which rule made the bone map (see the top of this file).
 enum class BoneMapRule { kFile, kVrm0, kVrm1, kNames };
 
 struct Avatar {
-  std::string source;                          // the path, for errors and the HUD
-  gltf::Document document;                     // as read (plus the turn node of a VRM 0.x model)
-  std::vector<SkinnedPart> parts;              // every mesh node of the default scene, node order
+  std::string source;                                                 // the path, for errors and the HUD
+  gltf::Document document;                                            // as read (plus the turn node of a VRM 0.x model)
+  std::vector<SkinnedPart> parts;                                     // every mesh node of the default scene, node order
   std::array<std::optional<std::size_t>, kJointCount> joint_nodes{};  // node per joint
-  std::vector<std::string> unmapped;           // joint names (schema::joint_name) no rule mapped
+  std::vector<std::string> unmapped;                                  // joint names (schema::joint_name) no rule mapped
   BoneMapRule rule = BoneMapRule::kNames;
-  bool turned = false;                         // a VRM 0.x model, turned to face +Z
-  std::vector<Eigen::Matrix4f> bind_world;     // per node, the bind pose's world matrices
+  bool turned = false;                                            // a VRM 0.x model, turned to face +Z
+  std::vector<Eigen::Matrix4f> bind_world;                        // per node, the bind pose's world matrices
   std::vector<std::vector<Eigen::Matrix4f>> bind_joint_matrices;  // per skin: bind_world[joint] * inverseBind
   std::optional<std::size_t> head_node;
   Eigen::Matrix4f chin_anchor_bind = Eigen::Matrix4f::Identity();  // world, bind pose, rigid
   Eigen::Vector3f chin_offset = kDefaultChinOffset;                // metres, avatar axes
   std::vector<BoneMap::Expression> expressions;                    // targets exist in some part
-  Eigen::AlignedBox3f bind_bounds;             // of every part's skinned (or placed) bind vertices
+  Eigen::AlignedBox3f bind_bounds;                                 // of every part's skinned (or placed) bind vertices
 
   // What pose_avatar walks (derived at load; see pose_avatar).
-  std::vector<std::size_t> pose_order;         // every node once, each after the node it follows
+  std::vector<std::size_t> pose_order;              // every node once, each after the node it follows
   std::vector<std::optional<std::size_t>> follows;  // per node: its glTF parent, or for a limb
                                                     // joint re-hung on its 17-joint parent, that node
-  std::vector<int> node_joint;                 // per node: the joint mapped to it, or -1
-  std::optional<std::size_t> root_node;        // moved by root_translation: the deepest node that
-                                               // is an ancestor (or self) of every mapped node
+  std::vector<int> node_joint;                      // per node: the joint mapped to it, or -1
+  std::optional<std::size_t> root_node;             // moved by root_translation: the deepest node that
+                                                    // is an ancestor (or self) of every mapped node
 };
 
 // Loads a .glb / .gltf / .vrm file (see the top of this file for the rules and failures).
@@ -160,10 +160,10 @@ RetargetRig retarget_rig(const Avatar& avatar);
 
 // The avatar posed. world = motion * bind_world per node, where motion is a rigid transform.
 struct AvatarPose {
-  std::vector<Eigen::Matrix4f> world;                        // per node
-  std::vector<Eigen::Matrix4f> motion;                       // per node, rigid: world * bind_world^-1
-  std::vector<std::vector<Eigen::Matrix4f>> joint_matrices;  // per skin: world[joint] * inverseBind
-  Eigen::Matrix4f chin_anchor = Eigen::Matrix4f::Identity(); // world, rigid
+  std::vector<Eigen::Matrix4f> world;                         // per node
+  std::vector<Eigen::Matrix4f> motion;                        // per node, rigid: world * bind_world^-1
+  std::vector<std::vector<Eigen::Matrix4f>> joint_matrices;   // per skin: world[joint] * inverseBind
+  Eigen::Matrix4f chin_anchor = Eigen::Matrix4f::Identity();  // world, rigid
 };
 
 // Applies a retargeted pose. Walking the nodes in pose_order:
@@ -179,11 +179,9 @@ struct AvatarPose {
 //   if it hung from it.
 // Quaternions are normalised; a zero or non-finite one counts as the identity. The bind pose
 // (identity rotations, no root translation) gives bind_world and bind_joint_matrices exactly.
-AvatarPose pose_avatar(const Avatar& avatar, const RetargetedPose& pose,
-                       const std::optional<Eigen::Quaternionf>& head_rotation = std::nullopt);
+AvatarPose pose_avatar(const Avatar& avatar, const RetargetedPose& pose, const std::optional<Eigen::Quaternionf>& head_rotation = std::nullopt);
 // The same into `out`, reusing its storage (no allocation once `out` has the avatar's sizes).
-void pose_avatar(const Avatar& avatar, const RetargetedPose& pose, const std::optional<Eigen::Quaternionf>& head_rotation,
-                 AvatarPose& out);
+void pose_avatar(const Avatar& avatar, const RetargetedPose& pose, const std::optional<Eigen::Quaternionf>& head_rotation, AvatarPose& out);
 AvatarPose bind_pose(const Avatar& avatar);
 
 // The matrices that skin `part` in `pose`: joint_matrices[*part.skin], or for a rigid part the one
@@ -193,7 +191,6 @@ std::span<const Eigen::Matrix4f> part_joint_matrices(const AvatarPose& pose, con
 // The avatar's morph weights for one part (K) from a face's named expression weights (Avatar::
 // expressions): default_weights, except that each target some expression names gets
 // clamp(sum of gain * weight over the expressions naming it whose weight is present, 0, 1).
-std::vector<float> expression_weights(const Avatar& avatar, const SkinnedPart& part,
-                                      std::span<const schema::NamedWeight> weights);
+std::vector<float> expression_weights(const Avatar& avatar, const SkinnedPart& part, std::span<const schema::NamedWeight> weights);
 
 }  // namespace avateer::avatar

@@ -71,8 +71,8 @@ struct SourceOptions {
 Result<std::unique_ptr<BodySource>> open_bvh_source(const std::filesystem::path& path, const BvhSkeletonOptions& bvh,
                                                     const SourceOptions& options = {});
 // A Kinect v1 recording (kinect.h).
-Result<std::unique_ptr<BodySource>> open_kinect_source(const std::filesystem::path& path, KinectFormat format,
-                                                       const KinectReadOptions& kinect, const SourceOptions& options = {});
+Result<std::unique_ptr<BodySource>> open_kinect_source(const std::filesystem::path& path, KinectFormat format, const KinectReadOptions& kinect,
+                                                       const SourceOptions& options = {});
 
 // A replay of an avateer recording (data_schema/recording.h: avateer-net record, avateer-body
 // --record): its body frames (messages on avateer.<room>.<user>.body), decoded and validated, in
@@ -82,7 +82,7 @@ Result<std::unique_ptr<BodySource>> open_kinect_source(const std::filesystem::pa
 // file and the record (field "records[7]"). With several users' bodies in the file, `user` picks
 // one (empty: fails, listing them). No body frame at all fails (kInvalid).
 struct ReplaySourceOptions {
-  std::string user;   // empty: the only user in the recording
+  std::string user;  // empty: the only user in the recording
   bool loop = false;
 };
 Result<std::unique_ptr<BodySource>> open_replay_source(const std::filesystem::path& path, const ReplaySourceOptions& options = {});
@@ -108,15 +108,15 @@ namespace avateer::avatar {
 // end (it is periodic, so nothing jumps), times rising. Fails (kInvalid, source "synthetic walk",
 // the field named, e.g. "fps" "expected 1.0..240.0, found 0.000") on options out of range. next()
 // neither allocates nor fails.
-inline constexpr double kSyntheticAnkleHeight = 0.039;   // the ankle joint above the floor, / height
+inline constexpr double kSyntheticAnkleHeight = 0.039;  // the ankle joint above the floor, / height
 struct SyntheticWalkOptions {
-  double seconds = 10;          // length of the walk (without loop); > 0
-  bool loop = false;            // endless
-  double fps = 30;              // 1..240
-  double height = 1.75;         // the person's height, metres: 1..2.5; every segment scales with it
-  double cycle_seconds = 1.1;   // one gait cycle (two steps): 0.4..4
-  double distance = 2.5;        // the hip centre's z, metres: 0.5..10
-  double sensor_height = 0.9;   // the sensor above the floor, metres (the floor is y = -sensor_height): 0..3
+  double seconds = 10;         // length of the walk (without loop); > 0
+  bool loop = false;           // endless
+  double fps = 30;             // 1..240
+  double height = 1.75;        // the person's height, metres: 1..2.5; every segment scales with it
+  double cycle_seconds = 1.1;  // one gait cycle (two steps): 0.4..4
+  double distance = 2.5;       // the hip centre's z, metres: 0.5..10
+  double sensor_height = 0.9;  // the sensor above the floor, metres (the floor is y = -sensor_height): 0..3
 };
 Result<std::unique_ptr<BodySource>> synthetic_walk_source(const SyntheticWalkOptions& options);
 

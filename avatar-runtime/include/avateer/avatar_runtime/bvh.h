@@ -78,15 +78,19 @@ inline constexpr std::size_t kMaxBvhFileBytes = std::size_t{256} << 20;
 
 // One degree of freedom of a joint, as named in a CHANNELS line.
 enum class BvhChannel : std::uint8_t {
-  kXposition, kYposition, kZposition,
-  kXrotation, kYrotation, kZrotation,
+  kXposition,
+  kYposition,
+  kZposition,
+  kXrotation,
+  kYrotation,
+  kZrotation,
 };
 
 // "Xposition" ... "Zrotation", the spelling of the BVH format.
 const char* to_string(BvhChannel channel);
-bool is_position(BvhChannel channel);   // Xposition, Yposition, Zposition
-bool is_rotation(BvhChannel channel);   // Xrotation, Yrotation, Zrotation
-int axis_of(BvhChannel channel);        // 0 for X, 1 for Y, 2 for Z
+bool is_position(BvhChannel channel);  // Xposition, Yposition, Zposition
+bool is_rotation(BvhChannel channel);  // Xrotation, Yrotation, Zrotation
+int axis_of(BvhChannel channel);       // 0 for X, 1 for Y, 2 for Z
 
 // One ROOT or JOINT of the hierarchy.
 struct BvhJoint {
@@ -107,13 +111,13 @@ struct BvhJoint {
 // values.size() == frame_count * channel_count; every value is finite.
 struct BvhMotion {
   std::vector<BvhJoint> joints;
-  int frame_count = 0;                  // "Frames:"
-  double frame_time = 0.0;              // "Frame Time:", seconds per frame (> 0)
-  int channel_count = 0;                // numbers per motion row
+  int frame_count = 0;      // "Frames:"
+  double frame_time = 0.0;  // "Frame Time:", seconds per frame (> 0)
+  int channel_count = 0;    // numbers per motion row
   // frame_count x channel_count, row-major, one row per frame. Columns follow the joints' channels
   // in file order. Rotation channels in degrees; position channels × metres_per_unit.
   std::vector<double> values;
-  double metres_per_unit = 1.0;         // the factor the reader applied (BvhReadOptions)
+  double metres_per_unit = 1.0;  // the factor the reader applied (BvhReadOptions)
 
   // Row `frame` of `values` (channel_count numbers). Requires 0 <= frame < frame_count; otherwise a
   // programmer error: prints the values and aborts.
@@ -128,12 +132,12 @@ struct BvhMotion {
 // How to read, and the limits that keep hostile input from exhausting memory. Each limit is
 // checked before the memory it guards is allocated; exceeding one is kTooLarge.
 struct BvhReadOptions {
-  double metres_per_unit = 1.0;                  // > 0, finite, <= 1000; applied to offsets and positions
+  double metres_per_unit = 1.0;                   // > 0, finite, <= 1000; applied to offsets and positions
   std::size_t max_file_bytes = kMaxBvhFileBytes;  // size of the text
-  int max_joints = 1024;                         // ROOTs + JOINTs (End Sites not counted); channels <= 6 x this
-  int max_depth = 128;                           // nesting of { } in the hierarchy
-  int max_frames = 2'000'000;                    // "Frames:" (4.6 h at 120 fps)
-  std::int64_t max_values = 64'000'000;          // frame_count x channel_count (512 MB of doubles)
+  int max_joints = 1024;                          // ROOTs + JOINTs (End Sites not counted); channels <= 6 x this
+  int max_depth = 128;                            // nesting of { } in the hierarchy
+  int max_frames = 2'000'000;                     // "Frames:" (4.6 h at 120 fps)
+  std::int64_t max_values = 64'000'000;           // frame_count x channel_count (512 MB of doubles)
 };
 
 // Parses BVH text. `source` names the input in errors (a path, or a label such as "<memory>").

@@ -97,10 +97,10 @@ Result<JointMap> resolve_joint_map(const JointMap& map, const BvhMotion& motion,
 // A unit factor and how it was chosen, for the program to print.
 struct UnitChoice {
   double metres_per_unit = 1.0;
-  std::string unit;             // "m", "cm", "inch", "CMU unit", "mm", or "given"
-  double extent_units = 0;      // the head-to-foot extent measured, file units (0 when given)
+  std::string unit;         // "m", "cm", "inch", "CMU unit", "mm", or "given"
+  double extent_units = 0;  // the head-to-foot extent measured, file units (0 when given)
   bool guessed = false;
-  std::string reason;           // one line: what was measured and why this unit
+  std::string reason;  // one line: what was measured and why this unit
 };
 
 // "m", "cm", "mm", "inch", "cmu" -> metres per unit. Fails (kInvalid, field "units").
@@ -113,10 +113,10 @@ Result<double> parse_units(std::string_view name);
 Result<UnitChoice> guess_bvh_units(const BvhMotion& motion, const JointMap& map, const std::string& source);
 
 struct BvhSkeletonOptions {
-  std::optional<double> metres_per_unit;   // unset: guess (guess_bvh_units); else > 0 and finite
-  std::optional<JointMap> joint_map;       // unset: match_bvh_joints
-  bool orientations = true;                // FK world rotations of the mapped joints
-  double turn_degrees = 0;                 // turn the clip about +Y (positions and orientations)
+  std::optional<double> metres_per_unit;  // unset: guess (guess_bvh_units); else > 0 and finite
+  std::optional<JointMap> joint_map;      // unset: match_bvh_joints
+  bool orientations = true;               // FK world rotations of the mapped joints
+  double turn_degrees = 0;                // turn the clip about +Y (positions and orientations)
 };
 
 struct BvhClip {
@@ -131,7 +131,6 @@ struct BvhClip {
 Result<BvhClip> bvh_to_skeleton(const BvhMotion& motion, const std::string& source, const BvhSkeletonOptions& options = {});
 
 // read_bvh (file units) then bvh_to_skeleton; errors name the path.
-Result<BvhClip> read_bvh_skeleton(const std::filesystem::path& path, const BvhSkeletonOptions& options = {},
-                                  const BvhReadOptions& read_options = {});
+Result<BvhClip> read_bvh_skeleton(const std::filesystem::path& path, const BvhSkeletonOptions& options = {}, const BvhReadOptions& read_options = {});
 
 }  // namespace avateer::avatar

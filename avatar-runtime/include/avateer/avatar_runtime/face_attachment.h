@@ -81,12 +81,12 @@ namespace avateer::avatar {
 inline constexpr float kFaceHeightFraction = 0.85f;
 
 struct FaceAttachmentOptions {
-  float face_height_fraction = kFaceHeightFraction;   // > 0
-  float forward_offset = 0.0f;                        // metres along the head's forward (+Z at bind)
-  bool fit_to_head = true;                            // add head_clearance() (see the file comment)
+  float face_height_fraction = kFaceHeightFraction;             // > 0
+  float forward_offset = 0.0f;                                  // metres along the head's forward (+Z at bind)
+  bool fit_to_head = true;                                      // add head_clearance() (see the file comment)
   Eigen::Vector4f untextured_color{0.87f, 0.72f, 0.62f, 1.0f};  // RGBA before the first texture
-  bool lit = true;                                    // render's Lambert light times the texture
-  std::size_t texcoord_history = 64;                  // FaceFrames remembered for their textures
+  bool lit = true;                                              // render's Lambert light times the texture
+  std::size_t texcoord_history = 64;                            // FaceFrames remembered for their textures
 };
 
 // The avatar's height above its chin in the bind pose (metres; see the file comment).
@@ -107,8 +107,8 @@ float head_clearance(const Avatar& avatar, const face::FaceTemplate& t, const Fa
 // anchor besides options.forward_offset (FaceAttachment::clearance() caches head_clearance()).
 // Requires t.manifest.chin_anchor (checked by FaceAttachment::create; without it the anchor vertex
 // is taken as the origin).
-FacePlacement face_placement(const Avatar& avatar, const AvatarPose& pose, const face::FaceTemplate& t,
-                             const FaceAttachmentOptions& options = {}, float clearance = 0.0f);
+FacePlacement face_placement(const Avatar& avatar, const AvatarPose& pose, const face::FaceTemplate& t, const FaceAttachmentOptions& options = {},
+                             float clearance = 0.0f);
 
 class FaceAttachment {
  public:
@@ -128,9 +128,9 @@ class FaceAttachment {
   // Decodes the JPEG and pairs it with its FaceFrame's texture coordinates (see the file comment).
   Status set_texture(const schema::TextureFrame& frame);
 
-  bool visible() const;                                       // a face to draw
-  const face::ReconstructedFace* reconstructed() const;       // the last good face, or nullptr
-  const cv::Mat& texture_image() const;                       // BGR of the texture in use; empty before one
+  bool visible() const;                                  // a face to draw
+  const face::ReconstructedFace* reconstructed() const;  // the last good face, or nullptr
+  const cv::Mat& texture_image() const;                  // BGR of the texture in use; empty before one
   // The texture coordinates in use (N x 2, render convention: v down), or 0 rows before a face.
   const render::VertexUvs& texcoords() const;
   const face::FaceTemplate& face_template() const;
@@ -144,8 +144,8 @@ class FaceAttachment {
 
   // Draws the face (nothing when not visible): model = the user's placement in the scene (applied
   // after `placement`), view and projection as camera.h.
-  Status draw(render::Device& device, const FacePlacement& placement, const Eigen::Matrix4f& model,
-              const Eigen::Matrix4f& view, const Eigen::Matrix4f& projection);
+  Status draw(render::Device& device, const FacePlacement& placement, const Eigen::Matrix4f& model, const Eigen::Matrix4f& view,
+              const Eigen::Matrix4f& projection);
   // Frees the mesh, texture and program made on `device` (no-op for another Device).
   void release(render::Device& device);
 

@@ -39,10 +39,10 @@ namespace avateer::avatar {
 
 // One stream's numbers, as the HUD prints them.
 struct StreamStatsView {
-  std::uint64_t frames = 0;            // frames received
-  double rate_hz = 0;                  // over the rate window
-  std::optional<double> latency_ms;    // mean over the latency window; nullopt: unknown
-  double loss_percent = 0;             // lost / (frames + lost) * 100
+  std::uint64_t frames = 0;          // frames received
+  double rate_hz = 0;                // over the rate window
+  std::optional<double> latency_ms;  // mean over the latency window; nullopt: unknown
+  double loss_percent = 0;           // lost / (frames + lost) * 100
   bool operator==(const StreamStatsView&) const = default;
 };
 
@@ -54,8 +54,8 @@ struct UserStats {
 };
 
 struct StreamCounterOptions {
-  double rate_window = 2.0;            // seconds
-  std::size_t latency_window = 64;     // frames
+  double rate_window = 2.0;         // seconds
+  std::size_t latency_window = 64;  // frames
 };
 
 // Rate, latency and loss of one stream from the frames as they arrive. Value type.
@@ -82,7 +82,7 @@ class StreamCounter {
 // One HUD entry: a user's name and numbers.
 struct HudEntry {
   std::string user;
-  std::string avatar;                  // the avatar's file name (or "capsule man")
+  std::string avatar;  // the avatar's file name (or "capsule man")
   UserStats stats;
 };
 
@@ -92,12 +92,12 @@ struct HudEntry {
 std::vector<std::string> hud_lines(const std::vector<HudEntry>& entries);
 
 struct HudStyle {
-  double font_scale = 0.5;             // cv::FONT_HERSHEY_SIMPLEX scale
+  double font_scale = 0.5;  // cv::FONT_HERSHEY_SIMPLEX scale
   int thickness = 1;
-  int padding = 6;                     // pixels around the text block
-  int line_gap = 6;                    // pixels between lines
+  int padding = 6;   // pixels around the text block
+  int line_gap = 6;  // pixels between lines
   cv::Scalar text_bgra{240, 240, 240, 255};
-  cv::Scalar band_bgra{20, 20, 20, 160}; // the translucent band behind the text
+  cv::Scalar band_bgra{20, 20, 20, 160};  // the translucent band behind the text
 };
 
 // The lines drawn as a BGRA image (CV_8UC4) just large enough for them (at least 1 x 1, all
@@ -134,7 +134,6 @@ class Hud {
 // captioned at its bottom left with `labels` when given (labels.size() == frames.size()). BGR result.
 // Fails (kInvalid, source "contact_sheet") on no frames, columns < 1, thumb_width < 8, an empty
 // frame or one of another type, or a labels count that differs.
-Result<cv::Mat> contact_sheet(const std::vector<cv::Mat>& frames, int columns, int thumb_width,
-                              const std::vector<std::string>& labels = {});
+Result<cv::Mat> contact_sheet(const std::vector<cv::Mat>& frames, int columns, int thumb_width, const std::vector<std::string>& labels = {});
 
 }  // namespace avateer::avatar

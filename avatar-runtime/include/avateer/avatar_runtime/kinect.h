@@ -102,12 +102,12 @@ struct KinectReadOptions {
 struct KinectClip {
   std::string source;
   KinectFormat format = KinectFormat::kMsrc12;
-  std::vector<schema::SkeletonFrame> frames;   // times from 0, strictly rising; user empty, sequence = index
-  double fps = 0;                 // the frames' mean rate: (frames - 1) / duration (0 for one frame)
-  double time_base_fps = 0;       // the rate the times are counted in (utkinect, msr3d), 0 for msrc12
-  std::size_t rows = 0;           // frames in the file (rows, or 20-line groups)
-  std::size_t untracked_skipped = 0;   // all-zero frames skipped
-  std::size_t duplicates_dropped = 0;  // rows replaced by a later row with the same time
+  std::vector<schema::SkeletonFrame> frames;  // times from 0, strictly rising; user empty, sequence = index
+  double fps = 0;                             // the frames' mean rate: (frames - 1) / duration (0 for one frame)
+  double time_base_fps = 0;                   // the rate the times are counted in (utkinect, msr3d), 0 for msrc12
+  std::size_t rows = 0;                       // frames in the file (rows, or 20-line groups)
+  std::size_t untracked_skipped = 0;          // all-zero frames skipped
+  std::size_t duplicates_dropped = 0;         // rows replaced by a later row with the same time
   JointMap joint_map = kinect_joint_map();
 };
 

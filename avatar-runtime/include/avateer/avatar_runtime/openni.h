@@ -49,20 +49,33 @@ namespace avateer::avatar {
 inline constexpr const char* kNiteMissing = "NiTE2 not installed (it is not in Debian)";
 
 struct OpenNiOptions {
-  std::string openni_library = "libOpenNI2.so";   // a name (searched as dlopen does) or a path
+  std::string openni_library = "libOpenNI2.so";  // a name (searched as dlopen does) or a path
   std::string nite_library = "libNiTE2.so";
-  int read_timeout_ms = 2000;                      // next() fails (kIo) after this long without a frame
+  int read_timeout_ms = 2000;  // next() fails (kIo) after this long without a frame
 };
 
 // NiTE2's joints, in NiteJointType order.
 enum class NiteJoint : int {
-  kHead, kNeck, kLeftShoulder, kRightShoulder, kLeftElbow, kRightElbow, kLeftHand, kRightHand,
-  kTorso, kLeftHip, kRightHip, kLeftKnee, kRightKnee, kLeftFoot, kRightFoot,
+  kHead,
+  kNeck,
+  kLeftShoulder,
+  kRightShoulder,
+  kLeftElbow,
+  kRightElbow,
+  kLeftHand,
+  kRightHand,
+  kTorso,
+  kLeftHip,
+  kRightHip,
+  kLeftKnee,
+  kRightKnee,
+  kLeftFoot,
+  kRightFoot,
 };
 inline constexpr int kNiteJointCount = 15;
 // The NiTE joint that feeds each of our 17 joints (-1: a collar, synthesised).
 inline constexpr std::array<int, schema::kSkeletonJointCount> kNiteToSkeleton = {8, 1, 0, -1, 2, 4, 6, -1, 3, 5, 7, 9, 11, 13, 10, 12, 14};
-const char* nite_joint_name(int index);   // "TORSO", "LEFT_HAND", ...
+const char* nite_joint_name(int index);  // "TORSO", "LEFT_HAND", ...
 JointMap nite_joint_map();
 
 // One NiTE joint as the C API gives it.

@@ -20,8 +20,8 @@
 namespace avateer::avatar {
 
 struct Pose {
-  std::vector<Eigen::Vector3d> positions;   // joint_count, world position of each joint's origin (metres)
-  std::vector<Eigen::Matrix3d> rotations;   // joint_count, world orientation (orthonormal, det +1)
+  std::vector<Eigen::Vector3d> positions;  // joint_count, world position of each joint's origin (metres)
+  std::vector<Eigen::Matrix3d> rotations;  // joint_count, world orientation (orthonormal, det +1)
 
   int joint_count() const { return static_cast<int>(positions.size()); }
   bool operator==(const Pose&) const = default;

@@ -151,8 +151,8 @@ struct RetargetRig {
 
 // The offline step: bone lengths and rest directions. Value type, indexed by joint.
 struct RetargetModel {
-  std::array<float, kJointCount> bone_length{};                 // L_i (metres); 0: no direction
-  std::array<Eigen::Vector3f, kJointCount> rest_direction{};    // d_i (unit); zero when no direction
+  std::array<float, kJointCount> bone_length{};               // L_i (metres); 0: no direction
+  std::array<Eigen::Vector3f, kJointCount> rest_direction{};  // d_i (unit); zero when no direction
   // The avatar joint at the end of i's bone (its designated child, or the next present joint down
   // the chain), or -1 (a tip bone, or no bone). A zero-length bone still chains (X_c = X_i).
   std::array<int, kJointCount> bone_child{};
@@ -168,8 +168,8 @@ struct RetargetModel {
   // neck (then for the tracked frames too, so that the bind pose still gives the identity).
   Joint torso_up = Joint::kNeck;
   Eigen::Matrix3f bind_torso_frame = Eigen::Matrix3f::Identity();  // torso_frame() of the bind pose
-  float leg_length = 0;      // the avatar's hip -> knee -> foot (mean of both sides), metres
-  float spine_length = 0;    // the avatar's |B_up - B_torso| (up: torso_up), metres
+  float leg_length = 0;                                            // the avatar's hip -> knee -> foot (mean of both sides), metres
+  float spine_length = 0;                                          // the avatar's |B_up - B_torso| (up: torso_up), metres
   RetargetRig rig;
 
   bool has_joint(int j) const { return rig.bind_positions[j].has_value(); }
@@ -189,23 +189,22 @@ Result<RetargetModel> prepare_retarget(const RetargetRig& rig);
 //   z = x cross y (forward).
 // A rotation (orthonormal, det +1). nullopt when the torso, `up` or both pairs are missing, or the
 // points are degenerate (coincident, or up parallel to left).
-std::optional<Eigen::Matrix3f> torso_frame(const std::array<std::optional<Eigen::Vector3f>, kJointCount>& positions,
-                                           Joint up = Joint::kNeck);
+std::optional<Eigen::Matrix3f> torso_frame(const std::array<std::optional<Eigen::Vector3f>, kJointCount>& positions, Joint up = Joint::kNeck);
 
 struct RetargetOptions {
-  bool face_viewer = true;          // camera space turned 180 degrees about +Y (see "Spaces")
-  float min_confidence = 0.3f;      // below it a joint is missing: hold its last good rotation
+  bool face_viewer = true;      // camera space turned 180 degrees about +Y (see "Spaces")
+  float min_confidence = 0.3f;  // below it a joint is missing: hold its last good rotation
   // Root motion: the avatar's root moves by the tracked torso's displacement since the first good
   // frame, times bone-length ratio (avatar legs / tracked legs); off: the root stays at its bind
   // position.
   bool root_motion = true;
   // Beyond the paper, each off by default (Algorithm 1 exactly):
-  bool twist = false;               // add the twist about s_i from the sensor's orientations
-  bool cones = false;               // clamp each bone within a cone around its parent's direction
-  float cone_degrees = 150.0f;      // the cone's half-angle, when `cones`
-  bool filter = false;              // One Euro filter on each rotation
-  float filter_min_cutoff = 1.0f;   // Hz
-  float filter_beta = 0.5f;         // s/rad-ish: how fast the cutoff rises with the speed
+  bool twist = false;              // add the twist about s_i from the sensor's orientations
+  bool cones = false;              // clamp each bone within a cone around its parent's direction
+  float cone_degrees = 150.0f;     // the cone's half-angle, when `cones`
+  bool filter = false;             // One Euro filter on each rotation
+  float filter_min_cutoff = 1.0f;  // Hz
+  float filter_beta = 0.5f;        // s/rad-ish: how fast the cutoff rises with the speed
 };
 
 // One frame's result, for all 17 joints, in avatar space.
@@ -213,10 +212,10 @@ struct RetargetedPose {
   // q_lo: the joint's global rotation relative to the bind pose (rotates d_i onto s_i). Joints
   // without a bone: their parent's (local identity).
   std::array<Eigen::Quaternionf, kJointCount> global{};
-  std::array<Eigen::Quaternionf, kJointCount> local{};    // q_i = (q_pa)^-1 q_lo; the root: = global
-  std::array<Eigen::Vector3f, kJointCount> positions{};   // re-chained from the root (metres)
+  std::array<Eigen::Quaternionf, kJointCount> local{};         // q_i = (q_pa)^-1 q_lo; the root: = global
+  std::array<Eigen::Vector3f, kJointCount> positions{};        // re-chained from the root (metres)
   Eigen::Vector3f root_translation = Eigen::Vector3f::Zero();  // added to the bind root position
-  std::array<bool, kJointCount> held{};                   // this frame's rotation is the last good one
+  std::array<bool, kJointCount> held{};                        // this frame's rotation is the last good one
 
   RetargetedPose() {
     global.fill(Eigen::Quaternionf::Identity());
@@ -250,7 +249,7 @@ class Retargeter {
   struct Twist {
     // R_i,0^-1 q_lo,0 (avatar space; q_pa,0 for a tip): the sensor and the bone at the first frame.
     Eigen::Matrix3f sensor0_inverse_base0 = Eigen::Matrix3f::Identity();
-    Eigen::Quaternionf rest_twist = Eigen::Quaternionf::Identity(); // the last twist, about d_i
+    Eigen::Quaternionf rest_twist = Eigen::Quaternionf::Identity();  // the last twist, about d_i
     bool started = false;
   };
 
@@ -270,17 +269,17 @@ class Retargeter {
 
   RetargetModel model_;
   RetargetOptions options_;
-  std::array<int, kJointCount> parent_{};                     // schema::joint_parent, -1 the root
-  float cos_cone_ = 1, sin_cone_ = 0;                           // of options_.cone_degrees
+  std::array<int, kJointCount> parent_{};  // schema::joint_parent, -1 the root
+  float cos_cone_ = 1, sin_cone_ = 0;      // of options_.cone_degrees
   // Per-user state: plain values, no heap.
-  std::array<Eigen::Quaternionf, kJointCount> last_local_{};   // last good q_i (the root: global)
-  std::array<Eigen::Vector3f, kJointCount> last_axis_{};       // last m_i (|m_i| > 1e-3), zero before one
+  std::array<Eigen::Quaternionf, kJointCount> last_local_{};  // last good q_i (the root: global)
+  std::array<Eigen::Vector3f, kJointCount> last_axis_{};      // last m_i (|m_i| > 1e-3), zero before one
   std::array<Twist, kJointCount> twist_{};
   std::array<OneEuro, kJointCount> filter_{};
-  std::optional<Eigen::Vector3f> first_torso_;                 // P_torso,1
-  float root_scale_ = 1;                                       // k
+  std::optional<Eigen::Vector3f> first_torso_;  // P_torso,1
+  float root_scale_ = 1;                        // k
   Eigen::Vector3f last_root_translation_ = Eigen::Vector3f::Zero();
-  std::optional<Eigen::Matrix3f> root_sensor_offset_;          // C
+  std::optional<Eigen::Matrix3f> root_sensor_offset_;  // C
   double last_seconds_ = 0;
   bool has_last_seconds_ = false;
 };

@@ -99,16 +99,16 @@ inline constexpr float kDefaultFramingMargin = 1.1f;
 inline constexpr float kDefaultUserGap = 0.3f;
 
 struct SceneOptions {
-  bool gpu_skinning = true;                 // false: CPU skinning (skinning.h) and kLambert
-  RetargetOptions retarget;                 // every user's Retargeter
-  FaceAttachmentOptions face;               // every user's face
-  float user_gap = kDefaultUserGap;         // metres, >= 0
-  float fovy_degrees = kDefaultFovyDegrees; // default_camera, in (0, 180)
-  float framing_margin = kDefaultFramingMargin;  // >= 1
-  Eigen::Vector4f background{0.16f, 0.18f, 0.22f, 1.0f};   // RGBA clear colour
+  bool gpu_skinning = true;                               // false: CPU skinning (skinning.h) and kLambert
+  RetargetOptions retarget;                               // every user's Retargeter
+  FaceAttachmentOptions face;                             // every user's face
+  float user_gap = kDefaultUserGap;                       // metres, >= 0
+  float fovy_degrees = kDefaultFovyDegrees;               // default_camera, in (0, 180)
+  float framing_margin = kDefaultFramingMargin;           // >= 1
+  Eigen::Vector4f background{0.16f, 0.18f, 0.22f, 1.0f};  // RGBA clear colour
   bool draw_faces = true;
-  bool clear = true;                        // draw() clears colour and depth first
-  bool cull_back_faces = false;             // glTF avatars are often double-sided: off
+  bool clear = true;             // draw() clears colour and depth first
+  bool cull_back_faces = false;  // glTF avatars are often double-sided: off
 };
 
 struct SceneCamera {
@@ -120,8 +120,7 @@ struct SceneCamera {
 
 // The camera that frames `box` (world space, metres) from +Z as default_camera() does. An empty box
 // frames a 2 m human-sized box at the origin. Requires aspect > 0, 0 < fovy_degrees < 180.
-SceneCamera frame_box(const Eigen::AlignedBox3f& box, float aspect, float fovy_degrees = kDefaultFovyDegrees,
-                      float margin = kDefaultFramingMargin);
+SceneCamera frame_box(const Eigen::AlignedBox3f& box, float aspect, float fovy_degrees = kDefaultFovyDegrees, float margin = kDefaultFramingMargin);
 
 // What one draw did, for tests and the HUD.
 struct SceneDrawStats {
@@ -140,14 +139,14 @@ struct SceneDrawStats {
 struct SceneUser {
   std::string name;
   std::shared_ptr<const Avatar> avatar;
-  Eigen::Vector3f offset = Eigen::Vector3f::Zero();   // the placement (metres)
-  std::optional<schema::SkeletonFrame> skeleton;      // latest given
-  std::optional<schema::FaceFrame> face;              // latest given
-  std::optional<RetargetedPose> retargeted;           // after update(), once a skeleton came
-  AvatarPose pose;                                    // after update() (bind pose before)
-  std::vector<std::vector<float>> morph_weights;      // per Avatar::parts entry: its K target weights
-  const FaceAttachment* face_attachment = nullptr;    // when the user has a face template
-  UserStats stats;                                    // set_stats(), or the scene's own counters
+  Eigen::Vector3f offset = Eigen::Vector3f::Zero();  // the placement (metres)
+  std::optional<schema::SkeletonFrame> skeleton;     // latest given
+  std::optional<schema::FaceFrame> face;             // latest given
+  std::optional<RetargetedPose> retargeted;          // after update(), once a skeleton came
+  AvatarPose pose;                                   // after update() (bind pose before)
+  std::vector<std::vector<float>> morph_weights;     // per Avatar::parts entry: its K target weights
+  const FaceAttachment* face_attachment = nullptr;   // when the user has a face template
+  UserStats stats;                                   // set_stats(), or the scene's own counters
 };
 
 // Loads each avatar file once and hands out shared, immutable instances.
@@ -184,10 +183,10 @@ class AvatarScene {
 
   // --- Users
   Status add_user(const std::string& name, std::shared_ptr<const Avatar> avatar);
-  bool remove_user(const std::string& name);     // false when there is no such user
+  bool remove_user(const std::string& name);  // false when there is no such user
   bool has_user(const std::string& name) const;
   std::size_t user_count() const;
-  std::vector<std::string> user_names() const;   // in layout order (by name)
+  std::vector<std::string> user_names() const;  // in layout order (by name)
   std::optional<SceneUser> user(const std::string& name) const;
 
   // The user's face template (Algorithm 2's); without one the user's FaceFrames only drive the
@@ -205,7 +204,7 @@ class AvatarScene {
 
   // --- Per frame
   void update(double seconds);
-  Eigen::AlignedBox3f bounds() const;            // the box default_camera frames
+  Eigen::AlignedBox3f bounds() const;  // the box default_camera frames
   SceneCamera default_camera(float aspect) const;
   Status draw(render::Device& device, const SceneCamera& camera);
   const SceneDrawStats& last_draw() const;
@@ -213,7 +212,7 @@ class AvatarScene {
   std::vector<HudEntry> hud_entries(double now_seconds) const;
 
   // --- GPU resources
-  void release(render::Device& device);          // destroys what this scene made on `device`
+  void release(render::Device& device);  // destroys what this scene made on `device`
 
   struct State;
 

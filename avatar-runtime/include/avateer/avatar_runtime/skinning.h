@@ -30,17 +30,15 @@
 namespace avateer::avatar {
 
 // Skinned positions, N x 3 (world space when M are world * inverseBind).
-gltf::Vectors3 skin_positions(const SkinnedPart& part, std::span<const Eigen::Matrix4f> joint_matrices,
-                              std::span<const float> morph_weights = {});
+gltf::Vectors3 skin_positions(const SkinnedPart& part, std::span<const Eigen::Matrix4f> joint_matrices, std::span<const float> morph_weights = {});
 // Skinned unit normals, N x 3.
-gltf::Vectors3 skin_normals(const SkinnedPart& part, std::span<const Eigen::Matrix4f> joint_matrices,
-                            std::span<const float> morph_weights = {});
+gltf::Vectors3 skin_normals(const SkinnedPart& part, std::span<const Eigen::Matrix4f> joint_matrices, std::span<const float> morph_weights = {});
 
 // The same into `out` (3N floats, x y z per vertex; e.g. a row-major gltf::Vectors3's data()),
 // allocating nothing.
-void skin_positions(const SkinnedPart& part, std::span<const Eigen::Matrix4f> joint_matrices,
-                    std::span<const float> morph_weights, std::span<float> out);
-void skin_normals(const SkinnedPart& part, std::span<const Eigen::Matrix4f> joint_matrices,
-                  std::span<const float> morph_weights, std::span<float> out);
+void skin_positions(const SkinnedPart& part, std::span<const Eigen::Matrix4f> joint_matrices, std::span<const float> morph_weights,
+                    std::span<float> out);
+void skin_normals(const SkinnedPart& part, std::span<const Eigen::Matrix4f> joint_matrices, std::span<const float> morph_weights,
+                  std::span<float> out);
 
 }  // namespace avateer::avatar

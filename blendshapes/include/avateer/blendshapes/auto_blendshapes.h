@@ -93,7 +93,7 @@ namespace avateer::face {
 struct BlendshapeOptions {
   bool anthropometric = true;
   bool expressions = true;
-  bool faps = true;        // needs expressions
+  bool faps = true;  // needs expressions
   bool caricature = true;
   // Taubin smoothing passes that make the caricature's mean face, in [1, 1000].
   int caricature_smoothing = 30;

@@ -82,9 +82,9 @@ namespace avateer::face {
 
 // The solver's fixed data for one template, one held shape and one set of solved shapes.
 struct ExpressionBasis {
-  std::vector<std::string> names;   // K solved shapes, in manifest order
-  Weights held;                     // the held weights that shaped `base`
-  Eigen::MatrixX3d base;            // N x 3, template units: evaluate_shape(t, held)
+  std::vector<std::string> names;  // K solved shapes, in manifest order
+  Weights held;                    // the held weights that shaped `base`
+  Eigen::MatrixX3d base;           // N x 3, template units: evaluate_shape(t, held)
   // The K deltas, one N x K matrix per axis: dx(i, k) is delta_k(i).x (template units at weight 1;
   // a combination shape's delta is its parts' deltas, combined).
   Eigen::MatrixXd dx, dy, dz;
@@ -95,21 +95,20 @@ struct ExpressionBasis {
 
 // The basis for the manifest shapes named in `shapes` (empty: every shape of group kExpression),
 // on top of evaluate_shape(t, held). Fails (kInvalid) as listed in the header comment.
-Result<ExpressionBasis> make_expression_basis(const FaceTemplate& t, const Weights& held = {},
-                                              const std::vector<std::string>& shapes = {});
+Result<ExpressionBasis> make_expression_basis(const FaceTemplate& t, const Weights& held = {}, const std::vector<std::string>& shapes = {});
 
 struct ExpressionOptions {
   // Which landmarks to use: `vertices` (empty: all N), then of those the ones with visible[i]
   // (empty: all). Unused landmarks may hold any value, even NaN.
   std::vector<int> vertices;
   std::vector<bool> visible;
-  double upper = 1.0;          // > 0; every weight in [0, upper]; +infinity: plain NNLS
+  double upper = 1.0;  // > 0; every weight in [0, upper]; +infinity: plain NNLS
   // Ridge prior, pixels per unit weight (>= 0; 0: off): a weight of 1 costs as much as ridge_px
   // pixels of error at one landmark. Small against the data term (a shape moving 50 landmarks by
   // 10 px has |J_k|^2 = 5,000 px^2; ridge 1 px biases it by 1 / 5,000), it settles shapes the
   // landmarks barely see and trades near-duplicate shapes (AU43 vs AU45_L + AU45_R) evenly.
   double ridge_px = 1.0;
-  int max_iterations = 5;      // >= 1: Gauss-Newton relinearisations (pinhole; weak perspective needs 1)
+  int max_iterations = 5;  // >= 1: Gauss-Newton relinearisations (pinhole; weak perspective needs 1)
   // > 0: stop when no weight moved by more than this in the last iteration. Each iteration shrinks
   // the error about a thousandfold for a face at 0.6 m (measured), so the default leaves the
   // weights within about 1e-5 of the converged ones, usually after 2 iterations.
@@ -120,14 +119,14 @@ struct ExpressionOptions {
 };
 
 struct ExpressionFit {
-  std::vector<std::string> names;   // K, the basis's
-  Eigen::VectorXd values;           // K weights in [0, upper], basis order
-  Weights weights;                  // name -> value of the K solved shapes (not the held ones)
-  double initial_rms_px = 0;        // sqrt(mean |project - l|^2) over the used points at the start
-  double rms_px = 0;                // the same at the solution
-  int points = 0;                   // landmarks used
-  int iterations = 0;               // Gauss-Newton iterations run
-  int active_set_steps = 0;         // bound changes over all iterations (for profiling)
+  std::vector<std::string> names;  // K, the basis's
+  Eigen::VectorXd values;          // K weights in [0, upper], basis order
+  Weights weights;                 // name -> value of the K solved shapes (not the held ones)
+  double initial_rms_px = 0;       // sqrt(mean |project - l|^2) over the used points at the start
+  double rms_px = 0;               // the same at the solution
+  int points = 0;                  // landmarks used
+  int iterations = 0;              // Gauss-Newton iterations run
+  int active_set_steps = 0;        // bound changes over all iterations (for profiling)
 
   // The weights as FaceFrame entries (float), in basis order.
   std::vector<schema::NamedWeight> named_weights() const;
@@ -135,13 +134,11 @@ struct ExpressionFit {
 
 // Solves the expression weights for one frame (header comment). `pose` maps template to camera
 // space (c = s R p + t), as head_pose.h and fit_sparse.h give it.
-Result<ExpressionFit> solve_expression_weights(const ExpressionBasis& basis, const Eigen::MatrixX2d& landmarks,
-                                               const schema::Pose& pose, const schema::Camera& camera,
-                                               const ExpressionOptions& options = {});
+Result<ExpressionFit> solve_expression_weights(const ExpressionBasis& basis, const Eigen::MatrixX2d& landmarks, const schema::Pose& pose,
+                                               const schema::Camera& camera, const ExpressionOptions& options = {});
 
 // make_expression_basis(t, held) (every kExpression shape), then the solve: for one-off calls.
 Result<ExpressionFit> solve_expression_weights(const FaceTemplate& t, const Weights& held, const Eigen::MatrixX2d& landmarks,
-                                               const schema::Pose& pose, const schema::Camera& camera,
-                                               const ExpressionOptions& options = {});
+                                               const schema::Pose& pose, const schema::Camera& camera, const ExpressionOptions& options = {});
 
 }  // namespace avateer::face

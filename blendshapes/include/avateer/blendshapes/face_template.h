@@ -38,17 +38,17 @@ namespace avateer::face {
 using Weights = std::map<std::string, double>;
 
 struct Morph {
-  std::string name;           // a manifest blendshape without `combination`
-  Eigen::MatrixX3d deltas;    // N x 3, template units, added at weight 1
+  std::string name;         // a manifest blendshape without `combination`
+  Eigen::MatrixX3d deltas;  // N x 3, template units, added at weight 1
   bool operator==(const Morph& o) const { return name == o.name && deltas.rows() == o.deltas.rows() && deltas == o.deltas; }
 };
 
 struct FaceTemplate {
   schema::TemplateManifest manifest;
-  Eigen::MatrixX3d neutral;        // N x 3
-  Eigen::MatrixX3i triangles;      // F x 3 vertex indices
-  Eigen::MatrixX2d uvs;            // U x 2 texture coordinates (v up)
-  Eigen::MatrixX3i uv_triangles;   // F x 3 indices into uvs, corner for corner with `triangles`
+  Eigen::MatrixX3d neutral;       // N x 3
+  Eigen::MatrixX3i triangles;     // F x 3 vertex indices
+  Eigen::MatrixX2d uvs;           // U x 2 texture coordinates (v up)
+  Eigen::MatrixX3i uv_triangles;  // F x 3 indices into uvs, corner for corner with `triangles`
   std::vector<Morph> morphs;
 
   int vertex_count() const { return static_cast<int>(neutral.rows()); }
@@ -66,8 +66,7 @@ Status validate(const FaceTemplate& t);
 Result<Weights> expand_weights(const FaceTemplate& t, const Weights& weights);
 
 // neutral + sum_k w_k deltas_k + offsets. `weights` may name combinations; unknown names fail.
-Result<Eigen::MatrixX3d> evaluate_shape(const FaceTemplate& t, const Weights& weights,
-                                        const std::vector<schema::VertexOffset>& offsets = {});
+Result<Eigen::MatrixX3d> evaluate_shape(const FaceTemplate& t, const Weights& weights, const std::vector<schema::VertexOffset>& offsets = {});
 
 // Per-vertex texture coordinates, when each vertex has one (fails naming the first vertex whose
 // corners disagree by more than `tolerance`).

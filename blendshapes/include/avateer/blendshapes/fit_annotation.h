@@ -56,15 +56,15 @@
 namespace avateer::face {
 
 struct FitAnnotationOptions {
-  std::optional<schema::Camera> camera;   // default: step 1
-  bool expressions = true;                // stage 2 solves the expression shapes
-  bool anthropometric = true;             // stage 2 solves the anthropometric shapes
-  bool land_points = true;                // step 3
+  std::optional<schema::Camera> camera;  // default: step 1
+  bool expressions = true;               // stage 2 solves the expression shapes
+  bool anthropometric = true;            // stage 2 solves the anthropometric shapes
+  bool land_points = true;               // step 3
   // Prior strengths of stage 2 (>= 0), in face sizes per unit weight (step 2): a Gaussian prior of
   // standard deviation sigma_pt / (prior * face_px) on each weight when the points' error has
   // standard deviation sigma_pt. 0 switches a group's prior off.
-  double identity_prior = 0.4;            // anthropometric shapes
-  double expression_prior = 0.2;          // expression shapes
+  double identity_prior = 0.4;    // anthropometric shapes
+  double expression_prior = 0.2;  // expression shapes
   // Thin-plate spline regularisation (px^2): 0 interpolates exactly; larger values smooth.
   double spline_smoothing = 0.0;
   // Where the landing fades out, as a fraction of the points' box diagonal (> 0).
@@ -76,7 +76,7 @@ struct FitAnnotationOptions {
   std::optional<schema::Pose> initial_pose;
   Weights initial_weights;
   bool pose_stage = true;
-  int max_iterations = 100;               // per stage, FitOptions::max_iterations
+  int max_iterations = 100;  // per stage, FitOptions::max_iterations
   // Per stage, FitOptions::function_tolerance and parameter_tolerance (> 0). At 1e-6 the fitted
   // weights and angles of the bench's faces agree with those at 1e-10 to the printed digits, in
   // about half the iterations.
@@ -84,11 +84,11 @@ struct FitAnnotationOptions {
 };
 
 struct FittedAnnotation {
-  schema::AnnotatedFace face;      // landmarks (N x 2), visibility, pose, camera, weights, offsets
-  double fit_rms_px = 0;           // RMS point residual after step 2 (before the landing)
-  double landed_rms_px = 0;        // RMS point residual of the final landmarks (about 0 with landing)
-  double face_px = 0;              // the face's size that the priors are relative to (step 2), pixels
-  std::vector<FitResult> stages;   // step 2's fits, in order
+  schema::AnnotatedFace face;     // landmarks (N x 2), visibility, pose, camera, weights, offsets
+  double fit_rms_px = 0;          // RMS point residual after step 2 (before the landing)
+  double landed_rms_px = 0;       // RMS point residual of the final landmarks (about 0 with landing)
+  double face_px = 0;             // the face's size that the priors are relative to (step 2), pixels
+  std::vector<FitResult> stages;  // step 2's fits, in order
 };
 
 // Fails (kInvalid) as fit_sparse does (points, template), when width or height < 1, on an option

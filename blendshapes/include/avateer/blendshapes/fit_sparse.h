@@ -76,16 +76,15 @@ namespace avateer::face {
 
 // One observation: template vertex `vertex` is seen at `pixel`.
 struct SparsePoint {
-  int vertex = 0;                                      // 0 .. N-1
-  Eigen::Vector2d pixel = Eigen::Vector2d::Zero();     // image pixels, x right, y down, 0-based
-  double weight = 1.0;                                 // > 0; multiplies the point's squared error
+  int vertex = 0;                                   // 0 .. N-1
+  Eigen::Vector2d pixel = Eigen::Vector2d::Zero();  // image pixels, x right, y down, 0-based
+  double weight = 1.0;                              // > 0; multiplies the point's squared error
 };
 
 // The 68 iBUG points (68 x 2, 0-based pixels, 300-W order) as observations of the template's
 // manifest.ibug68 vertices. `weights` is empty (all 1) or 68 values > 0. Fails (kInvalid) when the
 // template has no ibug68 map, or on a wrong count or a non-finite value (field named).
-Result<std::vector<SparsePoint>> ibug68_points(const FaceTemplate& t, const Eigen::MatrixX2d& points68,
-                                               const std::vector<double>& weights = {});
+Result<std::vector<SparsePoint>> ibug68_points(const FaceTemplate& t, const Eigen::MatrixX2d& points68, const std::vector<double>& weights = {});
 
 struct WeightBounds {
   double lower = 0;
@@ -102,22 +101,22 @@ WeightBounds default_bounds(schema::BlendshapeGroup g);
 // sigma_px / strength_px on the weight when the points' error has standard deviation sigma_px.
 struct WeightPrior {
   bool enabled = true;
-  double strength_px = 1.0;              // >= 0, pixels per unit weight
+  double strength_px = 1.0;  // >= 0, pixels per unit weight
   // Per group (>= 0): the strength of every solved shape of that group, instead of strength_px.
   std::map<schema::BlendshapeGroup, double> group_strength_px;
-  std::map<std::string, double> mean;    // solved shape -> prior mean; absent: 0
+  std::map<std::string, double> mean;  // solved shape -> prior mean; absent: 0
 };
 
 enum class RobustLoss {
-  kNone,     // plain least squares
-  kHuber,    // quadratic up to loss_scale_px, linear beyond
-  kCauchy,   // log(1 + (r / loss_scale_px)^2)
+  kNone,    // plain least squares
+  kHuber,   // quadratic up to loss_scale_px, linear beyond
+  kCauchy,  // log(1 + (r / loss_scale_px)^2)
 };
 
 struct FitOptions {
   // What to solve for. Empty shapes and groups: the pose only.
-  std::vector<std::string> shapes;                 // manifest blendshape names
-  std::vector<schema::BlendshapeGroup> groups;     // every manifest shape of these groups
+  std::vector<std::string> shapes;              // manifest blendshape names
+  std::vector<schema::BlendshapeGroup> groups;  // every manifest shape of these groups
 
   // Where to start. No initial_pose: the closed-form estimate (header comment), computed on the
   // shape given by initial_weights. Solved shapes start at their initial weight (0 if absent),
@@ -125,9 +124,9 @@ struct FitOptions {
   std::optional<schema::Pose> initial_pose;
   Weights initial_weights;
 
-  WeightPrior prior;                               // enabled = false switches it off
-  bool bounded = true;                             // false: no bounds on any weight
-  std::map<std::string, WeightBounds> bounds;      // solved shape -> bounds, overriding default_bounds
+  WeightPrior prior;                           // enabled = false switches it off
+  bool bounded = true;                         // false: no bounds on any weight
+  std::map<std::string, WeightBounds> bounds;  // solved shape -> bounds, overriding default_bounds
 
   // Bounded Levenberg-Marquardt crawls while weights sit on a bound that the points push against
   // (each step is computed as if they could move, then clipped). true: those weights are held on
@@ -140,14 +139,14 @@ struct FitOptions {
   bool hold_bound_weights = false;
 
   RobustLoss loss = RobustLoss::kNone;
-  double loss_scale_px = 2.0;                      // > 0, where the robust loss departs from quadratic
+  double loss_scale_px = 2.0;  // > 0, where the robust loss departs from quadratic
 
-  bool solve_focal = false;                        // pinhole only: also solve camera.focal_px
+  bool solve_focal = false;  // pinhole only: also solve camera.focal_px
 
-  int max_iterations = 100;                        // >= 0 (0: return the start)
-  double function_tolerance = 1e-10;               // > 0, relative cost change (Ceres)
-  double parameter_tolerance = 1e-10;              // > 0, relative step size (Ceres)
-  double gradient_tolerance = 1e-12;               // > 0, max-norm of the projected gradient (Ceres)
+  int max_iterations = 100;            // >= 0 (0: return the start)
+  double function_tolerance = 1e-10;   // > 0, relative cost change (Ceres)
+  double parameter_tolerance = 1e-10;  // > 0, relative step size (Ceres)
+  double gradient_tolerance = 1e-12;   // > 0, max-norm of the projected gradient (Ceres)
 };
 
 // Checks what can be checked without the template: finite, positive tolerances, prior strengths
@@ -155,20 +154,20 @@ struct FitOptions {
 Status validate(const FitOptions& options);
 
 struct FitResult {
-  schema::Pose pose;                 // template -> camera (c = s R p + t), rotation normalised
-  schema::Camera camera;             // the camera given; focal_px the solved one if solve_focal
-  Weights weights;                   // every solved shape (within its bounds when bounded), and the held ones
-  std::vector<std::string> solved;   // the shapes solved for, in manifest order
-  schema::Pose initial_pose;         // where the solver started
-  Eigen::MatrixX2d projected;        // P x 2 pixels: each point's vertex of the fitted shape, projected
-  Eigen::VectorXd residuals_px;      // P: |projected_j - pixel_j|, pixels, unweighted
-  double rms_px = 0;                 // sqrt(mean_j residuals_px_j^2)
-  double initial_rms_px = 0;         // the same at the start
-  int behind_camera = 0;             // pinhole: points whose vertex ends at c.z >= 0
-  int iterations = 0;                // Levenberg-Marquardt iterations
-  bool converged = false;            // a Ceres tolerance was met (not the iteration limit)
-  std::string termination;           // Ceres's termination message
-  double initial_cost = 0;           // Ceres cost 1/2 sum r^2 (weighted, robust, prior) at start and end
+  schema::Pose pose;                // template -> camera (c = s R p + t), rotation normalised
+  schema::Camera camera;            // the camera given; focal_px the solved one if solve_focal
+  Weights weights;                  // every solved shape (within its bounds when bounded), and the held ones
+  std::vector<std::string> solved;  // the shapes solved for, in manifest order
+  schema::Pose initial_pose;        // where the solver started
+  Eigen::MatrixX2d projected;       // P x 2 pixels: each point's vertex of the fitted shape, projected
+  Eigen::VectorXd residuals_px;     // P: |projected_j - pixel_j|, pixels, unweighted
+  double rms_px = 0;                // sqrt(mean_j residuals_px_j^2)
+  double initial_rms_px = 0;        // the same at the start
+  int behind_camera = 0;            // pinhole: points whose vertex ends at c.z >= 0
+  int iterations = 0;               // Levenberg-Marquardt iterations
+  bool converged = false;           // a Ceres tolerance was met (not the iteration limit)
+  std::string termination;          // Ceres's termination message
+  double initial_cost = 0;          // Ceres cost 1/2 sum r^2 (weighted, robust, prior) at start and end
   double final_cost = 0;
 
   // One line: "fit_sparse: converged in 7 iterations, RMS 0.41 px (start 12.3 px), 68 points, 6 shapes, ..."
@@ -179,20 +178,19 @@ struct FitResult {
 // Preconditions, each checked and refused with kInvalid naming the field: of the template, what the
 // fit reads (not the whole of validate(t), which costs a millisecond): N x 3 neutral vertices, N
 // the manifest's count, finite at the observed vertices, and every solved or held shape (a
-// combination: each part) with an N x 3 morph target, finite at the observed vertices; points non-empty, vertex in range, pixel finite, weight finite and > 0; 2 P >= the number of
-// unknowns (6 pose + K weights + focal); camera focal_px > 0 and finite, principal point finite;
-// solve_focal only with a pinhole; shape names known, no combination solved with its part;
-// initial_weights, bounds and prior means name known (for bounds and means: solved) shapes;
-// initial_pose finite with a non-zero quaternion and scale > 0; the points not all at one pixel.
-Result<FitResult> fit_sparse(const FaceTemplate& t, const std::vector<SparsePoint>& points,
-                             const schema::Camera& camera, const FitOptions& options = {});
+// combination: each part) with an N x 3 morph target, finite at the observed vertices; points non-empty, vertex in range, pixel finite, weight finite
+// and > 0; 2 P >= the number of unknowns (6 pose + K weights + focal); camera focal_px > 0 and finite, principal point finite; solve_focal only with
+// a pinhole; shape names known, no combination solved with its part; initial_weights, bounds and prior means name known (for bounds and means:
+// solved) shapes; initial_pose finite with a non-zero quaternion and scale > 0; the points not all at one pixel.
+Result<FitResult> fit_sparse(const FaceTemplate& t, const std::vector<SparsePoint>& points, const schema::Camera& camera,
+                             const FitOptions& options = {});
 
 // The closed-form start (header comment) for template points `shape` (N x 3, e.g. the neutral).
 // Pinhole: the pose has scale `pinhole_scale`; weak perspective: translation.z = 0.
 // Fails (kInvalid) on fewer than 2 points, bad indices or values, or points (image or template)
 // with no spread.
-Result<schema::Pose> estimate_initial_pose(const Eigen::MatrixX3d& shape, const std::vector<SparsePoint>& points,
-                                           const schema::Camera& camera, double pinhole_scale = 1.0);
+Result<schema::Pose> estimate_initial_pose(const Eigen::MatrixX3d& shape, const std::vector<SparsePoint>& points, const schema::Camera& camera,
+                                           double pinhole_scale = 1.0);
 
 // The fit's camera model, templated on the scalar so that it can run on dual numbers
 // (src/fit_sparse_cost.cpp differentiates `rotate` with ceres::Jet). It is the formula of
@@ -226,8 +224,8 @@ void rotate(const T angle_axis[3], const T p[3], T out[3]) {
 
 // pixel = project(scale * R(angle_axis) * point + translation) with `camera` but focal `focal`.
 template <class T>
-void project_point(const T angle_axis[3], const T translation[3], const T& scale, const T& focal, const T point[3],
-                   const schema::Camera& camera, T pixel[2]) {
+void project_point(const T angle_axis[3], const T translation[3], const T& scale, const T& focal, const T point[3], const schema::Camera& camera,
+                   T pixel[2]) {
   using std::abs;
   T r[3];
   rotate(angle_axis, point, r);
@@ -235,7 +233,7 @@ void project_point(const T angle_axis[3], const T translation[3], const T& scale
   const T cx(camera.principal_px.x()), cy(camera.principal_px.y());
   if (camera.model == schema::CameraModel::kPinhole) {
     const T depth = abs(-c[2]);
-    const T d = depth < T(1e-12) ? T(1e-12) : depth;   // projection.h: max(|depth|, 1e-12)
+    const T d = depth < T(1e-12) ? T(1e-12) : depth;  // projection.h: max(|depth|, 1e-12)
     pixel[0] = cx + focal * c[0] / d;
     pixel[1] = cy - focal * c[1] / d;
   } else {

@@ -76,8 +76,8 @@ std::map<std::string, double> flip_weights(const std::map<std::string, double>& 
 // origin and edit_seconds are kept.
 // Fails (kInvalid, source "flip"): as flip_map does; "image_width" below 1; "landmarks" or "visible"
 // not N long; "offsets[k]" naming a vertex outside 0..N-1.
-Result<schema::AnnotatedFace> flip_face(const schema::AnnotatedFace& face, const std::vector<std::optional<int>>& symmetry,
-                                        int image_width, const schema::FlipSource& source, const FlipOptions& options = {});
+Result<schema::AnnotatedFace> flip_face(const schema::AnnotatedFace& face, const std::vector<std::optional<int>>& symmetry, int image_width,
+                                        const schema::FlipSource& source, const FlipOptions& options = {});
 
 // The annotation of the mirrored image: image.path = schema::flipped_image_path(path)
 // ("<stem>_flip.<ext>"), the same width and height, image.sha256 = `flipped_image_sha256` (empty
@@ -88,7 +88,7 @@ Result<schema::AnnotatedFace> flip_face(const schema::AnnotatedFace& face, const
 // Fails as flip_face does, with the field prefixed "faces[k]."; and (field "template.vertex_count")
 // when the template's N differs from the map's.
 Result<schema::Annotation> flip_annotation(const schema::Annotation& annotation, const std::string& annotation_file,
-                                           const std::vector<std::optional<int>>& symmetry,
-                                           const std::string& flipped_image_sha256 = {}, const FlipOptions& options = {});
+                                           const std::vector<std::optional<int>>& symmetry, const std::string& flipped_image_sha256 = {},
+                                           const FlipOptions& options = {});
 
 }  // namespace avateer::face

@@ -61,22 +61,22 @@ namespace avateer::face {
 // Limits on untrusted input, each checked before anything is allocated for it.
 struct ObjReadOptions {
   std::size_t max_bytes = std::size_t{256} << 20;        // the whole file
-  int max_vertices = schema::kMaxTemplateVertices;        // `v` lines (a template's limit)
-  int max_uvs = 4 * schema::kMaxTemplateVertices;         // `vt` lines
-  int max_normals = 4 * schema::kMaxTemplateVertices;     // `vn` lines
-  int max_triangles = 8 * schema::kMaxTemplateVertices;   // after fan triangulation
+  int max_vertices = schema::kMaxTemplateVertices;       // `v` lines (a template's limit)
+  int max_uvs = 4 * schema::kMaxTemplateVertices;        // `vt` lines
+  int max_normals = 4 * schema::kMaxTemplateVertices;    // `vn` lines
+  int max_triangles = 8 * schema::kMaxTemplateVertices;  // after fan triangulation
 };
 
 // The geometry of one OBJ file.
 struct ObjMesh {
-  Eigen::MatrixX3d positions;          // N x 3, the `v` lines in file order, N >= 1
-  Eigen::MatrixX2d uvs;                // U x 2, the `vt` lines (u right, v UP)
-  Eigen::MatrixX3d normals;            // K x 3, the `vn` lines as written (not renormalised)
-  Eigen::MatrixX3i triangles;          // F x 3, 0-based indices into positions
-  Eigen::MatrixX3i uv_triangles;       // F x 3 into uvs, corner for corner; 0 x 3 when faces have no vt
-  Eigen::MatrixX3i normal_triangles;   // F x 3 into normals; 0 x 3 when faces have no vn
+  Eigen::MatrixX3d positions;         // N x 3, the `v` lines in file order, N >= 1
+  Eigen::MatrixX2d uvs;               // U x 2, the `vt` lines (u right, v UP)
+  Eigen::MatrixX3d normals;           // K x 3, the `vn` lines as written (not renormalised)
+  Eigen::MatrixX3i triangles;         // F x 3, 0-based indices into positions
+  Eigen::MatrixX3i uv_triangles;      // F x 3 into uvs, corner for corner; 0 x 3 when faces have no vt
+  Eigen::MatrixX3i normal_triangles;  // F x 3 into normals; 0 x 3 when faces have no vn
 
-  bool operator==(const ObjMesh& o) const;   // exact (doubles compared with ==), sizes first
+  bool operator==(const ObjMesh& o) const;  // exact (doubles compared with ==), sizes first
 };
 
 // Parses OBJ text. `source` names it in errors (a path, or "<memory>").
@@ -112,7 +112,6 @@ FaceTemplate template_geometry(const ObjMesh& mesh);
 // vertex count (field "v") or other faces (field "f").
 Result<FaceTemplate> load_obj_template(const std::filesystem::path& neutral_obj,
                                        const std::map<std::string, std::filesystem::path>& blendshape_objs = {},
-                                       const std::optional<schema::TemplateManifest>& manifest = std::nullopt,
-                                       const ObjReadOptions& options = {});
+                                       const std::optional<schema::TemplateManifest>& manifest = std::nullopt, const ObjReadOptions& options = {});
 
 }  // namespace avateer::face

@@ -36,8 +36,8 @@ struct FaceState {
 struct VisibilityOptions {
   bool backface_test = true;
   bool depth_test = true;
-  double backface_margin_deg = 0;   // > 0 keeps vertices a little past the silhouette
-  double depth_epsilon = 1e-3;      // fraction of the posed face's bounding-box diagonal
+  double backface_margin_deg = 0;  // > 0 keeps vertices a little past the silhouette
+  double depth_epsilon = 1e-3;     // fraction of the posed face's bounding-box diagonal
 };
 
 struct PosedFace {

@@ -25,8 +25,8 @@ namespace avateer::face {
 Eigen::MatrixX3d to_camera(const Eigen::MatrixX3d& points, const schema::Pose& pose);
 
 struct Projection {
-  Eigen::MatrixX2d pixels;      // N x 2, image pixels (x right, y down, 0-based)
-  std::vector<bool> in_front;   // pinhole: c.z < 0 (in front of the camera); weak perspective: all true
+  Eigen::MatrixX2d pixels;     // N x 2, image pixels (x right, y down, 0-based)
+  std::vector<bool> in_front;  // pinhole: c.z < 0 (in front of the camera); weak perspective: all true
 };
 
 // Projects N x 3 camera-space points. A pinhole point at or behind the camera plane (c.z >= 0) gets

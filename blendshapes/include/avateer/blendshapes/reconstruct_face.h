@@ -66,10 +66,10 @@ struct Similarity2d {
   double a = 1, b = 0;
   Eigen::Vector2d t = Eigen::Vector2d::Zero();
 
-  double scale() const;            // s = sqrt(a^2 + b^2)
-  double angle() const;            // theta, radians, counter-clockwise in the points' own axes
-  Eigen::Matrix2d linear() const;  // [a -b; b a]
-  Eigen::MatrixX2d apply(const Eigen::MatrixX2d& points) const;   // N x 2 -> N x 2
+  double scale() const;                                          // s = sqrt(a^2 + b^2)
+  double angle() const;                                          // theta, radians, counter-clockwise in the points' own axes
+  Eigen::Matrix2d linear() const;                                // [a -b; b a]
+  Eigen::MatrixX2d apply(const Eigen::MatrixX2d& points) const;  // N x 2 -> N x 2
   bool operator==(const Similarity2d& o) const { return a == o.a && b == o.b && t == o.t; }
 };
 
@@ -78,8 +78,7 @@ struct Similarity2d {
 // `weights` is empty (uniform) or N values >= 0 with a positive sum. Fails (kInvalid) when the
 // sizes differ, there are fewer than 2 points, a value is not finite, or `from` has no (weighted)
 // spread.
-Result<Similarity2d> fit_similarity_2d(const Eigen::MatrixX2d& from, const Eigen::MatrixX2d& to,
-                                       const Eigen::VectorXd& weights = Eigen::VectorXd());
+Result<Similarity2d> fit_similarity_2d(const Eigen::MatrixX2d& from, const Eigen::MatrixX2d& to, const Eigen::VectorXd& weights = Eigen::VectorXd());
 
 // Step 1: N x 2 texture coordinates (u, v up) of N x 2 pixel landmarks in a width x height image.
 // Requires width, height >= 1 (checked by reconstruct_face).
@@ -98,17 +97,17 @@ Eigen::MatrixX3d pseudo_3d(const Eigen::MatrixX2d& aligned, int width, int heigh
 Result<Eigen::Vector3d> template_scale_factors(const Eigen::MatrixX3d& pseudo, const Eigen::MatrixX3d& neutral);
 
 struct ReconstructOptions {
-  Eigen::VectorXd alignment_weights;                // step 2: N values >= 0, positive sum; empty: uniform
-  std::optional<Eigen::Vector3d> anchor_position;   // step 5: template space and units; default: the
-                                                    // neutral's chin-anchor vertex
+  Eigen::VectorXd alignment_weights;               // step 2: N values >= 0, positive sum; empty: uniform
+  std::optional<Eigen::Vector3d> anchor_position;  // step 5: template space and units; default: the
+                                                   // neutral's chin-anchor vertex
 };
 
 struct ReconstructedFace {
-  Eigen::MatrixX3d vertices;                          // N x 3, template space (+Y up) and units
-  Eigen::MatrixX2d texcoords;                         // N x 2, (u, v), v up (step 1)
-  Similarity2d alignment;                             // step 2: landmarks -> frontal template shape
-  Eigen::Vector3d scale = Eigen::Vector3d::Ones();    // step 4's factors
-  Eigen::Vector3d translation = Eigen::Vector3d::Zero();   // step 5: added after scaling
+  Eigen::MatrixX3d vertices;                              // N x 3, template space (+Y up) and units
+  Eigen::MatrixX2d texcoords;                             // N x 2, (u, v), v up (step 1)
+  Similarity2d alignment;                                 // step 2: landmarks -> frontal template shape
+  Eigen::Vector3d scale = Eigen::Vector3d::Ones();        // step 4's factors
+  Eigen::Vector3d translation = Eigen::Vector3d::Zero();  // step 5: added after scaling
 };
 
 // Algorithm 2. `landmarks`: N x 2, N = t.vertex_count(), image pixels (x right, y down, 0-based);
@@ -118,7 +117,7 @@ struct ReconstructedFace {
 // alignment weights of the wrong size or sign, a template without manifest.chin_anchor (needed
 // with anchor_position too: it names the vertex that moves there), a non-finite anchor_position,
 // a neutral flat in x or y, or landmarks that all coincide.
-Result<ReconstructedFace> reconstruct_face(const Eigen::MatrixX2d& landmarks, int width, int height,
-                                           const FaceTemplate& t, const ReconstructOptions& options = {});
+Result<ReconstructedFace> reconstruct_face(const Eigen::MatrixX2d& landmarks, int width, int height, const FaceTemplate& t,
+                                           const ReconstructOptions& options = {});
 
 }  // namespace avateer::face

@@ -82,7 +82,6 @@ struct SymmetryResult {
 // (0, 1] ("options.match_tolerance"), or vertices that are flat in every direction (all
 // coincident: "vertices"). A mesh without a good plane is not an error: the result says how much
 // paired (paired_ratio, residual) and what did not (unmatched).
-Result<SymmetryResult> compute_symmetry(const Eigen::MatrixX3d& vertices, const Eigen::MatrixX3i& triangles,
-                                        const SymmetryOptions& options = {});
+Result<SymmetryResult> compute_symmetry(const Eigen::MatrixX3d& vertices, const Eigen::MatrixX3i& triangles, const SymmetryOptions& options = {});
 
 }  // namespace avateer::face

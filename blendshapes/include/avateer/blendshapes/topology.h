@@ -42,8 +42,8 @@ struct BoundaryNeighbours {
 // The connectivity of an oriented 2-manifold triangle mesh (with or without boundary) over N
 // vertices and F triangles. Every index is a 0-based vertex index.
 struct MeshTopology {
-  int vertex_count = 0;          // N
-  Eigen::MatrixX3i triangles;    // F x 3, exactly as given to build_topology
+  int vertex_count = 0;        // N
+  Eigen::MatrixX3i triangles;  // F x 3, exactly as given to build_topology
   // N x 3 unit outward normals of the vertices given to build_topology: the area-weighted mean of
   // the normals of the triangles around each vertex (the sum of (b - a) x (c - a) over them,
   // normalised). A zero row for a vertex in no triangle, or whose triangle normals cancel out.
@@ -100,8 +100,8 @@ Eigen::MatrixX3d vertex_normals(const MeshTopology& topology, const Eigen::Matri
 // N x 2, NOT normalised: the length is the in-plane part of the unit normal (about the sine of
 // the angle between the normal and the line of sight; 0 for a normal along it, or a zero normal).
 // A pinhole point at or behind the camera plane uses |c.z| (finite, meaningless).
-Eigen::MatrixX2d image_normal_directions(const MeshTopology& topology, const Eigen::MatrixX3d& vertices,
-                                         const schema::Pose& pose, const schema::Camera& camera);
+Eigen::MatrixX2d image_normal_directions(const MeshTopology& topology, const Eigen::MatrixX3d& vertices, const schema::Pose& pose,
+                                         const schema::Camera& camera);
 
 struct ProfileOptions {
   // An image normal shorter than this (see image_normal_directions: the normal is within about
@@ -135,7 +135,6 @@ struct ProfileOptions {
 // from image_normal_directions. Aborts when a size differs from the topology's N (a programmer
 // error). Returns N x 2 unit rows.
 Eigen::MatrixX2d profile_directions(const MeshTopology& topology, const Eigen::MatrixX2d& projected,
-                                    const Eigen::MatrixX2d& image_normals = Eigen::MatrixX2d(),
-                                    const ProfileOptions& options = {});
+                                    const Eigen::MatrixX2d& image_normals = Eigen::MatrixX2d(), const ProfileOptions& options = {});
 
 }  // namespace avateer::face

@@ -18,7 +18,6 @@
 
 namespace avateer::face {
 
-Result<std::vector<int>> select_vertices(int n, const std::vector<int>& vertices, const std::vector<bool>& visible,
-                                         const std::string& source);
+Result<std::vector<int>> select_vertices(int n, const std::vector<int>& vertices, const std::vector<bool>& visible, const std::string& source);
 
 }  // namespace avateer::face

@@ -32,16 +32,16 @@ inline constexpr int kAnnotationVersion = 1;
 inline constexpr std::size_t kMaxFacesPerImage = 1000;
 
 struct ImageRef {
-  std::string path;      // as given: relative to the annotation file's folder, or absolute
-  int width = 0;         // pixels, 1 .. 1<<20
+  std::string path;  // as given: relative to the annotation file's folder, or absolute
+  int width = 0;     // pixels, 1 .. 1<<20
   int height = 0;
-  std::string sha256;    // of the image file's bytes, 64 lowercase hex digits
+  std::string sha256;  // of the image file's bytes, 64 lowercase hex digits
   bool operator==(const ImageRef&) const = default;
 };
 
 struct TemplateRef {
-  std::string id;          // names.h id rule; "ibug68" for plain 68-point imports
-  int vertex_count = 0;    // N
+  std::string id;        // names.h id rule; "ibug68" for plain 68-point imports
+  int vertex_count = 0;  // N
   bool operator==(const TemplateRef&) const = default;
 };
 
@@ -49,8 +49,8 @@ enum class AnnotationOrigin { kHuman, kAutoFit, kImport };
 const char* to_string(AnnotationOrigin o);
 
 struct VertexOffset {
-  int vertex = 0;                                  // 0 .. N-1, unique within a face
-  Eigen::Vector3d delta = Eigen::Vector3d::Zero(); // template units and axes
+  int vertex = 0;                                   // 0 .. N-1, unique within a face
+  Eigen::Vector3d delta = Eigen::Vector3d::Zero();  // template units and axes
   bool operator==(const VertexOffset& o) const { return vertex == o.vertex && delta == o.delta; }
 };
 
@@ -61,15 +61,15 @@ struct FlipSource {
 };
 
 struct AnnotatedFace {
-  Eigen::MatrixX2d landmarks;         // N x 2, pixels, 0-based
-  std::vector<bool> visible;          // N entries
+  Eigen::MatrixX2d landmarks;  // N x 2, pixels, 0-based
+  std::vector<bool> visible;   // N entries
   Pose pose;
   Camera camera;
   std::map<std::string, double> weights;  // blendshape name -> weight
   std::vector<VertexOffset> offsets;      // direct vertex edits, sorted by vertex
   std::optional<FlipSource> flipped_from;
   AnnotationOrigin origin = AnnotationOrigin::kHuman;
-  double edit_seconds = 0;                // seconds of human editing, >= 0
+  double edit_seconds = 0;  // seconds of human editing, >= 0
 
   bool operator==(const AnnotatedFace& o) const;
 };

@@ -31,10 +31,10 @@ enum class Split { kTrain, kTest };
 const char* to_string(Split s);
 
 struct DatasetItem {
-  std::string image;        // path relative to the manifest's folder
-  std::string annotation;   // .pts or .avateer.json, relative to the manifest's folder
-  int face = 0;             // index into the annotation's faces (0 for .pts)
-  std::string group;        // e.g. "helen/18489332_4", or "300vw/001" for every frame of clip 001
+  std::string image;       // path relative to the manifest's folder
+  std::string annotation;  // .pts or .avateer.json, relative to the manifest's folder
+  int face = 0;            // index into the annotation's faces (0 for .pts)
+  std::string group;       // e.g. "helen/18489332_4", or "300vw/001" for every frame of clip 001
   bool operator==(const DatasetItem&) const = default;
 };
 
@@ -43,7 +43,7 @@ struct DatasetManifest {
   // "ibug68", or the id of the template whose vertices are the landmarks.
   std::string landmark_scheme;
   std::vector<DatasetItem> items;
-  std::map<std::string, Split> split;   // group -> split; every group of items appears once
+  std::map<std::string, Split> split;  // group -> split; every group of items appears once
   bool operator==(const DatasetManifest&) const = default;
 
   // The split of an item's group (validate() guarantees there is one).
@@ -61,8 +61,7 @@ std::vector<std::size_t> seeded_permutation(std::size_t n, std::uint64_t seed);
 
 // Splits whole groups: about test_fraction of the groups (at least one when there are two or more)
 // go to test, chosen by a deterministic shuffle from seed. Returns group -> split.
-std::map<std::string, Split> split_by_group(const std::vector<DatasetItem>& items, double test_fraction,
-                                            std::uint64_t seed);
+std::map<std::string, Split> split_by_group(const std::vector<DatasetItem>& items, double test_fraction, std::uint64_t seed);
 
 Result<DatasetManifest> parse_dataset(std::string_view json_text, const std::string& source);
 Result<DatasetManifest> read_dataset(const std::filesystem::path& path);

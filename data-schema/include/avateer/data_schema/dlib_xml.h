@@ -33,7 +33,7 @@ inline constexpr std::size_t kMaxDlibBoxesPerImage = 10000;
 inline constexpr std::size_t kMaxDlibPartsPerBox = 100000;
 
 struct DlibPart {
-  std::string name;        // e.g. "00".."67" for the 68-point scheme; unique within its box
+  std::string name;          // e.g. "00".."67" for the 68-point scheme; unique within its box
   Eigen::Vector2d xy{0, 0};  // 0-based pixels
   bool operator==(const DlibPart&) const = default;
 };
@@ -48,8 +48,8 @@ struct DlibBox {
 };
 
 struct DlibImage {
-  std::string file;                 // as written in the XML (relative to the XML's folder)
-  std::optional<int> width, height; // present in files written by recent dlib versions
+  std::string file;                  // as written in the XML (relative to the XML's folder)
+  std::optional<int> width, height;  // present in files written by recent dlib versions
   std::vector<DlibBox> boxes;
   bool operator==(const DlibImage&) const = default;
 };
@@ -81,7 +81,6 @@ struct DlibWriteOptions {
 };
 
 Result<std::string> format_dlib_xml(const DlibDataset& dataset, const DlibWriteOptions& options = {});
-Status write_dlib_xml(const std::filesystem::path& path, const DlibDataset& dataset,
-                      const DlibWriteOptions& options = {});
+Status write_dlib_xml(const std::filesystem::path& path, const DlibDataset& dataset, const DlibWriteOptions& options = {});
 
 }  // namespace avateer::schema

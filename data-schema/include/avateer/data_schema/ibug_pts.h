@@ -27,7 +27,7 @@
 
 namespace avateer::schema {
 
-inline constexpr int kMaxPtsPoints = 100000;   // far above any dense scheme (500-5000 points)
+inline constexpr int kMaxPtsPoints = 100000;  // far above any dense scheme (500-5000 points)
 
 // Parses .pts text. `source` names the input in errors (a file path, or "<memory>").
 // Returns N x 2 points in 0-based pixels. Fails (kParse / kInvalid / kVersion / kTooLarge) on a

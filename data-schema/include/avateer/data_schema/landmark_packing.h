@@ -28,7 +28,7 @@
 namespace avateer::schema {
 
 inline constexpr std::uint32_t kMaxPackedLandmarks = 100000;
-inline constexpr double kMaxLandmarkCoordinate = 1e6;   // |x|, |y| in pixels
+inline constexpr double kMaxLandmarkCoordinate = 1e6;  // |x|, |y| in pixels
 inline constexpr int kRiceEscape = 24;
 
 enum class LandmarkCoding : std::uint8_t { kFixed = 0, kDeltaRice = 1, kDelta2Rice = 2 };
@@ -39,7 +39,7 @@ struct PackedLandmarks {
   float extent_x = 0, extent_y = 0;
   std::uint8_t bits_x = 0, bits_y = 0;
   LandmarkCoding coding = LandmarkCoding::kFixed;
-  std::uint8_t rice_k_x = 0, rice_k_y = 0;   // kDeltaRice: 0..bits_a
+  std::uint8_t rice_k_x = 0, rice_k_y = 0;  // kDeltaRice: 0..bits_a
   // kFixed: exactly ceil(count * (bits_x + bits_y) / 8) bytes; kDeltaRice: the code, padded with
   // zero bits to a whole byte (no byte more).
   std::vector<std::uint8_t> data;
@@ -47,14 +47,13 @@ struct PackedLandmarks {
 };
 
 struct PackingReport {
-  double rms_x = 0, rms_y = 0;   // RMS error after decoding, pixels
-  double max_error = 0;          // largest absolute coordinate error, pixels
+  double rms_x = 0, rms_y = 0;  // RMS error after decoding, pixels
+  double max_error = 0;         // largest absolute coordinate error, pixels
 };
 
 // Packs N x 2 landmarks. Fails (kInvalid) on N = 0 or N > kMaxPackedLandmarks, non-finite or
 // out-of-range coordinates, or when even 32 bits cannot reach max_rms_px.
-Result<PackedLandmarks> pack_landmarks(const Eigen::MatrixX2d& points, double max_rms_px = 0.05,
-                                       PackingReport* report = nullptr);
+Result<PackedLandmarks> pack_landmarks(const Eigen::MatrixX2d& points, double max_rms_px = 0.05, PackingReport* report = nullptr);
 
 // Unpacks, validating every field (count, bits, the exact data length, finite origin and extent).
 Result<Eigen::MatrixX2d> unpack_landmarks(const PackedLandmarks& packed);

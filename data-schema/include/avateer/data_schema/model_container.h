@@ -54,8 +54,8 @@ struct Block {
 };
 
 struct Container {
-  std::string format;                 // what the blocks are, e.g. "avateer.asm"
-  std::uint32_t format_version = 1;   // the version of that format's block layout
+  std::string format;                // what the blocks are, e.g. "avateer.asm"
+  std::uint32_t format_version = 1;  // the version of that format's block layout
   std::vector<Block> blocks;
   bool operator==(const Container&) const = default;
 
@@ -67,8 +67,7 @@ struct Container {
 Result<std::vector<std::uint8_t>> encode_container(const Container& c, const ContainerLimits& limits = {});
 // Parses and checks a container: magic, version, every length against the limits and the bytes
 // left, both checksums, names, and no trailing bytes. `source` names the input in errors.
-Result<Container> decode_container(std::span<const std::uint8_t> bytes, const std::string& source,
-                                   const ContainerLimits& limits = {});
+Result<Container> decode_container(std::span<const std::uint8_t> bytes, const std::string& source, const ContainerLimits& limits = {});
 
 Status write_container(const std::filesystem::path& path, const Container& c, const ContainerLimits& limits = {});
 Result<Container> read_container(const std::filesystem::path& path, const ContainerLimits& limits = {});
@@ -87,9 +86,9 @@ class ByteWriter {
   void i64(std::int64_t v) { u64(static_cast<std::uint64_t>(v)); }
   void f32(float v);
   void f64(double v);
-  void string(std::string_view s);               // u32 length + bytes
-  void f64_array(std::span<const double> v);     // u64 count + values
-  void i32_array(std::span<const std::int32_t> v);  // u64 count + values
+  void string(std::string_view s);                                                                // u32 length + bytes
+  void f64_array(std::span<const double> v);                                                      // u64 count + values
+  void i32_array(std::span<const std::int32_t> v);                                                // u64 count + values
   void raw(std::span<const std::uint8_t> b) { bytes_.insert(bytes_.end(), b.begin(), b.end()); }  // as they are
   void raw(std::string_view s) { bytes_.insert(bytes_.end(), s.begin(), s.end()); }
   std::size_t size() const { return bytes_.size(); }
@@ -114,7 +113,7 @@ class ByteReader {
   Result<std::uint64_t> u64(std::string_view field);
   Result<std::int64_t> i64(std::string_view field);
   Result<float> f32(std::string_view field);
-  Result<double> f64(std::string_view field);        // any bit pattern; check finiteness yourself
+  Result<double> f64(std::string_view field);                                      // any bit pattern; check finiteness yourself
   Result<std::string> string(std::string_view field, std::size_t max_len = 4096);  // u32 length + bytes
   // The next n bytes, as a view into the input.
   Result<std::span<const std::uint8_t>> bytes(std::size_t n, std::string_view field);

@@ -25,9 +25,7 @@ struct Pose {
   Eigen::Vector3d translation = Eigen::Vector3d::Zero();         // template units
   double scale = 1.0;                                            // > 0
 
-  bool operator==(const Pose& o) const {
-    return rotation.coeffs() == o.rotation.coeffs() && translation == o.translation && scale == o.scale;
-  }
+  bool operator==(const Pose& o) const { return rotation.coeffs() == o.rotation.coeffs() && translation == o.translation && scale == o.scale; }
 };
 
 enum class CameraModel { kPinhole, kWeakPerspective };
@@ -37,9 +35,7 @@ struct Camera {
   double focal_px = 1000.0;                                // pixels per unit at depth 1 (pinhole) or per unit (weak)
   Eigen::Vector2d principal_px = Eigen::Vector2d::Zero();  // (cx, cy), 0-based pixels
 
-  bool operator==(const Camera& o) const {
-    return model == o.model && focal_px == o.focal_px && principal_px == o.principal_px;
-  }
+  bool operator==(const Camera& o) const { return model == o.model && focal_px == o.focal_px && principal_px == o.principal_px; }
 };
 
 }  // namespace avateer::schema

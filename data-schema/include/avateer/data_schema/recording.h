@@ -46,7 +46,7 @@
 #include <string_view>
 #include <vector>
 
-#include "avateer/data_schema/model_container.h"   // ByteWriter
+#include "avateer/data_schema/model_container.h"  // ByteWriter
 #include "avateer/data_schema/names.h"
 #include "avateer/data_schema/result.h"
 

@@ -22,13 +22,13 @@ namespace avateer {
 
 // What kind of failure, for callers that react differently (e.g. retry on Io, not on Invalid).
 enum class ErrorKind {
-  kIo,            // the file could not be opened, read or written
-  kParse,         // the bytes are not the syntax expected (not JSON, not XML, truncated)
-  kInvalid,       // well-formed but a field is missing, of the wrong type, out of range, NaN, ...
-  kVersion,       // a format or version this build does not read
-  kChecksum,      // stored and computed checksums differ
-  kTooLarge,      // the input exceeds a documented size limit
-  kUnsupported,   // a valid input that uses a feature this build does not implement
+  kIo,           // the file could not be opened, read or written
+  kParse,        // the bytes are not the syntax expected (not JSON, not XML, truncated)
+  kInvalid,      // well-formed but a field is missing, of the wrong type, out of range, NaN, ...
+  kVersion,      // a format or version this build does not read
+  kChecksum,     // stored and computed checksums differ
+  kTooLarge,     // the input exceeds a documented size limit
+  kUnsupported,  // a valid input that uses a feature this build does not implement
 };
 
 const char* to_string(ErrorKind kind);
@@ -68,15 +68,24 @@ struct Ok {
 template <class T>
 class [[nodiscard]] Result {
  public:
-  Result(T value) : v_(std::move(value)) {}          // NOLINT: implicit by design
-  Result(Error error) : v_(std::move(error)) {}      // NOLINT: implicit by design
+  Result(T value) : v_(std::move(value)) {}      // NOLINT: implicit by design
+  Result(Error error) : v_(std::move(error)) {}  // NOLINT: implicit by design
 
   bool ok() const { return v_.index() == 0; }
   explicit operator bool() const { return ok(); }
 
-  const T& value() const& { check(); return std::get<0>(v_); }
-  T& value() & { check(); return std::get<0>(v_); }
-  T&& value() && { check(); return std::get<0>(std::move(v_)); }
+  const T& value() const& {
+    check();
+    return std::get<0>(v_);
+  }
+  T& value() & {
+    check();
+    return std::get<0>(v_);
+  }
+  T&& value() && {
+    check();
+    return std::get<0>(std::move(v_));
+  }
   const T& operator*() const& { return value(); }
   T& operator*() & { return value(); }
   const T* operator->() const { return &value(); }

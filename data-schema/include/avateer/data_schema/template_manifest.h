@@ -33,9 +33,9 @@ enum class BlendshapeGroup { kAnthropometric, kExpression, kFap, kCaricature };
 const char* to_string(BlendshapeGroup g);
 
 struct BlendshapeInfo {
-  std::string name;                  // see names.h: AU12_L / AU12_R / AU26 ...
+  std::string name;  // see names.h: AU12_L / AU12_R / AU26 ...
   BlendshapeGroup group = BlendshapeGroup::kExpression;
-  std::vector<std::string> region;   // semantic groups this shape may move (non-empty)
+  std::vector<std::string> region;  // semantic groups this shape may move (non-empty)
   // For controls defined as a weighted sum of other shapes (the MPEG-4 FAPs): shape name ->
   // weight. Empty for shapes that are morph targets of the mesh.
   std::map<std::string, double> combination;
@@ -43,10 +43,10 @@ struct BlendshapeInfo {
 };
 
 struct TemplateManifest {
-  std::string id;                // names.h id rule
-  std::string mesh_file;         // relative to the manifest's folder
-  int vertex_count = 0;          // 1 .. kMaxTemplateVertices
-  std::string units = "m";       // "m", "cm", "mm" or "unit" (unknown scale)
+  std::string id;           // names.h id rule
+  std::string mesh_file;    // relative to the manifest's folder
+  int vertex_count = 0;     // 1 .. kMaxTemplateVertices
+  std::string units = "m";  // "m", "cm", "mm" or "unit" (unknown scale)
   // Named vertex groups ("left_eye", "mouth", "jaw", ...). Indices unique within a group.
   std::map<std::string, std::vector<int>> groups;
   // symmetry[i] is the vertex mirroring i (i itself on the midline); nullopt: no partner found.

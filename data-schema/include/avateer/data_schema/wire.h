@@ -39,23 +39,35 @@ inline constexpr int kSkeletonJointCount = 17;
 
 // The 17 joints of the paper's Fig. 3, in traversal order. "Left" is the tracked person's left.
 enum class SkeletonJoint : int {
-  kTorso, kNeck, kHead,
-  kLeftCollar, kLeftShoulder, kLeftElbow, kLeftWrist,
-  kRightCollar, kRightShoulder, kRightElbow, kRightWrist,
-  kLeftHip, kLeftKnee, kLeftFoot,
-  kRightHip, kRightKnee, kRightFoot,
+  kTorso,
+  kNeck,
+  kHead,
+  kLeftCollar,
+  kLeftShoulder,
+  kLeftElbow,
+  kLeftWrist,
+  kRightCollar,
+  kRightShoulder,
+  kRightElbow,
+  kRightWrist,
+  kLeftHip,
+  kLeftKnee,
+  kLeftFoot,
+  kRightHip,
+  kRightKnee,
+  kRightFoot,
 };
-const char* joint_name(SkeletonJoint j);      // "torso", "neck", ..., "right_foot"
+const char* joint_name(SkeletonJoint j);  // "torso", "neck", ..., "right_foot"
 // The parent of each joint in the hierarchy (torso is the root: nullopt).
 std::optional<SkeletonJoint> joint_parent(SkeletonJoint j);
 
 struct JointSample {
   Eigen::Vector3f position = Eigen::Vector3f::Zero();  // metres, camera space, +Y up
-  std::optional<Eigen::Matrix3f> orientation;           // columns are the joint's axes
-  float confidence = 0;                                 // 0..1
+  std::optional<Eigen::Matrix3f> orientation;          // columns are the joint's axes
+  float confidence = 0;                                // 0..1
   bool operator==(const JointSample& o) const {
-    return position == o.position && orientation.has_value() == o.orientation.has_value() &&
-           (!orientation || *orientation == *o.orientation) && confidence == o.confidence;
+    return position == o.position && orientation.has_value() == o.orientation.has_value() && (!orientation || *orientation == *o.orientation) &&
+           confidence == o.confidence;
   }
 };
 
@@ -70,9 +82,7 @@ struct SkeletonFrame {
 struct HeadPose {
   Eigen::Quaternionf rotation = Eigen::Quaternionf::Identity();  // unit, template space
   Eigen::Vector3f translation = Eigen::Vector3f::Zero();         // metres, template space
-  bool operator==(const HeadPose& o) const {
-    return rotation.coeffs() == o.rotation.coeffs() && translation == o.translation;
-  }
+  bool operator==(const HeadPose& o) const { return rotation.coeffs() == o.rotation.coeffs() && translation == o.translation; }
 };
 
 struct NamedWeight {
@@ -87,10 +97,10 @@ struct FaceFrame {
   std::int64_t capture_time_ns = 0;
   int image_width = 0, image_height = 0;
   std::string template_id;
-  Eigen::MatrixX2d landmarks;        // N x 2 pixels; after decoding, the quantised values. 0 rows:
-                                     // the capturer found no face in this frame (then no head
-                                     // pose, no weights, fit_quality 0; see wire.md)
-  std::vector<bool> visible;         // empty (all visible) or N entries
+  Eigen::MatrixX2d landmarks;  // N x 2 pixels; after decoding, the quantised values. 0 rows:
+                               // the capturer found no face in this frame (then no head
+                               // pose, no weights, fit_quality 0; see wire.md)
+  std::vector<bool> visible;   // empty (all visible) or N entries
   std::optional<HeadPose> head_pose;
   std::vector<NamedWeight> weights;
   std::optional<float> fit_quality;  // 0..1
@@ -105,7 +115,7 @@ struct TextureFrame {
 };
 
 enum class StreamKind : std::uint8_t { kBody = 0, kFace = 1, kTexture = 2 };
-const char* to_string(StreamKind s);   // "body", "face", "texture" (the subject's last token)
+const char* to_string(StreamKind s);  // "body", "face", "texture" (the subject's last token)
 
 struct AssetInfo {
   std::string id;
@@ -118,8 +128,8 @@ struct AssetInfo {
 struct ChannelAnnounce {
   std::string user, room;
   std::vector<StreamKind> streams;
-  std::string template_id;   // empty when none
-  std::string avatar_id;     // empty when none
+  std::string template_id;  // empty when none
+  std::string avatar_id;    // empty when none
   std::vector<AssetInfo> assets;
   std::int64_t wall_clock_offset_ns = 0;
   std::uint32_t announce_period_ms = 1000;
@@ -128,7 +138,7 @@ struct ChannelAnnounce {
 };
 
 struct FaceEncodeOptions {
-  double max_rms_px = 0.05;   // landmark quantisation target per coordinate
+  double max_rms_px = 0.05;  // landmark quantisation target per coordinate
 };
 
 Result<std::vector<std::uint8_t>> encode_skeleton_frame(const SkeletonFrame& f);

@@ -47,56 +47,56 @@
 namespace avateer::gltf {
 
 // Row-per-vertex matrices: row i belongs to vertex i.
-using Vectors2 = Eigen::Matrix<float, Eigen::Dynamic, 2, Eigen::RowMajor>;           // N x 2
-using Vectors3 = Eigen::Matrix<float, Eigen::Dynamic, 3, Eigen::RowMajor>;           // N x 3
-using Vectors4 = Eigen::Matrix<float, Eigen::Dynamic, 4, Eigen::RowMajor>;           // N x 4
-using Joints4 = Eigen::Matrix<std::uint16_t, Eigen::Dynamic, 4, Eigen::RowMajor>;    // N x 4
+using Vectors2 = Eigen::Matrix<float, Eigen::Dynamic, 2, Eigen::RowMajor>;         // N x 2
+using Vectors3 = Eigen::Matrix<float, Eigen::Dynamic, 3, Eigen::RowMajor>;         // N x 3
+using Vectors4 = Eigen::Matrix<float, Eigen::Dynamic, 4, Eigen::RowMajor>;         // N x 4
+using Joints4 = Eigen::Matrix<std::uint16_t, Eigen::Dynamic, 4, Eigen::RowMajor>;  // N x 4
 
 // One morph target of a primitive: per-vertex offsets added to the base attributes, scaled by
 // the target's weight (see apply_morph_weights in geometry.h).
 struct MorphTarget {
-  Vectors3 position_deltas;                // N x 3, metres; zeros when the file's target has no POSITION
-  std::optional<Vectors3> normal_deltas;   // N x 3, when the file's target has NORMAL
+  Vectors3 position_deltas;               // N x 3, metres; zeros when the file's target has no POSITION
+  std::optional<Vectors3> normal_deltas;  // N x 3, when the file's target has NORMAL
   // TANGENT deltas are not represented.
 };
 
 // One drawable part of a mesh: N vertices and T triangles.
 struct Primitive {
-  Vectors3 positions;                      // N x 3, metres, N >= 1 (POSITION)
-  std::optional<Vectors3> normals;         // N x 3 (NORMAL)
-  std::optional<Vectors2> uv0;             // N x 2 (TEXCOORD_0), glTF UV: origin top-left, v down
-  std::optional<Joints4> joints0;          // N x 4 (JOINTS_0): indices into the skin's `joints`
-  std::optional<Vectors4> weights0;        // N x 4 (WEIGHTS_0): present exactly when joints0 is
-  std::vector<std::uint32_t> indices;      // 3T, 0-based vertex indices, counter-clockwise front faces
-  std::vector<MorphTarget> targets;        // K, the same K for every primitive of the mesh
-  std::optional<std::size_t> material;     // index into Document::materials
+  Vectors3 positions;                   // N x 3, metres, N >= 1 (POSITION)
+  std::optional<Vectors3> normals;      // N x 3 (NORMAL)
+  std::optional<Vectors2> uv0;          // N x 2 (TEXCOORD_0), glTF UV: origin top-left, v down
+  std::optional<Joints4> joints0;       // N x 4 (JOINTS_0): indices into the skin's `joints`
+  std::optional<Vectors4> weights0;     // N x 4 (WEIGHTS_0): present exactly when joints0 is
+  std::vector<std::uint32_t> indices;   // 3T, 0-based vertex indices, counter-clockwise front faces
+  std::vector<MorphTarget> targets;     // K, the same K for every primitive of the mesh
+  std::optional<std::size_t> material;  // index into Document::materials
 };
 
 struct Mesh {
   std::string name;
-  std::vector<Primitive> primitives;       // at least one
-  std::vector<float> weights;              // K default morph weights (zeros when the file has none)
-  std::vector<std::string> target_names;   // empty (the file has no extras.targetNames) or K names
+  std::vector<Primitive> primitives;      // at least one
+  std::vector<float> weights;             // K default morph weights (zeros when the file has none)
+  std::vector<std::string> target_names;  // empty (the file has no extras.targetNames) or K names
 };
 
 struct Node {
   std::string name;
-  std::optional<std::size_t> parent;       // derived from `children`; see link_parents()
-  std::vector<std::size_t> children;       // node indices
-  Eigen::Vector3f translation = Eigen::Vector3f::Zero();            // metres
-  Eigen::Quaternionf rotation = Eigen::Quaternionf::Identity();     // unit quaternion
+  std::optional<std::size_t> parent;                             // derived from `children`; see link_parents()
+  std::vector<std::size_t> children;                             // node indices
+  Eigen::Vector3f translation = Eigen::Vector3f::Zero();         // metres
+  Eigen::Quaternionf rotation = Eigen::Quaternionf::Identity();  // unit quaternion
   Eigen::Vector3f scale = Eigen::Vector3f::Ones();
-  std::optional<Eigen::Matrix4f> matrix;   // when set, the local transform; TRS above is then unused
+  std::optional<Eigen::Matrix4f> matrix;  // when set, the local transform; TRS above is then unused
   std::optional<std::size_t> mesh;
-  std::optional<std::size_t> skin;         // requires `mesh`; its primitives then need JOINTS_0
-  std::vector<float> weights;              // morph weights overriding the mesh's, or empty
+  std::optional<std::size_t> skin;  // requires `mesh`; its primitives then need JOINTS_0
+  std::vector<float> weights;       // morph weights overriding the mesh's, or empty
 };
 
 struct Skin {
   std::string name;
-  std::vector<std::size_t> joints;                   // J node indices, J >= 1, no repeats
+  std::vector<std::size_t> joints;                     // J node indices, J >= 1, no repeats
   std::vector<Eigen::Matrix4f> inverse_bind_matrices;  // J; identity where the file has none
-  std::optional<std::size_t> skeleton;               // the common root, when the file names one
+  std::optional<std::size_t> skeleton;                 // the common root, when the file names one
 };
 
 enum class AnimationPath { kTranslation, kRotation, kScale, kWeights };
@@ -105,16 +105,16 @@ enum class Interpolation { kLinear, kStep, kCubicSpline };
 // A keyframe track. K = times.size(); C = components per keyframe: 3 (translation, scale),
 // 4 (rotation, x y z w) or the mesh's morph target count (weights).
 struct AnimationSampler {
-  std::vector<float> times;    // K seconds, finite, strictly increasing, K >= 1
-  std::vector<float> values;   // K * C floats, keyframe-major; CUBICSPLINE: 3 * K * C, per keyframe
-                               // in-tangent, value, out-tangent (the glTF layout)
+  std::vector<float> times;   // K seconds, finite, strictly increasing, K >= 1
+  std::vector<float> values;  // K * C floats, keyframe-major; CUBICSPLINE: 3 * K * C, per keyframe
+                              // in-tangent, value, out-tangent (the glTF layout)
   Interpolation interpolation = Interpolation::kLinear;
 };
 
 struct AnimationChannel {
-  std::size_t sampler = 0;               // index into the animation's samplers
-  std::optional<std::size_t> node;       // the animated node (absent: the channel animates nothing,
-                                         // e.g. it targets an extension's object)
+  std::size_t sampler = 0;          // index into the animation's samplers
+  std::optional<std::size_t> node;  // the animated node (absent: the channel animates nothing,
+                                    // e.g. it targets an extension's object)
   AnimationPath path = AnimationPath::kTranslation;
 };
 
@@ -133,7 +133,7 @@ struct Material {
 
 struct Scene {
   std::string name;
-  std::vector<std::size_t> nodes;        // root nodes (nodes without a parent)
+  std::vector<std::size_t> nodes;  // root nodes (nodes without a parent)
 };
 
 struct Document {
@@ -142,7 +142,7 @@ struct Document {
   std::vector<Skin> skins;
   std::vector<Animation> animations;
   std::vector<Scene> scenes;
-  std::optional<std::size_t> scene;      // the default scene
+  std::optional<std::size_t> scene;  // the default scene
   std::vector<Material> materials;
   // The root `extensions` object: extension name -> the JSON text of its value (an object), e.g.
   // extensions["VRMC_vrm"] = "{\"humanoid\":{...},...}". The reader writes it compactly in

@@ -42,8 +42,7 @@ Eigen::Matrix4f mesh_matrix(const Document& doc, const std::vector<Eigen::Matrix
 // Linear blend skinning then gives v' = sum_k weights0(v, k) * joint_matrix[joints0(v, k)] * v.
 // At the bind pose they are identities. Fails (kInvalid) when `skin` or a joint is out of range,
 // world has the wrong size, or the inverse bind matrix count differs from the joint count.
-Result<std::vector<Eigen::Matrix4f>> joint_matrices(const Document& doc, const std::vector<Eigen::Matrix4f>& world,
-                                                    std::size_t skin);
+Result<std::vector<Eigen::Matrix4f>> joint_matrices(const Document& doc, const std::vector<Eigen::Matrix4f>& world, std::size_t skin);
 
 // The morph weights node `node` uses: its own `weights` when not empty, else its mesh's default
 // `weights`; empty for a node without a mesh. Requires node < doc.nodes.size() (aborts otherwise).

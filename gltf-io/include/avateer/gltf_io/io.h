@@ -68,10 +68,8 @@ struct ReadOptions {
 // or tinygltf refusing the JSON), kVersion (GLB version other than 2), kInvalid (an accessor,
 // index, count or value that is wrong; the field path says which), kUnsupported (points or lines,
 // quantized matrices, an external file from memory).
-Result<Document> parse_gltf(std::span<const std::uint8_t> bytes, const std::string& source,
-                            const ReadOptions& options = {});
-Result<Document> parse_gltf(std::string_view bytes, const std::string& source,
-                            const ReadOptions& options = {});
+Result<Document> parse_gltf(std::span<const std::uint8_t> bytes, const std::string& source, const ReadOptions& options = {});
+Result<Document> parse_gltf(std::string_view bytes, const std::string& source, const ReadOptions& options = {});
 
 // Reads a .glb or .gltf file; external buffers are looked up beside it (see above). Fails as
 // parse_gltf does, plus kIo when a file cannot be read. Errors name `path`.

@@ -129,10 +129,10 @@ struct ReplayOptions {
 };
 
 struct ReplayStats {
-  std::uint64_t messages = 0;  // messages published
-  std::uint64_t bytes = 0;     // their payload bytes
-  std::uint64_t passes = 0;    // complete passes over the recording
-  bool stopped = false;        // ended by options.stop
+  std::uint64_t messages = 0;                // messages published
+  std::uint64_t bytes = 0;                   // their payload bytes
+  std::uint64_t passes = 0;                  // complete passes over the recording
+  bool stopped = false;                      // ended by options.stop
   std::chrono::nanoseconds elapsed{0};       // from the start to the last publish (or the stop)
   std::chrono::nanoseconds max_lateness{0};  // how far behind schedule the latest publish was
 };

@@ -47,7 +47,7 @@ std::int64_t monotonic_ns();
 std::int64_t wall_clock_offset_ns();
 
 struct LatencySummary {
-  std::uint64_t samples = 0;    // in the window the percentiles are taken over
+  std::uint64_t samples = 0;  // in the window the percentiles are taken over
   double mean_ms = 0, p50_ms = 0, p90_ms = 0, p99_ms = 0, max_ms = 0;
 };
 
@@ -56,11 +56,11 @@ LatencySummary summarize_latencies(std::vector<double> latencies_ms);
 
 struct ChannelStatistics {
   Channel channel;
-  std::uint64_t frames = 0;     // frames seen (on_frame calls)
+  std::uint64_t frames = 0;  // frames seen (on_frame calls)
   std::uint64_t bytes = 0;
   std::uint64_t lost = 0, reordered = 0, resets = 0, skipped = 0;
-  double rate_hz = 0;           // frames per second over the last rate_window
-  LatencySummary latency;       // over the last latency_window frames
+  double rate_hz = 0;      // frames per second over the last rate_window
+  LatencySummary latency;  // over the last latency_window frames
 };
 
 // Channels StreamStats keeps at most (frames of further channels are not counted), so that a
@@ -69,16 +69,15 @@ inline constexpr std::size_t kMaxStatsChannels = 4096;
 
 struct StreamStatsOptions {
   std::chrono::milliseconds rate_window{2000};
-  std::size_t latency_window = 8192;   // latency samples kept per channel (a ring)
-  std::uint64_t reorder_window = 64;   // see the file comment
+  std::size_t latency_window = 8192;  // latency samples kept per channel (a ring)
+  std::uint64_t reorder_window = 64;  // see the file comment
 };
 
 class StreamStats {
  public:
   explicit StreamStats(const StreamStatsOptions& options = {});
   // One frame of `channel`: its sequence, capture and receive times on one wall clock (ns), size.
-  void on_frame(const Channel& channel, std::uint64_t sequence, std::int64_t capture_wall_ns, std::int64_t receive_wall_ns,
-                std::size_t bytes);
+  void on_frame(const Channel& channel, std::uint64_t sequence, std::int64_t capture_wall_ns, std::int64_t receive_wall_ns, std::size_t bytes);
   void on_skip(const Channel& channel, std::uint64_t count = 1);
   // Every channel seen, ordered by (room, user, stream).
   std::vector<ChannelStatistics> snapshot() const;
@@ -91,9 +90,9 @@ class StreamStats {
     ChannelStatistics stats;
     bool seen = false;
     std::uint64_t last_sequence = 0;
-    std::vector<double> latencies;   // ring of latency_window
+    std::vector<double> latencies;  // ring of latency_window
     std::size_t next = 0;
-    std::deque<std::int64_t> arrivals;   // receive times within the rate window
+    std::deque<std::int64_t> arrivals;  // receive times within the rate window
   };
   static ChannelStatistics finish(const PerChannel& p, std::chrono::milliseconds window);
   StreamStatsOptions options_;

@@ -14,9 +14,9 @@
 // Threading (libnats 3.4):
 // - Each NATS subscription has its own delivery thread, created by libnats, and the callback runs
 //   there (unless NATS_DEFAULT_TO_LIB_MSG_DELIVERY is set in the environment: then libnats's
-//   shared pool of delivery threads runs it, still one thread per subscription). A Subscription made from several subjects (a filter naming several users) has one
-//   thread per subject, but avateer serialises them: callbacks of one Subscription never run
-//   concurrently, and each subject's messages arrive in the order the server sent them.
+//   shared pool of delivery threads runs it, still one thread per subscription). A Subscription made from several subjects (a filter naming several
+//   users) has one thread per subject, but avateer serialises them: callbacks of one Subscription never run concurrently, and each subject's messages
+//   arrive in the order the server sent them.
 // - Callbacks of different Subscriptions may run concurrently.
 // - A callback must not throw (the call is noexcept: an exception ends the program) and should
 //   return quickly: while it runs, further messages wait in libnats's per-subscription queue,

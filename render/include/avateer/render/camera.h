@@ -43,8 +43,7 @@ Eigen::Matrix4f orthographic(float left, float right, float bottom, float top, f
 //   opposite signs). The viewport must cover the whole width x height target.
 //   fx, fy: focal lengths in pixels, > 0. cx, cy: principal point in pixels.
 //   width, height: the image size in pixels, > 0. z_near, z_far as in perspective().
-Eigen::Matrix4f perspective_from_intrinsics(float fx, float fy, float cx, float cy, int width, int height,
-                                            float z_near, float z_far);
+Eigen::Matrix4f perspective_from_intrinsics(float fx, float fy, float cx, float cy, int width, int height, float z_near, float z_far);
 
 // The view matrix of a camera at `eye` looking at `target` with `up` roughly up (gluLookAt): it maps
 // world space to eye space, so that eye goes to the origin, target onto the -Z axis and up into

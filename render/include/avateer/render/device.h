@@ -141,15 +141,15 @@ struct DrawParams {
   Eigen::Matrix4f mvp = Eigen::Matrix4f::Identity();         // model -> clip space (u_mvp)
   Eigen::Matrix4f model_view = Eigen::Matrix4f::Identity();  // model -> eye space (lighting)
   Eigen::Vector4f color = Eigen::Vector4f::Ones();           // RGBA in [0, 1], multiplies (u_color)
-  TextureHandle texture;            // sampled by programs that use u_texture; none by default
+  TextureHandle texture;                                     // sampled by programs that use u_texture; none by default
   FillMode fill = FillMode::kSolid;
-  float point_size = 1.0f;          // pixels, in [1, 64], for FillMode::kPoints and point meshes
+  float point_size = 1.0f;  // pixels, in [1, 64], for FillMode::kPoints and point meshes
   // Keep only fragments strictly nearer than (depth less than) the depth buffer's: drawing the
   // same surface twice draws it once, unless the depth is cleared or depth_test is false.
   bool depth_test = true;
-  bool depth_write = true;          // write the depth of kept fragments
-  bool blend = false;               // rgb = src * src.a + dst * (1 - src.a), a = src.a + dst.a * (1 - src.a)
-  bool cull_back_faces = false;     // drop clockwise (back-facing) triangles
+  bool depth_write = true;       // write the depth of kept fragments
+  bool blend = false;            // rgb = src * src.a + dst * (1 - src.a), a = src.a + dst.a * (1 - src.a)
+  bool cull_back_faces = false;  // drop clockwise (back-facing) triangles
   // The joint matrices of a skinned draw (u_bones, program.h): model -> model, column vectors, so
   // that a vertex moves to sum_k w_k * bones[j_k] * (p, 1). Programs that use the Bones block
   // need 1 to kMaxBones finite matrices, more than the mesh's largest joint index; other programs
@@ -174,8 +174,8 @@ struct MeshInfo {
   bool has_normals = false;
   bool has_uvs = false;
   bool has_colors = false;
-  bool has_skin = false;          // joints and weights
-  std::uint16_t max_joint = 0;    // the largest joint index in MeshData::joints (0 without a skin)
+  bool has_skin = false;        // joints and weights
+  std::uint16_t max_joint = 0;  // the largest joint index in MeshData::joints (0 without a skin)
 };
 
 struct TextureInfo {
@@ -196,10 +196,19 @@ struct DeviceStats {
 };
 
 enum class CallKind {
-  kCreateMesh, kUpdateMesh, kDestroyMesh,
-  kCreateTexture, kUpdateTexture, kDestroyTexture,
-  kCreateProgram, kDestroyProgram,
-  kClear, kDraw, kReadPixels, kSwapBuffers, kResize,
+  kCreateMesh,
+  kUpdateMesh,
+  kDestroyMesh,
+  kCreateTexture,
+  kUpdateTexture,
+  kDestroyTexture,
+  kCreateProgram,
+  kDestroyProgram,
+  kClear,
+  kDraw,
+  kReadPixels,
+  kSwapBuffers,
+  kResize,
   kSkinPositions,
 };
 
@@ -208,16 +217,16 @@ const char* to_string(CallKind k);
 // One successful call, as recorded when recording is on. Fields not listed for a kind are zero.
 struct RecordedCall {
   CallKind kind = CallKind::kClear;
-  std::uint32_t id = 0;          // the resource's handle (the mesh, for kDraw and kSkinPositions)
+  std::uint32_t id = 0;  // the resource's handle (the mesh, for kDraw and kSkinPositions)
   std::uint32_t generation = 0;
-  std::int64_t count = 0;        // meshes, kSkinPositions: vertices; kDraw: elements drawn
-  std::size_t bones = 0;         // kDraw: params.bones.size() (whether the program used them or not);
-                                 // kSkinPositions: bones.size()
-  Size size;                     // textures, kReadPixels, kResize: image size; kClear, kDraw: viewport size
-  Viewport viewport;             // kClear, kDraw: the viewport resolved to pixels
-  ProgramHandle program;         // kDraw
-  DrawParams draw;               // kDraw
-  ClearParams clear;             // kClear
+  std::int64_t count = 0;  // meshes, kSkinPositions: vertices; kDraw: elements drawn
+  std::size_t bones = 0;   // kDraw: params.bones.size() (whether the program used them or not);
+                           // kSkinPositions: bones.size()
+  Size size;               // textures, kReadPixels, kResize: image size; kClear, kDraw: viewport size
+  Viewport viewport;       // kClear, kDraw: the viewport resolved to pixels
+  ProgramHandle program;   // kDraw
+  DrawParams draw;         // kDraw
+  ClearParams clear;       // kClear
 };
 
 class Device {
@@ -315,9 +324,9 @@ class Device {
 
   // --- The frame loop (a window's; the offscreen backends count frames and do nothing else) ---
   Status swap_buffers();
-  void poll_events();                         // handles pending window events, returns at once
+  void poll_events();                        // handles pending window events, returns at once
   void wait_events(double timeout_seconds);  // waits up to that long for an event, then handles them
-  bool should_close() const;                  // the user asked to close the window
+  bool should_close() const;                 // the user asked to close the window
   void set_should_close(bool value);
   // The GLFWwindow* of a kGlfwWindow Device (for Dear ImGui's GLFW backend, input callbacks);
   // nullptr for the other backends. Owned by the Device: do not destroy it.

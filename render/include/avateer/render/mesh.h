@@ -42,10 +42,10 @@
 namespace avateer::render {
 
 // Row-major so that each vertex's components are contiguous, as the GPU wants them.
-using VertexPositions = Eigen::Matrix<float, Eigen::Dynamic, 3, Eigen::RowMajor>;  // N x 3
-using VertexNormals = Eigen::Matrix<float, Eigen::Dynamic, 3, Eigen::RowMajor>;    // N x 3, unit
-using VertexUvs = Eigen::Matrix<float, Eigen::Dynamic, 2, Eigen::RowMajor>;        // N x 2
-using VertexColors = Eigen::Matrix<float, Eigen::Dynamic, 4, Eigen::RowMajor>;     // N x 4, RGBA
+using VertexPositions = Eigen::Matrix<float, Eigen::Dynamic, 3, Eigen::RowMajor>;       // N x 3
+using VertexNormals = Eigen::Matrix<float, Eigen::Dynamic, 3, Eigen::RowMajor>;         // N x 3, unit
+using VertexUvs = Eigen::Matrix<float, Eigen::Dynamic, 2, Eigen::RowMajor>;             // N x 2
+using VertexColors = Eigen::Matrix<float, Eigen::Dynamic, 4, Eigen::RowMajor>;          // N x 4, RGBA
 using VertexJoints = Eigen::Matrix<std::uint16_t, Eigen::Dynamic, 4, Eigen::RowMajor>;  // N x 4, bone indices
 using VertexWeights = Eigen::Matrix<float, Eigen::Dynamic, 4, Eigen::RowMajor>;         // N x 4, >= 0
 
@@ -88,7 +88,6 @@ Status validate_mesh(const MeshData& mesh, const std::string& source = "mesh");
 // vertex, the normalised sum of the (unnormalised) cross products of the triangles using it.
 // `indices` as in MeshData (3 per triangle, each < positions.rows()); a vertex in no triangle, or
 // only in degenerate ones, gets (0, 0, 1). Requires valid indices (see validate_mesh()).
-VertexNormals compute_vertex_normals(const VertexPositions& positions,
-                                     const std::vector<std::uint32_t>& indices);
+VertexNormals compute_vertex_normals(const VertexPositions& positions, const std::vector<std::uint32_t>& indices);
 
 }  // namespace avateer::render

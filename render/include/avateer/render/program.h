@@ -70,10 +70,10 @@ struct ProgramSource {
 };
 
 enum class BuiltinProgram {
-  kUnlitColor,  // u_color * a_color. Needs positions only.
-  kTextured,    // u_color * a_color * texture(u_texture, a_uv). Needs uvs and a texture.
-  kLambert,     // u_color * a_color * (kLambertAmbient + (1 - kLambertAmbient) * max(n.l, 0)),
-                // n the eye-space normal, l = kLambertLightDirectionEye. Needs normals.
+  kUnlitColor,       // u_color * a_color. Needs positions only.
+  kTextured,         // u_color * a_color * texture(u_texture, a_uv). Needs uvs and a texture.
+  kLambert,          // u_color * a_color * (kLambertAmbient + (1 - kLambertAmbient) * max(n.l, 0)),
+                     // n the eye-space normal, l = kLambertLightDirectionEye. Needs normals.
   kSkinnedLambert,   // kLambert on the skinned positions and normals (see above). Needs normals,
                      // a skin (joints, weights) and DrawParams::bones.
   kSkinnedTextured,  // u_color * a_color * texture(u_texture, a_uv) * the Lambert factor, on the

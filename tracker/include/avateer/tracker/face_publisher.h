@@ -56,16 +56,16 @@ namespace avateer::tracker {
 
 struct PublisherOptions {
   std::string user, room;
-  double texture_hz = 5.0;          // >= 0; 0: no TextureFrames
-  int jpeg_quality = 85;            // 1..100
-  int texture_max_side = 640;       // >= 16: larger frames are shrunk before JPEG (aspect kept)
-  schema::FaceEncodeOptions encode; // landmark quantisation
-  std::optional<std::filesystem::path> record;   // a recording of everything sent
-  bool announce = true;             // the Announcer and the template assets (with a client)
+  double texture_hz = 5.0;                      // >= 0; 0: no TextureFrames
+  int jpeg_quality = 85;                        // 1..100
+  int texture_max_side = 640;                   // >= 16: larger frames are shrunk before JPEG (aspect kept)
+  schema::FaceEncodeOptions encode;             // landmark quantisation
+  std::optional<std::filesystem::path> record;  // a recording of everything sent
+  bool announce = true;                         // the Announcer and the template assets (with a client)
 };
 
 struct PublisherStats {
-  std::uint64_t face_frames = 0;     // FaceFrames sent (or recorded, offline)
+  std::uint64_t face_frames = 0;  // FaceFrames sent (or recorded, offline)
   std::uint64_t texture_frames = 0;
   std::uint64_t bytes = 0;           // payload bytes
   std::uint64_t publish_failed = 0;  // publishes the connection refused
@@ -73,8 +73,7 @@ struct PublisherStats {
 };
 
 // The FaceFrame of a tracked frame (see the header comment for a frame without a face).
-schema::FaceFrame to_face_frame(const TrackedFace& f, const std::string& user, const std::string& template_id,
-                                std::uint64_t sequence);
+schema::FaceFrame to_face_frame(const TrackedFace& f, const std::string& user, const std::string& template_id, std::uint64_t sequence);
 
 // A frame as JPEG bytes, shrunk to max_side first. Fails (kInvalid) on an empty image.
 Result<std::vector<std::uint8_t>> encode_jpeg(const cv::Mat& bgr, int quality, int max_side);

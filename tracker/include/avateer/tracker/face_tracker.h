@@ -70,16 +70,16 @@ inline constexpr double kFitRmsScale = 0.06;
 
 struct TrackerOptions {
   // Step 4. Tuned on franck.mp4 (bench_track --sweep): still-face jitter against motion lag.
-  OneEuroParams filter{.min_cutoff_hz = 0.5, .beta = 1.0, .derivative_cutoff_hz = 1.0};        // each landmark
-  OneEuroParams head_filter{.min_cutoff_hz = 3.0, .beta = 1.0, .derivative_cutoff_hz = 1.0};   // the head's similarity
-  bool stabilise = true;           // false: `filter` on every landmark, no head_filter
+  OneEuroParams filter{.min_cutoff_hz = 0.5, .beta = 1.0, .derivative_cutoff_hz = 1.0};       // each landmark
+  OneEuroParams head_filter{.min_cutoff_hz = 3.0, .beta = 1.0, .derivative_cutoff_hz = 1.0};  // the head's similarity
+  bool stabilise = true;                                                                      // false: `filter` on every landmark, no head_filter
   bool filter_enabled = true;
-  double min_quality = 0.05;       // step 3: below it a tracked fit is lost
-  double max_size_change = 0.25;   // step 3: |IOD / previous IOD - 1| above it is lost
-  double min_contrast = 4.0;       // step 3: grey levels
-  double min_similarity = 0.5;     // step 3: normalised cross-correlation, -1..1
-  bool head_pose = true;           // step 5
-  bool expressions = true;         // step 5 (needs head_pose)
+  double min_quality = 0.05;      // step 3: below it a tracked fit is lost
+  double max_size_change = 0.25;  // step 3: |IOD / previous IOD - 1| above it is lost
+  double min_contrast = 4.0;      // step 3: grey levels
+  double min_similarity = 0.5;    // step 3: normalised cross-correlation, -1..1
+  bool head_pose = true;          // step 5
+  bool expressions = true;        // step 5 (needs head_pose)
   // Runtime morph weights (e.g. caricature shapes) carried in every FaceFrame after the solved ones.
   std::vector<schema::NamedWeight> extra_weights;
 };
@@ -89,41 +89,40 @@ struct TrackedFace {
   std::int64_t capture_time_ns = 0;
   int width = 0, height = 0;
   bool found = false;
-  bool detected = false;         // this frame's fit started from a detection
-  bool lost = false;             // tracking from the previous shape failed step 3 this frame
-  bool fitted = false;           // a fit ran this frame (fit_ms counts it)
-  double quality = 0;            // step 3, of the fit kept (or, when lost and not found, of the one refused)
-  double contrast = 0;           // step 3's appearance, likewise
+  bool detected = false;  // this frame's fit started from a detection
+  bool lost = false;      // tracking from the previous shape failed step 3 this frame
+  bool fitted = false;    // a fit ran this frame (fit_ms counts it)
+  double quality = 0;     // step 3, of the fit kept (or, when lost and not found, of the one refused)
+  double contrast = 0;    // step 3's appearance, likewise
   double similarity = 0;
-  Eigen::MatrixX2d raw;          // N x 2 before the filter (empty when not found)
-  Eigen::MatrixX2d landmarks;    // N x 2 after it (= raw with the filter off)
-  Eigen::MatrixX2d points68;     // 68 x 2: `landmarks` at the template's ibug68 vertices
-  std::optional<schema::Pose> pose;          // step 5, template -> camera, template units
-  std::optional<schema::HeadPose> head_pose; // the same as published (metres)
+  Eigen::MatrixX2d raw;                       // N x 2 before the filter (empty when not found)
+  Eigen::MatrixX2d landmarks;                 // N x 2 after it (= raw with the filter off)
+  Eigen::MatrixX2d points68;                  // 68 x 2: `landmarks` at the template's ibug68 vertices
+  std::optional<schema::Pose> pose;           // step 5, template -> camera, template units
+  std::optional<schema::HeadPose> head_pose;  // the same as published (metres)
   double pose_rms_px = 0;
   std::vector<schema::NamedWeight> weights;  // expression weights (manifest order), then extra_weights
-  double fit_ms = 0;             // steps 1-3 without detection: the landmark fit (and densifying)
-  double detect_ms = 0;          // detection, when it ran
-  double solve_ms = 0;           // step 5
+  double fit_ms = 0;                         // steps 1-3 without detection: the landmark fit (and densifying)
+  double detect_ms = 0;                      // detection, when it ran
+  double solve_ms = 0;                       // step 5
 };
 
 struct TrackerStats {
   std::int64_t frames = 0;
   std::int64_t found = 0;
-  std::int64_t not_found = 0;     // frames with no face
-  std::int64_t losses = 0;        // tracked fits that failed step 3
-  std::int64_t detections = 0;    // detector runs
-  std::int64_t redetections = 0;  // detections after a loss, or after frames without a face that
-                                  // followed a found one, that gave a face again
-  std::int64_t pose_failures = 0; // frames with a face but no head pose (solver refused, or behind the camera)
-  std::vector<double> fit_ms;     // per frame in which a fit ran (kept or not), detection apart
+  std::int64_t not_found = 0;      // frames with no face
+  std::int64_t losses = 0;         // tracked fits that failed step 3
+  std::int64_t detections = 0;     // detector runs
+  std::int64_t redetections = 0;   // detections after a loss, or after frames without a face that
+                                   // followed a found one, that gave a face again
+  std::int64_t pose_failures = 0;  // frames with a face but no head pose (solver refused, or behind the camera)
+  std::vector<double> fit_ms;      // per frame in which a fit ran (kept or not), detection apart
 };
 
 class FaceTracker {
  public:
   // `t` must outlive the tracker.
-  static Result<FaceTracker> create(std::unique_ptr<LandmarkSource> source, const face::FaceTemplate& t,
-                                    const TrackerOptions& options = {});
+  static Result<FaceTracker> create(std::unique_ptr<LandmarkSource> source, const face::FaceTemplate& t, const TrackerOptions& options = {});
 
   Result<TrackedFace> step(const Frame& frame);
 

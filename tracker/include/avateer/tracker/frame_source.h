@@ -118,11 +118,11 @@ struct SourceInfo {
   // times are the clock's. False for the rest: frames come as fast as they are asked for, and a
   // player paces them by capture_time_ns.
   bool live = false;
-  double fps = 0;                  // nominal: the camera's or container's, the folder's, or a
-                                   // recording's mean texture rate; 0 when unknown
-  std::int64_t frame_count = 0;    // frames to expect; 0 when unknown (a camera); for a video the
-                                   // container's estimate
-  int width = 0, height = 0;       // every frame's size in pixels, when the source has one; else 0
+  double fps = 0;                // nominal: the camera's or container's, the folder's, or a
+                                 // recording's mean texture rate; 0 when unknown
+  std::int64_t frame_count = 0;  // frames to expect; 0 when unknown (a camera); for a video the
+                                 // container's estimate
+  int width = 0, height = 0;     // every frame's size in pixels, when the source has one; else 0
   bool operator==(const SourceInfo&) const = default;
 };
 

@@ -76,8 +76,8 @@ inline constexpr int kMinPnpPoints = 6;
 
 // The template points the pose is solved against, with their scale in metres.
 struct PoseTarget {
-  Eigen::MatrixX3d points;        // N x 3, template units (vertex i is landmark i)
-  double metres_per_unit = 1.0;   // > 0: HeadPose.translation = pose.translation * metres_per_unit
+  Eigen::MatrixX3d points;       // N x 3, template units (vertex i is landmark i)
+  double metres_per_unit = 1.0;  // > 0: HeadPose.translation = pose.translation * metres_per_unit
 };
 
 // The factor to metres of a manifest's `units`: "m" 1, "cm" 0.01, "mm" 0.001, "unit" 1 (unknown
@@ -94,8 +94,8 @@ Result<PoseTarget> pose_target(const face::FaceTemplate& t, const face::Weights&
 schema::Camera default_camera(int width, int height);
 
 enum class PnpStart {
-  kEpnp,    // cv::SOLVEPNP_EPNP: O(N), closed form
-  kSqpnp,   // cv::SOLVEPNP_SQPNP: globally optimal, slower
+  kEpnp,   // cv::SOLVEPNP_EPNP: O(N), closed form
+  kSqpnp,  // cv::SOLVEPNP_SQPNP: globally optimal, slower
 };
 
 struct HeadPoseOptions {
@@ -113,22 +113,22 @@ struct HeadPoseOptions {
 };
 
 struct HeadPoseResult {
-  schema::Pose pose;             // template -> camera, c = R p + t, scale 1, template units
-  schema::HeadPose head_pose;    // the same, float, translation in metres (FaceFrame)
-  double rms_px = 0;             // sqrt(mean |face::project(pose) - l|^2) over the used points
-  int points = 0;                // landmarks used
-  int behind_camera = 0;         // used points with c.z >= 0 (a solution with any is suspect)
-  bool from_initial_pose = false;   // the kept solution was refined from options.initial_pose
+  schema::Pose pose;               // template -> camera, c = R p + t, scale 1, template units
+  schema::HeadPose head_pose;      // the same, float, translation in metres (FaceFrame)
+  double rms_px = 0;               // sqrt(mean |face::project(pose) - l|^2) over the used points
+  int points = 0;                  // landmarks used
+  int behind_camera = 0;           // used points with c.z >= 0 (a solution with any is suspect)
+  bool from_initial_pose = false;  // the kept solution was refined from options.initial_pose
 };
 
 // Solves the head pose (header comment). Fails as listed there; never throws.
-Result<HeadPoseResult> estimate_head_pose(const PoseTarget& target, const Eigen::MatrixX2d& landmarks,
-                                          const schema::Camera& camera, const HeadPoseOptions& options = {});
+Result<HeadPoseResult> estimate_head_pose(const PoseTarget& target, const Eigen::MatrixX2d& landmarks, const schema::Camera& camera,
+                                          const HeadPoseOptions& options = {});
 
 // OpenCV extrinsics: X_cv = R_cv p + t_cv with R_cv = Rodrigues(rvec), OpenCV camera axes.
 struct OpenCvExtrinsics {
-  Eigen::Vector3d rvec = Eigen::Vector3d::Zero();   // angle-axis, radians
-  Eigen::Vector3d tvec = Eigen::Vector3d::Zero();   // template units
+  Eigen::Vector3d rvec = Eigen::Vector3d::Zero();  // angle-axis, radians
+  Eigen::Vector3d tvec = Eigen::Vector3d::Zero();  // template units
 };
 
 // THE conversion from OpenCV's camera axes (x right, y down, z forward) to ours (y up, camera

@@ -53,10 +53,10 @@ using asm_core::FaceBox;
 
 // One face's landmarks in one frame.
 struct SourceFit {
-  FaceBox box;                 // the box it was fitted in (detected, or derived from the previous shape)
-  Eigen::MatrixX2d points68;   // 68 x 2
-  Eigen::MatrixX2d dense;      // N x 2, one per landmark of a dense model; empty for a sparse source
-  double quality = 0;          // 0..1 from the source's own score; NaN when the source has none
+  FaceBox box;                // the box it was fitted in (detected, or derived from the previous shape)
+  Eigen::MatrixX2d points68;  // 68 x 2
+  Eigen::MatrixX2d dense;     // N x 2, one per landmark of a dense model; empty for a sparse source
+  double quality = 0;         // 0..1 from the source's own score; NaN when the source has none
 };
 
 class LandmarkSource {
@@ -77,8 +77,7 @@ class LandmarkSource {
 };
 
 // The embedded default. Fails (kIo) naming the predictor file when it cannot be loaded.
-Result<std::unique_ptr<LandmarkSource>> dlib_landmark_source(
-    const std::filesystem::path& predictor = std::filesystem::path(kDlibPredictorPath));
+Result<std::unique_ptr<LandmarkSource>> dlib_landmark_source(const std::filesystem::path& predictor = std::filesystem::path(kDlibPredictorPath));
 // The search a live tracker runs with an avateer model (avateer-track's default): every 4th
 // landmark (plus the 68 correspondence points) searched, the shape model placing the rest, and at
 // most 3 iterations per level. On 600 frames of franck.mp4 a dense model's tracking fit took
@@ -89,7 +88,6 @@ asm_core::SearchOptions live_search_options();
 
 // A trained avateer model. Fails as read_model / Landmarker::create do; (kInvalid) when the model
 // has no 68-point map. `search` configures its Searcher (asm_core/search.h; e.g. search_stride).
-Result<std::unique_ptr<LandmarkSource>> asm_landmark_source(const std::filesystem::path& model,
-                                                            const asm_core::SearchOptions& search = {});
+Result<std::unique_ptr<LandmarkSource>> asm_landmark_source(const std::filesystem::path& model, const asm_core::SearchOptions& search = {});
 
 }  // namespace avateer::tracker

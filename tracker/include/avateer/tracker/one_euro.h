@@ -33,9 +33,9 @@
 namespace avateer::tracker {
 
 struct OneEuroParams {
-  double min_cutoff_hz = 1.0;          // the cutoff of a still face
-  double beta = 0.0;                   // cutoff increase per (face size / s) of speed (LandmarkFilter) or per unit / s
-  double derivative_cutoff_hz = 1.0;   // the cutoff of the speed estimate
+  double min_cutoff_hz = 1.0;         // the cutoff of a still face
+  double beta = 0.0;                  // cutoff increase per (face size / s) of speed (LandmarkFilter) or per unit / s
+  double derivative_cutoff_hz = 1.0;  // the cutoff of the speed estimate
 };
 
 // Fails (kInvalid) naming the field when a value is out of range or not finite.

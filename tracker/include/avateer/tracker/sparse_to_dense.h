@@ -29,12 +29,12 @@
 namespace avateer::tracker {
 
 struct DenseFit {
-  Eigen::MatrixX2d landmarks;   // N x 2 pixels: the posed template's vertices
-  schema::Pose pose;            // template -> camera, fit_sparse's
+  Eigen::MatrixX2d landmarks;  // N x 2 pixels: the posed template's vertices
+  schema::Pose pose;           // template -> camera, fit_sparse's
   schema::Camera camera;
-  face::Weights weights;        // expression and anthropometric weights of the fit
-  double fit_rms_px = 0;        // RMS at the 68 points before the landing
-  bool cold = false;            // this fit started from scratch
+  face::Weights weights;  // expression and anthropometric weights of the fit
+  double fit_rms_px = 0;  // RMS at the 68 points before the landing
+  bool cold = false;      // this fit started from scratch
 };
 
 class SparseToDense {

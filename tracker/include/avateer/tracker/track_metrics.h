@@ -25,11 +25,11 @@ class JitterMeter {
  public:
   // The next frame's 68 x 2 points; an empty matrix for a frame without a face.
   void add(const Eigen::MatrixX2d& points68);
-  double jitter_percent() const;            // NaN until a frame has both neighbours
+  double jitter_percent() const;  // NaN until a frame has both neighbours
   std::int64_t triples() const { return triples_; }
 
  private:
-  Eigen::MatrixX2d a_, b_;   // the two frames before (empty: none)
+  Eigen::MatrixX2d a_, b_;  // the two frames before (empty: none)
   double sum_ = 0;
   std::int64_t count_ = 0, triples_ = 0;
 };

@@ -18,8 +18,8 @@
 #include <cstdint>
 #include <filesystem>
 #include <memory>
-#include <optional>
 #include <opencv2/core/mat.hpp>
+#include <optional>
 
 #include "avateer/data_schema/result.h"
 
@@ -33,8 +33,8 @@ struct Frame {
 
 struct VideoInfo {
   int width = 0, height = 0;
-  double fps = 0;                    // as declared by the container (0 when unknown)
-  std::int64_t frame_count = 0;      // as declared by the container (may be approximate)
+  double fps = 0;                // as declared by the container (0 when unknown)
+  std::int64_t frame_count = 0;  // as declared by the container (may be approximate)
 };
 
 class VideoSource {

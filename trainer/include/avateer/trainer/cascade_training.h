@@ -54,26 +54,26 @@ inline constexpr double kOffFaceNme = 25.0;
 inline constexpr int kMaxDefaultFeatureLandmarks = 128;
 
 struct CascadeStageSettings {
-  double frame_radius = 32;   // CascadeStage::frame_radius, pixels
-  double patch_half = 0.3;    // CascadeStage::patch_half, mean radii
+  double frame_radius = 32;  // CascadeStage::frame_radius, pixels
+  double patch_half = 0.3;   // CascadeStage::patch_half, mean radii
 };
 
 struct CascadeTrainOptions {
   // One entry per stage, coarse to fine.
   std::vector<CascadeStageSettings> stages = {{32, 0.50}, {32, 0.40}, {40, 0.32}, {40, 0.26}, {48, 0.22}};
-  asm_core::HatLayout hat;                  // 4 x 4 cells of 8 orientations
-  int starts = 6;                           // >= 1 per training face
-  double ridge = 5;                         // > 0, see step 2 (chosen on faces68-large: 0.02 8.1% worse, 1 2.5% worse)
+  asm_core::HatLayout hat;  // 4 x 4 cells of 8 orientations
+  int starts = 6;           // >= 1 per training face
+  double ridge = 5;         // > 0, see step 2 (chosen on faces68-large: 0.02 8.1% worse, 1 2.5% worse)
   // The landmarks read (K); empty: the ibug68 map of a dense model, else every landmark (at most
   // kMaxDefaultFeatureLandmarks, evenly spread).
   std::vector<int> feature_landmarks;
-  double start_shift = 0.04;                // jitter of a start's box centre, box widths (SD)
-  double start_log_scale = 0.05;            // jitter of its size (SD of the log)
-  double start_rotation_deg = 5;            // in-plane rotation of a start (SD, degrees)
-  double tracking_share = 0.0;              // 0..1, see step 1
-  bool quality = true;                      // step 3
+  double start_shift = 0.04;      // jitter of a start's box centre, box widths (SD)
+  double start_log_scale = 0.05;  // jitter of its size (SD of the log)
+  double start_rotation_deg = 5;  // in-plane rotation of a start (SD, degrees)
+  double tracking_share = 0.0;    // 0..1, see step 1
+  bool quality = true;            // step 3
   std::uint64_t seed = 1;
-  int threads = 2;                          // >= 1
+  int threads = 2;  // >= 1
 };
 
 // Checks the options for N landmarks (kInvalid, field named).
@@ -85,8 +85,7 @@ Status validate(const CascadeTrainOptions& options, int landmark_count);
 // Fails (kInvalid) on options, on samples of the wrong landmark count or non-8-bit images, when
 // the model has no 68-point map and `quality` is set, or when a regression is singular.
 Result<asm_core::RegressionCascade> train_cascade(const std::vector<TrainingSample>& samples,
-                                                  const std::vector<std::optional<asm_core::FaceBox>>& boxes,
-                                                  const asm_core::AsmModel& model, const CascadeTrainOptions& options,
-                                                  const Progress& progress = {});
+                                                  const std::vector<std::optional<asm_core::FaceBox>>& boxes, const asm_core::AsmModel& model,
+                                                  const CascadeTrainOptions& options, const Progress& progress = {});
 
 }  // namespace avateer::trainer

@@ -26,7 +26,7 @@ struct DenseTables {
   asm_core::LandmarkInfo landmarks;
   std::vector<int> ibug68;
   asm_core::TemplateLink link;
-  int boundary_count = 0;   // landmarks on a boundary loop (weight 1)
+  int boundary_count = 0;  // landmarks on a boundary loop (weight 1)
 };
 
 // Fails (kInvalid) when the template has no 68-point map, no triangles, a symmetry map flip_map

@@ -72,13 +72,13 @@ struct LandmarkRegion {
   int last = 0;
 };
 inline constexpr int kIbug68RegionCount = 5;
-inline constexpr std::array<LandmarkRegion, kIbug68RegionCount> kIbug68Regions = {{
-    {"jaw", 0, 16}, {"brows", 17, 26}, {"nose", 27, 35}, {"eyes", 36, 47}, {"mouth", 48, 67}}};
+inline constexpr std::array<LandmarkRegion, kIbug68RegionCount> kIbug68Regions = {
+    {{"jaw", 0, 16}, {"brows", 17, 26}, {"nose", 27, 35}, {"eyes", 36, 47}, {"mouth", 48, 67}}};
 
 // The error of one face that was found.
 struct FaceError {
-  double nme = 0;                                            // percent of inter-ocular distance
-  std::array<double, kIbug68RegionCount> region_nme{};       // the same per kIbug68Regions entry
+  double nme = 0;                                       // percent of inter-ocular distance
+  std::array<double, kIbug68RegionCount> region_nme{};  // the same per kIbug68Regions entry
   bool operator==(const FaceError&) const = default;
 };
 
@@ -91,14 +91,14 @@ Result<FaceError> face_error(const Eigen::MatrixX2d& shape, const Eigen::MatrixX
 
 // What a set of faces scores (see the header comment for every definition).
 struct EvaluationSummary {
-  int n = 0;               // faces in the set
-  int found = 0;           // faces the detector found (that have an NME)
-  double mean_nme = 0;     // percent, over found faces; NaN when found == 0
-  double median_nme = 0;   // percent, over found faces; NaN when found == 0
-  double fail8 = 0;        // percent of n: misses plus nme > 8 (0 when n == 0)
-  double fail10 = 0;       // percent of n: misses plus nme > 10
-  double auc8 = 0;         // percent: area under CED(e) for e in [0, 8], over 8
-  std::array<double, kIbug68RegionCount> regions{};   // mean region NME over found faces; NaN when none
+  int n = 0;                                         // faces in the set
+  int found = 0;                                     // faces the detector found (that have an NME)
+  double mean_nme = 0;                               // percent, over found faces; NaN when found == 0
+  double median_nme = 0;                             // percent, over found faces; NaN when found == 0
+  double fail8 = 0;                                  // percent of n: misses plus nme > 8 (0 when n == 0)
+  double fail10 = 0;                                 // percent of n: misses plus nme > 10
+  double auc8 = 0;                                   // percent: area under CED(e) for e in [0, 8], over 8
+  std::array<double, kIbug68RegionCount> regions{};  // mean region NME over found faces; NaN when none
 
   // One line, e.g. "n 21, found 18, NME mean 3.21 median 2.95, fail8 14.29 fail10 14.29,
   // AUC8 52.40 (%); jaw 4.10 brows 3.60 nose 2.90 eyes 2.20 mouth 2.80".
@@ -125,9 +125,9 @@ CedCurve ced_curve(std::string name, const std::vector<FaceOutcome>& faces);
 double ced_at(const CedCurve& curve, double nme_percent);
 
 struct CedPlotOptions {
-  int width = 640;           // pixels, 240 .. 8192
-  int height = 480;          // pixels, 180 .. 8192
-  double max_nme = 10.0;     // x axis from 0 to this, percent, > 0
+  int width = 640;        // pixels, 240 .. 8192
+  int height = 480;       // pixels, 180 .. 8192
+  double max_nme = 10.0;  // x axis from 0 to this, percent, > 0
   std::string title = "CED";
 };
 
@@ -142,8 +142,7 @@ Result<cv::Mat> draw_ced(const std::vector<CedCurve>& curves, const CedPlotOptio
 
 // draw_ced, written as a PNG through a temporary file in the same folder renamed over `path`.
 // Fails (kIo) naming the file when it cannot be written; `path` is then left as it was.
-Status write_ced_png(const std::filesystem::path& path, const std::vector<CedCurve>& curves,
-                     const CedPlotOptions& options = {});
+Status write_ced_png(const std::filesystem::path& path, const std::vector<CedCurve>& curves, const CedPlotOptions& options = {});
 
 // ---- Cross-validation ------------------------------------------------------------------------
 
@@ -160,11 +159,11 @@ using TrainFold = std::function<Result<Predictor>(const std::vector<int>& train_
 using FoldDone = std::function<void(int fold, int folds, const EvaluationSummary& fold_summary)>;
 
 struct CrossValidation {
-  std::vector<int> folds;                             // n: the fold of each item (as given)
-  std::vector<std::optional<Eigen::MatrixX2d>> shapes;   // n: each item's prediction when its fold was held out
-  std::vector<FaceOutcome> faces;                     // n: each item's error
-  std::vector<EvaluationSummary> fold_summaries;      // k
-  EvaluationSummary summary;                          // over all n items
+  std::vector<int> folds;                               // n: the fold of each item (as given)
+  std::vector<std::optional<Eigen::MatrixX2d>> shapes;  // n: each item's prediction when its fold was held out
+  std::vector<FaceOutcome> faces;                       // n: each item's error
+  std::vector<EvaluationSummary> fold_summaries;        // k
+  EvaluationSummary summary;                            // over all n items
 };
 
 // k-fold cross-validation (see the header comment). `truth` holds each item's 68 x 2 ground truth
@@ -173,8 +172,8 @@ struct CrossValidation {
 // Fails (kInvalid) when truth and folds differ in size or are empty, a fold index is negative, a
 // fold in 0 .. k-1 has no item, or k < 2; passes on an error of `train` or a Predictor (the field
 // names the fold and item), or of face_error on a prediction.
-Result<CrossValidation> cross_validate(const std::vector<Eigen::MatrixX2d>& truth, const std::vector<int>& folds,
-                                       const TrainFold& train, const FoldDone& fold_done = {});
+Result<CrossValidation> cross_validate(const std::vector<Eigen::MatrixX2d>& truth, const std::vector<int>& folds, const TrainFold& train,
+                                       const FoldDone& fold_done = {});
 
 // One landmarker on the given items (a model trained elsewhere, e.g. a reference): each item's
 // prediction and error, in the order of `items`. Fails (kInvalid) on an item outside truth or an
@@ -184,7 +183,6 @@ struct ItemsEvaluation {
   std::vector<FaceOutcome> faces;
   EvaluationSummary summary;
 };
-Result<ItemsEvaluation> evaluate_items(const std::vector<Eigen::MatrixX2d>& truth, const std::vector<int>& items,
-                                       const Predictor& predict);
+Result<ItemsEvaluation> evaluate_items(const std::vector<Eigen::MatrixX2d>& truth, const std::vector<int>& items, const Predictor& predict);
 
 }  // namespace avateer::trainer

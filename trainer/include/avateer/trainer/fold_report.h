@@ -36,16 +36,16 @@
 namespace avateer::trainer {
 
 struct FaceRecord {
-  std::string image;      // the face's name (header comment)
-  std::string group;      // its cross-validation group
-  int fold = -1;          // its fold; -1: no folds (written as null)
-  FaceOutcome outcome;    // its error, or none when the detector missed it
-  int face = 0;           // the face's index within its annotation file (written when > 0)
+  std::string image;    // the face's name (header comment)
+  std::string group;    // its cross-validation group
+  int fold = -1;        // its fold; -1: no folds (written as null)
+  FaceOutcome outcome;  // its error, or none when the detector missed it
+  int face = 0;         // the face's index within its annotation file (written when > 0)
 };
 
 struct RunReport {
   std::string landmarker;
-  int folds = 0;                                // 0: a model evaluated as it is
+  int folds = 0;  // 0: a model evaluated as it is
   std::uint64_t seed = 0;
   std::vector<std::filesystem::path> crops_csv;
   EvaluationSummary summary;

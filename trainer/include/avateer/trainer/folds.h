@@ -104,9 +104,9 @@ inline constexpr const char* kCropsCsvName = "crops.csv";
 inline constexpr std::size_t kMaxCropsCsvBytes = std::size_t{64} << 20;
 
 struct CropRow {
-  std::string folder;          // the crop's folder below the crops.csv's own
-  std::string stem;            // its file name without the extension
-  std::string source_photo;    // "<folder>/<stem up to its last '_'>"
+  std::string folder;        // the crop's folder below the crops.csv's own
+  std::string stem;          // its file name without the extension
+  std::string source_photo;  // "<folder>/<stem up to its last '_'>"
   bool operator==(const CropRow&) const = default;
 };
 
@@ -119,18 +119,18 @@ Result<std::vector<CropRow>> parse_crops_csv(std::string_view text, const std::s
 Result<std::vector<CropRow>> read_crops_csv(const std::filesystem::path& path);
 
 struct FoldItem {
-  std::filesystem::path image;       // the image file, as found (relative to the working folder or absolute)
-  std::filesystem::path mirror_of;   // a mirrored copy: the image it mirrors, when known (else empty)
-  std::string name;                  // its path relative to the input it came from, e.g. "afw/1_1.jpg"
-  std::string fallback_group;        // its group when no crops.csv lists it (fold_group_of, a manifest's)
+  std::filesystem::path image;      // the image file, as found (relative to the working folder or absolute)
+  std::filesystem::path mirror_of;  // a mirrored copy: the image it mirrors, when known (else empty)
+  std::string name;                 // its path relative to the input it came from, e.g. "afw/1_1.jpg"
+  std::string fallback_group;       // its group when no crops.csv lists it (fold_group_of, a manifest's)
 };
 
 struct FoldPlan {
-  std::vector<int> fold;                          // per item: 0 .. k-1
-  std::vector<std::string> group;                 // per item: its source photo, or its fallback group
-  std::vector<std::string> name;                  // per item: "<folder>/<file name>" by its crops.csv, else item.name
-  std::vector<std::filesystem::path> crops_csv;   // the crops.csv files used, sorted
-  int from_crops = 0;                             // items grouped by a crops.csv
+  std::vector<int> fold;                         // per item: 0 .. k-1
+  std::vector<std::string> group;                // per item: its source photo, or its fallback group
+  std::vector<std::string> name;                 // per item: "<folder>/<file name>" by its crops.csv, else item.name
+  std::vector<std::filesystem::path> crops_csv;  // the crops.csv files used, sorted
+  int from_crops = 0;                            // items grouped by a crops.csv
 };
 
 // The folds of `items` (header comment, "One assignment for a dataset"). Deterministic for

@@ -20,17 +20,16 @@
 namespace avateer::trainer {
 
 struct ImportOptions {
-  std::string name = "ibug";      // the dataset's name
-  double test_fraction = 0.25;    // share of groups in the test split
-  std::uint64_t seed = 1;         // for the split's shuffle
+  std::string name = "ibug";    // the dataset's name
+  double test_fraction = 0.25;  // share of groups in the test split
+  std::uint64_t seed = 1;       // for the split's shuffle
 };
 
 // The group of an image path relative to the imported root (see the header comment).
 std::string group_of(const std::filesystem::path& relative_image);
 
 // Fails (kIo) when `root` is not a folder, (kInvalid) when no image with a .pts is found.
-Result<schema::DatasetManifest> import_ibug_folder(const std::filesystem::path& root,
-                                                   const std::filesystem::path& manifest_dir,
+Result<schema::DatasetManifest> import_ibug_folder(const std::filesystem::path& root, const std::filesystem::path& manifest_dir,
                                                    const ImportOptions& options = {});
 
 }  // namespace avateer::trainer

@@ -20,7 +20,7 @@ namespace avateer::trainer {
 
 struct ProcrustesOptions {
   int max_iterations = 100;
-  double tolerance = 1e-10;   // RMS change of the normalised mean between iterations
+  double tolerance = 1e-10;  // RMS change of the normalised mean between iterations
   // Per-landmark weights of the alignments: empty (or all equal) for plain GPA; otherwise N
   // values > 0, and the plain GPA's result is refined by the same iteration with every shape
   // aligned to the mean by weighted least squares, the mean keeping the plain result's orientation.
@@ -28,11 +28,11 @@ struct ProcrustesOptions {
 };
 
 struct ProcrustesResult {
-  Eigen::MatrixX2d mean;                       // N x 2, centroid 0, RMS distance to it 1
-  std::vector<Eigen::MatrixX2d> aligned;       // each shape mapped into the mean's frame
-  std::vector<asm_core::Similarity> to_mean;   // aligned[k] = to_mean[k].apply(shapes[k])
+  Eigen::MatrixX2d mean;                      // N x 2, centroid 0, RMS distance to it 1
+  std::vector<Eigen::MatrixX2d> aligned;      // each shape mapped into the mean's frame
+  std::vector<asm_core::Similarity> to_mean;  // aligned[k] = to_mean[k].apply(shapes[k])
   int iterations = 0;
-  double rms_residual = 0;                     // RMS over shapes and points of |aligned - mean|
+  double rms_residual = 0;  // RMS over shapes and points of |aligned - mean|
 };
 
 // Fails (kInvalid) on fewer than 2 shapes, shapes of different sizes, a degenerate shape, or

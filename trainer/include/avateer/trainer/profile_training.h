@@ -52,27 +52,25 @@ inline constexpr double kVarianceFloor = 1e-8;
 
 // The sampling settings of one level (copied into asm_core::ProfileLevel).
 struct LevelSettings {
-  int half_length = 4;               // 1D profile: 2k+1 values
-  int search_half_range = 4;         // 1D candidates -r..r
-  int patch_half_size = 2;           // 2D grid (2h+1)^2
-  int patch_search_half_range = 2;   // 2D candidates (2r+1)^2
+  int half_length = 4;              // 1D profile: 2k+1 values
+  int search_half_range = 4;        // 1D candidates -r..r
+  int patch_half_size = 2;          // 2D grid (2h+1)^2
+  int patch_search_half_range = 2;  // 2D candidates (2r+1)^2
   bool operator==(const LevelSettings&) const = default;
 };
 
 struct ProfileTrainingOptions {
-  std::vector<LevelSettings> levels = std::vector<LevelSettings>(3);   // levels[l] for pyramid level l
+  std::vector<LevelSettings> levels = std::vector<LevelSettings>(3);  // levels[l] for pyramid level l
   // kinds[l][i]: the descriptor of landmark i at level l; empty: every landmark 1D at every level.
   std::vector<std::vector<asm_core::ProfileKind>> kinds;
-  double shrinkage = -1;   // toward the diagonal, 0..1; < 0: D / (n + D)
-  double ridge = 0.01;     // >= 0, times the mean variance, added to the diagonal
+  double shrinkage = -1;  // toward the diagonal, 0..1; < 0: D / (n + D)
+  double ridge = 0.01;    // >= 0, times the mean variance, added to the diagonal
 };
 
 // Fails as the header comment says. `landmarks` gives the directions (neighbours, model normals);
 // `shape_model.mean` the pose of each sample. progress(done, samples.size()) after each sample.
-Result<std::vector<asm_core::ProfileLevel>> train_profiles(const std::vector<TrainingSample>& samples,
-                                                          const asm_core::LandmarkInfo& landmarks,
-                                                          const asm_core::ShapeModel& shape_model, double face_radius,
-                                                          const ProfileTrainingOptions& options,
-                                                          const Progress& progress = {});
+Result<std::vector<asm_core::ProfileLevel>> train_profiles(const std::vector<TrainingSample>& samples, const asm_core::LandmarkInfo& landmarks,
+                                                           const asm_core::ShapeModel& shape_model, double face_radius,
+                                                           const ProfileTrainingOptions& options, const Progress& progress = {});
 
 }  // namespace avateer::trainer

@@ -31,9 +31,9 @@
 namespace avateer::trainer {
 
 struct ShapeModelOptions {
-  double variance_share = 0.98;   // (0, 1]
-  int max_modes = 0;              // > 0 caps M
-  double clamp_sigmas = 3.0;      // > 0: stored in the model (b_k within +-clamp_sigmas sqrt(lambda_k))
+  double variance_share = 0.98;  // (0, 1]
+  int max_modes = 0;             // > 0 caps M
+  double clamp_sigmas = 3.0;     // > 0: stored in the model (b_k within +-clamp_sigmas sqrt(lambda_k))
   ProcrustesOptions procrustes;
 };
 

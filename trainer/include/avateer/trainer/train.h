@@ -57,33 +57,33 @@ enum class SearchKind { kCascade, kProfiles };
 
 struct TrainOptions {
   SearchKind search = SearchKind::kCascade;
-  CascadeTrainOptions cascade;              // with kCascade (cascade_training.h)
-  int levels = 3;                           // pyramid levels, 1..8 (3: the coarsest sees a 16 px face radius)
+  CascadeTrainOptions cascade;  // with kCascade (cascade_training.h)
+  int levels = 3;               // pyramid levels, 1..8 (3: the coarsest sees a 16 px face radius)
   // Per level (levels entries), or empty for LevelSettings{} at every level.
   std::vector<LevelSettings> level_settings;
-  double face_radius = 64;                  // AsmModel::face_radius: the region's face size, pixels
-  double variance_share = 0.98;             // shape_model.h
-  int max_modes = 0;                        // > 0 caps the shape modes
+  double face_radius = 64;       // AsmModel::face_radius: the region's face size, pixels
+  double variance_share = 0.98;  // shape_model.h
+  int max_modes = 0;             // > 0 caps the shape modes
   double clamp_sigmas = 3.0;
-  bool flip = true;                         // add every sample's mirror image
-  std::uint64_t seed = 1;                   // for the subset when max_profile_samples limits it
-  int max_profile_samples = 0;              // > 0: profiles from at most this many samples (a seeded subset)
+  bool flip = true;             // add every sample's mirror image
+  std::uint64_t seed = 1;       // for the subset when max_profile_samples limits it
+  int max_profile_samples = 0;  // > 0: profiles from at most this many samples (a seeded subset)
   // Landmark tables (mirror, neighbours, model normals, weights). Empty mirror: the iBUG 68 tables
   // (requires N == 68). The weights also weigh the Procrustes alignment.
   asm_core::LandmarkInfo landmarks;
   // Which landmarks use the 2D descriptor (empty: none), at levels 0..patch_max_level.
   std::vector<bool> patch_landmarks;
   int patch_max_level = 1;
-  double shrinkage = -1;                    // profile_training.h
+  double shrinkage = -1;  // profile_training.h
   double ridge = 0.01;
   // The detector whose boxes the placement is learned for (step 4): asm_core::kDlibHogName
   // ("dlib_hog_frontal", the default: dlib's HOG detector), otherwise the path of a Haar cascade
   // (e.g. asm_core::kDefaultCascadePath); empty: shape bounds. (The field kept its old name from
   // when only cascades were possible.)
   std::string detector_cascade = std::string(asm_core::kDlibHogName);
-  asm_core::DetectOptions detect;           // its settings (detect.kind and detect.cascade are set from detector_cascade)
-  std::vector<int> ibug68;                  // AsmModel::ibug68; empty: 0..67 when N == 68
-  std::optional<asm_core::TemplateLink> template_link;   // AsmModel::template_link (dense models)
+  asm_core::DetectOptions detect;                       // its settings (detect.kind and detect.cascade are set from detector_cascade)
+  std::vector<int> ibug68;                              // AsmModel::ibug68; empty: 0..67 when N == 68
+  std::optional<asm_core::TemplateLink> template_link;  // AsmModel::template_link (dense models)
 };
 
 // Checks the options for N landmarks (kInvalid, field named).
@@ -92,8 +92,7 @@ Status validate(const TrainOptions& options, int landmark_count);
 // The options as a JSON object (AsmModel::training_options_json).
 std::string to_json(const TrainOptions& options);
 
-Result<asm_core::AsmModel> train(const std::vector<TrainingSample>& samples, const TrainOptions& options,
-                                 const Progress& progress = {});
+Result<asm_core::AsmModel> train(const std::vector<TrainingSample>& samples, const TrainOptions& options, const Progress& progress = {});
 
 // Step 4 on its own: the placement for the detector `detector` names (as
 // TrainOptions::detector_cascade: kDlibHogName, a cascade path, or empty for shape bounds) from
@@ -107,7 +106,6 @@ struct PlacementResult {
   int tried = 0;
 };
 Result<PlacementResult> learn_box_placement(const std::vector<TrainingSample>& samples, const std::string& detector,
-                                            const asm_core::DetectOptions& detect, bool symmetric,
-                                            const Progress& progress = {});
+                                            const asm_core::DetectOptions& detect, bool symmetric, const Progress& progress = {});
 
 }  // namespace avateer::trainer

@@ -55,21 +55,22 @@
 namespace avateer::trainer {
 
 struct LabelledFace {
-  std::filesystem::path image;         // the image file
-  std::filesystem::path annotation;    // where the landmarks came from (.pts, .avateer.json, .xml)
-  int face = 0;                        // the face's index within that file (dlib, .avateer.json)
-  std::string group;                   // cross-validation group
-  Eigen::MatrixX2d shape;              // N x 2, 0-based pixels (see the header comment)
-  Eigen::MatrixX2d truth68;            // 68 x 2, 0-based pixels
-  bool densified = false;              // shape was made by the template fit from truth68
-  double densify_rms_px = 0;           // that fit's RMS before its landing (fit_annotation.h)
-  std::string name;                    // the image's path relative to its input (generic '/'), e.g. "afw/1_1.jpg"
-  std::filesystem::path mirror_of;     // a mirrored copy (faces[].flipped_from, or <stem>_flip.avateer.json beside <stem>.avateer.json): the original's image
+  std::filesystem::path image;       // the image file
+  std::filesystem::path annotation;  // where the landmarks came from (.pts, .avateer.json, .xml)
+  int face = 0;                      // the face's index within that file (dlib, .avateer.json)
+  std::string group;                 // cross-validation group
+  Eigen::MatrixX2d shape;            // N x 2, 0-based pixels (see the header comment)
+  Eigen::MatrixX2d truth68;          // 68 x 2, 0-based pixels
+  bool densified = false;            // shape was made by the template fit from truth68
+  double densify_rms_px = 0;         // that fit's RMS before its landing (fit_annotation.h)
+  std::string name;                  // the image's path relative to its input (generic '/'), e.g. "afw/1_1.jpg"
+  std::filesystem::path
+      mirror_of;  // a mirrored copy (faces[].flipped_from, or <stem>_flip.avateer.json beside <stem>.avateer.json): the original's image
 };
 
 struct LabelledData {
-  std::vector<LabelledFace> faces;     // in input order, then sorted path order within a folder
-  std::vector<Error> problems;         // one per file or face left out (header comment), in the order met
+  std::vector<LabelledFace> faces;  // in input order, then sorted path order within a folder
+  std::vector<Error> problems;      // one per file or face left out (header comment), in the order met
 };
 
 struct DataOptions {

@@ -99,8 +99,7 @@ Similarity update_similarity(const Eigen::VectorXd& u);
 
 // The update u (4 + M values) that takes the state (pose, b) to (target_pose, target_b):
 // S = pose^-1 o target_pose, db = target_b - b (before step 4's limits and clamp).
-Eigen::VectorXd update_toward(const Similarity& pose, const Eigen::VectorXd& b, const Similarity& target_pose,
-                              const Eigen::VectorXd& target_b);
+Eigen::VectorXd update_toward(const Similarity& pose, const Eigen::VectorXd& b, const Similarity& target_pose, const Eigen::VectorXd& target_b);
 
 // Half the side of a stage's square canvas, pixels: ceil((r_max + kFrameMargin + patch_half) R),
 // r_max the largest distance of a mean-shape point from the origin (model units).
@@ -113,8 +112,8 @@ Similarity image_to_frame(const Similarity& pose, const CascadeStage& stage, int
 // The HAT descriptor of one patch from gradient images (CV_32FC1, same size: magnitude and
 // direction in radians 0..2 pi) at `point` (canvas pixels) with half side `half` (pixels). Writes
 // layout.size() values into out. Pixels of the patch outside the images count as zero gradient.
-void hat_descriptor(const cv::Mat& magnitude, const cv::Mat& direction, const HatLayout& layout, const Eigen::Vector2d& point,
-                    double half, float* out);
+void hat_descriptor(const cv::Mat& magnitude, const cv::Mat& direction, const HatLayout& layout, const Eigen::Vector2d& point, double half,
+                    float* out);
 
 // Fits a cascade: the state (pose, b, shape), the image's grey region of interest and its octaves,
 // the canvas and its gradients. After the first image of a size, no allocation beyond OpenCV's own.
@@ -150,11 +149,11 @@ class CascadeFitter {
 
   const Similarity& pose() const;
   const Eigen::VectorXd& b() const;
-  const Eigen::MatrixX2d& shape() const;    // N x 2 image pixels: pose(mean + P b), made when asked
+  const Eigen::MatrixX2d& shape() const;  // N x 2 image pixels: pose(mean + P b), made when asked
   int stage_count() const;
-  Eigen::Index descriptor_size() const;     // K D
-  Eigen::Index update_count() const;        // U = 4 + M
-  const cv::Mat& canvas() const;            // the last canvas describe() resampled (CV_8UC1)
+  Eigen::Index descriptor_size() const;  // K D
+  Eigen::Index update_count() const;     // U = 4 + M
+  const cv::Mat& canvas() const;         // the last canvas describe() resampled (CV_8UC1)
 
   CascadeFitter(CascadeFitter&&) noexcept;
   CascadeFitter& operator=(CascadeFitter&&) noexcept;

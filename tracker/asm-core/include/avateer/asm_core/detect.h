@@ -57,8 +57,7 @@
 
 namespace avateer::asm_core {
 
-inline constexpr std::string_view kDefaultCascadePath =
-    "/usr/share/opencv4/haarcascades/haarcascade_frontalface_alt2.xml";
+inline constexpr std::string_view kDefaultCascadePath = "/usr/share/opencv4/haarcascades/haarcascade_frontalface_alt2.xml";
 // FaceDetector::name() (and BoxPlacement::detector) of dlib's HOG frontal face detector.
 inline constexpr std::string_view kDlibHogName = "dlib_hog_frontal";
 // BoxPlacement::detector of a placement learned from shape bounds (no detector).
@@ -88,10 +87,10 @@ struct DetectOptions {
   DetectorKind kind = DetectorKind::kDlibHog;
   // dlib HOG.
   Upsampling upsampling = Upsampling::kSmallOrMissed;
-  int upsample_below_side = 800;    // >= 0, pixels: kSmallOrMissed's shorter-side threshold
-  double hog_threshold = 0.0;       // dlib's adjust_threshold: > 0 fewer, surer boxes; finite
-  int max_upsampled_side = 6000;    // >= 64: no 2x pass when the copy's longer side would exceed it
-                                    // (a guard on memory; faces68's largest photo, 2606 px, passes)
+  int upsample_below_side = 800;  // >= 0, pixels: kSmallOrMissed's shorter-side threshold
+  double hog_threshold = 0.0;     // dlib's adjust_threshold: > 0 fewer, surer boxes; finite
+  int max_upsampled_side = 6000;  // >= 64: no 2x pass when the copy's longer side would exceed it
+                                  // (a guard on memory; faces68's largest photo, 2606 px, passes)
   // Haar cascade.
   std::filesystem::path cascade = std::filesystem::path(kDefaultCascadePath);
   double scale_factor = 1.1;        // > 1: the step between detection scales

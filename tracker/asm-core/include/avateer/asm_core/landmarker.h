@@ -30,9 +30,9 @@
 namespace avateer::asm_core {
 
 struct LandmarkedFace {
-  FaceBox box;                 // the detection it started from
-  FitResult fit;               // N landmarks (image pixels, 0-based), quality, ...
-  Eigen::MatrixX2d points68;   // 68 x 2: fit.shape at model.ibug68 (empty when the model has no map)
+  FaceBox box;                // the detection it started from
+  FitResult fit;              // N landmarks (image pixels, 0-based), quality, ...
+  Eigen::MatrixX2d points68;  // 68 x 2: fit.shape at model.ibug68 (empty when the model has no map)
 };
 
 class Landmarker {
@@ -55,8 +55,8 @@ class Landmarker {
   Eigen::MatrixX2d points68(const Eigen::MatrixX2d& shape) const;
 
   const AsmModel& model() const;
-  const std::string& detector_note() const;   // empty, or why the model's own detector is not used
-  const std::string& detector_name() const;   // FaceDetector::name() of the detector in use
+  const std::string& detector_note() const;  // empty, or why the model's own detector is not used
+  const std::string& detector_name() const;  // FaceDetector::name() of the detector in use
 
   Landmarker(Landmarker&&) noexcept;
   Landmarker& operator=(Landmarker&&) noexcept;

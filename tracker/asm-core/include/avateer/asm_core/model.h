@@ -56,28 +56,28 @@ struct ShapeModel {
 };
 
 enum class ProfileKind : std::uint8_t {
-  kNormal1d = 1,   // normalised grey-level derivative profile along the landmark's normal
-  kPatch2d = 2,    // a 2D descriptor on a square grid around the landmark (interior points)
+  kNormal1d = 1,  // normalised grey-level derivative profile along the landmark's normal
+  kPatch2d = 2,   // a 2D descriptor on a square grid around the landmark (interior points)
 };
 
 // The model of one landmark's image neighbourhood at one level: its mean descriptor and the
 // inverse of its regularised covariance, so the cost of a candidate descriptor g is the
 // Mahalanobis distance (g - mean)^T inv_covariance (g - mean).
 struct ProfileModel {
-  Eigen::VectorXd mean;             // D
-  Eigen::MatrixXd inv_covariance;   // D x D, symmetric positive definite
+  Eigen::VectorXd mean;            // D
+  Eigen::MatrixXd inv_covariance;  // D x D, symmetric positive definite
   bool operator==(const ProfileModel& o) const { return same_matrix(mean, o.mean) && same_matrix(inv_covariance, o.inv_covariance); }
 };
 
 struct ProfileLevel {
-  int half_length = 4;         // 1D: samples each side of the landmark (profile of 2k+1)
-  int search_half_range = 4;   // 1D: candidate offsets -r..r along the normal, in level pixels
+  int half_length = 4;        // 1D: samples each side of the landmark (profile of 2k+1)
+  int search_half_range = 4;  // 1D: candidate offsets -r..r along the normal, in level pixels
   // 2D (kPatch2d) landmarks: the grid is (2h+1) x (2h+1) points, 1 level pixel apart, in the
   // shape's axes, and candidates are offsets -r..r along both axes (profile.h). Added by the ASM
   // search work (profile.h, search.h); the 2D grid is kept smaller than the 1D profile because
   // its descriptor has 2 (2h+1)^2 values and there are (2r+1)^2 candidates.
-  int patch_half_size = 2;            // h >= 1
-  int patch_search_half_range = 2;    // r >= 1
+  int patch_half_size = 2;             // h >= 1
+  int patch_search_half_range = 2;     // r >= 1
   std::vector<ProfileKind> kinds;      // N, the descriptor each landmark uses at this level
   std::vector<ProfileModel> profiles;  // N
   // The mean over training images and landmarks of the Mahalanobis cost at the true landmark
@@ -90,14 +90,14 @@ struct ProfileLevel {
 // Where the normal along which a landmark's 1D profile is sampled comes from.
 struct LandmarkInfo {
   // Mirror partner of each landmark (itself on the midline): the flip map.
-  std::vector<int> mirror;                     // N
+  std::vector<int> mirror;  // N
   // The two landmarks whose difference is the local contour tangent (the normal is perpendicular
   // to shape[next] - shape[prev]); -1 when the landmark has no contour (then model_normals is used).
   std::vector<std::array<int, 2>> neighbours;  // N
   // A fixed unit normal in the model frame for landmarks without contour neighbours (dense
   // templates: from the template topology), rotated with the shape's similarity at search time.
-  Eigen::MatrixX2d model_normals;              // N x 2 (zero rows where neighbours are used)
-  Eigen::VectorXd weights;                     // N, > 0: weight of each landmark in the shape fit
+  Eigen::MatrixX2d model_normals;  // N x 2 (zero rows where neighbours are used)
+  Eigen::VectorXd weights;         // N, > 0: weight of each landmark in the shape fit
   bool operator==(const LandmarkInfo& o) const {
     return mirror == o.mirror && neighbours == o.neighbours && same_matrix(model_normals, o.model_normals) && same_matrix(weights, o.weights);
   }
@@ -106,7 +106,7 @@ struct LandmarkInfo {
 // How a face box (from the detector, search.h) places the mean shape: the mean's centroid at
 // box centre + (dx, dy) * box width, its RMS radius = scale * box width.
 struct BoxPlacement {
-  std::string detector = "haarcascade_frontalface_alt2";   // the cascade the statistics are for
+  std::string detector = "haarcascade_frontalface_alt2";  // the cascade the statistics are for
   double dx = 0, dy = 0, scale = 0.3;
   bool operator==(const BoxPlacement&) const = default;
 };
@@ -119,8 +119,8 @@ struct BoxPlacement {
 // The descriptor of one landmark: cells x cells spatial cells of `bins` gradient orientations
 // (0..2 pi, signed) each; D = cells^2 bins values.
 struct HatLayout {
-  int cells = 4;   // 1..8
-  int bins = 8;    // 2..16
+  int cells = 4;  // 1..8
+  int bins = 8;   // 2..16
   int size() const { return cells * cells * bins; }
   bool operator==(const HatLayout&) const = default;
 };
@@ -139,17 +139,17 @@ struct CascadeStage {
 };
 
 struct RegressionCascade {
-  std::vector<int> feature_landmarks;   // K >= 1 different landmark indices whose descriptors are read
+  std::vector<int> feature_landmarks;  // K >= 1 different landmark indices whose descriptors are read
   HatLayout hat;
-  std::vector<CascadeStage> stages;     // >= 1, applied in order
+  std::vector<CascadeStage> stages;  // >= 1, applied in order
   // The off-face test (cascade.h): score = quality_weights^T [phi; 1] - quality_threshold with phi
   // read at the fitted shape in the last stage's frame; a fit whose score is below 0 is off the
   // face. Empty weights: no test (quality reported as 1).
-  Eigen::VectorXf quality_weights;      // empty or K D + 1
+  Eigen::VectorXf quality_weights;  // empty or K D + 1
   double quality_threshold = 0;
   bool operator==(const RegressionCascade& o) const {
-    return feature_landmarks == o.feature_landmarks && hat == o.hat && stages == o.stages &&
-           same_matrix(quality_weights, o.quality_weights) && quality_threshold == o.quality_threshold;
+    return feature_landmarks == o.feature_landmarks && hat == o.hat && stages == o.stages && same_matrix(quality_weights, o.quality_weights) &&
+           quality_threshold == o.quality_threshold;
   }
 };
 
@@ -166,11 +166,11 @@ struct AsmModel {
   std::vector<ProfileLevel> levels;
   LandmarkInfo landmarks;
   BoxPlacement box;
-  std::optional<TemplateLink> template_link;   // set for dense models
+  std::optional<TemplateLink> template_link;  // set for dense models
   // The 68-point correspondence: ibug68[k] = the landmark that is iBUG point k (0-based, 300-W
   // order). For a 68-point model, 0..67.
   std::vector<int> ibug68;
-  std::string training_options_json;   // the options the model was trained with, as JSON
+  std::string training_options_json;  // the options the model was trained with, as JSON
   // Added by the ASM search work: training and search both sample a face in its region
   // (profile.h, extract_face_region): the image resampled so that the face's RMS radius about its
   // centroid is `face_radius` pixels at level 0, so profiles are learned and searched at one face

@@ -100,9 +100,9 @@ inline constexpr int kMaxFrameHalfSide = 2048;
 inline constexpr int kMaxTrainingOptionsDepth = 64;
 
 // Tolerances of the rules below that hold only up to rounding.
-inline constexpr double kOrthonormalTolerance = 1e-6;   // |P^T P - I|, per entry
-inline constexpr double kMeanShapeTolerance = 1e-6;     // centroid and |RMS radius - 1|
-inline constexpr double kUnitNormalTolerance = 1e-6;    // ||model normal| - 1|
+inline constexpr double kOrthonormalTolerance = 1e-6;  // |P^T P - I|, per entry
+inline constexpr double kMeanShapeTolerance = 1e-6;    // centroid and |RMS radius - 1|
+inline constexpr double kUnitNormalTolerance = 1e-6;   // ||model normal| - 1|
 
 // ---- Checking -----------------------------------------------------------------------------------
 

@@ -92,14 +92,14 @@ struct RegionScratch {
 // (grey, BGR or BGRA, 8-bit) for a face centred at `centre` (image pixels) of RMS radius `radius`
 // (> 0, image pixels), and returns the mapping. Fails (kInvalid) on an empty or unsupported image
 // or a non-positive or non-finite radius or centre.
-Result<FaceRegion> extract_face_region(const cv::Mat& image, const Eigen::Vector2d& centre, double radius,
-                                       double face_radius, RegionScratch& scratch, cv::Mat& region);
+Result<FaceRegion> extract_face_region(const cv::Mat& image, const Eigen::Vector2d& centre, double radius, double face_radius, RegionScratch& scratch,
+                                       cv::Mat& region);
 
 // ---- The pyramid -----------------------------------------------------------------------------
 
 struct Pyramid {
-  std::vector<cv::Mat> levels;   // CV_32FC1; levels[0] full size, levels[l] = pyrDown(levels[l-1])
-  cv::Mat grey_scratch;          // rebuild_pyramid's 8/16-bit grey conversion, kept for reuse
+  std::vector<cv::Mat> levels;  // CV_32FC1; levels[0] full size, levels[l] = pyrDown(levels[l-1])
+  cv::Mat grey_scratch;         // rebuild_pyramid's 8/16-bit grey conversion, kept for reuse
   int level_count() const { return static_cast<int>(levels.size()); }
 };
 
@@ -121,8 +121,8 @@ double sample_bilinear(const cv::Mat& level_image, double x, double y);
 // frame whose axes are the image's) whose pose (model frame -> that frame) is `pose`. Writes
 // N x 2 unit vectors into `directions` (resized if needed). A degenerate tangent (prev and next
 // coincide) falls back to the model normal rotated by the pose, or the pose's x axis.
-void landmark_directions(const LandmarkInfo& landmarks, const std::vector<ProfileKind>& kinds,
-                         const Eigen::MatrixX2d& shape, const Similarity& pose, Eigen::MatrixX2d& directions);
+void landmark_directions(const LandmarkInfo& landmarks, const std::vector<ProfileKind>& kinds, const Eigen::MatrixX2d& shape, const Similarity& pose,
+                         Eigen::MatrixX2d& directions);
 
 // ---- Descriptors -------------------------------------------------------------------------------
 
@@ -139,8 +139,8 @@ class ProfileSampler {
   // Samples around `point` (level pixels) on `level_image` (a Pyramid level) along `direction`
   // (unit; the normal in 1D, the u axis in 2D) with candidate half range `range` (0: only the
   // point itself). Afterwards candidate_count() = 2 range + 1 (1D) or (2 range + 1)^2 (2D).
-  void sample(const cv::Mat& level_image, ProfileKind kind, const ProfileLevel& level,
-              const Eigen::Vector2d& point, const Eigen::Vector2d& direction, int range);
+  void sample(const cv::Mat& level_image, ProfileKind kind, const ProfileLevel& level, const Eigen::Vector2d& point, const Eigen::Vector2d& direction,
+              int range);
 
   int candidate_count() const { return candidate_count_; }
   // The normalised descriptor of candidate c (D values; valid until the next sample()).
@@ -154,14 +154,14 @@ class ProfileSampler {
   ProfileKind kind_ = ProfileKind::kNormal1d;
   int range_ = 0, half_ = 0, size_ = 0, candidate_count_ = 0;
   Eigen::Vector2d u_ = Eigen::Vector2d::UnitX();
-  std::vector<double> grey_;          // the sampled line or grid
-  std::vector<double> gradient_;      // 1D: derivatives; 2D: (gu, gv) per grid point
-  std::vector<double> descriptors_;   // candidate_count x D
+  std::vector<double> grey_;         // the sampled line or grid
+  std::vector<double> gradient_;     // 1D: derivatives; 2D: (gu, gv) per grid point
+  std::vector<double> descriptors_;  // candidate_count x D
 };
 
 // One descriptor: `sample(..., range = 0)` and candidate 0, as a vector (training and tests).
-Eigen::VectorXd sample_descriptor(const cv::Mat& level_image, ProfileKind kind, const ProfileLevel& level,
-                                  const Eigen::Vector2d& point, const Eigen::Vector2d& direction);
+Eigen::VectorXd sample_descriptor(const cv::Mat& level_image, ProfileKind kind, const ProfileLevel& level, const Eigen::Vector2d& point,
+                                  const Eigen::Vector2d& direction);
 
 // (g - mean)^T inv_covariance (g - mean). `scratch` grows to 2D values when shorter (never shrinks).
 double mahalanobis(const ProfileModel& model, const Eigen::Ref<const Eigen::VectorXd>& g, Eigen::VectorXd& scratch);

@@ -75,12 +75,12 @@
 namespace avateer::asm_core {
 
 struct SearchOptions {
-  int max_iterations = 8;          // >= 1: per level
-  double converged_share = 0.9;    // 0..1: share of landmarks within half the range to stop a level
-  int start_level = -1;            // fit(): first level searched; -1 = the coarsest
-  int tracking_start_level = 1;    // fit_from(): first level searched (clamped to the coarsest)
-  int conform_rounds = 3;          // >= 1: pose / b alternations per conform_to_model
-  double clamp_sigmas = 0;         // > 0 overrides the model's ShapeModel::clamp_sigmas
+  int max_iterations = 8;        // >= 1: per level
+  double converged_share = 0.9;  // 0..1: share of landmarks within half the range to stop a level
+  int start_level = -1;          // fit(): first level searched; -1 = the coarsest
+  int tracking_start_level = 1;  // fit_from(): first level searched (clamped to the coarsest)
+  int conform_rounds = 3;        // >= 1: pose / b alternations per conform_to_model
+  double clamp_sigmas = 0;       // > 0 overrides the model's ShapeModel::clamp_sigmas
   // Extract the face region again before each level after the first, around the current shape,
   // so each level sees the face at the trained size even when the box's size was off. Off by
   // default: it did not help on faces68 (11.3% vs 11.1% NME, within noise) and costs a region
@@ -103,13 +103,13 @@ struct SearchOptions {
 };
 
 struct FitResult {
-  Eigen::MatrixX2d shape;          // N x 2, level-0 image pixels
-  Eigen::VectorXd b;               // M shape parameters (clamped)
-  Similarity pose;                 // model frame -> image: shape = pose(mean + P b)
-  double mean_cost = 0;            // mean over landmarks of the level-0 cost at `shape`
-  double quality = 0;              // (0, 1], see the header comment
-  std::vector<int> iterations;     // per level (index = level); 0 for levels not searched
-  bool converged = false;          // every searched level stopped by the convergence test
+  Eigen::MatrixX2d shape;       // N x 2, level-0 image pixels
+  Eigen::VectorXd b;            // M shape parameters (clamped)
+  Similarity pose;              // model frame -> image: shape = pose(mean + P b)
+  double mean_cost = 0;         // mean over landmarks of the level-0 cost at `shape`
+  double quality = 0;           // (0, 1], see the header comment
+  std::vector<int> iterations;  // per level (index = level); 0 for levels not searched
+  bool converged = false;       // every searched level stopped by the convergence test
 };
 
 // mean + P b as an N x 2 shape in the model frame. Requires b.size() == M.
@@ -117,15 +117,14 @@ Eigen::MatrixX2d model_shape(const ShapeModel& model, const Eigen::VectorXd& b);
 
 // The closed-form fit of step 2 (one-shot; the Searcher uses an allocation-free copy of it).
 struct Conformed {
-  Eigen::MatrixX2d shape;   // N x 2: pose(mean + P b)
-  Eigen::VectorXd b;        // M, clamped
+  Eigen::MatrixX2d shape;  // N x 2: pose(mean + P b)
+  Eigen::VectorXd b;       // M, clamped
   Similarity pose;
 };
 // `suggested` N x 2 in any frame; `weights` N values > 0 (empty: all 1); clamp_sigmas > 0.
 // Fails (kInvalid) on a size mismatch, non-finite input, or a degenerate (zero-size) suggestion.
-Result<Conformed> conform_to_model(const ShapeModel& model, const Eigen::MatrixX2d& suggested,
-                                   const Eigen::VectorXd& weights = Eigen::VectorXd(), double clamp_sigmas = 3.0,
-                                   int rounds = 3);
+Result<Conformed> conform_to_model(const ShapeModel& model, const Eigen::MatrixX2d& suggested, const Eigen::VectorXd& weights = Eigen::VectorXd(),
+                                   double clamp_sigmas = 3.0, int rounds = 3);
 
 class Searcher {
  public:
@@ -154,7 +153,7 @@ class Searcher {
   ~Searcher();
 
  private:
-  struct State;   // buffers, the conformer, the pyramid (search.cpp)
+  struct State;  // buffers, the conformer, the pyramid (search.cpp)
   explicit Searcher(std::unique_ptr<State> state);
   static Result<Searcher> create_cascade(const AsmModel& model, const SearchOptions& options);
   Status run_cascade(const cv::Mat& image, const Eigen::MatrixX2d& start, int first);
@@ -164,7 +163,6 @@ class Searcher {
 
 // One-shot fits (a Searcher inside).
 Result<FitResult> fit(const AsmModel& model, const cv::Mat& image, const FaceBox& box, const SearchOptions& options = {});
-Result<FitResult> fit_from(const AsmModel& model, const cv::Mat& image, const Eigen::MatrixX2d& previous,
-                           const SearchOptions& options = {});
+Result<FitResult> fit_from(const AsmModel& model, const cv::Mat& image, const Eigen::MatrixX2d& previous, const SearchOptions& options = {});
 
 }  // namespace avateer::asm_core

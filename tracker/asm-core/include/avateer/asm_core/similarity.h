@@ -21,14 +21,14 @@
 namespace avateer::asm_core {
 
 struct Similarity {
-  double a = 1, b = 0;                            // s cos(theta), s sin(theta)
+  double a = 1, b = 0;  // s cos(theta), s sin(theta)
   Eigen::Vector2d t = Eigen::Vector2d::Zero();
 
-  double scale() const;                           // s = sqrt(a^2 + b^2)
-  double angle() const;                           // theta, radians, counter-clockwise in the shape's axes
-  Eigen::Matrix2d linear() const;                 // [a -b; b a]
+  double scale() const;            // s = sqrt(a^2 + b^2)
+  double angle() const;            // theta, radians, counter-clockwise in the shape's axes
+  Eigen::Matrix2d linear() const;  // [a -b; b a]
   Eigen::MatrixX2d apply(const Eigen::MatrixX2d& shape) const;
-  Similarity inverse() const;                     // requires scale() > 0
+  Similarity inverse() const;  // requires scale() > 0
   // (this * other)(p) = this(other(p)).
   Similarity operator*(const Similarity& other) const;
 };
@@ -36,8 +36,7 @@ struct Similarity {
 // The similarity minimising sum_i w_i |T(from_i) - to_i|^2 (closed form). `weights` is empty
 // (all ones) or N non-negative values. Fails (kInvalid) when the shapes differ in size, have fewer
 // than 2 points, contain non-finite values, or `from` has (weighted) zero spread.
-Result<Similarity> align_similarity(const Eigen::MatrixX2d& from, const Eigen::MatrixX2d& to,
-                                    const Eigen::VectorXd& weights = Eigen::VectorXd());
+Result<Similarity> align_similarity(const Eigen::MatrixX2d& from, const Eigen::MatrixX2d& to, const Eigen::VectorXd& weights = Eigen::VectorXd());
 
 // Root-mean-square distance between corresponding points.
 double rms_distance(const Eigen::MatrixX2d& a, const Eigen::MatrixX2d& b);
