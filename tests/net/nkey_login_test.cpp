@@ -8,6 +8,8 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <chrono>
+#include <condition_variable>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -53,8 +55,10 @@ class ScriptedServer {
     if (fd_ >= 0) ::close(fd_);
   }
   int port() const { return port_; }
-  std::vector<std::string> received() {
-    std::lock_guard<std::mutex> lock(mu_);
+  // The bytes of each connection that has ended, once `n` have (or after `limit`, fewer).
+  std::vector<std::string> received(std::size_t n, std::chrono::seconds limit = std::chrono::seconds(10)) {
+    std::unique_lock<std::mutex> lock(mu_);
+    ended_.wait_for(lock, limit, [&] { return received_.size() >= n; });
     return received_;
   }
 
@@ -80,6 +84,7 @@ class ScriptedServer {
       ::close(c);
       std::lock_guard<std::mutex> lock(mu_);
       received_.push_back(got);
+      ended_.notify_all();
     }
   }
 
@@ -88,6 +93,7 @@ class ScriptedServer {
   int port_ = 0;
   std::thread thread_;
   std::mutex mu_;
+  std::condition_variable ended_;
   std::vector<std::string> received_;
 };
 
@@ -117,7 +123,8 @@ TEST(NkeyLogin, ANonceWhoseSignatureBeginsWithZeroIsSignedAgainOnAFreshConnectio
     EXPECT_TRUE(c->connected());
   }
   fs::remove(seed);
-  const std::vector<std::string> got = server.received();
+  // The client has closed its second connection; the server thread sees that end on its own time.
+  const std::vector<std::string> got = server.received(2);
   ASSERT_EQ(got.size(), 2u);
   EXPECT_EQ(got[0].find("CONNECT"), std::string::npos) << "the first connection must send nothing: " << got[0];
   ASSERT_NE(got[1].find("CONNECT {"), std::string::npos) << got[1];
