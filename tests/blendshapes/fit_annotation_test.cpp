@@ -159,7 +159,8 @@ TEST(FitAnnotation, AWarmStartSolvesTheExpressionsAndHoldsTheIdentity) {
   const auto groups = fit_metrics::shape_groups(default_template());
   for (const std::string& s : warm.stages[0].solved) EXPECT_EQ(groups.at(s), schema::BlendshapeGroup::kExpression) << s;
   for (const auto& [name, w] : cold.face.weights) {
-    if (groups.at(name) == schema::BlendshapeGroup::kAnthropometric) EXPECT_EQ(warm.face.weights.at(name), w) << name;
+    if (groups.at(name) != schema::BlendshapeGroup::kAnthropometric) continue;
+    EXPECT_EQ(warm.face.weights.at(name), w) << name;
   }
   EXPECT_LE(warm.fit_rms_px, cold.fit_rms_px + 0.05);
 }
