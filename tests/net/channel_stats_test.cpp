@@ -16,6 +16,8 @@ using namespace avateer;
 using namespace avateer::net;
 using namespace std::chrono_literals;
 
+constexpr std::int64_t kAliceAgeNs = 60'000'000'000;
+
 TEST(ChannelStats, TypedSubscriptionsCountEachChannel) {
   auto server = LocalServer::start(avateer::net::testing::server_options());
   ASSERT_TRUE(server) << server.error().message();
@@ -29,13 +31,15 @@ TEST(ChannelStats, TypedSubscriptionsCountEachChannel) {
       {"lab"}, [&](const Channel&, schema::SkeletonFrame) { got.fetch_add(1); }, o);
   ASSERT_TRUE(s) << s.error().message();
   ASSERT_TRUE(sub->flush(2000ms));
-  // alice: 60 frames with 10 never sent (a gap), each captured 5 ms before it is published;
-  // bob: 20 frames.
+  // alice: 60 frames with 10 never sent (a gap), each stamped as captured 60 s before it is
+  // published; bob: 20 frames stamped when published. Latency = receive - capture, so alice's is
+  // at least 60 s and bob's below it (every frame arrives within the waits below, far under 60 s):
+  // behaviour, not speed (delivery times are measured in bench/).
   int sent = 0;
   for (std::uint64_t seq = 1; seq <= 60; ++seq) {
     if (seq > 20 && seq <= 30) continue;
     auto f = avateer::net::testing::test_skeleton("alice", seq);
-    f.capture_time_ns = monotonic_ns() - 5'000'000;
+    f.capture_time_ns = monotonic_ns() - kAliceAgeNs;
     ASSERT_TRUE(pub->publish_body("lab", f));
     ++sent;
     if (seq <= 20) {
@@ -53,13 +57,13 @@ TEST(ChannelStats, TypedSubscriptionsCountEachChannel) {
   EXPECT_EQ(snap[0].channel.user, "alice");
   EXPECT_EQ(snap[0].frames, 50u);
   EXPECT_EQ(snap[0].lost, 10u);
-  EXPECT_GE(snap[0].latency.p50_ms, 5.0);
-  EXPECT_LT(snap[0].latency.p50_ms, 100.0);
-  EXPECT_GT(snap[0].rate_hz, 50.0);
+  EXPECT_GE(snap[0].latency.p50_ms, kAliceAgeNs * 1e-6);
+  EXPECT_GT(snap[0].rate_hz, 0.0);
   EXPECT_EQ(snap[1].channel.user, "bob");
   EXPECT_EQ(snap[1].frames, 20u);
   EXPECT_EQ(snap[1].lost, 0u);
-  EXPECT_LT(snap[1].latency.p50_ms, snap[0].latency.p50_ms);
+  EXPECT_GE(snap[1].latency.p50_ms, 0.0);
+  EXPECT_LT(snap[1].latency.p50_ms, kAliceAgeNs * 1e-6);
   EXPECT_GT(snap[1].bytes, 0u);
 }
 

@@ -75,11 +75,12 @@ TEST_F(TwoClients, RequestAndReply) {
   EXPECT_EQ(server->stats(), (SubscriptionStats{.received = 3, .delivered = 2, .malformed = 1}));
 }
 
+// The server answers "no responders" at once; the error says so, and is not the timeout's ("no reply
+// within ... ms"), so the request did not wait out its timeout. (How fast is for bench/.)
 TEST_F(TwoClients, RequestWithoutResponderFailsAtOnce) {
-  const auto t0 = Clock::now();
   auto r = publisher_->request("avateer.test.nobody", bytes_of("?"), std::chrono::milliseconds(3000));
   ASSERT_FALSE(r);
-  EXPECT_LT(Clock::now() - t0, std::chrono::milliseconds(1500));
+  EXPECT_EQ(r.error().what().find("no reply within"), std::string::npos) << r.error().message();
   EXPECT_EQ(r.error().kind(), ErrorKind::kIo);
   EXPECT_EQ(r.error().source(), "avateer.test.nobody");
   EXPECT_NE(r.error().what().find("no responder"), std::string::npos) << r.error().message();
@@ -96,8 +97,7 @@ TEST_F(TwoClients, RequestTimesOutWhenTheResponderIsSlow) {
   auto r = publisher_->request("avateer.test.slow", bytes_of("?"), std::chrono::milliseconds(100));
   const auto took = Clock::now() - t0;
   ASSERT_FALSE(r);
-  EXPECT_GE(took, std::chrono::milliseconds(90));
-  EXPECT_LT(took, std::chrono::milliseconds(350));
+  EXPECT_GE(took, std::chrono::milliseconds(90));  // it waited for the reply (the message says it gave up)
   EXPECT_NE(r.error().what().find("no reply within 100 ms"), std::string::npos) << r.error().message();
 }
 
@@ -105,10 +105,12 @@ TEST(Client, ConnectionRefusedFailsFastWithTheUrl) {
   auto port = pick_free_port();
   ASSERT_TRUE(port);
   const std::string url = "nats://127.0.0.1:" + std::to_string(port.value());
+  // A refusal ends the attempt: it does not wait out the (long) connect timeout. The bound is
+  // half that timeout, not a speed: how fast is for bench/.
   const auto t0 = Clock::now();
-  auto c = Client::connect(url, {.connect_timeout = std::chrono::milliseconds(1000)});
+  auto c = Client::connect(url, {.connect_timeout = std::chrono::milliseconds(30000)});
   ASSERT_FALSE(c);
-  EXPECT_LT(Clock::now() - t0, std::chrono::milliseconds(1000));
+  EXPECT_LT(Clock::now() - t0, std::chrono::milliseconds(15000));
   EXPECT_EQ(c.error().kind(), ErrorKind::kIo);
   EXPECT_EQ(c.error().source(), url);
   EXPECT_NE(c.error().what().find("connect"), std::string::npos) << c.error().message();
@@ -131,8 +133,8 @@ TEST(Client, SilentServerTimesOutAfterConnectTimeout) {
   const auto took = Clock::now() - t0;
   ::close(fd);
   ASSERT_FALSE(c);
-  EXPECT_GE(took, std::chrono::milliseconds(250));
-  EXPECT_LT(took, std::chrono::milliseconds(2000));
+  EXPECT_GE(took, std::chrono::milliseconds(250));    // it waited for the greeting
+  EXPECT_LT(took, std::chrono::milliseconds(30000));  // and gave up (a hang check, not a speed)
   EXPECT_EQ(c.error().source(), url);
   EXPECT_NE(c.error().what().find("timeout 300 ms"), std::string::npos) << c.error().message();
 }

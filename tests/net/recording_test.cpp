@@ -207,7 +207,8 @@ TEST_F(RecordingTest, StopTokenInterruptsALongWait) {
   std::this_thread::sleep_for(50ms);
   stop.request_stop();
   player.join();
-  EXPECT_LT(ms(Clock::now() - t0), 2000) << "the wait for the 60 s message ends at the stop";
+  // Half the 60 s wait: the stop ended it (a behaviour; how fast is not asserted here).
+  EXPECT_LT(ms(Clock::now() - t0), 30000) << "the wait for the 60 s message ends at the stop";
   ASSERT_TRUE(*result);
   EXPECT_TRUE(result->value().stopped);
   EXPECT_EQ(result->value().messages, 1u);
