@@ -8,8 +8,7 @@
 namespace avateer::detail {
 
 CheckFailure::CheckFailure(const char* file, int line, const char* condition) {
-  message_ << "avateer: check failed: " << condition << " (" << file << ":" << line << ")";
-  message_ << ": ";
+  message_ << "avateer: check failed: " << condition << " (" << file << ":" << line << "): ";
 }
 
 CheckFailure::~CheckFailure() {

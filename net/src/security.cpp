@@ -137,7 +137,7 @@ Result<std::string> find_user_seed(std::string_view text, const std::string& sou
     std::size_t end = i;
     while (end < text.size() && !std::isspace(static_cast<unsigned char>(text[end]))) ++end;
     const std::string_view word = text.substr(i, end - i);
-    if (word.size() == kSeedChars && is_valid_user_seed(word)) return std::string(word);
+    if (is_valid_user_seed(word)) return std::string(word);
     i = end;
   }
   return invalid(source, "nkey_seed_file", "holds no user nkey seed (a word of 58 base32 characters starting with \"SU\", CRC checked)");
