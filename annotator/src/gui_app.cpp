@@ -61,14 +61,10 @@ Status save_screenshot(render::Device& device, const fs::path& path) {
 
 const char* to_string(PhotoStatus s) {
   switch (s) {
-    case PhotoStatus::kTodo:
-      return "todo";
-    case PhotoStatus::kAutoFitted:
-      return "auto-fitted";
-    case PhotoStatus::kEdited:
-      return "edited";
-    case PhotoStatus::kFlipped:
-      return "flipped";
+    case PhotoStatus::kTodo: return "todo";
+    case PhotoStatus::kAutoFitted: return "auto-fitted";
+    case PhotoStatus::kEdited: return "edited";
+    case PhotoStatus::kFlipped: return "flipped";
   }
   return "?";
 }

@@ -36,10 +36,8 @@ bool repeats(int key) {
     case GLFW_KEY_PAGE_UP:
     case GLFW_KEY_PAGE_DOWN:
     case GLFW_KEY_BACKSPACE:
-    case GLFW_KEY_DELETE:
-      return true;
-    default:
-      return false;
+    case GLFW_KEY_DELETE: return true;
+    default: return false;
   }
 }
 

@@ -36,12 +36,9 @@ render::VertexPositions face_positions(const View& view, const OverlayFace& f) {
 
 const char* to_string(OverlayMode m) {
   switch (m) {
-    case OverlayMode::kPoints:
-      return "points";
-    case OverlayMode::kWireframe:
-      return "wireframe";
-    case OverlayMode::kSurface:
-      return "surface";
+    case OverlayMode::kPoints: return "points";
+    case OverlayMode::kWireframe: return "wireframe";
+    case OverlayMode::kSurface: return "surface";
   }
   return "?";
 }

@@ -45,14 +45,10 @@ constexpr ImGuiWindowFlags kPanel =
 
 ImVec4 colour_of(PhotoStatus s) {
   switch (s) {
-    case PhotoStatus::kTodo:
-      return {0.75f, 0.75f, 0.75f, 1};
-    case PhotoStatus::kAutoFitted:
-      return {0.55f, 0.8f, 1.0f, 1};
-    case PhotoStatus::kEdited:
-      return {0.45f, 1.0f, 0.5f, 1};
-    case PhotoStatus::kFlipped:
-      return {1.0f, 0.8f, 0.4f, 1};
+    case PhotoStatus::kTodo: return {0.75f, 0.75f, 0.75f, 1};
+    case PhotoStatus::kAutoFitted: return {0.55f, 0.8f, 1.0f, 1};
+    case PhotoStatus::kEdited: return {0.45f, 1.0f, 0.5f, 1};
+    case PhotoStatus::kFlipped: return {1.0f, 0.8f, 0.4f, 1};
   }
   return {1, 1, 1, 1};
 }

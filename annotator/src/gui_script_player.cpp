@@ -59,24 +59,12 @@ void App::expand(const ScriptCommand& c) {
     step({button(which, false)}, 2);
   };
   switch (c.kind) {
-    case C::kFrames:
-      wait_frames = static_cast<int>(c.numbers[0]);
-      break;
-    case C::kSleep:
-      sleep_until = clock + c.numbers[0];
-      break;
-    case C::kMove:
-      step({move({c.numbers[0], c.numbers[1]})});
-      break;
-    case C::kPress:
-      step({button(c.button, true)});
-      break;
-    case C::kRelease:
-      step({button(c.button, false)});
-      break;
-    case C::kScroll:
-      step({{.kind = K::kScroll, .x = 0, .y = c.numbers[0]}});
-      break;
+    case C::kFrames: wait_frames = static_cast<int>(c.numbers[0]); break;
+    case C::kSleep: sleep_until = clock + c.numbers[0]; break;
+    case C::kMove: step({move({c.numbers[0], c.numbers[1]})}); break;
+    case C::kPress: step({button(c.button, true)}); break;
+    case C::kRelease: step({button(c.button, false)}); break;
+    case C::kScroll: step({{.kind = K::kScroll, .x = 0, .y = c.numbers[0]}}); break;
     case C::kKey: {
       const std::vector<int> mods = modifier_keys(c.mods);
       for (int m : mods) step({key(m, true)});
@@ -91,9 +79,7 @@ void App::expand(const ScriptCommand& c) {
       step(chars);
       break;
     }
-    case C::kDrag:
-      drag_between({c.numbers[0], c.numbers[1]}, {c.numbers[2], c.numbers[3]}, c.button);
-      break;
+    case C::kDrag: drag_between({c.numbers[0], c.numbers[1]}, {c.numbers[2], c.numbers[3]}, c.button); break;
     case C::kClickItem: {
       const auto it = items.find(c.text);
       if (it == items.end()) {
@@ -128,15 +114,9 @@ void App::expand(const ScriptCommand& c) {
       }
       break;
     }
-    case C::kScreenshot:
-      pending.push_back({{}, 2, c.text, false});
-      break;
-    case C::kExpect:
-      check_expectation(c);
-      break;
-    case C::kQuit:
-      pending.push_back({{}, 1, std::nullopt, true});
-      break;
+    case C::kScreenshot: pending.push_back({{}, 2, c.text, false}); break;
+    case C::kExpect: check_expectation(c); break;
+    case C::kQuit: pending.push_back({{}, 1, std::nullopt, true}); break;
   }
 }
 

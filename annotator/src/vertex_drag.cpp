@@ -84,14 +84,10 @@ struct Source {
 
 const char* group_label(schema::BlendshapeGroup g) {
   switch (g) {
-    case schema::BlendshapeGroup::kAnthropometric:
-      return "Anthropometric";
-    case schema::BlendshapeGroup::kExpression:
-      return "Expression (FACS AU)";
-    case schema::BlendshapeGroup::kFap:
-      return "MPEG-4 FAP";
-    case schema::BlendshapeGroup::kCaricature:
-      return "Caricature";
+    case schema::BlendshapeGroup::kAnthropometric: return "Anthropometric";
+    case schema::BlendshapeGroup::kExpression: return "Expression (FACS AU)";
+    case schema::BlendshapeGroup::kFap: return "MPEG-4 FAP";
+    case schema::BlendshapeGroup::kCaricature: return "Caricature";
   }
   return "";
 }

@@ -80,12 +80,8 @@ struct OffFaceCounts {
 asm_core::FaceBox wrong_box(asm_core::FaceBox b, int k) {
   const Eigen::Vector2d c = b.centre();
   switch (k % 4) {
-    case 0:
-      b.x += 1.2 * b.width;
-      break;
-    case 1:
-      b.y += 1.2 * b.height;
-      break;
+    case 0: b.x += 1.2 * b.width; break;
+    case 1: b.y += 1.2 * b.height; break;
     default: {
       const double f = k % 4 == 2 ? 0.4 : 2.5;
       b.width *= f;

@@ -80,8 +80,7 @@ Result<std::string> check(const fs::path& path) {
       if (!f) return f.error();
       return "ChannelAnnounce of " + f->user + " in " + f->room;
     }
-    case MessageKind::kUnknown:
-      break;
+    case MessageKind::kUnknown: break;
   }
   auto c = decode_container(b, path.string());
   if (!c) return c.error();

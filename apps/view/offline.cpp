@@ -73,8 +73,7 @@ Result<FaceTrack> read_face_track(const fs::path& path) {
         track.items.push_back({t, std::nullopt, std::move(tf).value()});
         break;
       }
-      default:
-        break;  // bodies, announces: not this track's
+      default: break;  // bodies, announces: not this track's
     }
   }
   if (track.items.empty()) return Error(ErrorKind::kInvalid, path.string(), "messages", "the recording holds no FaceFrame or TextureFrame");

@@ -8,18 +8,12 @@ namespace avateer::avatar {
 
 const char* to_string(BvhChannel channel) {
   switch (channel) {
-    case BvhChannel::kXposition:
-      return "Xposition";
-    case BvhChannel::kYposition:
-      return "Yposition";
-    case BvhChannel::kZposition:
-      return "Zposition";
-    case BvhChannel::kXrotation:
-      return "Xrotation";
-    case BvhChannel::kYrotation:
-      return "Yrotation";
-    case BvhChannel::kZrotation:
-      return "Zrotation";
+    case BvhChannel::kXposition: return "Xposition";
+    case BvhChannel::kYposition: return "Yposition";
+    case BvhChannel::kZposition: return "Zposition";
+    case BvhChannel::kXrotation: return "Xrotation";
+    case BvhChannel::kYrotation: return "Yrotation";
+    case BvhChannel::kZrotation: return "Zrotation";
   }
   return "unknown";
 }
@@ -33,14 +27,11 @@ bool is_rotation(BvhChannel channel) { return !is_position(channel); }
 int axis_of(BvhChannel channel) {
   switch (channel) {
     case BvhChannel::kXposition:
-    case BvhChannel::kXrotation:
-      return 0;
+    case BvhChannel::kXrotation: return 0;
     case BvhChannel::kYposition:
-    case BvhChannel::kYrotation:
-      return 1;
+    case BvhChannel::kYrotation: return 1;
     case BvhChannel::kZposition:
-    case BvhChannel::kZrotation:
-      return 2;
+    case BvhChannel::kZrotation: return 2;
   }
   return 0;
 }

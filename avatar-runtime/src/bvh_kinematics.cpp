@@ -46,15 +46,9 @@ Eigen::Matrix3d channel_rotation(BvhChannel channel, double degrees) {
   const double s = std::sin(a);
   Eigen::Matrix3d r;
   switch (axis_of(channel)) {
-    case 0:
-      r << 1, 0, 0, 0, c, -s, 0, s, c;
-      break;
-    case 1:
-      r << c, 0, s, 0, 1, 0, -s, 0, c;
-      break;
-    default:
-      r << c, -s, 0, s, c, 0, 0, 0, 1;
-      break;
+    case 0: r << 1, 0, 0, 0, c, -s, 0, s, c; break;
+    case 1: r << c, 0, s, 0, 1, 0, -s, 0, c; break;
+    default: r << c, -s, 0, s, c, 0, 0, 0, 1; break;
   }
   return r;
 }

@@ -166,14 +166,11 @@ Status Parser::read_offset(const Open& o, int line, Eigen::Vector3d& out) {
     const std::string field = open_field(o, "OFFSET");
     const std::string which = "value " + std::to_string(i + 1) + " of 3";
     switch (n.status) {
-      case detail::NumberStatus::kOk:
-        break;
-      case detail::NumberStatus::kNotANumber:
-        return fail(ErrorKind::kParse, line, field, which + ": expected a number, found " + describe(t));
+      case detail::NumberStatus::kOk: break;
+      case detail::NumberStatus::kNotANumber: return fail(ErrorKind::kParse, line, field, which + ": expected a number, found " + describe(t));
       case detail::NumberStatus::kNotFinite:
         return fail(ErrorKind::kInvalid, line, field, which + ": expected a finite number, found " + describe(t));
-      case detail::NumberStatus::kTooLarge:
-        return fail(ErrorKind::kInvalid, line, field, which + ": magnitude above 1e12, found " + describe(t));
+      case detail::NumberStatus::kTooLarge: return fail(ErrorKind::kInvalid, line, field, which + ": magnitude above 1e12, found " + describe(t));
     }
     out[i] = n.value * options_.metres_per_unit;
   }

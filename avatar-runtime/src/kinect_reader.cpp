@@ -213,12 +213,9 @@ Result<std::vector<RawFrame>> parse_rows(std::string_view text, KinectFormat for
 
 const char* to_string(KinectFormat format) {
   switch (format) {
-    case KinectFormat::kMsrc12:
-      return "msrc12";
-    case KinectFormat::kUtKinect:
-      return "utkinect";
-    case KinectFormat::kMsrAction3d:
-      return "msr3d";
+    case KinectFormat::kMsrc12: return "msrc12";
+    case KinectFormat::kUtKinect: return "utkinect";
+    case KinectFormat::kMsrAction3d: return "msr3d";
   }
   return "?";
 }

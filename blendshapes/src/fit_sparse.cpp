@@ -242,14 +242,10 @@ Eigen::MatrixX3d shape_at(const Eigen::MatrixX3d& base, const std::vector<Solved
 
 WeightBounds default_bounds(schema::BlendshapeGroup g) {
   switch (g) {
-    case schema::BlendshapeGroup::kExpression:
-      return {0.0, 1.0};
-    case schema::BlendshapeGroup::kAnthropometric:
-      return {-1.0, 1.0};
-    case schema::BlendshapeGroup::kFap:
-      return {-1.0, 1.0};
-    case schema::BlendshapeGroup::kCaricature:
-      return {0.0, 1.0};
+    case schema::BlendshapeGroup::kExpression: return {0.0, 1.0};
+    case schema::BlendshapeGroup::kAnthropometric: return {-1.0, 1.0};
+    case schema::BlendshapeGroup::kFap: return {-1.0, 1.0};
+    case schema::BlendshapeGroup::kCaricature: return {0.0, 1.0};
   }
   return {0.0, 1.0};
 }

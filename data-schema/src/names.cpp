@@ -41,14 +41,9 @@ Side blendshape_side(std::string_view name) {
 std::string mirror_blendshape_name(std::string_view name) {
   std::string out(name);
   switch (blendshape_side(name)) {
-    case Side::kLeft:
-      out.back() = 'R';
-      break;
-    case Side::kRight:
-      out.back() = 'L';
-      break;
-    case Side::kNone:
-      break;
+    case Side::kLeft: out.back() = 'R'; break;
+    case Side::kRight: out.back() = 'L'; break;
+    case Side::kNone: break;
   }
   return out;
 }

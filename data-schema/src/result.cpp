@@ -4,20 +4,13 @@ namespace avateer {
 
 const char* to_string(ErrorKind kind) {
   switch (kind) {
-    case ErrorKind::kIo:
-      return "io";
-    case ErrorKind::kParse:
-      return "parse";
-    case ErrorKind::kInvalid:
-      return "invalid";
-    case ErrorKind::kVersion:
-      return "version";
-    case ErrorKind::kChecksum:
-      return "checksum";
-    case ErrorKind::kTooLarge:
-      return "too large";
-    case ErrorKind::kUnsupported:
-      return "unsupported";
+    case ErrorKind::kIo: return "io";
+    case ErrorKind::kParse: return "parse";
+    case ErrorKind::kInvalid: return "invalid";
+    case ErrorKind::kVersion: return "version";
+    case ErrorKind::kChecksum: return "checksum";
+    case ErrorKind::kTooLarge: return "too large";
+    case ErrorKind::kUnsupported: return "unsupported";
   }
   return "unknown";
 }

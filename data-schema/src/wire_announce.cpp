@@ -46,12 +46,9 @@ std::string str(const flatbuffers::String* s) { return s ? s->str() : std::strin
 
 const char* to_string(StreamKind s) {
   switch (s) {
-    case StreamKind::kBody:
-      return "body";
-    case StreamKind::kFace:
-      return "face";
-    case StreamKind::kTexture:
-      return "texture";
+    case StreamKind::kBody: return "body";
+    case StreamKind::kFace: return "face";
+    case StreamKind::kTexture: return "texture";
   }
   return "unknown";
 }

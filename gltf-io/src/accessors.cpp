@@ -20,33 +20,22 @@ T load(const std::uint8_t* p) {
 // One component as float: normalized integers by the glTF rule, other integers by value.
 float component_float(const std::uint8_t* p, int type, bool normalized) {
   switch (type) {
-    case kFloat:
-      return load<float>(p);
-    case kUnsignedByte:
-      return normalized ? load<std::uint8_t>(p) / 255.0f : static_cast<float>(load<std::uint8_t>(p));
-    case kUnsignedShort:
-      return normalized ? load<std::uint16_t>(p) / 65535.0f : static_cast<float>(load<std::uint16_t>(p));
-    case kByte:
-      return normalized ? std::max(load<std::int8_t>(p) / 127.0f, -1.0f) : static_cast<float>(load<std::int8_t>(p));
-    case kShort:
-      return normalized ? std::max(load<std::int16_t>(p) / 32767.0f, -1.0f) : static_cast<float>(load<std::int16_t>(p));
-    case kUnsignedInt:
-      return static_cast<float>(load<std::uint32_t>(p));
-    default:
-      return 0.0f;  // unreachable: decode() refuses unknown types first
+    case kFloat: return load<float>(p);
+    case kUnsignedByte: return normalized ? load<std::uint8_t>(p) / 255.0f : static_cast<float>(load<std::uint8_t>(p));
+    case kUnsignedShort: return normalized ? load<std::uint16_t>(p) / 65535.0f : static_cast<float>(load<std::uint16_t>(p));
+    case kByte: return normalized ? std::max(load<std::int8_t>(p) / 127.0f, -1.0f) : static_cast<float>(load<std::int8_t>(p));
+    case kShort: return normalized ? std::max(load<std::int16_t>(p) / 32767.0f, -1.0f) : static_cast<float>(load<std::int16_t>(p));
+    case kUnsignedInt: return static_cast<float>(load<std::uint32_t>(p));
+    default: return 0.0f;  // unreachable: decode() refuses unknown types first
   }
 }
 
 std::uint32_t component_uint(const std::uint8_t* p, int type) {
   switch (type) {
-    case kUnsignedByte:
-      return load<std::uint8_t>(p);
-    case kUnsignedShort:
-      return load<std::uint16_t>(p);
-    case kUnsignedInt:
-      return load<std::uint32_t>(p);
-    default:
-      return 0;  // unreachable: check_format / decode_uints refuse other types
+    case kUnsignedByte: return load<std::uint8_t>(p);
+    case kUnsignedShort: return load<std::uint16_t>(p);
+    case kUnsignedInt: return load<std::uint32_t>(p);
+    default: return 0;  // unreachable: check_format / decode_uints refuse other types
   }
 }
 
@@ -141,35 +130,24 @@ Result<std::vector<Out>> decode(const AccessorDesc& a, const Use& use, Budget& b
 std::size_t component_size(int component_type) {
   switch (component_type) {
     case kByte:
-    case kUnsignedByte:
-      return 1;
+    case kUnsignedByte: return 1;
     case kShort:
-    case kUnsignedShort:
-      return 2;
+    case kUnsignedShort: return 2;
     case kUnsignedInt:
-    case kFloat:
-      return 4;
-    default:
-      return 0;
+    case kFloat: return 4;
+    default: return 0;
   }
 }
 
 std::string component_name(int component_type) {
   switch (component_type) {
-    case kByte:
-      return "BYTE";
-    case kUnsignedByte:
-      return "UNSIGNED_BYTE";
-    case kShort:
-      return "SHORT";
-    case kUnsignedShort:
-      return "UNSIGNED_SHORT";
-    case kUnsignedInt:
-      return "UNSIGNED_INT";
-    case kFloat:
-      return "FLOAT";
-    default:
-      return std::to_string(component_type);
+    case kByte: return "BYTE";
+    case kUnsignedByte: return "UNSIGNED_BYTE";
+    case kShort: return "SHORT";
+    case kUnsignedShort: return "UNSIGNED_SHORT";
+    case kUnsignedInt: return "UNSIGNED_INT";
+    case kFloat: return "FLOAT";
+    default: return std::to_string(component_type);
   }
 }
 

@@ -36,14 +36,11 @@ json normal(const json& v) {
       return out.empty() ? json() : out;
     }
     case json::value_t::number_integer:
-    case json::value_t::number_unsigned:
-      return json(static_cast<int>(v.get<std::int64_t>()));
+    case json::value_t::number_unsigned: return json(static_cast<int>(v.get<std::int64_t>()));
     case json::value_t::number_float:
     case json::value_t::string:
-    case json::value_t::boolean:
-      return v;
-    default:
-      return json();
+    case json::value_t::boolean: return v;
+    default: return json();
   }
 }
 
@@ -51,14 +48,10 @@ std::string dump(const json& v) { return v.dump(-1, ' ', false, json::error_hand
 
 json from_tinygltf(const tinygltf::Value& v) {
   switch (v.Type()) {
-    case tinygltf::BOOL_TYPE:
-      return json(v.Get<bool>());
-    case tinygltf::INT_TYPE:
-      return json(v.Get<int>());
-    case tinygltf::REAL_TYPE:
-      return json(v.Get<double>());
-    case tinygltf::STRING_TYPE:
-      return json(v.Get<std::string>());
+    case tinygltf::BOOL_TYPE: return json(v.Get<bool>());
+    case tinygltf::INT_TYPE: return json(v.Get<int>());
+    case tinygltf::REAL_TYPE: return json(v.Get<double>());
+    case tinygltf::STRING_TYPE: return json(v.Get<std::string>());
     case tinygltf::ARRAY_TYPE: {
       json out = json::array();
       for (std::size_t i = 0; i < v.ArrayLen(); ++i) out.push_back(from_tinygltf(v.Get(static_cast<int>(i))));
@@ -69,8 +62,7 @@ json from_tinygltf(const tinygltf::Value& v) {
       for (const std::string& k : v.Keys()) out[k] = from_tinygltf(v.Get(k));
       return out;
     }
-    default:
-      return json();
+    default: return json();
   }
 }
 

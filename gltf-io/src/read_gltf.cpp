@@ -264,29 +264,14 @@ class Converter {
     d.normalized = a.normalized;
     d.byte_offset = a.byteOffset;
     switch (a.type) {
-      case TINYGLTF_TYPE_SCALAR:
-        d.components = 1, d.type_name = "SCALAR";
-        break;
-      case TINYGLTF_TYPE_VEC2:
-        d.components = 2, d.type_name = "VEC2";
-        break;
-      case TINYGLTF_TYPE_VEC3:
-        d.components = 3, d.type_name = "VEC3";
-        break;
-      case TINYGLTF_TYPE_VEC4:
-        d.components = 4, d.type_name = "VEC4";
-        break;
-      case TINYGLTF_TYPE_MAT2:
-        d.components = 4, d.type_name = "MAT2";
-        break;
-      case TINYGLTF_TYPE_MAT3:
-        d.components = 9, d.type_name = "MAT3";
-        break;
-      case TINYGLTF_TYPE_MAT4:
-        d.components = 16, d.type_name = "MAT4";
-        break;
-      default:
-        return invalid(field, d.name + " has an unknown type");
+      case TINYGLTF_TYPE_SCALAR: d.components = 1, d.type_name = "SCALAR"; break;
+      case TINYGLTF_TYPE_VEC2: d.components = 2, d.type_name = "VEC2"; break;
+      case TINYGLTF_TYPE_VEC3: d.components = 3, d.type_name = "VEC3"; break;
+      case TINYGLTF_TYPE_VEC4: d.components = 4, d.type_name = "VEC4"; break;
+      case TINYGLTF_TYPE_MAT2: d.components = 4, d.type_name = "MAT2"; break;
+      case TINYGLTF_TYPE_MAT3: d.components = 9, d.type_name = "MAT3"; break;
+      case TINYGLTF_TYPE_MAT4: d.components = 16, d.type_name = "MAT4"; break;
+      default: return invalid(field, d.name + " has an unknown type");
     }
     if ((a.type == TINYGLTF_TYPE_MAT2 || a.type == TINYGLTF_TYPE_MAT3) && detail::component_size(a.componentType) < 4) {
       return Error(ErrorKind::kUnsupported, source_, field, d.name + ": 1- and 2-byte MAT2/MAT3 (column padding)");

@@ -218,26 +218,19 @@ void write_skin(JsonWriter& w, Builder& b, const Skin& s) {
 
 const char* path_name(AnimationPath p) {
   switch (p) {
-    case AnimationPath::kTranslation:
-      return "translation";
-    case AnimationPath::kRotation:
-      return "rotation";
-    case AnimationPath::kScale:
-      return "scale";
-    case AnimationPath::kWeights:
-      return "weights";
+    case AnimationPath::kTranslation: return "translation";
+    case AnimationPath::kRotation: return "rotation";
+    case AnimationPath::kScale: return "scale";
+    case AnimationPath::kWeights: return "weights";
   }
   return "translation";
 }
 
 const char* interpolation_name(Interpolation i) {
   switch (i) {
-    case Interpolation::kLinear:
-      return "LINEAR";
-    case Interpolation::kStep:
-      return "STEP";
-    case Interpolation::kCubicSpline:
-      return "CUBICSPLINE";
+    case Interpolation::kLinear: return "LINEAR";
+    case Interpolation::kStep: return "STEP";
+    case Interpolation::kCubicSpline: return "CUBICSPLINE";
   }
   return "LINEAR";
 }

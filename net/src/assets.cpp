@@ -77,14 +77,10 @@ Result<std::string> asset_subject(std::string_view room, std::string_view user, 
 
 const char* to_string(AssetReplyStatus status) {
   switch (status) {
-    case AssetReplyStatus::kOk:
-      return "ok";
-    case AssetReplyStatus::kUnknownAsset:
-      return "unknown asset";
-    case AssetReplyStatus::kBadRequest:
-      return "bad request";
-    case AssetReplyStatus::kNoSuchChunk:
-      return "no such chunk";
+    case AssetReplyStatus::kOk: return "ok";
+    case AssetReplyStatus::kUnknownAsset: return "unknown asset";
+    case AssetReplyStatus::kBadRequest: return "bad request";
+    case AssetReplyStatus::kNoSuchChunk: return "no such chunk";
   }
   return "?";
 }

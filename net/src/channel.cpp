@@ -32,14 +32,10 @@ std::string join(std::string_view room, std::string_view user_or_star, std::stri
 
 const char* to_string(Stream stream) {
   switch (stream) {
-    case Stream::kBody:
-      return "body";
-    case Stream::kFace:
-      return "face";
-    case Stream::kTexture:
-      return "texture";
-    case Stream::kAnnounce:
-      return "announce";
+    case Stream::kBody: return "body";
+    case Stream::kFace: return "face";
+    case Stream::kTexture: return "texture";
+    case Stream::kAnnounce: return "announce";
   }
   return "?";
 }

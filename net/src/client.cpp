@@ -172,14 +172,10 @@ std::chrono::milliseconds reconnect_delay(const ReconnectOptions& options, int p
 
 const char* to_string(ConnectionEventKind kind) {
   switch (kind) {
-    case ConnectionEventKind::kDisconnected:
-      return "disconnected";
-    case ConnectionEventKind::kReconnected:
-      return "reconnected";
-    case ConnectionEventKind::kClosed:
-      return "closed";
-    case ConnectionEventKind::kError:
-      return "error";
+    case ConnectionEventKind::kDisconnected: return "disconnected";
+    case ConnectionEventKind::kReconnected: return "reconnected";
+    case ConnectionEventKind::kClosed: return "closed";
+    case ConnectionEventKind::kError: return "error";
   }
   return "?";
 }

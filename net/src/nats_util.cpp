@@ -7,17 +7,12 @@ namespace avateer::net::detail {
 Error nats_error(natsStatus status, std::string source, const std::string& action) {
   ErrorKind kind = ErrorKind::kIo;
   switch (status) {
-    case NATS_MAX_PAYLOAD:
-      kind = ErrorKind::kTooLarge;
-      break;
+    case NATS_MAX_PAYLOAD: kind = ErrorKind::kTooLarge; break;
     case NATS_INVALID_ARG:
     case NATS_INVALID_SUBJECT:
     case NATS_INVALID_QUEUE_NAME:
-    case NATS_INVALID_TIMEOUT:
-      kind = ErrorKind::kInvalid;
-      break;
-    default:
-      break;
+    case NATS_INVALID_TIMEOUT: kind = ErrorKind::kInvalid; break;
+    default: break;
   }
   std::string what = action + ": " + natsStatus_GetText(status);
   natsStatus last = NATS_OK;

@@ -12,46 +12,29 @@ namespace avateer::render {
 
 const char* to_string(Backend b) {
   switch (b) {
-    case Backend::kNull:
-      return "null";
-    case Backend::kEglSurfaceless:
-      return "egl-surfaceless";
-    case Backend::kGlfwWindow:
-      return "glfw-window";
+    case Backend::kNull: return "null";
+    case Backend::kEglSurfaceless: return "egl-surfaceless";
+    case Backend::kGlfwWindow: return "glfw-window";
   }
   return "unknown";
 }
 
 const char* to_string(CallKind k) {
   switch (k) {
-    case CallKind::kCreateMesh:
-      return "create_mesh";
-    case CallKind::kUpdateMesh:
-      return "update_mesh";
-    case CallKind::kDestroyMesh:
-      return "destroy_mesh";
-    case CallKind::kCreateTexture:
-      return "create_texture";
-    case CallKind::kUpdateTexture:
-      return "update_texture";
-    case CallKind::kDestroyTexture:
-      return "destroy_texture";
-    case CallKind::kCreateProgram:
-      return "create_program";
-    case CallKind::kDestroyProgram:
-      return "destroy_program";
-    case CallKind::kClear:
-      return "clear";
-    case CallKind::kDraw:
-      return "draw";
-    case CallKind::kReadPixels:
-      return "read_pixels";
-    case CallKind::kSwapBuffers:
-      return "swap_buffers";
-    case CallKind::kResize:
-      return "resize";
-    case CallKind::kSkinPositions:
-      return "skin_positions";
+    case CallKind::kCreateMesh: return "create_mesh";
+    case CallKind::kUpdateMesh: return "update_mesh";
+    case CallKind::kDestroyMesh: return "destroy_mesh";
+    case CallKind::kCreateTexture: return "create_texture";
+    case CallKind::kUpdateTexture: return "update_texture";
+    case CallKind::kDestroyTexture: return "destroy_texture";
+    case CallKind::kCreateProgram: return "create_program";
+    case CallKind::kDestroyProgram: return "destroy_program";
+    case CallKind::kClear: return "clear";
+    case CallKind::kDraw: return "draw";
+    case CallKind::kReadPixels: return "read_pixels";
+    case CallKind::kSwapBuffers: return "swap_buffers";
+    case CallKind::kResize: return "resize";
+    case CallKind::kSkinPositions: return "skin_positions";
   }
   return "unknown";
 }
@@ -71,26 +54,16 @@ Status check_size(int width, int height, const char* source) {
 
 const char* cv_type_name(int type) {
   switch (type) {
-    case CV_8UC1:
-      return "CV_8UC1";
-    case CV_8UC2:
-      return "CV_8UC2";
-    case CV_8UC3:
-      return "CV_8UC3";
-    case CV_8UC4:
-      return "CV_8UC4";
-    case CV_16UC1:
-      return "CV_16UC1";
-    case CV_16UC3:
-      return "CV_16UC3";
-    case CV_32FC1:
-      return "CV_32FC1";
-    case CV_32FC3:
-      return "CV_32FC3";
-    case CV_32FC4:
-      return "CV_32FC4";
-    default:
-      return "another type";
+    case CV_8UC1: return "CV_8UC1";
+    case CV_8UC2: return "CV_8UC2";
+    case CV_8UC3: return "CV_8UC3";
+    case CV_8UC4: return "CV_8UC4";
+    case CV_16UC1: return "CV_16UC1";
+    case CV_16UC3: return "CV_16UC3";
+    case CV_32FC1: return "CV_32FC1";
+    case CV_32FC3: return "CV_32FC3";
+    case CV_32FC4: return "CV_32FC4";
+    default: return "another type";
   }
 }
 
@@ -157,9 +130,7 @@ Result<Device> Device::create(const DeviceOptions& options) {
   state->options = options;
   state->recording = options.record_calls || options.backend == Backend::kNull;
   switch (options.backend) {
-    case Backend::kNull:
-      state->backend = detail::make_null_backend(options);
-      break;
+    case Backend::kNull: state->backend = detail::make_null_backend(options); break;
     case Backend::kEglSurfaceless:
     case Backend::kGlfwWindow: {
       auto made = detail::make_gl_backend(options);

@@ -36,12 +36,9 @@ struct GlTexture {
 
 GLenum gl_mode(Primitive p) {
   switch (p) {
-    case Primitive::kTriangles:
-      return GL_TRIANGLES;
-    case Primitive::kLines:
-      return GL_LINES;
-    case Primitive::kPoints:
-      return GL_POINTS;
+    case Primitive::kTriangles: return GL_TRIANGLES;
+    case Primitive::kLines: return GL_LINES;
+    case Primitive::kPoints: return GL_POINTS;
   }
   return GL_TRIANGLES;
 }

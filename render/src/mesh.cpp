@@ -10,12 +10,9 @@ namespace avateer::render {
 
 const char* to_string(Primitive p) {
   switch (p) {
-    case Primitive::kTriangles:
-      return "triangles";
-    case Primitive::kLines:
-      return "lines";
-    case Primitive::kPoints:
-      return "points";
+    case Primitive::kTriangles: return "triangles";
+    case Primitive::kLines: return "lines";
+    case Primitive::kPoints: return "points";
   }
   return "unknown";
 }
@@ -24,12 +21,9 @@ namespace {
 
 int indices_per_primitive(Primitive p) {
   switch (p) {
-    case Primitive::kTriangles:
-      return 3;
-    case Primitive::kLines:
-      return 2;
-    case Primitive::kPoints:
-      return 1;
+    case Primitive::kTriangles: return 3;
+    case Primitive::kLines: return 2;
+    case Primitive::kPoints: return 1;
   }
   return 1;
 }

@@ -10,16 +10,11 @@ namespace avateer::render {
 
 const char* to_string(BuiltinProgram p) {
   switch (p) {
-    case BuiltinProgram::kUnlitColor:
-      return "unlit_color";
-    case BuiltinProgram::kTextured:
-      return "textured";
-    case BuiltinProgram::kLambert:
-      return "lambert";
-    case BuiltinProgram::kSkinnedLambert:
-      return "skinned_lambert";
-    case BuiltinProgram::kSkinnedTextured:
-      return "skinned_textured";
+    case BuiltinProgram::kUnlitColor: return "unlit_color";
+    case BuiltinProgram::kTextured: return "textured";
+    case BuiltinProgram::kLambert: return "lambert";
+    case BuiltinProgram::kSkinnedLambert: return "skinned_lambert";
+    case BuiltinProgram::kSkinnedTextured: return "skinned_textured";
   }
   return "unknown";
 }
@@ -199,16 +194,11 @@ std::string skinning_glsl() {
 
 ProgramSource builtin_program_source(BuiltinProgram p) {
   switch (p) {
-    case BuiltinProgram::kUnlitColor:
-      return {to_string(p), kUnlitVertex, kUnlitFragment};
-    case BuiltinProgram::kTextured:
-      return {to_string(p), kTexturedVertex, kTexturedFragment};
-    case BuiltinProgram::kLambert:
-      return {to_string(p), kLambertVertex, lambert_fragment(false)};
-    case BuiltinProgram::kSkinnedLambert:
-      return {to_string(p), skinned_vertex(false), lambert_fragment(false)};
-    case BuiltinProgram::kSkinnedTextured:
-      return {to_string(p), skinned_vertex(true), lambert_fragment(true)};
+    case BuiltinProgram::kUnlitColor: return {to_string(p), kUnlitVertex, kUnlitFragment};
+    case BuiltinProgram::kTextured: return {to_string(p), kTexturedVertex, kTexturedFragment};
+    case BuiltinProgram::kLambert: return {to_string(p), kLambertVertex, lambert_fragment(false)};
+    case BuiltinProgram::kSkinnedLambert: return {to_string(p), skinned_vertex(false), lambert_fragment(false)};
+    case BuiltinProgram::kSkinnedTextured: return {to_string(p), skinned_vertex(true), lambert_fragment(true)};
   }
   return {};
 }

@@ -44,12 +44,9 @@ schema::AnnotatedFace annotated(const PosedFace& posed, const FaceState& state) 
 
 std::string mesh_name(const ::testing::TestParamInfo<Mesh>& info) {
   switch (info.param) {
-    case Mesh::kDefault:
-      return "DefaultTemplate";
-    case Mesh::kMediapipe:
-      return "MediapipeCanonical";
-    case Mesh::kRobot:
-      return "RobotExpressiveHead";
+    case Mesh::kDefault: return "DefaultTemplate";
+    case Mesh::kMediapipe: return "MediapipeCanonical";
+    case Mesh::kRobot: return "RobotExpressiveHead";
   }
   return "unknown";
 }
@@ -58,9 +55,7 @@ class MeshProperties : public ::testing::TestWithParam<Mesh> {
  protected:
   void SetUp() override {
     switch (GetParam()) {
-      case Mesh::kDefault:
-        t_ = generate_default_template();
-        break;
+      case Mesh::kDefault: t_ = generate_default_template(); break;
       case Mesh::kMediapipe: {
         AVATEER_REQUIRE_DATA(obj, "templates/mediapipe_canonical/canonical_face_model.obj");
         LoadOptions o;

@@ -66,14 +66,10 @@ struct FieldUse {
 
 FieldUse fields_of(SourceSpec::Kind kind) {
   switch (kind) {
-    case SourceSpec::Kind::kCamera:
-      return {.device = true, .size = true, .fps = true};
-    case SourceSpec::Kind::kVideo:
-      return {.path = true};
-    case SourceSpec::Kind::kImages:
-      return {.path = true, .fps = true};
-    case SourceSpec::Kind::kReplay:
-      return {.path = true, .user = true};
+    case SourceSpec::Kind::kCamera: return {.device = true, .size = true, .fps = true};
+    case SourceSpec::Kind::kVideo: return {.path = true};
+    case SourceSpec::Kind::kImages: return {.path = true, .fps = true};
+    case SourceSpec::Kind::kReplay: return {.path = true, .user = true};
   }
   return {};
 }
@@ -104,38 +100,20 @@ cv::Mat to_bgr8(const cv::Mat& image) {
   if (image.empty()) return {};
   cv::Mat eight;
   switch (image.depth()) {
-    case CV_8U:
-      eight = image;
-      break;
-    case CV_8S:
-      image.convertTo(eight, CV_8U, 1.0, 128.0);
-      break;
-    case CV_16U:
-      image.convertTo(eight, CV_8U, 1.0 / 256.0);
-      break;
-    case CV_16S:
-      image.convertTo(eight, CV_8U, 1.0 / 256.0, 128.0);
-      break;
+    case CV_8U: eight = image; break;
+    case CV_8S: image.convertTo(eight, CV_8U, 1.0, 128.0); break;
+    case CV_16U: image.convertTo(eight, CV_8U, 1.0 / 256.0); break;
+    case CV_16S: image.convertTo(eight, CV_8U, 1.0 / 256.0, 128.0); break;
     case CV_32F:
-    case CV_64F:
-      image.convertTo(eight, CV_8U, 255.0);
-      break;
-    default:
-      return {};
+    case CV_64F: image.convertTo(eight, CV_8U, 255.0); break;
+    default: return {};
   }
   cv::Mat bgr;
   switch (eight.channels()) {
-    case 1:
-      cv::cvtColor(eight, bgr, cv::COLOR_GRAY2BGR);
-      break;
-    case 3:
-      bgr = eight;
-      break;
-    case 4:
-      cv::cvtColor(eight, bgr, cv::COLOR_BGRA2BGR);
-      break;
-    default:
-      return {};
+    case 1: cv::cvtColor(eight, bgr, cv::COLOR_GRAY2BGR); break;
+    case 3: bgr = eight; break;
+    case 4: cv::cvtColor(eight, bgr, cv::COLOR_BGRA2BGR); break;
+    default: return {};
   }
   return bgr;
 }
@@ -144,14 +122,10 @@ cv::Mat to_bgr8(const cv::Mat& image) {
 
 const char* to_string(SourceSpec::Kind kind) {
   switch (kind) {
-    case SourceSpec::Kind::kCamera:
-      return "camera";
-    case SourceSpec::Kind::kVideo:
-      return "video";
-    case SourceSpec::Kind::kImages:
-      return "images";
-    case SourceSpec::Kind::kReplay:
-      return "replay";
+    case SourceSpec::Kind::kCamera: return "camera";
+    case SourceSpec::Kind::kVideo: return "video";
+    case SourceSpec::Kind::kImages: return "images";
+    case SourceSpec::Kind::kReplay: return "replay";
   }
   return "unknown";
 }
@@ -224,14 +198,10 @@ Result<FrameSource> FrameSource::open(const SourceSpec& spec) {
   if (Status s = validate(spec); !s) return s.error();
   Result<OpenedReader> opened = [&]() -> Result<OpenedReader> {
     switch (spec.kind) {
-      case SourceSpec::Kind::kCamera:
-        return frame_source_detail::open_camera(spec);
-      case SourceSpec::Kind::kVideo:
-        return open_video(spec);
-      case SourceSpec::Kind::kImages:
-        return frame_source_detail::open_image_folder(spec);
-      case SourceSpec::Kind::kReplay:
-        return frame_source_detail::open_replay(spec);
+      case SourceSpec::Kind::kCamera: return frame_source_detail::open_camera(spec);
+      case SourceSpec::Kind::kVideo: return open_video(spec);
+      case SourceSpec::Kind::kImages: return frame_source_detail::open_image_folder(spec);
+      case SourceSpec::Kind::kReplay: return frame_source_detail::open_replay(spec);
     }
     return bad_field("kind", "unknown source kind");
   }();

@@ -50,9 +50,7 @@ class DlibHogDetector final : public DetectorBackend {
       const bool small = std::min(in->cols, in->rows) < options_.upsample_below_side;
       bool at_1x = false, at_2x = false;
       switch (options_.upsampling) {
-        case Upsampling::kNever:
-          at_1x = true;
-          break;
+        case Upsampling::kNever: at_1x = true; break;
         case Upsampling::kAlways:
           at_2x = can_upsample;
           at_1x = !can_upsample;
