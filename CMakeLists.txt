@@ -78,7 +78,7 @@ find_program(NATS_SERVER nats-server REQUIRED)
 find_program(FLATC flatc REQUIRED)
 
 # Modules, bottom to top (dependencies point down). apps/ holds the programs, above every module.
-foreach(dir data-schema gltf-io render blendshapes net tracker trainer annotator avatar-runtime apps tests fuzz)
+foreach(dir data-schema numerics gltf-io render blendshapes net tracker trainer annotator avatar-runtime room apps tests fuzz)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

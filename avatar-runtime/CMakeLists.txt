@@ -16,6 +16,7 @@ avateer_module(avatar_runtime
     src/bvh_skeleton.cpp
     src/kinect_reader.cpp
     src/body_source.cpp
+    src/body_source_open.cpp
     src/openni_dlopen.cpp
     src/avatar_loader.cpp
     src/bone_map.cpp
@@ -24,7 +25,7 @@ avateer_module(avatar_runtime
     src/pose_avatar.cpp
     src/cpu_skinning.cpp
     src/body_synthetic.cpp
-  PUBLIC_DEPS avateer::data_schema avateer::gltf_io Eigen3::Eigen
+  PUBLIC_DEPS avateer::data_schema avateer::numerics avateer::gltf_io Eigen3::Eigen
   PRIVATE_DEPS nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
 # The renderer's scene (scene.h), the live face on the avatar (face_attachment.h) and the HUD (hud.h).
 target_sources(avateer_avatar_runtime PRIVATE src/scene.cpp src/scene_gpu.cpp src/scene_capsule_man.cpp

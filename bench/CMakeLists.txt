@@ -64,8 +64,8 @@ target_compile_definitions(bench_skinning PRIVATE AVATEER_DEFAULT_SHARED_DATA="$
 
 # Training at scale (bench_train_scale): the 68-point and dense models on all of faces68-large, each
 # in its own process (wall time, peak memory), then their fit time per face against dlib's predict.
-avateer_bench(train_scale SOURCES train_scale_bench.cpp ${CMAKE_SOURCE_DIR}/apps/common/progress.cpp
-  LIBS avateer_dlib_peer avateer::asm_core avateer::blendshapes avateer::trainer opencv_imgcodecs)
+avateer_bench(train_scale SOURCES train_scale_bench.cpp
+  LIBS avateer_dlib_peer avateer::asm_core avateer::blendshapes avateer::trainer avateer_apps_common opencv_imgcodecs)
 target_compile_definitions(bench_train_scale PRIVATE AVATEER_DEFAULT_SHARED_DATA="${AVATEER_SHARED_DATA}")
 
 # The template fit's mirror consistency, identity stability and bounds (bench_template_fit): every

@@ -5,5 +5,5 @@
 file(GLOB blendshapes_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 avateer_module(blendshapes
   SOURCES ${blendshapes_sources}
-  PUBLIC_DEPS avateer::data_schema Eigen3::Eigen
+  PUBLIC_DEPS avateer::data_schema avateer::numerics Eigen3::Eigen
   PRIVATE_DEPS avateer::gltf_io OpenMeshCore Ceres::ceres)

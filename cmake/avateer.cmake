@@ -16,6 +16,18 @@ function(avateer_module name)
   endif()
 endfunction()
 
+# avateer_unsanitized_sources(<file>...): in the sanitizer build these sources compile at -O2 and
+# without sanitizer instrumentation. Only for the few files that are almost all a third-party
+# library's templates (dlib's HOG detector and shape predictor): instrumented at -O1 they made the
+# real-data tests 10-25x slower than in the Release build (asm_detect_data: 108 s against 4 s),
+# and what the sanitizers checked there was dlib's code, not ours. Call it in the CMakeLists.txt
+# that adds the target.
+function(avateer_unsanitized_sources)
+  if(AVATEER_SANITIZE)
+    set_source_files_properties(${ARGN} PROPERTIES COMPILE_OPTIONS "-O2;-fno-sanitize=all")
+  endif()
+endfunction()
+
 # avateer_program(<name> SOURCES ... LIBS ...): a user-facing program, build/bin/avateer-<name>.
 function(avateer_program name)
   cmake_parse_arguments(P "" "" "SOURCES;LIBS" ${ARGN})

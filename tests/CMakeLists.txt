@@ -7,7 +7,7 @@ target_link_libraries(avateer_testing PUBLIC GTest::gtest)
 target_compile_definitions(avateer_testing PRIVATE
   AVATEER_DEFAULT_SHARED_DATA="${AVATEER_SHARED_DATA}" AVATEER_DEFAULT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
-foreach(dir data-schema gltf-io render blendshapes net tracker trainer annotator avatar-runtime apps integration)
+foreach(dir data-schema numerics gltf-io render blendshapes net tracker trainer annotator avatar-runtime room apps integration)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

@@ -44,9 +44,6 @@ Result<AutoFitResult> fit_faces(const fs::path& image, const Photo& photo, const
 
 }  // namespace
 
-Result<std::unique_ptr<SparseSource>> dlib_sparse_source(const fs::path& predictor) { return tracker::dlib_landmark_source(predictor); }
-Result<std::unique_ptr<SparseSource>> asm_sparse_source(const fs::path& model) { return tracker::asm_landmark_source(model); }
-
 Result<AutoFitResult> auto_fit_image(const fs::path& image, const face::FaceTemplate& t, SparseSource& source) {
   auto photo = read_photo(image);
   if (!photo) return photo.error();

@@ -189,7 +189,7 @@ void App::open_photo(int index) {
 void App::auto_fit_current() {
   if (!session || current < 0) return;
   if (!source) {
-    auto made = options.model ? asm_sparse_source(*options.model) : dlib_sparse_source();
+    auto made = tracker::open_landmark_source(options.model ? options.model->string() : "dlib");
     if (!made) {
       say("no auto-fit: " + made.error().message());
       return;

@@ -132,7 +132,7 @@ int auto_fit(const AutoArgs& a) {
   std::unique_ptr<annotator::SparseSource> detector;
   auto detector_source = [&]() -> Result<annotator::SparseSource*> {
     if (!detector) {
-      auto s = a.model.empty() ? annotator::dlib_sparse_source() : annotator::asm_sparse_source(a.model);
+      auto s = tracker::open_landmark_source(a.model.empty() ? "dlib" : a.model);
       if (!s) return s.error();
       detector = std::move(s).value();
     }

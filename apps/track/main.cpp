@@ -11,7 +11,9 @@
 // (tracker/model_path.h: $AVATEER_FACE_MODEL, else $XDG_DATA_HOME or ~/.local/share
 // /avateer/face.avtm), else the embedded default: dlib's 68-point predictor, densified by the
 // template's fit; it prints which. Without --nats a private nats-server is started (and stopped at the end);
-// --offline publishes nothing. At the end it prints the frames, fps, fit time (mean, p99), and
+// --offline publishes nothing and runs as fast as it can; publishing, a file source (video, images,
+// replay) plays at its own pace, its frames stamped with this machine's clock at the start + their
+// time in the file (FaceFrame media_time_ns, wire.md). At the end it prints the frames, fps, fit time (mean, p99), and
 // the losses and re-detections.
 #include <CLI/CLI.hpp>
 
@@ -22,6 +24,7 @@
 #include <fstream>
 #include <iostream>
 #include <optional>
+#include <thread>
 
 #include "avateer/blendshapes/reconstruct_face.h"
 #include "avateer/net/client.h"
@@ -77,8 +80,9 @@ int main(int argc, char** argv) {
   std::string replay_user;
   app.add_option("--replay-user", replay_user, "With --replay: whose textures (needed when the recording holds several users')");
   app.add_option("--model", model,
-                 "A trained avateer model (avateer-train); default: the model at the default path (--print-model-path) if present, else dlib's 68 "
-                 "points + the template fit");
+                 "The landmark source: a trained avateer model FILE (avateer-train), dlib[:PREDICTOR] (dlib's 68 points + the template fit) or "
+                 "pts:DIR (the .pts beside each image of --images DIR: ground truth); default: the model at the default path "
+                 "(--print-model-path) if present, else dlib");
   app.add_flag_callback(
       "--print-model-path",
       [] {
@@ -164,18 +168,10 @@ int main(int argc, char** argv) {
   if (!tmpl) return fail(tmpl.error());
   // Without --model: the trained model at the documented path when there is one (model_path.h),
   // else the embedded default. Say which.
-  if (model.empty()) {
-    const std::filesystem::path installed = tracker::default_face_model_path();
-    std::error_code ec;
-    if (!installed.empty() && std::filesystem::is_regular_file(installed, ec)) {
-      model = installed.string();
-      std::cerr << "avateer-track: using the trained model " << model << " (the default path; --model overrides it)\n";
-    } else {
-      std::cerr << "avateer-track: no trained model at " << (installed.empty() ? std::string("(no HOME)") : installed.string())
-                << ": using the embedded default (dlib's 68 points + the template fit)\n";
-    }
-  }
-  auto source = model.empty() ? tracker::dlib_landmark_source() : tracker::asm_landmark_source(model, search);
+  auto landmarks = tracker::parse_landmark_spec(model);
+  if (!landmarks) return fail(landmarks.error());
+  if (!landmarks->chosen_because.empty()) std::cerr << "avateer-track: " << landmarks->chosen_because << "\n";
+  auto source = tracker::open_landmark_source(*landmarks, search);
   if (!source) return fail(source.error());
   const std::string source_name = (*source)->name();
   auto tracker_ = tracker::FaceTracker::create(std::move(source).value(), *tmpl, topt);
@@ -198,6 +194,7 @@ int main(int argc, char** argv) {
   }
   popt.user = user;
   popt.room = room;
+  popt.media_times = spec.kind != tracker::SourceSpec::Kind::kCamera;  // a file's own times: sent as start + media time
   if (!record.empty()) popt.record = record;
   auto publisher = tracker::FacePublisher::start(client ? &*client : nullptr, *tmpl, popt);
   if (!publisher) return fail(publisher.error());
@@ -225,6 +222,7 @@ int main(int argc, char** argv) {
   install_stop_signals();
 
   const auto start = std::chrono::steady_clock::now();
+  const bool pace = !offline && !frames->info().live;
   std::optional<Error> source_error, run_error;  // the source broke; something else broke
   std::int64_t processed = 0;
   auto last_report = start;
@@ -236,6 +234,12 @@ int main(int argc, char** argv) {
     }
     if (!*next) break;
     const tracker::Frame& frame = **next;
+    // A file's frames are published at their own pace (their times are sent as start + media
+    // time, face_publisher.h); offline runs as fast as it can, and a camera paces itself.
+    if (pace) {
+      std::this_thread::sleep_until(start + std::chrono::nanoseconds(frame.capture_time_ns));
+      if (stop_requested().load()) break;
+    }
     auto face = tracker_->step(frame);
     if (!face) {
       run_error = face.error();

@@ -109,21 +109,18 @@ int run_offline(const ViewOptions& o) {
   // The clip.
   const bool bvh = !o.bvh.empty();
   const double turn = o.turn_degrees.value_or(bvh ? 180.0 : 0.0);
-  Result<std::unique_ptr<avatar::BodySource>> source = Error(ErrorKind::kInvalid, "avateer-view", "", "no clip");
+  avatar::BodySourceSpec spec;
   if (bvh) {
-    avatar::BvhSkeletonOptions bo;
-    bo.turn_degrees = turn;
-    if (!o.units.empty()) {
-      auto u = avatar::parse_units(o.units);
-      if (!u) return fail(u.error());
-      bo.metres_per_unit = *u;
-    }
-    source = avatar::open_bvh_source(o.bvh, bo);
+    spec.kind = avatar::BodySourceSpec::Kind::kBvh;
+    spec.path = o.bvh;
+    spec.turn_degrees = turn;
+    spec.units = o.units;
   } else {
-    auto format = avatar::parse_kinect_format(o.kinect_format);
-    if (!format) return fail(format.error());
-    source = avatar::open_kinect_source(o.kinect, *format, {});
+    spec.kind = avatar::BodySourceSpec::Kind::kKinect;
+    spec.path = o.kinect;
+    spec.kinect_format = o.kinect_format;
   }
+  auto source = avatar::open_body_source(spec);
   if (!source) return fail(source.error());
   avatar::BodySource& clip = **source;
 

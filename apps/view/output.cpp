@@ -49,10 +49,12 @@ std::optional<fs::path> default_avatar_file() {
   return std::nullopt;
 }
 
+fs::path bone_map_folder() { return source_root() / "bone-maps"; }
+
 std::optional<fs::path> bone_map_for(const fs::path& avatar, const fs::path& given) {
   if (!given.empty()) return given;
   std::error_code ec;
-  const fs::path p = source_root() / "bone-maps" / (avatar.stem().string() + ".json");
+  const fs::path p = bone_map_folder() / (avatar.stem().string() + ".json");
   if (fs::is_regular_file(p, ec)) return p;
   return std::nullopt;
 }

@@ -61,6 +61,7 @@ struct ViewOptions {
 // bone-maps/<stem>.json when it exists.
 std::optional<std::filesystem::path> default_avatar_file();
 std::optional<std::filesystem::path> bone_map_for(const std::filesystem::path& avatar, const std::filesystem::path& given);
+std::filesystem::path bone_map_folder();  // the repository's bone-maps/ ($AVATEER_SOURCE_DIR, else the build's source)
 
 // Loads --avatar (or the default) through the library; the capsule man when there is no file or
 // the avatar is "capsule".

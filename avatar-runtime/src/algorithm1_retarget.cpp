@@ -213,8 +213,8 @@ struct Retargeter::Tracked {
 RetargetedPose Retargeter::retarget(const schema::SkeletonFrame& frame, double seconds) {
   const RetargetModel& m = model_;
   const RetargetOptions& o = options_;
-  const detail::OneEuroStep step = filter_step(seconds);  // extra: the filter's time step
-  const Tracked t = tracked_joints(frame);                // P, in avatar space
+  const numerics::OneEuroTimeStep<float> step = filter_step(seconds);  // extra: the filter's time step
+  const Tracked t = tracked_joints(frame);                             // P, in avatar space
   RetargetedPose out;
   retarget_root(t, step, out);  // extra: G_root from the torso frame or its sensor; the root motion
 
@@ -247,14 +247,14 @@ RetargetedPose Retargeter::retarget(const schema::SkeletonFrame& frame, double s
 
 // The One Euro filter's step: dt from the last call's `seconds` (1/30 s without), clamped to
 // [1 us, 1 s].
-detail::OneEuroStep Retargeter::filter_step(double seconds) {
+numerics::OneEuroTimeStep<float> Retargeter::filter_step(double seconds) {
   float dt = 1.0f / 30.0f;
   if (std::isfinite(seconds)) {
     if (has_last_seconds_) dt = static_cast<float>(std::clamp(seconds - last_seconds_, 1e-6, 1.0));
     last_seconds_ = seconds;
     has_last_seconds_ = true;
   }
-  return options_.filter ? detail::one_euro_step(dt) : detail::OneEuroStep{};
+  return options_.filter ? numerics::one_euro_time_step(dt, kFilterDerivativeCutoff) : numerics::OneEuroTimeStep<float>{};
 }
 
 Retargeter::Tracked Retargeter::tracked_joints(const schema::SkeletonFrame& frame) const {
@@ -274,7 +274,7 @@ Retargeter::Tracked Retargeter::tracked_joints(const schema::SkeletonFrame& fram
 
 // The root: G_root from the calibrated sensor orientation, else from the torso frame, else held;
 // with root_motion, the torso's translation since the first frame, scaled to the avatar.
-void Retargeter::retarget_root(const Tracked& t, const detail::OneEuroStep& step, RetargetedPose& out) {
+void Retargeter::retarget_root(const Tracked& t, const numerics::OneEuroTimeStep<float>& step, RetargetedPose& out) {
   const RetargetModel& m = model_;
   const RetargetOptions& o = options_;
   const auto& p = t.p;

@@ -55,27 +55,8 @@ Eigen::Vector3f clamp_to_cone(const Eigen::Vector3f& s, const Eigen::Vector3f& r
   return (cos_cone * r + sin_cone * perp).normalized();
 }
 
-namespace {
-
-// The smoothing factor of a first-order low-pass at `cutoff` Hz for a step dt:
-// 1 / (1 + tau / dt) with tau = 1 / (2 pi cutoff), i.e. 2 pi cutoff dt / (2 pi cutoff dt + 1).
-float alpha(float two_pi_dt, float cutoff) {
-  const float x = two_pi_dt * cutoff;
-  return x / (x + 1.0f);
-}
-
-}  // namespace
-
-OneEuroStep one_euro_step(float dt) {
-  OneEuroStep s;
-  s.dt = dt;
-  s.inv_dt = 1.0f / dt;
-  s.two_pi_dt = 2.0f * std::numbers::pi_v<float> * dt;
-  s.alpha_derivative = alpha(s.two_pi_dt, kFilterDerivativeCutoff);
-  return s;
-}
-
-Eigen::Quaternionf one_euro(const Eigen::Quaternionf& q, const OneEuroStep& step, float min_cutoff, float beta, Retargeter::OneEuro& state) {
+Eigen::Quaternionf one_euro(const Eigen::Quaternionf& q, const numerics::OneEuroTimeStep<float>& step, float min_cutoff, float beta,
+                            Retargeter::OneEuro& state) {
   Eigen::Vector4f x = q.coeffs();
   if (!state.started) {
     state.value = x;
@@ -84,10 +65,7 @@ Eigen::Quaternionf one_euro(const Eigen::Quaternionf& q, const OneEuroStep& step
     return q;
   }
   if (x.dot(state.value) < 0) x = -x;  // q and -q are the same rotation: filter on one side
-  const Eigen::Vector4f rate = (x - state.value) * step.inv_dt;
-  state.derivative = step.alpha_derivative * rate + (1 - step.alpha_derivative) * state.derivative;
-  const float a = alpha(step.two_pi_dt, min_cutoff + beta * state.derivative.norm());
-  Eigen::Vector4f filtered = a * x + (1 - a) * state.value;
+  Eigen::Vector4f filtered = numerics::one_euro_update(x, state.value, state.derivative, step, min_cutoff, beta);
   const float n2 = filtered.squaredNorm();
   // Two aligned unit 4-vectors never average to zero; guard anyway, so that nothing is NaN.
   filtered = n2 > 1e-12f ? Eigen::Vector4f(filtered / std::sqrt(n2)) : x;

@@ -33,20 +33,11 @@ Eigen::Quaternionf apply_twist(const Eigen::Quaternionf& base, const Eigen::Vect
 // any_perpendicular(r)).
 Eigen::Vector3f clamp_to_cone(const Eigen::Vector3f& s, const Eigen::Vector3f& r, float cos_cone, float sin_cone);
 
-// The per-frame constants of the One Euro filter: the step dt (seconds, > 0), 1 / dt, 2 pi dt and
-// the derivative's smoothing factor (cutoff kFilterDerivativeCutoff).
-struct OneEuroStep {
-  float dt = 1.0f / 30.0f;
-  float inv_dt = 30.0f;
-  float two_pi_dt = 0;
-  float alpha_derivative = 0;
-};
-OneEuroStep one_euro_step(float dt);
-
-// One step of the One Euro filter on a rotation: q sign-aligned to the previous value, filtered as
-// a 4-vector with cutoff min_cutoff + beta |derivative| (Hz), renormalised. The first call returns
+// One step of the One Euro filter (numerics/one_euro.h) on a rotation: q sign-aligned to the
+// previous value, filtered as a 4-vector with cutoff min_cutoff + beta |derivative| (Hz), renormalised. The first call returns
 // q and starts the state.
-Eigen::Quaternionf one_euro(const Eigen::Quaternionf& q, const OneEuroStep& step, float min_cutoff, float beta, Retargeter::OneEuro& state);
+Eigen::Quaternionf one_euro(const Eigen::Quaternionf& q, const numerics::OneEuroTimeStep<float>& step, float min_cutoff, float beta,
+                            Retargeter::OneEuro& state);
 
 // Makes the filter continue from q (a value shown without filtering: a held rotation), with a zero
 // derivative.

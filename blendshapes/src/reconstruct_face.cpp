@@ -30,48 +30,6 @@ Status check_size(int width, int height) {
 
 }  // namespace
 
-double Similarity2d::scale() const { return std::hypot(a, b); }
-double Similarity2d::angle() const { return std::atan2(b, a); }
-
-Eigen::Matrix2d Similarity2d::linear() const {
-  Eigen::Matrix2d m;
-  m << a, -b, b, a;
-  return m;
-}
-
-Eigen::MatrixX2d Similarity2d::apply(const Eigen::MatrixX2d& points) const { return (points * linear().transpose()).rowwise() + t.transpose(); }
-
-Result<Similarity2d> fit_similarity_2d(const Eigen::MatrixX2d& from, const Eigen::MatrixX2d& to, const Eigen::VectorXd& weights) {
-  const Eigen::Index n = from.rows();
-  if (to.rows() != n) return invalid("to", "expected " + std::to_string(n) + " points (as many as `from`), found " + std::to_string(to.rows()));
-  if (n < 2) return invalid("from", "expected at least 2 points, found " + std::to_string(n));
-  if (!from.allFinite()) return invalid("from", "not finite");
-  if (!to.allFinite()) return invalid("to", "not finite");
-  Eigen::VectorXd w = weights.size() == 0 ? Eigen::VectorXd::Ones(n) : weights;
-  if (w.size() != n) return invalid("weights", "expected " + std::to_string(n) + " weights, found " + std::to_string(w.size()));
-  if (!w.allFinite() || (w.array() < 0).any()) return invalid("weights", "expected finite values >= 0");
-  const double wsum = w.sum();
-  if (!(wsum > 0)) return invalid("weights", "expected a positive sum");
-  const Eigen::Vector2d from_bar = (from.transpose() * w) / wsum;
-  const Eigen::Vector2d to_bar = (to.transpose() * w) / wsum;
-  double num_a = 0, num_b = 0, den = 0;
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const Eigen::Vector2d p = from.row(i).transpose() - from_bar;
-    const Eigen::Vector2d q = to.row(i).transpose() - to_bar;
-    num_a += w(i) * p.dot(q);
-    num_b += w(i) * (p.x() * q.y() - p.y() * q.x());
-    den += w(i) * p.squaredNorm();
-  }
-  if (!(std::sqrt(den / wsum) > kMinRelativeSpread * from.cwiseAbs().maxCoeff())) {
-    return invalid("from", "the points have no (weighted) spread: they all coincide");
-  }
-  Similarity2d s;
-  s.a = num_a / den;
-  s.b = num_b / den;
-  s.t = to_bar - s.linear() * from_bar;
-  return s;
-}
-
 // Step 1.
 Eigen::MatrixX2d texture_coordinates(const Eigen::MatrixX2d& landmarks, int width, int height) {
   Eigen::MatrixX2d c(landmarks.rows(), 2);
@@ -144,7 +102,7 @@ Result<ReconstructedFace> reconstruct_face(const Eigen::MatrixX2d& landmarks, in
   r.texcoords = texture_coordinates(landmarks, width, height);  // step 1
   auto frontal = frontal_template_shape(t, width, height);
   if (!frontal) return frontal.error();
-  auto alignment = fit_similarity_2d(landmarks, *frontal, options.alignment_weights);  // step 2
+  auto alignment = numerics::fit_similarity_2d(landmarks, *frontal, options.alignment_weights);  // step 2
   if (!alignment) {
     const Error& e = alignment.error();
     const std::string field = e.field() == "from" ? "landmarks" : e.field() == "weights" ? "options.alignment_weights" : e.field();

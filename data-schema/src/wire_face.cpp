@@ -40,6 +40,8 @@ Status check_face(const FaceFrame& f, const std::string& source) {
   if (f.fit_quality && (!std::isfinite(*f.fit_quality) || *f.fit_quality < 0 || *f.fit_quality > 1)) {
     return wire_invalid(source, "fit_quality", "expected 0..1");
   }
+  if (f.media_time_ns && *f.media_time_ns < 0)
+    return wire_invalid(source, "media_time_ns", "expected >= 0, found " + std::to_string(*f.media_time_ns));
   if (f.landmarks.rows() == 0) {  // a frame without a face (wire.h)
     if (f.head_pose || !f.weights.empty())
       return wire_invalid(source, "landmarks", "a frame without landmarks (no face) carries no head pose or weights");
@@ -62,7 +64,7 @@ std::vector<std::uint8_t> pack_bits(const std::vector<bool>& v) {
 bool FaceFrame::operator==(const FaceFrame& o) const {
   return user == o.user && sequence == o.sequence && capture_time_ns == o.capture_time_ns && image_width == o.image_width &&
          image_height == o.image_height && template_id == o.template_id && landmarks.rows() == o.landmarks.rows() && landmarks == o.landmarks &&
-         visible == o.visible && head_pose == o.head_pose && weights == o.weights && fit_quality == o.fit_quality;
+         visible == o.visible && head_pose == o.head_pose && weights == o.weights && fit_quality == o.fit_quality && media_time_ns == o.media_time_ns;
 }
 
 Result<std::vector<std::uint8_t>> encode_face_frame(const FaceFrame& f, const FaceEncodeOptions& options) {
@@ -125,6 +127,7 @@ Result<std::vector<std::uint8_t>> encode_face_frame(const FaceFrame& f, const Fa
   }
   if (!f.weights.empty()) b.add_weights(weights);
   if (f.fit_quality || !packed) b.add_fit_quality(f.fit_quality.value_or(0.0f));
+  if (f.media_time_ns) b.add_media_time_ns(*f.media_time_ns);
   fbb.Finish(b.Finish(), wire::FaceFrameIdentifier());
   return release(fbb);
 }
@@ -148,6 +151,10 @@ Result<FaceFrame> decode_face_frame(std::span<const std::uint8_t> input, const s
   f.user = m->user()->str();
   f.sequence = m->sequence();
   f.capture_time_ns = m->capture_time_ns();
+  if (m->media_time_ns()) {
+    if (*m->media_time_ns() < 0) return wire_invalid(source, "media_time_ns", "expected >= 0, found " + std::to_string(*m->media_time_ns()));
+    f.media_time_ns = *m->media_time_ns();
+  }
   if (m->image_width() > static_cast<std::uint32_t>(kMaxImageSide) || m->image_height() > static_cast<std::uint32_t>(kMaxImageSide)) {
     return wire_invalid(source, "image_width/image_height", "beyond 1048576");
   }

@@ -38,6 +38,7 @@ std::optional<SkeletonJoint> joint_parent(SkeletonJoint j) {
 
 Result<std::vector<std::uint8_t>> encode_skeleton_frame(const SkeletonFrame& f) {
   if (Status s = check_user(f.user); !s) return s.error();
+  if (f.media_time_ns && *f.media_time_ns < 0) return wire_invalid("", "media_time_ns", "expected >= 0, found " + std::to_string(*f.media_time_ns));
   std::vector<wire::Joint> joints;
   joints.reserve(kSkeletonJointCount);
   for (int i = 0; i < kSkeletonJointCount; ++i) {
@@ -57,6 +58,7 @@ Result<std::vector<std::uint8_t>> encode_skeleton_frame(const SkeletonFrame& f) 
   b.add_sequence(f.sequence);
   b.add_capture_time_ns(f.capture_time_ns);
   b.add_joints(jv);
+  if (f.media_time_ns) b.add_media_time_ns(*f.media_time_ns);
   fbb.Finish(b.Finish(), wire::SkeletonFrameIdentifier());
   return release(fbb);
 }
@@ -73,6 +75,10 @@ Result<SkeletonFrame> decode_skeleton_frame(std::span<const std::uint8_t> input,
   f.user = m->user()->str();
   f.sequence = m->sequence();
   f.capture_time_ns = m->capture_time_ns();
+  if (m->media_time_ns()) {
+    if (*m->media_time_ns() < 0) return wire_invalid(source, "media_time_ns", "expected >= 0, found " + std::to_string(*m->media_time_ns()));
+    f.media_time_ns = *m->media_time_ns();
+  }
   if (!m->joints() || m->joints()->size() != kSkeletonJointCount) {
     return wire_invalid(source, "joints", "expected 17 joints, found " + std::to_string(m->joints() ? m->joints()->size() : 0));
   }

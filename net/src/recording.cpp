@@ -10,6 +10,7 @@
 
 #include "avateer/data_schema/names.h"
 #include "avateer/net/channel.h"
+#include "avateer/net/stream_stats.h"
 
 namespace avateer::net {
 namespace {
@@ -257,6 +258,23 @@ Result<ReplayStats> replay(Client& client, const schema::Recording& recording, c
     if (Status f = client.flush(options.flush_timeout); !f) return f.error();
   }
   return stats;
+}
+
+Result<schema::RecordingWriter> start_own_recording(const std::filesystem::path& path, const schema::ChannelAnnounce& announce,
+                                                    std::int64_t start_monotonic_ns) {
+  auto pattern = user_pattern(announce.room, announce.user);
+  if (!pattern) return pattern.error();
+  auto subject = channel_subject(announce.room, announce.user, Stream::kAnnounce);
+  if (!subject) return subject.error();
+  auto bytes = schema::encode_channel_announce(announce);
+  if (!bytes) return bytes.error();
+  schema::RecordingHeader h;
+  h.patterns = {*pattern};
+  h.start_wall_clock_ns = start_monotonic_ns + wall_clock_offset_ns();
+  auto w = schema::RecordingWriter::create(path, h);
+  if (!w) return w.error();
+  if (Status s = w->append(*subject, 0, *bytes); !s) return s.error();
+  return w;
 }
 
 }  // namespace avateer::net

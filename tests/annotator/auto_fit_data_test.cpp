@@ -26,7 +26,7 @@ double nme(const Eigen::MatrixX2d& a, const Eigen::MatrixX2d& truth) {
 TEST(AutoFitData, DlibPointsThenTheTemplateOnLfpwPhotos) {
   AVATEER_REQUIRE_DATA(lfpw, "faces68/lfpw");
   const face::FaceTemplate t = face::generate_default_template();
-  auto source = dlib_sparse_source();
+  auto source = tracker::dlib_landmark_source();
   ASSERT_TRUE(source) << source.error().message();
   double sparse_sum = 0, template_sum = 0;
   int n = 0;
@@ -55,7 +55,7 @@ TEST(AutoFitData, FlipOfAnAutoFittedPhotoIsItsMirror) {
   testing::ScratchDir dir;
   const fs::path image = dir / "p.png";
   fs::copy_file(photo, image);
-  auto source = dlib_sparse_source();
+  auto source = tracker::dlib_landmark_source();
   ASSERT_TRUE(source) << source.error().message();
   auto r = auto_fit_image(image, t, **source);
   ASSERT_TRUE(r) << r.error().message();

@@ -47,7 +47,7 @@ TEST(AutoFitData, HeldOutAvateerModelThenTheTemplateOnFaces68) {
     ASSERT_TRUE(model) << model.error().message();
     const fs::path file = dir / ("fold" + std::to_string(k) + ".avtm");
     ASSERT_TRUE(asm_core::write_model(file, *model));
-    auto source = asm_sparse_source(file);
+    auto source = tracker::asm_landmark_source(file);
     ASSERT_TRUE(source) << source.error().message();
     for (int i : trainer::items_in_fold(*folds, k)) {
       const trainer::LabelledFace& f = (*faces)[static_cast<std::size_t>(i)];

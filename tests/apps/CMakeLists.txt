@@ -32,8 +32,10 @@ if(TARGET test_app_annotate)
   add_dependencies(test_app_annotate avateer-annotate)
 endif()
 
-# avateer-train / avateer-fit / avateer-eval on real photos (data).
-avateer_test(app_asm_data LABELS data
+# avateer-train / avateer-fit / avateer-eval on real photos (data). It trains a model on real photos,
+# so it stays out of the sanitizer build (NO_SANITIZE, cmake/avateer.cmake): 106 s there against
+# 7 s here; the trainer's unit tests run its code under the sanitizers.
+avateer_test(app_asm_data LABELS data NO_SANITIZE
   SOURCES asm_cli_data_test.cpp
   LIBS avateer_test_run_program avateer::data_schema nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs)
 if(TARGET test_app_asm_data)

@@ -153,7 +153,7 @@ TEST(BodyCli, BadInputIsAClearError) {
       {{"--bvh", (dir / "tiny.bvh").string(), "--units", "furlong", "--offline"}, "expected m, cm, mm, inch or cmu"},
       {{"--bvh", (dir / "tiny.bvh").string(), "--joint-map", (dir / "bad.json").string(), "--offline"}, "bad.json: head: expected a joint name"},
       {{"--bvh", (dir / "tiny.bvh").string()}, "--user/--room"},
-      {{"--kinect", (dir / "bad.txt").string(), "--kinect-format", "utkinect", "--units", "cm", "--offline"}, "only with --bvh"},
+      {{"--kinect", (dir / "bad.txt").string(), "--kinect-format", "utkinect", "--units", "cm", "--offline"}, "--units: only for bvh sources"},
       {{"--openni", "--offline"}, "NiTE2 not installed (it is not in Debian)"},
       {{"--replay", (dir / "none.avrec").string(), "--offline"}, "none.avrec"},
   };

@@ -21,6 +21,60 @@ constexpr float kAntiParallel = 1e-6f;
 // An orientation whose columns are further than this from orthonormal is not a rotation: ignored.
 constexpr float kOrientationTolerance = 1e-2f;
 
+// The One Euro rotation filter as it was before it moved onto numerics/one_euro.h (retarget_extras.cpp,
+// 2026-12-25), verbatim, so that the comparison covers the filter too.
+struct OneEuroStep {
+  float dt = 1.0f / 30.0f;
+  float inv_dt = 30.0f;
+  float two_pi_dt = 0;
+  float alpha_derivative = 0;
+};
+// The smoothing factor of a first-order low-pass at `cutoff` Hz for a step dt:
+// 1 / (1 + tau / dt) with tau = 1 / (2 pi cutoff), i.e. 2 pi cutoff dt / (2 pi cutoff dt + 1).
+inline float alpha(float two_pi_dt, float cutoff) {
+  const float x = two_pi_dt * cutoff;
+  return x / (x + 1.0f);
+}
+
+inline OneEuroStep one_euro_step(float dt) {
+  OneEuroStep s;
+  s.dt = dt;
+  s.inv_dt = 1.0f / dt;
+  s.two_pi_dt = 2.0f * std::numbers::pi_v<float> * dt;
+  s.alpha_derivative = alpha(s.two_pi_dt, kFilterDerivativeCutoff);
+  return s;
+}
+
+inline Eigen::Quaternionf one_euro(const Eigen::Quaternionf& q, const OneEuroStep& step, float min_cutoff, float beta, Retargeter::OneEuro& state) {
+  Eigen::Vector4f x = q.coeffs();
+  if (!state.started) {
+    state.value = x;
+    state.derivative.setZero();
+    state.started = true;
+    return q;
+  }
+  if (x.dot(state.value) < 0) x = -x;  // q and -q are the same rotation: filter on one side
+  const Eigen::Vector4f rate = (x - state.value) * step.inv_dt;
+  state.derivative = step.alpha_derivative * rate + (1 - step.alpha_derivative) * state.derivative;
+  const float a = alpha(step.two_pi_dt, min_cutoff + beta * state.derivative.norm());
+  Eigen::Vector4f filtered = a * x + (1 - a) * state.value;
+  const float n2 = filtered.squaredNorm();
+  // Two aligned unit 4-vectors never average to zero; guard anyway, so that nothing is NaN.
+  filtered = n2 > 1e-12f ? Eigen::Vector4f(filtered / std::sqrt(n2)) : x;
+  state.value = filtered;
+  Eigen::Quaternionf out;
+  out.coeffs() = filtered;
+  return out;
+}
+
+inline void one_euro_follow(const Eigen::Quaternionf& q, Retargeter::OneEuro& state) {
+  Eigen::Vector4f x = q.coeffs();
+  if (state.started && x.dot(state.value) < 0) x = -x;
+  state.value = x;
+  state.derivative.setZero();
+  state.started = true;
+}
+
 constexpr int at(Joint j) { return static_cast<int>(j); }
 
 // Camera space -> avatar space (retarget.h, "Spaces"): T = diag(-1, 1, -1), exactly.
@@ -109,7 +163,7 @@ class Retargeter {
       last_seconds_ = seconds;
       has_last_seconds_ = true;
     }
-    const detail::OneEuroStep step = o.filter ? detail::one_euro_step(dt) : detail::OneEuroStep{};
+    const OneEuroStep step = o.filter ? one_euro_step(dt) : OneEuroStep{};
 
     // The tracked positions P (and orientations) in avatar space; nullopt where not good.
     // The sensor orientations used (the root's; each bone's for the twist) stay in the frame, in
@@ -144,12 +198,12 @@ class Retargeter {
       if (!g_root && f) g_root = to_quaternion(*f * m.bind_torso_frame.transpose());  // F(P) F(B)^T
       Eigen::Quaternionf g;
       if (g_root) {
-        g = o.filter ? detail::one_euro(*g_root, step, o.filter_min_cutoff, o.filter_beta, filter_[0]) : *g_root;
+        g = o.filter ? one_euro(*g_root, step, o.filter_min_cutoff, o.filter_beta, filter_[0]) : *g_root;
         last_local_[0] = g;
       } else {
         g = last_local_[0];
         out.held[0] = true;
-        if (o.filter) detail::one_euro_follow(g, filter_[0]);
+        if (o.filter) one_euro_follow(g, filter_[0]);
       }
       out.global[0] = g;
       out.local[0] = g;
@@ -207,7 +261,7 @@ class Retargeter {
         out.global[i] = (q_pa * last_local_[i]).normalized();
         u[i] = out.global[i] * m.rest_direction[i];
         out.held[i] = true;
-        if (o.filter) detail::one_euro_follow(out.global[i], filter_[i]);
+        if (o.filter) one_euro_follow(out.global[i], filter_[i]);
         continue;
       }
       Eigen::Vector3f s_i = bone / tracked_length;
@@ -220,7 +274,7 @@ class Retargeter {
       if (o.twist) q_lo = twisted(q_lo, i);
       // q_lo d_i = s_i (the twist turns about s_i); the filter moves it.
       if (o.filter) {
-        q_lo = detail::one_euro(q_lo, step, o.filter_min_cutoff, o.filter_beta, filter_[i]);
+        q_lo = one_euro(q_lo, step, o.filter_min_cutoff, o.filter_beta, filter_[i]);
         u[i] = q_lo * m.rest_direction[i];
       } else {
         u[i] = s_i;

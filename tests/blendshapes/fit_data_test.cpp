@@ -92,11 +92,11 @@ Eigen::MatrixX2d procrustes_mean(const std::vector<Photo>& photos, std::size_t s
   Eigen::MatrixX2d mean = shapes.front();
   for (int iteration = 0; iteration < 20; ++iteration) {
     Eigen::MatrixX2d sum = Eigen::MatrixX2d::Zero(68, 2);
-    for (const Eigen::MatrixX2d& s : shapes) sum += fit_similarity_2d(s, mean).value().apply(s);
+    for (const Eigen::MatrixX2d& s : shapes) sum += numerics::fit_similarity_2d(s, mean).value().apply(s);
     mean = normalised(sum / static_cast<double>(shapes.size()));
   }
   const Eigen::RowVector2d eye = mean.row(45) - mean.row(36);
-  Similarity2d level;
+  numerics::Similarity2d level;
   const double angle = -std::atan2(eye.y(), eye.x());
   level.a = std::cos(angle);
   level.b = std::sin(angle);
@@ -146,7 +146,7 @@ TEST(FitData, PoseOnlyFitOfEveryFaces68Photo) {
     Eigen::MatrixX2d flat(68, 2);
     flat.col(0) = t.neutral.col(0);
     flat.col(1) = -t.neutral.col(1);
-    const Similarity2d sim = fit_similarity_2d(flat, photo.points).value();
+    const numerics::Similarity2d sim = numerics::fit_similarity_2d(flat, photo.points).value();
     const double rms_sim = std::sqrt((sim.apply(flat) - photo.points).rowwise().squaredNorm().mean());
 
     schema::Camera cam;

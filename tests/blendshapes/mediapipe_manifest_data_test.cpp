@@ -11,10 +11,10 @@
 #include <set>
 #include <sstream>
 
-#include "avateer/asm_core/similarity.h"
 #include "avateer/blendshapes/semantic_groups.h"
 #include "avateer/blendshapes/template_io.h"
 #include "avateer/data_schema/ibug_pts.h"
+#include "avateer/numerics/similarity_2d.h"
 #include "testing.h"
 
 namespace avateer::face {
@@ -256,17 +256,17 @@ TEST(MediapipeManifest, Ibug68MatchesTheMeanAnnotatedFace) {
   }
   Eigen::MatrixX2d mean = Eigen::MatrixX2d::Zero(68, 2);
   for (const auto& s : shapes) {
-    auto a = asm_core::align_similarity(s, shapes[0]);
+    auto a = numerics::fit_similarity_2d(s, shapes[0]);
     ASSERT_TRUE(a) << a.error().message();
     mean += a->apply(s);
   }
   mean /= double(shapes.size());
 
   const Eigen::MatrixX2d projected = frontal_ibug(t);
-  auto a = asm_core::align_similarity(projected, mean);
+  auto a = numerics::fit_similarity_2d(projected, mean);
   ASSERT_TRUE(a) << a.error().message();
   const double iod = (mean.row(36) - mean.row(45)).norm();
-  const double rms_percent = 100 * asm_core::rms_distance(a->apply(projected), mean) / iod;
+  const double rms_percent = 100 * numerics::rms_distance(a->apply(projected), mean) / iod;
   std::cout << "ibug68 vs the mean of " << shapes.size() << " faces68 faces: RMS " << rms_percent << "% of the inter-ocular distance\n";
   RecordProperty("ibug68_rms_percent_iod", std::to_string(rms_percent));
   // Bound: 4.4% is measured. One face template against a mean of 21 real faces (mixed poses and

@@ -65,7 +65,7 @@ TEST(ReconstructFace, Step2SimilarityByLeastSquares) {
   // (in the points' axes), scale 2, shift (10, 20): centred sums give a = sum p.q / sum |p|^2 = 0 / 4
   // and b = sum (p.x q.y - p.y q.x) / 4 = (2 + 2 + 2 + 2) / 4 = 2.
   const Eigen::MatrixX2d from = points({{1, 0}, {-1, 0}, {0, 1}, {0, -1}});
-  Similarity2d s = fit_similarity_2d(from, points({{10, 22}, {10, 18}, {8, 20}, {12, 20}})).value();
+  numerics::Similarity2d s = numerics::fit_similarity_2d(from, points({{10, 22}, {10, 18}, {8, 20}, {12, 20}})).value();
   EXPECT_NEAR(s.a, 0, 1e-15);
   EXPECT_NEAR(s.b, 2, 1e-15);
   EXPECT_NEAR(s.t.x(), 10, 1e-15);
@@ -73,7 +73,7 @@ TEST(ReconstructFace, Step2SimilarityByLeastSquares) {
   EXPECT_NEAR(s.scale(), 2, 1e-15);
   EXPECT_NEAR(s.angle(), M_PI / 2, 1e-15);
   // Not exact: to (2,0), (-2,0), (0,3), (0,-3): a = (2 + 2 + 3 + 3) / 4 = 2.5, b = 0, t = 0.
-  s = fit_similarity_2d(from, points({{2, 0}, {-2, 0}, {0, 3}, {0, -3}})).value();
+  s = numerics::fit_similarity_2d(from, points({{2, 0}, {-2, 0}, {0, 3}, {0, -3}})).value();
   EXPECT_NEAR(s.a, 2.5, 1e-15);
   EXPECT_NEAR(s.b, 0, 1e-15);
   EXPECT_NEAR(s.t.norm(), 0, 1e-15);
@@ -83,11 +83,11 @@ TEST(ReconstructFace, Step2SimilarityByLeastSquares) {
   to5 << points({{10, 22}, {10, 18}, {8, 20}, {12, 20}}), Eigen::RowVector2d(100, -100);
   Eigen::VectorXd w(5);
   w << 1, 1, 1, 1, 0;
-  s = fit_similarity_2d(from5, to5, w).value();
+  s = numerics::fit_similarity_2d(from5, to5, w).value();
   EXPECT_NEAR(s.a, 0, 1e-13);
   EXPECT_NEAR(s.b, 2, 1e-13);
   expect_near(s.apply(from), points({{10, 22}, {10, 18}, {8, 20}, {12, 20}}), 1e-12);
-  EXPECT_FALSE(fit_similarity_2d(points({{1, 1}, {1, 1}}), points({{0, 0}, {1, 1}})));  // no spread
+  EXPECT_FALSE(numerics::fit_similarity_2d(points({{1, 1}, {1, 1}}), points({{0, 0}, {1, 1}})));  // no spread
 }
 
 TEST(ReconstructFace, Step3PseudoThreeDFlipsY) {

@@ -47,6 +47,34 @@ TEST(SkeletonFrame, RoundTripIsExact) {
   EXPECT_EQ(identify_message(*bytes), MessageKind::kSkeletonFrame);
 }
 
+// A file source's own time travels beside the capture time (wire.md "Time"); absent stays absent,
+// and a negative one is refused, named, by the encoder and the decoder.
+TEST(SkeletonFrame, MediaTimeIsOptionalAndNotNegative) {
+  SkeletonFrame f = fixtures::skeleton();
+  EXPECT_FALSE(decode_skeleton_frame(encode_skeleton_frame(f).value(), "s")->media_time_ns);
+  f.media_time_ns = 1'234'567'890;
+  auto back = decode_skeleton_frame(encode_skeleton_frame(f).value(), "s");
+  ASSERT_TRUE(back) << back.error().message();
+  EXPECT_EQ(back->media_time_ns, f.media_time_ns);
+  f.media_time_ns = -1;
+  auto bad = encode_skeleton_frame(f);
+  ASSERT_FALSE(bad);
+  EXPECT_EQ(bad.error().field(), "media_time_ns");
+}
+
+TEST(FaceFrame, MediaTimeIsOptionalAndNotNegative) {
+  FaceFrame f = fixtures::face_frame(68, 120);
+  EXPECT_FALSE(decode_face_frame(encode_face_frame(f).value(), "s")->media_time_ns);
+  f.media_time_ns = 40'000'000;
+  auto back = decode_face_frame(encode_face_frame(f).value(), "s");
+  ASSERT_TRUE(back) << back.error().message();
+  EXPECT_EQ(back->media_time_ns, f.media_time_ns);
+  f.media_time_ns = -5;
+  auto bad = encode_face_frame(f);
+  ASSERT_FALSE(bad);
+  EXPECT_EQ(bad.error().field(), "media_time_ns");
+}
+
 TEST(SkeletonFrame, JointOrderAndHierarchy) {
   EXPECT_STREQ(joint_name(SkeletonJoint::kTorso), "torso");
   EXPECT_STREQ(joint_name(SkeletonJoint::kLeftCollar), "left_collar");
@@ -241,6 +269,14 @@ TEST(ChannelAnnounce, RoundTripAndRejections) {
   b = a;
   b.announce_period_ms = 0;
   EXPECT_FALSE(encode_channel_announce(b));
+  // An asset id is a file name for a renderer's cache: none that leaves the folder gets through.
+  for (const char* id : {"..", ".", "a/b", "../x", ""}) {
+    b = a;
+    b.assets[0].id = id;
+    auto bad_id = encode_channel_announce(b);
+    ASSERT_FALSE(bad_id) << id;
+    EXPECT_EQ(bad_id.error().field(), "assets[0].id") << id;
+  }
 }
 
 // libnats hands payloads over at any address; decoding must not depend on alignment (UBSan checks

@@ -1,5 +1,4 @@
 # tracker and ASM core tests. Each part keeps its test targets in its own <part>.cmake here.
-avateer_test(asm_core LABELS unit SOURCES similarity_test.cpp LIBS avateer::asm_core)
 avateer_test(tracker_data LABELS data SOURCES video_source_data_test.cpp LIBS avateer::tracker)
 file(GLOB parts CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cmake)
 foreach(part ${parts})

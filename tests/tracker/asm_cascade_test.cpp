@@ -92,8 +92,8 @@ TEST(AsmCascade, UpdateTowardIsTheInverseOfTheUpdate) {
   auto f = CascadeFitter::create(m);
   ASSERT_TRUE(f) << f.error().message();
   ASSERT_EQ(f->update_count(), 5);
-  const Similarity pose{40 * std::cos(0.2), 40 * std::sin(0.2), {100, 90}};
-  const Similarity target{44 * std::cos(0.25), 44 * std::sin(0.25), {103, 88}};
+  const numerics::Similarity2d pose{40 * std::cos(0.2), 40 * std::sin(0.2), {100, 90}};
+  const numerics::Similarity2d target{44 * std::cos(0.25), 44 * std::sin(0.25), {103, 88}};
   const Eigen::VectorXd b = Eigen::VectorXd::Constant(1, 0.05), target_b = Eigen::VectorXd::Constant(1, -0.1);
   const Eigen::VectorXd u = update_toward(pose, b, target, target_b);
   f->set_state(pose, b);
@@ -123,8 +123,8 @@ TEST(AsmCascade, FrameMapsThePoseOfTheMeanToTheCanvasCentre) {
   const CascadeStage& st = m.cascade->stages[0];
   const int half = frame_half_side(m.shape, st);
   EXPECT_EQ(half, static_cast<int>(std::ceil((1.0 + kFrameMargin + st.patch_half) * st.frame_radius)));
-  const Similarity pose{50 * std::cos(0.3), 50 * std::sin(0.3), {200, 150}};
-  const Similarity f = image_to_frame(pose, st, half);
+  const numerics::Similarity2d pose{50 * std::cos(0.3), 50 * std::sin(0.3), {200, 150}};
+  const numerics::Similarity2d f = image_to_frame(pose, st, half);
   // The mean's point 0 (1, 0) goes to (half + R, half) whatever the pose.
   const Eigen::Vector2d p = pose.linear() * Eigen::Vector2d(1, 0) + pose.t;
   const Eigen::Vector2d q = f.linear() * p + f.t;
@@ -156,7 +156,7 @@ TEST(AsmCascade, UpdateMovesInTheFacesOwnFrame) {
   const AsmModel m = ring_cascade_model();
   auto f = CascadeFitter::create(m);
   ASSERT_TRUE(f);
-  const Similarity pose{0, 40, {100, 100}};  // the face turned by 90 degrees, 40 px per model unit
+  const numerics::Similarity2d pose{0, 40, {100, 100}};  // the face turned by 90 degrees, 40 px per model unit
   f->set_state(pose, Eigen::VectorXd::Zero(1));
   // tx = 0.25 model units along the face's own x axis: 10 px along the image's y axis here.
   Eigen::VectorXd u = Eigen::VectorXd::Zero(f->update_count());

@@ -45,14 +45,14 @@ TEST(AsmProfile, TheNormalOfAHorizontalContourIsVertical) {
   shape << 0, 5, 1, 5, 2, 5, 1, 8;
   const std::vector<ProfileKind> kinds(4, ProfileKind::kNormal1d);
   Eigen::MatrixX2d dirs;
-  landmark_directions(info, kinds, shape, Similarity{}, dirs);
+  landmark_directions(info, kinds, shape, numerics::Similarity2d{}, dirs);
   for (int i = 0; i < 3; ++i) {
     EXPECT_NEAR(dirs(i, 0), 0, 1e-15);
     EXPECT_NEAR(dirs(i, 1), 1, 1e-15);  // n = (-t.y, t.x): down in the image for a left-to-right contour
   }
   EXPECT_NEAR(dirs(3, 0), 1, 1e-15);  // the model normal under the identity pose
   // A pose turned 90 degrees (and scaled) turns the model normal and a patch's axis with it.
-  const Similarity turned{0, 2, {3, 4}};
+  const numerics::Similarity2d turned{0, 2, {3, 4}};
   std::vector<ProfileKind> mixed = kinds;
   mixed[0] = ProfileKind::kPatch2d;
   landmark_directions(info, mixed, shape, turned, dirs);

@@ -131,7 +131,7 @@ TEST(AsmSearch, FitsReturnAShapeInTheImageAndReportIterations) {
   EXPECT_LE(r->quality, 1);
   // The shape stays near the box (centre within a box width), and equals pose(mean + P b).
   EXPECT_LT((Eigen::Vector2d(r->shape.col(0).mean(), r->shape.col(1).mean()) - box.centre()).norm(), 100);
-  EXPECT_LT(rms_distance(r->pose.apply(model_shape(model.shape, r->b)), r->shape), 1e-9);
+  EXPECT_LT(numerics::rms_distance(r->pose.apply(model_shape(model.shape, r->b)), r->shape), 1e-9);
   // Tracking from the result, starting at level 0: level 1 is not searched.
   Result<FitResult> again = fit_from(model, img, r->shape, {.tracking_start_level = 0});
   ASSERT_TRUE(again) << again.error().message();
@@ -210,7 +210,7 @@ struct TrainedRing {
 TrainedRing trained_ring() {
   TrainedRing r;
   r.pyramid = build_pyramid(ring_image(), 2).value();
-  const Similarity pose{50, 0, Eigen::Vector2d(160, 120)};
+  const numerics::Similarity2d pose{50, 0, Eigen::Vector2d(160, 120)};
   r.truth = pose.apply(model_shape(r.model.shape, Eigen::VectorXd::Zero(1)));
   for (int l = 0; l < 2; ++l) {
     ProfileLevel& pl = r.model.levels[static_cast<std::size_t>(l)];
@@ -252,7 +252,7 @@ TEST(AsmSearch, ASubsetStillConvergesOnTheTruth) {
     ASSERT_TRUE(s) << s.error().message();
     ASSERT_TRUE(s->fit_pyramid(r.pyramid, start, 1));
     // Every landmark, searched or placed by the shape model, ends within a pixel RMS (from 6.4).
-    EXPECT_LT(rms_distance(s->result().shape, r.truth), 1.0) << "stride " << o.search_stride << " full_level0 " << o.full_level0;
+    EXPECT_LT(numerics::rms_distance(s->result().shape, r.truth), 1.0) << "stride " << o.search_stride << " full_level0 " << o.full_level0;
     EXPECT_GT(s->result().quality, 0.5);
   }
 }

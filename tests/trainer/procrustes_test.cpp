@@ -15,7 +15,7 @@ TEST(Procrustes, SimilarCopiesOfOneShapeAlignExactly) {
   for (int i = 0; i < 68; ++i) base.row(i) << g(rng), g(rng);
   std::vector<Eigen::MatrixX2d> shapes;
   for (int k = 0; k < 12; ++k) {
-    asm_core::Similarity t{(1 + 0.3 * k) * std::cos(0.2 * k), (1 + 0.3 * k) * std::sin(0.2 * k), {5.0 * k, -2.0 * k}};
+    numerics::Similarity2d t{(1 + 0.3 * k) * std::cos(0.2 * k), (1 + 0.3 * k) * std::sin(0.2 * k), {5.0 * k, -2.0 * k}};
     shapes.push_back(t.apply(base));
   }
   auto r = align_shapes(shapes);
@@ -23,7 +23,7 @@ TEST(Procrustes, SimilarCopiesOfOneShapeAlignExactly) {
   EXPECT_LT(r->rms_residual, 1e-9);
   EXPECT_LT(r->mean.colwise().mean().norm(), 1e-12);
   EXPECT_NEAR(std::sqrt(r->mean.rowwise().squaredNorm().mean()), 1.0, 1e-12);
-  for (const auto& a : r->aligned) EXPECT_LT(asm_core::rms_distance(a, r->mean), 1e-9);
+  for (const auto& a : r->aligned) EXPECT_LT(numerics::rms_distance(a, r->mean), 1e-9);
 }
 
 TEST(Procrustes, NoisyShapesConvergeToTheTrueMean) {
@@ -35,16 +35,16 @@ TEST(Procrustes, NoisyShapesConvergeToTheTrueMean) {
   for (int k = 0; k < 200; ++k) {
     Eigen::MatrixX2d s = base;
     for (int i = 0; i < 30; ++i) s.row(i) += Eigen::RowVector2d(noise(rng), noise(rng));
-    asm_core::Similarity t{2 * std::cos(k * 0.1), 2 * std::sin(k * 0.1), {k * 1.0, 3.0}};
+    numerics::Similarity2d t{2 * std::cos(k * 0.1), 2 * std::sin(k * 0.1), {k * 1.0, 3.0}};
     shapes.push_back(t.apply(s));
   }
   auto r = align_shapes(shapes);
   ASSERT_TRUE(r);
   EXPECT_LT(r->iterations, 100);
   // The mean equals the base shape up to a similarity, to within the noise averaged over 200 shapes.
-  auto to_base = asm_core::align_similarity(r->mean, base).value();
+  auto to_base = numerics::fit_similarity_2d(r->mean, base).value();
   const double rel =
-      asm_core::rms_distance(to_base.apply(r->mean), base) / std::sqrt((base.rowwise() - base.colwise().mean()).rowwise().squaredNorm().mean());
+      numerics::rms_distance(to_base.apply(r->mean), base) / std::sqrt((base.rowwise() - base.colwise().mean()).rowwise().squaredNorm().mean());
   EXPECT_LT(rel, 0.01);
 }
 

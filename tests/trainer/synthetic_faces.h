@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "avateer/asm_core/model.h"
-#include "avateer/asm_core/similarity.h"
+#include "avateer/numerics/similarity_2d.h"
 #include "avateer/trainer/profile_training.h"
 
 namespace avateer::trainer::synthetic {
@@ -92,7 +92,7 @@ inline TrainingSample random_face(std::mt19937& rng) {
   std::uniform_real_distribution<double> u(-1, 1);
   const Eigen::Vector3d b(g(rng), g(rng), g(rng));
   const double scale = 70 + 10 * u(rng), angle = 0.04 * u(rng);
-  const asm_core::Similarity t{scale * std::cos(angle), scale * std::sin(angle), {120 + 10 * u(rng), 120 + 10 * u(rng)}};
+  const numerics::Similarity2d t{scale * std::cos(angle), scale * std::sin(angle), {120 + 10 * u(rng), 120 + 10 * u(rng)}};
   TrainingSample s;
   s.shape = t.apply(generated_shape(b));
   s.image = render(s.shape, rng());

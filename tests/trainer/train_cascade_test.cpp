@@ -70,10 +70,10 @@ TEST(TrainCascade, FindsHeldOutFacesFromBoxesThatAreOff) {
     box.y -= 0.05 * box.width;
     box.width *= 1.08;
     box.height *= 1.08;
-    const double start_error = asm_core::rms_distance(asm_core::place_in_box(*model, box), f.shape);
+    const double start_error = numerics::rms_distance(asm_core::place_in_box(*model, box), f.shape);
     Result<asm_core::FitResult> r = asm_core::fit(*model, f.image, box);
     ASSERT_TRUE(r) << r.error().message();
-    const double error = asm_core::rms_distance(r->shape, f.shape);
+    const double error = numerics::rms_distance(r->shape, f.shape);
     sum_start += start_error;
     sum_error += error;
     // 2 px is 4% of the eye distance (about 50 px).
@@ -82,7 +82,7 @@ TEST(TrainCascade, FindsHeldOutFacesFromBoxesThatAreOff) {
     // Tracking from the answer stays there.
     Result<asm_core::FitResult> again = asm_core::fit_from(*model, f.image, r->shape);
     ASSERT_TRUE(again);
-    EXPECT_LT(asm_core::rms_distance(again->shape, f.shape), 2.0);
+    EXPECT_LT(numerics::rms_distance(again->shape, f.shape), 2.0);
   }
   EXPECT_LT(sum_error, 0.3 * sum_start) << "mean start error " << sum_start / 6 << " px, mean fit error " << sum_error / 6 << " px";
 }

@@ -23,7 +23,7 @@ std::vector<Eigen::MatrixX2d> two_mode_shapes(int count, std::mt19937& rng) {
   std::vector<Eigen::MatrixX2d> out;
   for (int k = 0; k < count; ++k) {
     Eigen::MatrixX2d s = base + g(rng) * m1 + g(rng) * m2;
-    const asm_core::Similarity t{40 * std::cos(0.1 * g(rng)), 40 * std::sin(0.1 * g(rng)), {100 + g(rng), 80 + g(rng)}};
+    const numerics::Similarity2d t{40 * std::cos(0.1 * g(rng)), 40 * std::sin(0.1 * g(rng)), {100 + g(rng), 80 + g(rng)}};
     out.push_back(t.apply(s));
   }
   return out;
@@ -85,11 +85,11 @@ TEST(TrainShapeModel, ConformRecoversAGeneratedShape) {
   ASSERT_TRUE(m);
   Eigen::VectorXd b(2);
   b << 1.5 * std::sqrt(m->eigenvalues[0]), -std::sqrt(m->eigenvalues[1]);
-  const asm_core::Similarity t{30 * std::cos(0.3), 30 * std::sin(0.3), {50, 60}};
+  const numerics::Similarity2d t{30 * std::cos(0.3), 30 * std::sin(0.3), {50, 60}};
   const Eigen::MatrixX2d target = t.apply(asm_core::model_shape(*m, b));
   auto c = asm_core::conform_to_model(*m, target, {}, 3.0, 10);
   ASSERT_TRUE(c) << c.error().message();
-  EXPECT_LT(asm_core::rms_distance(c->shape, target), 1e-6);
+  EXPECT_LT(numerics::rms_distance(c->shape, target), 1e-6);
   EXPECT_LT((c->b - b).norm(), 1e-6);
   // Clamping: a shape far out along mode 0 comes back to 3 sigma.
   Eigen::VectorXd far = b;

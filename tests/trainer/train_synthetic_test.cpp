@@ -59,10 +59,10 @@ TEST(TrainSynthetic, RecoversAHeldOutShapeFromItsImage) {
     box.y -= 0.04 * box.width;
     box.width *= 1.08;
     box.height *= 1.08;
-    const double start_error = asm_core::rms_distance(asm_core::place_in_box(*model, box), held_out.shape);
+    const double start_error = numerics::rms_distance(asm_core::place_in_box(*model, box), held_out.shape);
     Result<asm_core::FitResult> r = asm_core::fit(*model, held_out.image, box);
     ASSERT_TRUE(r) << r.error().message();
-    const double error = asm_core::rms_distance(r->shape, held_out.shape);
+    const double error = numerics::rms_distance(r->shape, held_out.shape);
     sum_error += error;
     // 2 px is 4% of the eye distance (about 50 px): the starts are 11-14 px off.
     EXPECT_LT(error, 2.0) << "trial " << trial << ": RMS error " << error << " px from a start " << start_error << " px off";
@@ -73,7 +73,7 @@ TEST(TrainSynthetic, RecoversAHeldOutShapeFromItsImage) {
     // Tracking from the answer stays there.
     Result<asm_core::FitResult> again = asm_core::fit_from(*model, held_out.image, r->shape);
     ASSERT_TRUE(again);
-    EXPECT_LT(asm_core::rms_distance(again->shape, held_out.shape), 2.0);
+    EXPECT_LT(numerics::rms_distance(again->shape, held_out.shape), 2.0);
   }
   EXPECT_LT(sum_error / 5, 1.5);
 }
@@ -115,7 +115,7 @@ TEST(TrainSynthetic, TwoDimensionalDescriptorsTrainAndSearch) {
   box.x -= 0.05 * box.width;
   Result<asm_core::FitResult> r = asm_core::fit(*model, held_out.image, box);
   ASSERT_TRUE(r) << r.error().message();
-  EXPECT_LT(asm_core::rms_distance(r->shape, held_out.shape), 1.5);
+  EXPECT_LT(numerics::rms_distance(r->shape, held_out.shape), 1.5);
 }
 
 TEST(TrainSynthetic, RefusesBadInput) {

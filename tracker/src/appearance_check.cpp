@@ -5,6 +5,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "avateer/blendshapes/reconstruct_face.h"
+#include "avateer/numerics/similarity_2d.h"
 
 namespace avateer::tracker::detail {
 
@@ -27,7 +28,7 @@ Result<AppearanceCheck> AppearanceCheck::create(const face::FaceTemplate& t) {
 
 Appearance AppearanceCheck::measure(const cv::Mat& bgr, const Eigen::MatrixX2d& points68) {
   Appearance a;
-  auto sim = face::fit_similarity_2d(points68, canonical_);
+  auto sim = numerics::fit_similarity_2d(points68, canonical_);
   if (!sim) {
     a.contrast = 0;
     a.similarity = -1;

@@ -16,6 +16,7 @@
 #include "avateer/net/channel.h"
 #include "avateer/net/client.h"
 #include "avateer/net/presence.h"
+#include "avateer/net/recording.h"
 #include "avateer/net/stream_stats.h"
 
 namespace fs = std::filesystem;
@@ -127,16 +128,6 @@ Result<FacePublisher> FacePublisher::start(net::Client* client, const face::Face
   impl->face_subject = *face;
   impl->texture_subject = *texture;
   impl->start_ns = net::monotonic_ns();
-  if (options.record) {
-    auto pattern = net::user_pattern(options.room, options.user);
-    if (!pattern) return pattern.error();
-    schema::RecordingHeader h;
-    h.patterns = {*pattern};
-    h.start_wall_clock_ns = impl->start_ns + net::wall_clock_offset_ns();
-    auto w = schema::RecordingWriter::create(*options.record, h);
-    if (!w) return w.error();
-    impl->recording.emplace(std::move(w).value());
-  }
   schema::ChannelAnnounce a;
   a.user = options.user;
   a.room = options.room;
@@ -159,12 +150,10 @@ Result<FacePublisher> FacePublisher::start(net::Client* client, const face::Face
     if (!announcer) return announcer.error();
     impl->announcer.emplace(std::move(announcer).value());
   }
-  if (impl->recording) {  // the recording opens with the announce, so a replay announces too
-    auto subject = net::channel_subject(options.room, options.user, net::Stream::kAnnounce);
-    if (!subject) return subject.error();
-    auto bytes = schema::encode_channel_announce(a);
-    if (!bytes) return bytes.error();
-    if (Status s = impl->recording->append(*subject, 0, *bytes); !s) return s.error();
+  if (options.record) {  // opened with the announce (its assets listed when served), so a replay announces too
+    auto w = net::start_own_recording(*options.record, a, impl->start_ns);
+    if (!w) return w.error();
+    impl->recording.emplace(std::move(w).value());
     ++impl->stats.recorded;
   }
   return FacePublisher(std::move(impl));
@@ -172,7 +161,12 @@ Result<FacePublisher> FacePublisher::start(net::Client* client, const face::Face
 
 Status FacePublisher::publish(const TrackedFace& face, const cv::Mat& image) {
   Impl& s = *impl_;
-  auto bytes = schema::encode_face_frame(to_face_frame(face, s.options.user, s.template_id, s.sequence), s.options.encode);
+  schema::FaceFrame out = to_face_frame(face, s.options.user, s.template_id, s.sequence);
+  if (s.options.media_times) {
+    out.media_time_ns = face.capture_time_ns;
+    out.capture_time_ns = s.start_ns + face.capture_time_ns;
+  }
+  auto bytes = schema::encode_face_frame(out, s.options.encode);
   if (!bytes) return bytes.error();
   const std::uint64_t sequence = s.sequence++;  // used only once the frame is encoded: no gap
   if (Status sent = s.send(s.face_subject, *bytes); !sent) return sent;
@@ -208,5 +202,6 @@ Result<PublisherStats> FacePublisher::finish() {
 }
 
 const PublisherStats& FacePublisher::stats() const { return impl_->stats; }
+std::int64_t FacePublisher::start_ns() const { return impl_->start_ns; }
 
 }  // namespace avateer::tracker

@@ -42,7 +42,7 @@ struct FaceTracker::Impl {
   TrackerOptions options;
   std::optional<SparseToDense> densify;  // sparse sources only
   LandmarkFilter filter;
-  StabilisedLandmarkFilter stabilised{OneEuroParams{}, OneEuroParams{}};
+  StabilisedLandmarkFilter stabilised{numerics::OneEuroParams{}, numerics::OneEuroParams{}};
   PoseTarget target;
   face::ExpressionBasis basis;
   std::vector<int> ibug68;

@@ -12,8 +12,8 @@
 
 #include "avateer/asm_core/detect.h"
 #include "avateer/asm_core/model.h"
-#include "avateer/asm_core/similarity.h"
 #include "avateer/data_schema/result.h"
+#include "avateer/numerics/similarity_2d.h"
 #include "avateer/trainer/cascade_training.h"
 
 namespace avateer::trainer::detail {
@@ -39,7 +39,7 @@ struct Start {
   Eigen::MatrixX2d shape;                            // the start shape, image pixels
   Eigen::Vector2d centre = Eigen::Vector2d::Zero();  // its centroid and RMS radius: the ROI
   double radius = 1;
-  asm_core::Similarity pose;
+  numerics::Similarity2d pose;
   Eigen::VectorXd b;
 };
 

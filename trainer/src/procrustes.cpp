@@ -23,27 +23,27 @@ Status iterate(const std::vector<Eigen::MatrixX2d>& shapes, const Eigen::VectorX
     r.iterations = it;
     Eigen::MatrixX2d next = Eigen::MatrixX2d::Zero(n, 2);
     for (std::size_t k = 0; k < shapes.size(); ++k) {
-      auto t = asm_core::align_similarity(shapes[k], r.mean, weights);
+      auto t = numerics::fit_similarity_2d(shapes[k], r.mean, weights);
       if (!t) return t.error().with_source("align_shapes: shapes[" + std::to_string(k) + "]");
       next += t->apply(shapes[k]);
     }
     next = normalised(next / static_cast<double>(shapes.size()));
     // Keep the reference's orientation so the mean cannot rotate from one iteration to the next.
-    auto back = asm_core::align_similarity(next, reference);
+    auto back = numerics::fit_similarity_2d(next, reference);
     if (!back) return back.error();
-    asm_core::Similarity rot = *back;
+    numerics::Similarity2d rot = *back;
     const double s = rot.scale();
     rot.a /= s;
     rot.b /= s;
     rot.t.setZero();
     next = rot.apply(next);
-    const double change = asm_core::rms_distance(next, r.mean);
+    const double change = numerics::rms_distance(next, r.mean);
     r.mean = next;
     if (change < options.tolerance) break;
   }
   double sum = 0;
   for (std::size_t k = 0; k < shapes.size(); ++k) {
-    r.to_mean[k] = asm_core::align_similarity(shapes[k], r.mean, weights).value();
+    r.to_mean[k] = numerics::fit_similarity_2d(shapes[k], r.mean, weights).value();
     r.aligned[k] = r.to_mean[k].apply(shapes[k]);
     sum += (r.aligned[k] - r.mean).rowwise().squaredNorm().sum();
   }

@@ -6,7 +6,7 @@
 #include <string>
 
 #include "avateer/asm_core/profile.h"
-#include "avateer/asm_core/similarity.h"
+#include "avateer/numerics/similarity_2d.h"
 
 namespace avateer::trainer {
 namespace {
@@ -93,7 +93,7 @@ Result<std::vector<asm_core::ProfileLevel>> train_profiles(const std::vector<Tra
     Result<asm_core::FaceRegion> region = asm_core::extract_face_region(sample.image, c.transpose(), radius, face_radius, scratch, region_image);
     if (!region) return region.error().with_source("train_profiles: " + field);
     const Eigen::MatrixX2d shape = region->to_region(sample.shape);
-    Result<asm_core::Similarity> pose = asm_core::align_similarity(mean, shape);
+    Result<numerics::Similarity2d> pose = numerics::fit_similarity_2d(mean, shape);
     if (!pose) return pose.error().with_source("train_profiles: " + field);
     if (Status s = asm_core::rebuild_pyramid(region_image, static_cast<int>(level_count), pyramid); !s) {
       return s.error().with_source("train_profiles: " + field);

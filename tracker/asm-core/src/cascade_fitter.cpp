@@ -48,7 +48,7 @@ struct CascadeFitter::State {
   }
   void make_shape() const {
     const ShapeModel& sm = model->shape;
-    const Similarity& t = conform.pose;
+    const numerics::Similarity2d& t = conform.pose;
     for (Eigen::Index i = 0; i < n; ++i) {
       const double x = sm.mean[2 * i] + sm.eigenvectors.row(2 * i).dot(conform.b);
       const double y = sm.mean[2 * i + 1] + sm.eigenvectors.row(2 * i + 1).dot(conform.b);
@@ -59,7 +59,7 @@ struct CascadeFitter::State {
   }
   void place_features() {
     const ShapeModel& sm = model->shape;
-    const Similarity& t = conform.pose;
+    const numerics::Similarity2d& t = conform.pose;
     for (std::size_t k = 0; k < cascade->feature_landmarks.size(); ++k) {
       const Eigen::Index i = cascade->feature_landmarks[k];
       const double x = sm.mean[2 * i] + sm.eigenvectors.row(2 * i).dot(conform.b);
@@ -172,7 +172,7 @@ bool CascadeFitter::start(const Eigen::MatrixX2d& shape) {
   return true;
 }
 
-void CascadeFitter::set_state(const Similarity& pose, const Eigen::VectorXd& b) {
+void CascadeFitter::set_state(const numerics::Similarity2d& pose, const Eigen::VectorXd& b) {
   State& s = *s_;
   s.conform.pose = pose;
   s.conform.b = b;
@@ -185,7 +185,7 @@ void CascadeFitter::describe(int stage, float* phi) {
   const CascadeStage& st = c.stages[static_cast<std::size_t>(stage)];
   const int half = s.half_sides[static_cast<std::size_t>(stage)];
   const int side = 2 * half + 1;
-  const Similarity to_frame = image_to_frame(s.conform.pose, st, half);
+  const numerics::Similarity2d to_frame = image_to_frame(s.conform.pose, st, half);
   // frame = to_frame(roi_origin + 2^k q) for a pixel q of octave k (pyrDown keeps pixel centres:
   // p / 2^k, model.h). Halve while the frame would shrink the source by more than 2.
   int k = 0;
@@ -217,8 +217,8 @@ void CascadeFitter::describe(int stage, float* phi) {
 
 void CascadeFitter::update(const Eigen::VectorXd& u) {
   State& s = *s_;
-  const Similarity step = update_similarity(u);
-  const Similarity pose = s.conform.pose * step;
+  const numerics::Similarity2d step = update_similarity(u);
+  const numerics::Similarity2d pose = s.conform.pose * step;
   if (pose.scale() > 0 && std::isfinite(pose.a) && std::isfinite(pose.b) && pose.t.allFinite()) s.conform.pose = pose;
   for (Eigen::Index k = 0; k < s.m; ++k) {
     const double v = s.conform.b[k] + u[4 + k];
@@ -255,7 +255,7 @@ double CascadeFitter::quality() {
   return quality_of_score(quality_score());
 }
 
-const Similarity& CascadeFitter::pose() const { return s_->conform.pose; }
+const numerics::Similarity2d& CascadeFitter::pose() const { return s_->conform.pose; }
 const Eigen::VectorXd& CascadeFitter::b() const { return s_->conform.b; }
 const Eigen::MatrixX2d& CascadeFitter::shape() const {
   if (!s_->shape_valid) s_->make_shape();

@@ -6,13 +6,14 @@
 
 namespace avateer::asm_core {
 
-Similarity update_similarity(const Eigen::VectorXd& u) {
+numerics::Similarity2d update_similarity(const Eigen::VectorXd& u) {
   const double alpha = std::clamp(u[0], -0.5, 1.0), beta = std::clamp(u[1], -1.0, 1.0);
-  return Similarity{1 + alpha, beta, Eigen::Vector2d(u[2], u[3])};
+  return numerics::Similarity2d{1 + alpha, beta, Eigen::Vector2d(u[2], u[3])};
 }
 
-Eigen::VectorXd update_toward(const Similarity& pose, const Eigen::VectorXd& b, const Similarity& target_pose, const Eigen::VectorXd& target_b) {
-  const Similarity rel = pose.inverse() * target_pose;
+Eigen::VectorXd update_toward(const numerics::Similarity2d& pose, const Eigen::VectorXd& b, const numerics::Similarity2d& target_pose,
+                              const Eigen::VectorXd& target_b) {
+  const numerics::Similarity2d rel = pose.inverse() * target_pose;
   Eigen::VectorXd u(4 + b.size());
   u << rel.a - 1, rel.b, rel.t.x(), rel.t.y(), target_b - b;
   return u;
@@ -26,10 +27,10 @@ int frame_half_side(const ShapeModel& shape, const CascadeStage& stage) {
   return static_cast<int>(std::ceil((r_max + kFrameMargin + stage.patch_half) * stage.frame_radius));
 }
 
-Similarity image_to_frame(const Similarity& pose, const CascadeStage& stage, int half_side) {
+numerics::Similarity2d image_to_frame(const numerics::Similarity2d& pose, const CascadeStage& stage, int half_side) {
   // frame = R T^-1(x) + c: the inverse pose scaled by R, then moved to the canvas centre.
-  const Similarity inv = pose.inverse();
-  Similarity f{stage.frame_radius * inv.a, stage.frame_radius * inv.b, stage.frame_radius * inv.t};
+  const numerics::Similarity2d inv = pose.inverse();
+  numerics::Similarity2d f{stage.frame_radius * inv.a, stage.frame_radius * inv.b, stage.frame_radius * inv.t};
   f.t += Eigen::Vector2d(half_side, half_side);
   return f;
 }

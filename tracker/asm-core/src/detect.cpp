@@ -99,8 +99,8 @@ Result<std::vector<FaceBox>> FaceDetector::detect(const cv::Mat& image) {
   return boxes;
 }
 
-Similarity box_pose(const BoxPlacement& placement, const FaceBox& box) {
-  Similarity s;
+numerics::Similarity2d box_pose(const BoxPlacement& placement, const FaceBox& box) {
+  numerics::Similarity2d s;
   s.a = placement.scale * box.width;
   s.b = 0;
   s.t = box.centre() + Eigen::Vector2d(placement.dx, placement.dy) * box.width;

@@ -36,8 +36,8 @@ struct LevelView {
 
 }  // namespace
 
-void landmark_directions(const LandmarkInfo& landmarks, const std::vector<ProfileKind>& kinds, const Eigen::MatrixX2d& shape, const Similarity& pose,
-                         Eigen::MatrixX2d& directions) {
+void landmark_directions(const LandmarkInfo& landmarks, const std::vector<ProfileKind>& kinds, const Eigen::MatrixX2d& shape,
+                         const numerics::Similarity2d& pose, Eigen::MatrixX2d& directions) {
   const Eigen::Index n = shape.rows();
   if (directions.rows() != n) directions.resize(n, 2);
   double s = pose.scale();

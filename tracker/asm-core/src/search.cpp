@@ -316,7 +316,7 @@ void Searcher::State::map_state(double scale, const Eigen::Vector2d& offset) {
     conform.xy[2 * i] = shape(i, 0);
     conform.xy[2 * i + 1] = shape(i, 1);
   }
-  conform.pose = Similarity{scale, 0, offset} * conform.pose;
+  conform.pose = numerics::Similarity2d{scale, 0, offset} * conform.pose;
 }
 
 Status Searcher::fit_pyramid(const Pyramid& pyr, const Eigen::MatrixX2d& start, int start_level) {
@@ -394,7 +394,7 @@ Status Searcher::fit(const cv::Mat& image, const FaceBox& box) {
   }
   State& s = *state_;
   // The mean placed in the box (place_in_box, without its allocation).
-  const Similarity pose = box_pose(s.model->box, box);
+  const numerics::Similarity2d pose = box_pose(s.model->box, box);
   const Eigen::VectorXd& mean = s.model->shape.mean;
   for (Eigen::Index i = 0; i < s.n; ++i) {
     s.shape(i, 0) = pose.a * mean[2 * i] - pose.b * mean[2 * i + 1] + pose.t.x();

@@ -8,37 +8,7 @@
 
 namespace avateer::asm_core::detail {
 
-bool weighted_similarity(const Eigen::VectorXd& from, const Eigen::VectorXd& to, const Eigen::VectorXd& w, Similarity& out) {
-  const Eigen::Index n = w.size();
-  double sw = 0, fx = 0, fy = 0, tx = 0, ty = 0;
-  for (Eigen::Index i = 0; i < n; ++i) {
-    sw += w[i];
-    fx += w[i] * from[2 * i];
-    fy += w[i] * from[2 * i + 1];
-    tx += w[i] * to[2 * i];
-    ty += w[i] * to[2 * i + 1];
-  }
-  if (!(sw > 0)) return false;
-  fx /= sw, fy /= sw, tx /= sw, ty /= sw;
-  double sxx = 0, dot = 0, cross = 0;
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const double ax = from[2 * i] - fx, ay = from[2 * i + 1] - fy;
-    const double bx = to[2 * i] - tx, by = to[2 * i + 1] - ty;
-    sxx += w[i] * (ax * ax + ay * ay);
-    dot += w[i] * (ax * bx + ay * by);
-    cross += w[i] * (ax * by - ay * bx);
-  }
-  if (!(sxx > 1e-300)) return false;
-  Similarity s;
-  s.a = dot / sxx;
-  s.b = cross / sxx;
-  if (!(s.scale() > 1e-12) || !std::isfinite(s.a) || !std::isfinite(s.b)) return false;
-  s.t = Eigen::Vector2d(tx - (s.a * fx - s.b * fy), ty - (s.b * fx + s.a * fy));
-  out = s;
-  return true;
-}
-
-void apply_similarity(const Similarity& s, const Eigen::VectorXd& in, Eigen::VectorXd& out) {
+void apply_similarity(const numerics::Similarity2d& s, const Eigen::VectorXd& in, Eigen::VectorXd& out) {
   const Eigen::Index n = in.size() / 2;
   for (Eigen::Index i = 0; i < n; ++i) {
     const double x = in[2 * i], y = in[2 * i + 1];
@@ -54,8 +24,8 @@ bool conform(const ConformInputs& in, const Eigen::VectorXd& suggested, int roun
   for (int round = 0; round < rounds; ++round) {
     io.model_xy.noalias() = model.eigenvectors * io.b;
     io.model_xy += model.mean;
-    Similarity pose;
-    if (!weighted_similarity(io.model_xy, suggested, *in.weights, pose)) {
+    numerics::Similarity2d pose;
+    if (!numerics::fit_similarity_2d_interleaved(io.model_xy, suggested, *in.weights, pose)) {
       ok = false;
       break;
     }

@@ -5,7 +5,7 @@
 #include <Eigen/Core>
 
 #include "avateer/asm_core/model.h"
-#include "avateer/asm_core/similarity.h"
+#include "avateer/numerics/similarity_2d.h"
 
 namespace avateer::asm_core::detail {
 
@@ -19,12 +19,11 @@ struct ConformInputs {
 
 struct ConformBuffers {  // all 2N except rhs and b (M)
   Eigen::VectorXd model_xy, local, residual, xy, rhs, b;
-  Similarity pose;
+  numerics::Similarity2d pose;
 };
 
-// The weighted least-squares similarity from -> to (2N interleaved). False when degenerate.
-bool weighted_similarity(const Eigen::VectorXd& from, const Eigen::VectorXd& to, const Eigen::VectorXd& w, Similarity& out);
-void apply_similarity(const Similarity& s, const Eigen::VectorXd& in, Eigen::VectorXd& out);
+// s applied to N points interleaved (x0 y0 x1 y1 ...; the layout of numerics::fit_similarity_2d_interleaved).
+void apply_similarity(const numerics::Similarity2d& s, const Eigen::VectorXd& in, Eigen::VectorXd& out);
 
 // Alternates pose and b `rounds` times starting from io.b; writes io.pose, io.b, io.xy. False
 // (and io.pose left at its last good value) when the suggestion is degenerate.

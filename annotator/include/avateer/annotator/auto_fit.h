@@ -17,7 +17,7 @@
 //   68 correspondence points.
 // Images are read with OpenCV (Debian's dlib::load_image decodes these files wrongly).
 //
-//   auto src = dlib_sparse_source();                   // or asm_sparse_source("face.avtm")
+//   auto src = tracker::open_landmark_source("dlib");  // or "face.avtm"
 //   Result<AutoFitResult> r = auto_fit_image("p.jpg", tmpl, **src);
 //   // or, from the photo's own .pts: auto_fit_image_points("p.jpg", tmpl, {read_pts68("p.pts").value()})
 //   write_annotation(annotation_path_for_image("p.jpg"), r->annotation);   // one faces[] entry per face
@@ -44,10 +44,7 @@ namespace avateer::annotator {
 using SparseSource = tracker::LandmarkSource;
 using tracker::kDlibPredictorPath;
 
-// Fails (kIo) naming the predictor file when it cannot be loaded.
-Result<std::unique_ptr<SparseSource>> dlib_sparse_source(const std::filesystem::path& predictor = std::filesystem::path(kDlibPredictorPath));
-// Fails as read_model / Landmarker::create do; (kInvalid) when the model has no 68-point map.
-Result<std::unique_ptr<SparseSource>> asm_sparse_source(const std::filesystem::path& model);
+// Open one with tracker::open_landmark_source("dlib" or a model file, tracker/landmark_source.h).
 
 struct AutoFitFace {
   Eigen::MatrixX2d sparse;  // the source's 68 points

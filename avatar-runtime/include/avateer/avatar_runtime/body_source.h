@@ -1,6 +1,7 @@
 // avateer/avatar_runtime/body_source.h — where 17-joint skeletons come from: a BVH clip, a Kinect
 // recording, a replay of one of our recordings, a live OpenNI2/NiTE2 sensor (openni.h), or a
-// generated walk (synthetic_walk_source, at the end).
+// generated walk (synthetic_walk_source, at the end); open_body_source opens any of them from a
+// BodySourceSpec, as the programs' options name them.
 //
 //   Result<std::unique_ptr<BodySource>> s = open_bvh_source("walk.bvh", {});
 //   if (!s) return s.error();
@@ -119,5 +120,34 @@ struct SyntheticWalkOptions {
   double sensor_height = 0.9;  // the sensor above the floor, metres (the floor is y = -sensor_height): 0..3
 };
 Result<std::unique_ptr<BodySource>> synthetic_walk_source(const SyntheticWalkOptions& options);
+
+}  // namespace avateer::avatar
+
+namespace avateer::avatar {
+
+// One body source as a user names it: the kind, its file, and the options of that kind. An option
+// of another kind is refused (kInvalid, naming it), not ignored.
+struct BodySourceSpec {
+  enum class Kind { kBvh, kKinect, kReplay, kOpenNi, kSynthetic };
+  Kind kind = Kind::kSynthetic;
+  std::filesystem::path path;  // kBvh, kKinect, kReplay: the file
+  bool loop = false;           // file sources and kSynthetic: start again at the end
+  // kBvh
+  std::string units;                // m, cm, mm, inch or cmu (parse_units); empty: guessed
+  std::filesystem::path joint_map;  // a JSON joint map (read_joint_map); empty: names matched
+  double turn_degrees = 0;          // about +Y
+  // kKinect
+  std::string kinect_format;  // msrc12, utkinect or msr3d (parse_kinect_format); required
+  double fps = 0;             // utkinect / msr3d frame rate; 0: the format's default
+  // kReplay
+  std::string user;  // whose body, when the recording holds several
+};
+// "bvh", "kinect", "replay", "openni", "synthetic".
+const char* to_string(BodySourceSpec::Kind kind);
+
+// The source `spec` names, through the factories above (and their failures: each names its file).
+// Fails (kInvalid, source "body source spec") on an option set for another kind, a missing file
+// or Kinect format, or a value parse_units / parse_kinect_format refuses.
+Result<std::unique_ptr<BodySource>> open_body_source(const BodySourceSpec& spec);
 
 }  // namespace avateer::avatar

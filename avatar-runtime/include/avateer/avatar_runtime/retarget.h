@@ -123,6 +123,7 @@
 
 #include "avateer/data_schema/result.h"
 #include "avateer/data_schema/wire.h"
+#include "avateer/numerics/one_euro.h"
 
 namespace avateer::avatar {
 
@@ -224,10 +225,6 @@ struct RetargetedPose {
   }
 };
 
-namespace detail {
-struct OneEuroStep;  // retarget_extras.h
-}  // namespace detail
-
 class Retargeter {
  public:
   explicit Retargeter(RetargetModel model, RetargetOptions options = {});
@@ -256,9 +253,9 @@ class Retargeter {
  private:
   // The steps of retarget() around the paper's per-bone loop (algorithm1_retarget.cpp).
   struct Tracked;  // the frame's good joints in avatar space, and their sensor orientations
-  detail::OneEuroStep filter_step(double seconds);
+  numerics::OneEuroTimeStep<float> filter_step(double seconds);
   Tracked tracked_joints(const schema::SkeletonFrame& frame) const;
-  void retarget_root(const Tracked& t, const detail::OneEuroStep& step, RetargetedPose& out);
+  void retarget_root(const Tracked& t, const numerics::OneEuroTimeStep<float>& step, RetargetedPose& out);
   bool aims_a_bone(int i) const;
   void follow_parent(int i, const Tracked& t, RetargetedPose& out);
   std::optional<Eigen::Vector3f> tracked_direction(const Tracked& t, int i) const;

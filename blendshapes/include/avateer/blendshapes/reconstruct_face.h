@@ -53,6 +53,7 @@
 
 #include "avateer/blendshapes/face_template.h"
 #include "avateer/data_schema/result.h"
+#include "avateer/numerics/similarity_2d.h"
 
 namespace avateer::face {
 
@@ -61,24 +62,8 @@ namespace avateer::face {
 // (steps 3-4 cancel it); one half keeps F well inside the image for inspection.
 inline constexpr double kFrontalFill = 0.5;
 
-// A 2D similarity  p -> [a -b; b a] p + t,  a = s cos(theta), b = s sin(theta)  (no reflection).
-struct Similarity2d {
-  double a = 1, b = 0;
-  Eigen::Vector2d t = Eigen::Vector2d::Zero();
-
-  double scale() const;                                          // s = sqrt(a^2 + b^2)
-  double angle() const;                                          // theta, radians, counter-clockwise in the points' own axes
-  Eigen::Matrix2d linear() const;                                // [a -b; b a]
-  Eigen::MatrixX2d apply(const Eigen::MatrixX2d& points) const;  // N x 2 -> N x 2
-  bool operator==(const Similarity2d& o) const { return a == o.a && b == o.b && t == o.t; }
-};
-
-// Step 2's least squares: the similarity minimising sum_i w_i |T(from_i) - to_i|^2 (closed form:
-// a, b from the weighted centred cross products, t mapping weighted centroid onto centroid).
-// `weights` is empty (uniform) or N values >= 0 with a positive sum. Fails (kInvalid) when the
-// sizes differ, there are fewer than 2 points, a value is not finite, or `from` has no (weighted)
-// spread.
-Result<Similarity2d> fit_similarity_2d(const Eigen::MatrixX2d& from, const Eigen::MatrixX2d& to, const Eigen::VectorXd& weights = Eigen::VectorXd());
+// Step 2's least squares is numerics::fit_similarity_2d (numerics/similarity_2d.h): the similarity
+// minimising sum_i w_i |T(from_i) - to_i|^2 in closed form.
 
 // Step 1: N x 2 texture coordinates (u, v up) of N x 2 pixel landmarks in a width x height image.
 // Requires width, height >= 1 (checked by reconstruct_face).
@@ -105,7 +90,7 @@ struct ReconstructOptions {
 struct ReconstructedFace {
   Eigen::MatrixX3d vertices;                              // N x 3, template space (+Y up) and units
   Eigen::MatrixX2d texcoords;                             // N x 2, (u, v), v up (step 1)
-  Similarity2d alignment;                                 // step 2: landmarks -> frontal template shape
+  numerics::Similarity2d alignment;                       // step 2: landmarks -> frontal template shape
   Eigen::Vector3d scale = Eigen::Vector3d::Ones();        // step 4's factors
   Eigen::Vector3d translation = Eigen::Vector3d::Zero();  // step 5: added after scaling
 };

@@ -76,6 +76,7 @@ struct SkeletonFrame {
   std::uint64_t sequence = 0;
   std::int64_t capture_time_ns = 0;
   std::array<JointSample, kSkeletonJointCount> joints{};
+  std::optional<std::int64_t> media_time_ns;  // a file source's own time (>= 0); see wire.md
   bool operator==(const SkeletonFrame&) const = default;
 };
 
@@ -103,7 +104,8 @@ struct FaceFrame {
   std::vector<bool> visible;   // empty (all visible) or N entries
   std::optional<HeadPose> head_pose;
   std::vector<NamedWeight> weights;
-  std::optional<float> fit_quality;  // 0..1
+  std::optional<float> fit_quality;           // 0..1
+  std::optional<std::int64_t> media_time_ns;  // a file source's own time (>= 0); see wire.md
   bool operator==(const FaceFrame& o) const;
 };
 

@@ -42,6 +42,7 @@
 
 #include "avateer/data_schema/recording.h"
 #include "avateer/data_schema/result.h"
+#include "avateer/data_schema/wire.h"
 #include "avateer/net/client.h"
 #include "avateer/net/subscription.h"
 
@@ -148,5 +149,13 @@ Result<ReplayStats> replay(Client& client, const schema::Recording& recording, c
 // "avateer.demo.alice.body". Fails (kInvalid) when `room` is not a valid room name, or when the
 // subject is not `avateer.<room>.<one or more tokens>`. Pure.
 Result<std::string> subject_in_room(std::string_view subject, std::string_view room);
+
+// A capturer's recording of what it sends itself (tracker's FacePublisher, room's BodyPublisher):
+// a RecordingWriter for the user's channels (pattern avateer.<room>.<user>.>, its header's start
+// on the wall clock = start_monotonic_ns + wall_clock_offset_ns()), opened with `announce` on the
+// announce channel at offset 0, so that a replay announces too. Fails as channel_subject,
+// encode_channel_announce and RecordingWriter::create / append do.
+Result<schema::RecordingWriter> start_own_recording(const std::filesystem::path& path, const schema::ChannelAnnounce& announce,
+                                                    std::int64_t start_monotonic_ns);
 
 }  // namespace avateer::net

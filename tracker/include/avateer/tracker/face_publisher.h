@@ -20,8 +20,11 @@
 // (offsets on the monotonic clock from the start), through schema::RecordingWriter (atomic: a
 // temporary file renamed by finish()); net::replay plays it back (the assets are not in it: a
 // renderer of a replay uses a template it has), and FrameSource replays its textures.
-// Times: a FaceFrame's capture_time_ns is the Frame's (the camera's monotonic clock; a video's
-// stream time).
+// Times: a camera's frame keeps its capture_time_ns (the machine's monotonic clock, steady_clock).
+// A file source's frame (options.media_times: a video, a folder of images, a replay, whose Frame
+// times are the file's own, from 0) is sent with capture_time_ns = start() time on the monotonic
+// clock (net::monotonic_ns) + its media time, and the media time itself in media_time_ns, so that
+// a renderer relates it to its own clock (the announce's wall_clock_offset_ns) and shows a latency.
 //
 //   Result<FacePublisher> pub = FacePublisher::start(&client, tmpl, {.user = "alice", .room = "lab"});
 //   for (...) { pub->publish(tracked, frame.image); }
@@ -62,6 +65,7 @@ struct PublisherOptions {
   schema::FaceEncodeOptions encode;             // landmark quantisation
   std::optional<std::filesystem::path> record;  // a recording of everything sent
   bool announce = true;                         // the Announcer and the template assets (with a client)
+  bool media_times = false;                     // the frames' times are a file's own (see Times)
 };
 
 struct PublisherStats {
@@ -84,6 +88,7 @@ class FacePublisher {
   static Result<FacePublisher> start(net::Client* client, const face::FaceTemplate& t, const PublisherOptions& options);
 
   Status publish(const TrackedFace& face, const cv::Mat& image);
+  std::int64_t start_ns() const;  // net::monotonic_ns() at start()
   // Flushes the connection (up to 2 s) and finishes the recording.
   Result<PublisherStats> finish();
   const PublisherStats& stats() const;

@@ -18,10 +18,10 @@
 //      tracker then re-detects in the same frame (a re-detection), and when that finds nothing
 //      the frame has no face (found = false). A fit after a detection needs the quality, contrast
 //      and centre tests only.
-//   4. Filter: a One Euro filter per landmark (one_euro.h), speeds in IODs per second, reset
+//   4. Filter: a One Euro filter per landmark (landmark_filter.h), speeds in IODs per second, reset
 //      after a frame without a face. `raw` keeps the landmarks before it. By default (stabilise)
 //      the head's 2D similarity is filtered apart (head_filter) and the per-landmark filters run
-//      on the face with that similarity undone (one_euro.h's StabilisedLandmarkFilter): on
+//      on the face with that similarity undone (landmark_filter.h's StabilisedLandmarkFilter): on
 //      franck.mp4 it lowers both the jitter and the lag against one filter per landmark alone.
 //   5. Head pose: cv::solvePnP of the filtered landmarks against the template neutral (head_pose.h),
 //      refined from the previous frame's; and expression weights, non-negative least squares over
@@ -59,8 +59,8 @@
 #include "avateer/data_schema/pose.h"
 #include "avateer/data_schema/result.h"
 #include "avateer/data_schema/wire.h"
+#include "avateer/tracker/landmark_filter.h"
 #include "avateer/tracker/landmark_source.h"
-#include "avateer/tracker/one_euro.h"
 #include "avateer/tracker/video_source.h"
 
 namespace avateer::tracker {
@@ -70,9 +70,9 @@ inline constexpr double kFitRmsScale = 0.06;
 
 struct TrackerOptions {
   // Step 4. Tuned on franck.mp4 (bench_track --sweep): still-face jitter against motion lag.
-  OneEuroParams filter{.min_cutoff_hz = 0.5, .beta = 1.0, .derivative_cutoff_hz = 1.0};       // each landmark
-  OneEuroParams head_filter{.min_cutoff_hz = 3.0, .beta = 1.0, .derivative_cutoff_hz = 1.0};  // the head's similarity
-  bool stabilise = true;                                                                      // false: `filter` on every landmark, no head_filter
+  numerics::OneEuroParams filter{.min_cutoff_hz = 0.5, .beta = 1.0, .derivative_cutoff_hz = 1.0};       // each landmark
+  numerics::OneEuroParams head_filter{.min_cutoff_hz = 3.0, .beta = 1.0, .derivative_cutoff_hz = 1.0};  // the head's similarity
+  bool stabilise = true;  // false: `filter` on every landmark, no head_filter
   bool filter_enabled = true;
   double min_quality = 0.05;      // step 3: below it a tracked fit is lost
   double max_size_change = 0.25;  // step 3: |IOD / previous IOD - 1| above it is lost

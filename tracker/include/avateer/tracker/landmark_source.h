@@ -1,7 +1,7 @@
 // avateer/tracker/landmark_source.h — where a frame's face landmarks come from: detection, a fit
 // from a face box, and tracking from the previous frame's shape.
 //
-// Two sources:
+// Three sources, and one way to open any of them from a spec string (open_landmark_source):
 // - asm_landmark_source(model): a trained avateer model (avateer-train; asm_core/landmarker.h),
 //   the primary path. Its own detector finds the face (the one its box placement was learned for:
 //   dlib's HOG detector for models trained now, the Haar cascade for older ones; Landmarker::create
@@ -19,7 +19,13 @@
 //   `dense` is empty and `quality` NaN (the tracker densifies through the template, sparse_to_dense.h,
 //   and scores the fit there).
 //
-//   auto src = dlib_landmark_source();                      // or asm_landmark_source("face.avtm")
+// - pts_landmark_source(dir): ground truth, for measuring what comes after the landmarks: the
+//   iBUG .pts (68 points) beside each image of a folder (photo.jpg and photo.pts). A frame is
+//   found again by its pixels (size and a hash of its 8-bit BGR data, decoded as the image-folder
+//   frame source decodes it), so any order of frames, repeated frames and re-detections work; a
+//   frame that is none of the folder's images has no face. Quality 1, no dense points.
+//
+//   auto src = open_landmark_source("default");             // or "dlib", "pts:faces/", "face.avtm"
 //   auto boxes = (*src)->detect(frame);                     // largest first
 //   Result<SourceFit> f = (*src)->fit(frame, (*boxes)[0]);
 //   Result<SourceFit> g = (*src)->track(next_frame, *f);   // from the previous shape
@@ -76,6 +82,26 @@ class LandmarkSource {
   Result<std::vector<Eigen::MatrixX2d>> find_faces(const cv::Mat& bgr);
 };
 
+// A landmark source named by a string, as the programs' --model option takes it:
+//   "" or "default"   the trained model at default_face_model_path() (model_path.h) when that file
+//                     exists, else the embedded default (dlib); `chosen_because` says which, and why
+//   "dlib"            the embedded default; "dlib:PREDICTOR" dlib with another predictor file
+//   "pts:DIR"         pts_landmark_source(DIR)
+//   "model:FILE"      asm_landmark_source(FILE, search); any other string is a model FILE too
+struct LandmarkSpec {
+  enum class Kind { kDlib, kPts, kModel };
+  Kind kind = Kind::kDlib;
+  std::filesystem::path path;  // the predictor, folder or model
+  std::string chosen_because;  // for a default, a sentence: "using the trained model P (...)" or
+                               // "no trained model at P: using the embedded default ..."; else empty
+};
+// Fails (kInvalid, source "landmark source spec", field "spec") when a prefix names no file.
+Result<LandmarkSpec> parse_landmark_spec(std::string_view spec);
+// The source's factory (and its failures). `search` applies to a model.
+Result<std::unique_ptr<LandmarkSource>> open_landmark_source(const LandmarkSpec& spec, const asm_core::SearchOptions& search = {});
+// parse_landmark_spec, then the above.
+Result<std::unique_ptr<LandmarkSource>> open_landmark_source(std::string_view spec, const asm_core::SearchOptions& search = {});
+
 // The embedded default. Fails (kIo) naming the predictor file when it cannot be loaded.
 Result<std::unique_ptr<LandmarkSource>> dlib_landmark_source(const std::filesystem::path& predictor = std::filesystem::path(kDlibPredictorPath));
 // The search a live tracker runs with an avateer model (avateer-track's default): every 4th
@@ -89,5 +115,10 @@ asm_core::SearchOptions live_search_options();
 // A trained avateer model. Fails as read_model / Landmarker::create do; (kInvalid) when the model
 // has no 68-point map. `search` configures its Searcher (asm_core/search.h; e.g. search_stride).
 Result<std::unique_ptr<LandmarkSource>> asm_landmark_source(const std::filesystem::path& model, const asm_core::SearchOptions& search = {});
+
+// Ground truth from the .pts beside the images of `folder`. Fails (kIo) when the folder cannot be
+// read or an image cannot be, (kInvalid) when no image has a .pts or a .pts does not hold 68
+// points, and as read_pts does (naming the file and line) for a malformed .pts.
+Result<std::unique_ptr<LandmarkSource>> pts_landmark_source(const std::filesystem::path& folder);
 
 }  // namespace avateer::tracker

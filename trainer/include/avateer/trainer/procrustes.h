@@ -14,7 +14,7 @@
 #include <Eigen/Core>
 #include <vector>
 
-#include "avateer/asm_core/similarity.h"
+#include "avateer/numerics/similarity_2d.h"
 
 namespace avateer::trainer {
 
@@ -28,9 +28,9 @@ struct ProcrustesOptions {
 };
 
 struct ProcrustesResult {
-  Eigen::MatrixX2d mean;                      // N x 2, centroid 0, RMS distance to it 1
-  std::vector<Eigen::MatrixX2d> aligned;      // each shape mapped into the mean's frame
-  std::vector<asm_core::Similarity> to_mean;  // aligned[k] = to_mean[k].apply(shapes[k])
+  Eigen::MatrixX2d mean;                        // N x 2, centroid 0, RMS distance to it 1
+  std::vector<Eigen::MatrixX2d> aligned;        // each shape mapped into the mean's frame
+  std::vector<numerics::Similarity2d> to_mean;  // aligned[k] = to_mean[k].apply(shapes[k])
   int iterations = 0;
   double rms_residual = 0;  // RMS over shapes and points of |aligned - mean|
 };

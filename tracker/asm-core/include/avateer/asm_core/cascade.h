@@ -74,8 +74,8 @@
 #include <vector>
 
 #include "avateer/asm_core/model.h"
-#include "avateer/asm_core/similarity.h"
 #include "avateer/data_schema/result.h"
+#include "avateer/numerics/similarity_2d.h"
 
 namespace avateer::asm_core {
 
@@ -95,11 +95,12 @@ inline constexpr double kRoiHalfSize = 4.0;
 inline Eigen::Index update_count(const ShapeModel& shape) { return 4 + shape.mode_count(); }
 
 // Step 4's similarity S of an update u (u[0..3] = alpha, beta, tx, ty; alpha and beta limited).
-Similarity update_similarity(const Eigen::VectorXd& u);
+numerics::Similarity2d update_similarity(const Eigen::VectorXd& u);
 
 // The update u (4 + M values) that takes the state (pose, b) to (target_pose, target_b):
 // S = pose^-1 o target_pose, db = target_b - b (before step 4's limits and clamp).
-Eigen::VectorXd update_toward(const Similarity& pose, const Eigen::VectorXd& b, const Similarity& target_pose, const Eigen::VectorXd& target_b);
+Eigen::VectorXd update_toward(const numerics::Similarity2d& pose, const Eigen::VectorXd& b, const numerics::Similarity2d& target_pose,
+                              const Eigen::VectorXd& target_b);
 
 // Half the side of a stage's square canvas, pixels: ceil((r_max + kFrameMargin + patch_half) R),
 // r_max the largest distance of a mean-shape point from the origin (model units).
@@ -107,7 +108,7 @@ int frame_half_side(const ShapeModel& shape, const CascadeStage& stage);
 
 // The similarity that maps image pixels into a stage's frame for a face at `pose` (model -> image):
 // frame = result(image) (step 1 of the header comment; canvas centre at (half, half)).
-Similarity image_to_frame(const Similarity& pose, const CascadeStage& stage, int half_side);
+numerics::Similarity2d image_to_frame(const numerics::Similarity2d& pose, const CascadeStage& stage, int half_side);
 
 // The HAT descriptor of one patch from gradient images (CV_32FC1, same size: magnitude and
 // direction in radians 0..2 pi) at `point` (canvas pixels) with half side `half` (pixels). Writes
@@ -131,7 +132,7 @@ class CascadeFitter {
   // wrong size, non-finite or of zero size.
   bool start(const Eigen::MatrixX2d& shape);
   // Sets the state directly (training; b of M values).
-  void set_state(const Similarity& pose, const Eigen::VectorXd& b);
+  void set_state(const numerics::Similarity2d& pose, const Eigen::VectorXd& b);
 
   // Steps 1-2 for stage `stage` at the current state: writes descriptor_size() values into phi.
   void describe(int stage, float* phi);
@@ -147,7 +148,7 @@ class CascadeFitter {
   double quality_score();
   double quality();
 
-  const Similarity& pose() const;
+  const numerics::Similarity2d& pose() const;
   const Eigen::VectorXd& b() const;
   const Eigen::MatrixX2d& shape() const;  // N x 2 image pixels: pose(mean + P b), made when asked
   int stage_count() const;

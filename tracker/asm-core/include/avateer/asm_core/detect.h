@@ -52,8 +52,8 @@
 #include <vector>
 
 #include "avateer/asm_core/model.h"
-#include "avateer/asm_core/similarity.h"
 #include "avateer/data_schema/result.h"
+#include "avateer/numerics/similarity_2d.h"
 
 namespace avateer::asm_core {
 
@@ -145,7 +145,7 @@ std::string detector_name(const DetectOptions& options);
 std::optional<DetectOptions> options_for_detector(const std::string& name, DetectOptions base = {});
 
 // The pose (model frame -> image) that `placement` gives for `box` (see the header comment).
-Similarity box_pose(const BoxPlacement& placement, const FaceBox& box);
+numerics::Similarity2d box_pose(const BoxPlacement& placement, const FaceBox& box);
 
 // The model's mean shape placed in `box`: N x 2, image pixels.
 Eigen::MatrixX2d place_in_box(const AsmModel& model, const FaceBox& box);

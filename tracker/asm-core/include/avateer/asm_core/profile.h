@@ -44,8 +44,8 @@
 #include <vector>
 
 #include "avateer/asm_core/model.h"
-#include "avateer/asm_core/similarity.h"
 #include "avateer/data_schema/result.h"
+#include "avateer/numerics/similarity_2d.h"
 
 namespace avateer::asm_core {
 
@@ -78,7 +78,7 @@ struct FaceRegion {
   Eigen::Vector2d offset = Eigen::Vector2d::Zero();
   Eigen::MatrixX2d to_region(const Eigen::MatrixX2d& image_shape) const;
   Eigen::MatrixX2d to_image(const Eigen::MatrixX2d& region_shape) const;
-  Similarity as_similarity() const { return {scale, 0, offset}; }
+  numerics::Similarity2d as_similarity() const { return {scale, 0, offset}; }
 };
 
 // Scratch for extract_face_region: the grey image and its halvings. For frames of one size, no
@@ -121,8 +121,8 @@ double sample_bilinear(const cv::Mat& level_image, double x, double y);
 // frame whose axes are the image's) whose pose (model frame -> that frame) is `pose`. Writes
 // N x 2 unit vectors into `directions` (resized if needed). A degenerate tangent (prev and next
 // coincide) falls back to the model normal rotated by the pose, or the pose's x axis.
-void landmark_directions(const LandmarkInfo& landmarks, const std::vector<ProfileKind>& kinds, const Eigen::MatrixX2d& shape, const Similarity& pose,
-                         Eigen::MatrixX2d& directions);
+void landmark_directions(const LandmarkInfo& landmarks, const std::vector<ProfileKind>& kinds, const Eigen::MatrixX2d& shape,
+                         const numerics::Similarity2d& pose, Eigen::MatrixX2d& directions);
 
 // ---- Descriptors -------------------------------------------------------------------------------
 

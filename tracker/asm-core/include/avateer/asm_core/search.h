@@ -69,8 +69,8 @@
 #include "avateer/asm_core/detect.h"
 #include "avateer/asm_core/model.h"
 #include "avateer/asm_core/profile.h"
-#include "avateer/asm_core/similarity.h"
 #include "avateer/data_schema/result.h"
+#include "avateer/numerics/similarity_2d.h"
 
 namespace avateer::asm_core {
 
@@ -105,7 +105,7 @@ struct SearchOptions {
 struct FitResult {
   Eigen::MatrixX2d shape;       // N x 2, level-0 image pixels
   Eigen::VectorXd b;            // M shape parameters (clamped)
-  Similarity pose;              // model frame -> image: shape = pose(mean + P b)
+  numerics::Similarity2d pose;  // model frame -> image: shape = pose(mean + P b)
   double mean_cost = 0;         // mean over landmarks of the level-0 cost at `shape`
   double quality = 0;           // (0, 1], see the header comment
   std::vector<int> iterations;  // per level (index = level); 0 for levels not searched
@@ -119,7 +119,7 @@ Eigen::MatrixX2d model_shape(const ShapeModel& model, const Eigen::VectorXd& b);
 struct Conformed {
   Eigen::MatrixX2d shape;  // N x 2: pose(mean + P b)
   Eigen::VectorXd b;       // M, clamped
-  Similarity pose;
+  numerics::Similarity2d pose;
 };
 // `suggested` N x 2 in any frame; `weights` N values > 0 (empty: all 1); clamp_sigmas > 0.
 // Fails (kInvalid) on a size mismatch, non-finite input, or a degenerate (zero-size) suggestion.

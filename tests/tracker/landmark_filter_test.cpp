@@ -1,39 +1,18 @@
-// The One Euro filter and the jitter meter (unit).
+// The landmark filters and the jitter meter (unit).
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <random>
 
-#include "avateer/blendshapes/reconstruct_face.h"
+#include "avateer/numerics/similarity_2d.h"
 #include "avateer/tracker/face_tracker.h"
-#include "avateer/tracker/one_euro.h"
+#include "avateer/tracker/landmark_filter.h"
 #include "avateer/tracker/track_metrics.h"
 
 namespace avateer::tracker {
 namespace {
 
 constexpr std::int64_t kFrameNs = 40'000'000;  // 25 fps
-
-TEST(OneEuro, AlphaMatchesTheFormula) {
-  // tau = 1 / (2 pi f); a = 1 / (1 + tau / T).
-  const double tau = 1.0 / (2 * M_PI * 1.0);
-  EXPECT_NEAR(one_euro_alpha(1.0, 0.04), 1.0 / (1.0 + tau / 0.04), 1e-15);
-  EXPECT_GT(one_euro_alpha(10.0, 0.04), one_euro_alpha(1.0, 0.04));  // a higher cutoff follows faster
-}
-
-TEST(OneEuro, FirstSamplePassesAndAConstantStays) {
-  OneEuroFilter f({.min_cutoff_hz = 1.0, .beta = 0.5});
-  EXPECT_EQ(f.filter(3.5, 0.0), 3.5);
-  for (int i = 1; i < 50; ++i) EXPECT_NEAR(f.filter(3.5, i * 0.04), 3.5, 1e-12);
-}
-
-TEST(OneEuro, ScalarStepIsLowPassed) {
-  OneEuroFilter f({.min_cutoff_hz = 1.0, .beta = 0.0});
-  f.filter(0.0, 0.0);
-  const double a = one_euro_alpha(1.0, 0.04);
-  EXPECT_NEAR(f.filter(1.0, 0.04), a, 1e-12);  // beta 0: a plain exponential smoother
-  EXPECT_NEAR(f.filter(1.0, 0.08), a + (1 - a) * a, 1e-12);
-}
 
 TEST(OneEuro, TimeThatDoesNotAdvanceKeepsTheOutput) {
   LandmarkFilter f;
@@ -42,15 +21,6 @@ TEST(OneEuro, TimeThatDoesNotAdvanceKeepsTheOutput) {
   const Eigen::MatrixX2d once = f.filter(p.array() + 5.0, kFrameNs, 50);
   EXPECT_EQ(f.filter(p.array() + 100.0, kFrameNs, 50), once);  // a repeated frame changes nothing
   EXPECT_EQ(f.filter(p.array() + 100.0, kFrameNs / 2, 50), once);
-}
-
-TEST(OneEuro, ValidateNamesTheField) {
-  EXPECT_TRUE(validate(OneEuroParams{}));
-  auto bad = validate(OneEuroParams{.min_cutoff_hz = 0});
-  ASSERT_FALSE(bad);
-  EXPECT_EQ(bad.error().field(), "min_cutoff_hz");
-  EXPECT_EQ(validate(OneEuroParams{.beta = -1}).error().field(), "beta");
-  EXPECT_EQ(validate(OneEuroParams{.derivative_cutoff_hz = NAN}).error().field(), "derivative_cutoff_hz");
 }
 
 // A still face with 0.5 px noise: the filter removes most of the jitter; a face moving at constant
@@ -117,7 +87,7 @@ TEST(StabilisedFilter, PassesHoldsDenoisesAndKeepsTheShapeUnderRigidMotion) {
     const Eigen::MatrixX2d p = (((base.rowwise() - c) * r.transpose()).rowwise() + c).rowwise() + Eigen::RowVector2d(2.0 * t, 0);
     out = h.filter(p, t * kFrameNs, 80);
     // The output is a similarity of the input shape (no distortion), whatever its lag.
-    auto back = face::fit_similarity_2d(base, out);
+    auto back = numerics::fit_similarity_2d(base, out);
     ASSERT_TRUE(back);
     EXPECT_LT((back->apply(base) - out).cwiseAbs().maxCoeff(), 1e-6) << t;
   }

@@ -1,43 +1,13 @@
-// The One Euro filter (one_euro.h).
-#include "avateer/tracker/one_euro.h"
+// The landmark filters (landmark_filter.h), over numerics' One Euro step.
+#include "avateer/tracker/landmark_filter.h"
 
+#include <Eigen/LU>
+#include <algorithm>
 #include <cmath>
-#include <numbers>
 
-#include "avateer/blendshapes/reconstruct_face.h"
+#include "avateer/numerics/similarity_2d.h"
 
 namespace avateer::tracker {
-
-Status validate(const OneEuroParams& p) {
-  auto bad = [](const char* field, const char* what) { return Error(ErrorKind::kInvalid, "one euro filter", field, what); };
-  if (!(p.min_cutoff_hz > 0) || !std::isfinite(p.min_cutoff_hz)) return bad("min_cutoff_hz", "expected a finite value > 0");
-  if (!(p.beta >= 0) || !std::isfinite(p.beta)) return bad("beta", "expected a finite value >= 0");
-  if (!(p.derivative_cutoff_hz > 0) || !std::isfinite(p.derivative_cutoff_hz)) return bad("derivative_cutoff_hz", "expected a finite value > 0");
-  return Ok{};
-}
-
-double one_euro_alpha(double cutoff_hz, double period_s) {
-  const double tau = 1.0 / (2.0 * std::numbers::pi * cutoff_hz);
-  return 1.0 / (1.0 + tau / period_s);
-}
-
-double OneEuroFilter::filter(double x, double time_s) {
-  if (!started_) {
-    started_ = true;
-    x_ = x;
-    dx_ = 0;
-    t_ = time_s;
-    return x_;
-  }
-  const double period = time_s - t_;
-  if (!(period > 0)) return x_;
-  t_ = time_s;
-  const double dx = (x - x_) / period;
-  dx_ += one_euro_alpha(params_.derivative_cutoff_hz, period) * (dx - dx_);
-  const double cutoff = params_.min_cutoff_hz + params_.beta * std::abs(dx_);
-  x_ += one_euro_alpha(cutoff, period) * (x - x_);
-  return x_;
-}
 
 Eigen::MatrixX2d LandmarkFilter::filter(const Eigen::MatrixX2d& points, std::int64_t time_ns, double scale_px) {
   if (!started_ || points.rows() != x_.rows()) {
@@ -50,13 +20,14 @@ Eigen::MatrixX2d LandmarkFilter::filter(const Eigen::MatrixX2d& points, std::int
   if (time_ns <= t_ns_) return x_;
   const double period = static_cast<double>(time_ns - t_ns_) * 1e-9;
   t_ns_ = time_ns;
-  const double a_d = one_euro_alpha(params_.derivative_cutoff_hz, period);
+  const auto step = numerics::one_euro_time_step(period, params_.derivative_cutoff_hz);
   const double inv_scale = scale_px > 0 && std::isfinite(scale_px) ? 1.0 / scale_px : 1.0;
   for (Eigen::Index i = 0; i < points.rows(); ++i) {
-    const Eigen::RowVector2d dx = (points.row(i) - x_.row(i)) / period;
-    dx_.row(i) += a_d * (dx - dx_.row(i));
-    const double cutoff = params_.min_cutoff_hz + params_.beta * dx_.row(i).norm() * inv_scale;
-    x_.row(i) += one_euro_alpha(cutoff, period) * (points.row(i) - x_.row(i));
+    Eigen::RowVector2d dx = dx_.row(i);
+    const Eigen::RowVector2d x =
+        numerics::one_euro_update<Eigen::RowVector2d>(points.row(i), x_.row(i), dx, step, params_.min_cutoff_hz, params_.beta, inv_scale);
+    x_.row(i) = x;
+    dx_.row(i) = dx;
   }
   return x_;
 }
@@ -71,7 +42,7 @@ Eigen::MatrixX2d StabilisedLandmarkFilter::filter(const Eigen::MatrixX2d& points
     rigid_.reset();
     local_.reset();
   }
-  auto sim = face::fit_similarity_2d(reference_, points);
+  auto sim = numerics::fit_similarity_2d(reference_, points);
   if (!sim) return points;  // degenerate input: nothing to stabilise
   // The local shape: the sample with the similarity undone (reference frame, pixels).
   const Eigen::Matrix2d inv = sim->linear().inverse();
@@ -85,7 +56,7 @@ Eigen::MatrixX2d StabilisedLandmarkFilter::filter(const Eigen::MatrixX2d& points
   const Eigen::MatrixX2d r = rigid_.filter(rigid, time_ns, scale_px);
   const double ref_scale = scale_px / std::max(sim->scale(), 1e-9);
   const Eigen::MatrixX2d l = local_.filter(local, time_ns, ref_scale);
-  face::Similarity2d out;
+  numerics::Similarity2d out;
   out.a = r(1, 0) / radius_;
   out.b = r(1, 1) / radius_;
   out.t = r.row(0).transpose() - out.linear() * centre_;

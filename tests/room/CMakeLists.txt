@@ -1,0 +1,12 @@
+# room tests: the body publisher on a private nats-server, and opening body sources.
+avateer_test(room_body_publisher LABELS net SOURCES body_publisher_test.cpp LIBS avateer::room avateer::avatar_runtime)
+if(TARGET test_room_body_publisher)
+  target_include_directories(test_room_body_publisher PRIVATE ${CMAKE_SOURCE_DIR}/tests/net)
+  target_compile_definitions(test_room_body_publisher PRIVATE AVATEER_NATS_SERVER="${NATS_SERVER}")
+endif()
+avateer_test(room_body_source LABELS unit data SOURCES body_source_spec_test.cpp LIBS avateer::avatar_runtime)
+avateer_test(room_view LABELS net SOURCES room_view_test.cpp LIBS avateer::room avateer::avatar_runtime avateer::tracker)
+if(TARGET test_room_view)
+  target_include_directories(test_room_view PRIVATE ${CMAKE_SOURCE_DIR}/tests/net)
+  target_compile_definitions(test_room_view PRIVATE AVATEER_NATS_SERVER="${NATS_SERVER}")
+endif()
