@@ -52,7 +52,7 @@ class BackendImpl {
 
   virtual Status create_mesh(std::uint32_t slot, const MeshData& data) = 0;
   // `floats` holds rows x components floats, row-major (the Eigen types of mesh.h); `which` is
-  // kPosition, kNormal or kColor.
+  // kPosition, kNormal, kUv or kColor, an attribute the mesh was created with.
   virtual Status update_attribute(std::uint32_t slot, VertexAttribute which, const float* floats, std::size_t count) = 0;
   virtual void destroy_mesh(std::uint32_t slot) = 0;
 
@@ -75,6 +75,7 @@ class BackendImpl {
   virtual void poll_events(double wait_seconds) = 0;  // <= 0: handle pending events, do not wait
   virtual bool should_close() const = 0;
   virtual void set_should_close(bool value) = 0;
+  virtual bool key_pressed(Key key) = 0;  // see Device::key_pressed()
   virtual void* native_window() const = 0;
 };
 

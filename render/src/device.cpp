@@ -198,7 +198,7 @@ Result<MeshHandle> Device::create_mesh(const MeshData& data) {
 
 namespace {
 
-// The one path for update_positions / update_normals / update_colors: the handle, the attribute's
+// The one path for update_positions / update_normals / update_uvs / update_colors: the handle, the attribute's
 // presence and shape, then the backend, then the call log.
 template <class DeviceState, class M>
 Status update_mesh_attribute(DeviceState& st, MeshHandle mesh, const M& values, detail::VertexAttribute attribute, bool (*present)(const MeshInfo&),
@@ -228,6 +228,11 @@ Status Device::update_normals(MeshHandle mesh, const VertexNormals& normals) {
   return update_mesh_attribute(
       state(), mesh, normals, detail::VertexAttribute::kNormal, [](const MeshInfo& i) { return i.has_normals; }, "normals", "N x 3",
       "render::Device::update_normals");
+}
+
+Status Device::update_uvs(MeshHandle mesh, const VertexUvs& uvs) {
+  return update_mesh_attribute(
+      state(), mesh, uvs, detail::VertexAttribute::kUv, [](const MeshInfo& i) { return i.has_uvs; }, "uvs", "N x 2", "render::Device::update_uvs");
 }
 
 Status Device::update_colors(MeshHandle mesh, const VertexColors& colors) {

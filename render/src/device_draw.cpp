@@ -185,6 +185,7 @@ void Device::wait_events(double timeout_seconds) {
 }
 bool Device::should_close() const { return state().backend->should_close(); }
 void Device::set_should_close(bool value) { state().backend->set_should_close(value); }
+bool Device::key_pressed(Key key) { return state().backend->key_pressed(key); }
 void* Device::native_window() const { return state().backend->native_window(); }
 
 DeviceStats Device::stats() const {

@@ -151,6 +151,7 @@ class EglSurfacelessContext final : public GlContext {
   void poll_events(double) override {}
   bool should_close() const override { return should_close_; }
   void set_should_close(bool value) override { should_close_ = value; }
+  bool key_pressed(Key) override { return false; }
   void* native_window() const override { return nullptr; }
 
  private:

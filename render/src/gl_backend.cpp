@@ -340,6 +340,7 @@ class GlBackend final : public BackendImpl {
   void poll_events(double wait_seconds) override { context_->poll_events(wait_seconds); }
   bool should_close() const override { return context_->should_close(); }
   void set_should_close(bool value) override { context_->set_should_close(value); }
+  bool key_pressed(Key key) override { return context_->key_pressed(key); }
   void* native_window() const override { return context_->native_window(); }
 
  private:

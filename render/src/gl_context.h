@@ -24,6 +24,7 @@ class GlContext {
   virtual void poll_events(double wait_seconds) = 0;
   virtual bool should_close() const = 0;
   virtual void set_should_close(bool value) = 0;
+  virtual bool key_pressed(Key key) = 0;  // false without a window
   virtual void* native_window() const = 0;
 };
 

@@ -110,11 +110,29 @@ class GlfwContext final : public GlContext {
   }
   bool should_close() const override { return glfwWindowShouldClose(window_) == GLFW_TRUE; }
   void set_should_close(bool value) override { glfwSetWindowShouldClose(window_, value ? GLFW_TRUE : GLFW_FALSE); }
+  bool key_pressed(Key key) override {
+    if (!sticky_keys_) {  // from now on a key pressed and released between two polls reads as pressed once
+      glfwSetInputMode(window_, GLFW_STICKY_KEYS, GLFW_TRUE);
+      sticky_keys_ = true;
+    }
+    return glfwGetKey(window_, glfw_key(key)) == GLFW_PRESS;
+  }
   void* native_window() const override { return window_; }
 
  private:
+  static_assert(static_cast<int>(Key::kZ) - static_cast<int>(Key::kA) == GLFW_KEY_Z - GLFW_KEY_A, "Key's letters are contiguous, as GLFW's");
+  static int glfw_key(Key key) {
+    switch (key) {
+      case Key::kEscape: return GLFW_KEY_ESCAPE;
+      case Key::kEnter: return GLFW_KEY_ENTER;
+      case Key::kSpace: return GLFW_KEY_SPACE;
+      default: return GLFW_KEY_A + (static_cast<int>(key) - static_cast<int>(Key::kA));  // GLFW_KEY_A..Z are contiguous
+    }
+  }
+
   GLFWwindow* window_ = nullptr;
   bool initialized_ = false;
+  bool sticky_keys_ = false;
 };
 
 }  // namespace

@@ -126,4 +126,22 @@ VertexNormals compute_vertex_normals(const VertexPositions& positions, const std
   return sum;
 }
 
+MeshData unit_quad() {
+  MeshData q;
+  q.positions.resize(4, 3);
+  q.positions << 0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0;
+  q.uvs = q.positions.leftCols<2>();  // v down: the image's top row at y = 0
+  q.indices = {0, 1, 2, 0, 2, 3};
+  return q;
+}
+
+Eigen::Matrix4f quad_to_rect(float x, float y, float width, float height) {
+  Eigen::Matrix4f m = Eigen::Matrix4f::Identity();
+  m(0, 0) = width;
+  m(1, 1) = height;
+  m(0, 3) = x;
+  m(1, 3) = y;
+  return m;
+}
+
 }  // namespace avateer::render

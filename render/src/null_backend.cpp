@@ -106,6 +106,7 @@ class NullBackend final : public BackendImpl {
   void poll_events(double) override {}
   bool should_close() const override { return should_close_; }
   void set_should_close(bool value) override { should_close_ = value; }
+  bool key_pressed(Key) override { return false; }
   void* native_window() const override { return nullptr; }
 
  private:

@@ -22,6 +22,7 @@ TEST_F(EglDeviceTest, MakesAnOpenGl33CoreContext) {
   EXPECT_EQ(device().backend(), Backend::kEglSurfaceless);
   EXPECT_EQ(device().framebuffer_size(), (Size{kWidth, kHeight}));
   EXPECT_EQ(device().native_window(), nullptr);
+  EXPECT_FALSE(device().key_pressed(Key::kEscape));  // no keyboard offscreen
   const std::string d = device().description();
   EXPECT_FALSE(d.empty());
   EXPECT_NE(d.find("Core Profile"), std::string::npos) << d;

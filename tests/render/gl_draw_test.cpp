@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <utility>
 
 #include "avateer/render/camera.h"
 #include "gl_fixture.h"
@@ -181,6 +182,66 @@ TEST_F(EglDeviceTest, VertexColoursMultiplyTheDrawColour) {
   ASSERT_TRUE(device().clear());  // the previous draw filled the depth buffer
   draw(m, BuiltinProgram::kUnlitColor, {});
   EXPECT_EQ(bgra_at(read(), kW / 2, kH / 2), bgra(0, 255, 0));
+}
+
+TEST_F(EglDeviceTest, UpdatedUvsResampleTheTexture) {
+  // The 2 x 2 texture of ATexturedQuadSamplesEachTexelInPlace: red, green over blue, white.
+  cv::Mat texels(2, 2, CV_8UC3);
+  texels.at<cv::Vec3b>(0, 0) = {0, 0, 255};
+  texels.at<cv::Vec3b>(0, 1) = {0, 255, 0};
+  texels.at<cv::Vec3b>(1, 0) = {255, 0, 0};
+  texels.at<cv::Vec3b>(1, 1) = {255, 255, 255};
+  const TextureHandle t = device().create_texture(texels, {.filter = TextureFilter::kNearest}).value();
+  const MeshHandle quad = mesh(rect(-1, -1, 1, 1));
+  ASSERT_TRUE(device().clear());
+  draw(quad, BuiltinProgram::kTextured, {.texture = t});
+  EXPECT_EQ(bgra_at(read(), kW / 4, kH / 4), bgra(0, 0, 255));  // as created: red at the top left
+  // Every corner at the centre of the green texel: the whole quad turns green.
+  VertexUvs green(4, 2);
+  green.rowwise() = Eigen::RowVector2f(0.75f, 0.25f);
+  ASSERT_TRUE(device().update_uvs(quad, green));
+  ASSERT_TRUE(device().clear());
+  draw(quad, BuiltinProgram::kTextured, {.texture = t});
+  cv::Mat image = read();
+  for (const auto& [x, y] : {std::pair{kW / 4, kH / 4}, {3 * kW / 4, kH / 4}, {kW / 4, 3 * kH / 4}, {3 * kW / 4, 3 * kH / 4}}) {
+    EXPECT_EQ(bgra_at(image, x, y), bgra(0, 255, 0)) << "at (" << x << ", " << y << ")";
+  }
+  // Mirrored and upside down (u -> 1 - u, v -> 1 - v): white now at the top left, red at the bottom right.
+  VertexUvs turned(4, 2);
+  turned << 1, 0, 0, 0, 0, 1, 1, 1;
+  ASSERT_TRUE(device().update_uvs(quad, turned));
+  ASSERT_TRUE(device().clear());
+  draw(quad, BuiltinProgram::kTextured, {.texture = t});
+  image = read();
+  EXPECT_EQ(bgra_at(image, kW / 4, kH / 4), bgra(255, 255, 255));
+  EXPECT_EQ(bgra_at(image, 3 * kW / 4, kH / 4), bgra(255, 0, 0));
+  EXPECT_EQ(bgra_at(image, kW / 4, 3 * kH / 4), bgra(0, 255, 0));
+  EXPECT_EQ(bgra_at(image, 3 * kW / 4, 3 * kH / 4), bgra(0, 0, 255));
+  // The positions and the other attributes are untouched: the quad still covers the whole target.
+  EXPECT_EQ(bgra_at(image, 0, 0), bgra(255, 255, 255));
+  EXPECT_EQ(bgra_at(image, kW - 1, kH - 1), bgra(0, 0, 255));
+}
+
+TEST_F(EglDeviceTest, TheUnitQuadShowsATextureUprightInAPixelRectangle) {
+  cv::Mat texels(2, 2, CV_8UC3);  // red, green over blue, white
+  texels.at<cv::Vec3b>(0, 0) = {0, 0, 255};
+  texels.at<cv::Vec3b>(0, 1) = {0, 255, 0};
+  texels.at<cv::Vec3b>(1, 0) = {255, 0, 0};
+  texels.at<cv::Vec3b>(1, 1) = {255, 255, 255};
+  const TextureHandle t = device().create_texture(texels, {.filter = TextureFilter::kNearest}).value();
+  // Pixels (x right, y down) onto the rectangle of columns [8, 40) and rows [4, 28).
+  const Eigen::Matrix4f pixels = orthographic(0, kW, kH, 0, -1, 1);
+  ASSERT_TRUE(device().clear());
+  draw(mesh(unit_quad()), BuiltinProgram::kTextured, {.mvp = pixels * quad_to_rect(8, 4, 32, 24), .texture = t});
+  const cv::Mat image = read();
+  EXPECT_EQ(bgra_at(image, 8, 4), bgra(0, 0, 255));  // the top-left texel at the top left
+  EXPECT_EQ(bgra_at(image, 39, 4), bgra(0, 255, 0));
+  EXPECT_EQ(bgra_at(image, 8, 27), bgra(255, 0, 0));
+  EXPECT_EQ(bgra_at(image, 39, 27), bgra(255, 255, 255));
+  EXPECT_EQ(bgra_at(image, 7, 10), bgra(0, 0, 0));  // nothing outside the rectangle
+  EXPECT_EQ(bgra_at(image, 40, 10), bgra(0, 0, 0));
+  EXPECT_EQ(bgra_at(image, 20, 3), bgra(0, 0, 0));
+  EXPECT_EQ(bgra_at(image, 20, 28), bgra(0, 0, 0));
 }
 
 TEST_F(EglDeviceTest, PointsLandOnThePixelsTheIntrinsicsPredict) {

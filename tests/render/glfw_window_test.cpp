@@ -1,5 +1,5 @@
 // The GLFW window backend (label gui: needs an X display, e.g. `xvfb-run -a`): open a window,
-// clear, draw, read back, swap, handle events, close.
+// clear, draw, read back, swap, handle events and keys, close.
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -8,6 +8,7 @@
 
 #include "avateer/render/device.h"
 #include "render_test_support.h"
+#include "x11_keys.h"
 
 namespace avateer::render {
 namespace {
@@ -73,6 +74,32 @@ TEST_F(GlfwWindowTest, ShouldCloseCanBeRequestedAndTheLoopEnds) {
   device().set_should_close(false);
   EXPECT_FALSE(device().should_close());
   device_.reset();  // closes the window; GLFW terminates with the last one
+}
+
+TEST_F(GlfwWindowTest, KeysReadAsPressedWhileHeldAndATapOnce) {
+  if (!render::testing::kCanSendX11Keys) GTEST_SKIP() << "built without Xlib's headers (libx11-dev): no key events to send";
+  void* window = device().native_window();
+  device().poll_events();
+  EXPECT_FALSE(device().key_pressed(Key::kEscape));
+  EXPECT_FALSE(device().key_pressed(Key::kQ));
+  // A tap between two polls (pressed and released before the program looks): seen once.
+  ASSERT_TRUE(render::testing::send_x11_key(window, "q", true));
+  ASSERT_TRUE(render::testing::send_x11_key(window, "q", false));
+  device().poll_events();
+  EXPECT_TRUE(device().key_pressed(Key::kQ));
+  EXPECT_FALSE(device().key_pressed(Key::kQ));
+  EXPECT_FALSE(device().key_pressed(Key::kEscape));
+  EXPECT_FALSE(device().key_pressed(Key::kA));
+  // Held: pressed on every call, and once more after its release (it was down since the last call).
+  ASSERT_TRUE(render::testing::send_x11_key(window, "Escape", true));
+  device().poll_events();
+  EXPECT_TRUE(device().key_pressed(Key::kEscape));
+  EXPECT_TRUE(device().key_pressed(Key::kEscape));
+  ASSERT_TRUE(render::testing::send_x11_key(window, "Escape", false));
+  device().poll_events();
+  EXPECT_TRUE(device().key_pressed(Key::kEscape));
+  EXPECT_FALSE(device().key_pressed(Key::kEscape));
+  EXPECT_FALSE(device().should_close());  // keys do not close the window by themselves
 }
 
 TEST_F(GlfwWindowTest, ResizeChangesTheFramebuffer) {

@@ -91,5 +91,23 @@ TEST(Mesh, NormalsAreAreaWeightedAndUnusedVerticesGetPlusZ) {
   EXPECT_TRUE(n.row(5).isApprox(Eigen::RowVector3f(0, 0, 1))) << n.row(5);  // in no triangle
 }
 
+TEST(Mesh, TheUnitQuadIsTexturedByItsOwnCoordinatesAndMapsOntoARectangle) {
+  const MeshData q = unit_quad();
+  const Status s = validate_mesh(q);
+  ASSERT_TRUE(s) << s.error().message();
+  ASSERT_EQ(q.positions.rows(), 4);
+  EXPECT_EQ(q.indices.size(), 6u);
+  EXPECT_EQ(q.normals.rows(), 0);
+  EXPECT_EQ(q.colors.rows(), 0);
+  EXPECT_EQ(q.positions.col(2), Eigen::VectorXf::Zero(4));
+  EXPECT_EQ(q.uvs, q.positions.leftCols<2>());  // (0, 0), the image's top-left, at the origin
+  EXPECT_EQ(q.positions.leftCols<2>().colwise().minCoeff(), Eigen::RowVector2f(0, 0));
+  EXPECT_EQ(q.positions.leftCols<2>().colwise().maxCoeff(), Eigen::RowVector2f(1, 1));
+  const Eigen::Matrix4f m = quad_to_rect(20, 8, 100, 50);
+  EXPECT_EQ((m * Eigen::Vector4f(0, 0, 0, 1)), Eigen::Vector4f(20, 8, 0, 1));
+  EXPECT_EQ((m * Eigen::Vector4f(1, 1, 0, 1)), Eigen::Vector4f(120, 58, 0, 1));
+  EXPECT_EQ((m * Eigen::Vector4f(1, 0, 0.5f, 1)), Eigen::Vector4f(120, 8, 0.5f, 1));  // z kept
+}
+
 }  // namespace
 }  // namespace avateer::render

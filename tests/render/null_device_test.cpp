@@ -248,6 +248,46 @@ TEST(NullDevice, UpdatesKeepTheVertexCountAndTheAttributes) {
   EXPECT_FALSE(info.has_normals);
 }
 
+TEST(NullDevice, UvsUpdateInPlaceOnMeshesMadeWithThem) {
+  Device d = null_device();
+  const MeshHandle with = d.create_mesh(rect(-1, -1, 1, 1)).value();  // rect() has uvs
+  d.clear_recorded_calls();
+  VertexUvs uvs(4, 2);
+  uvs << 0.25f, 0.75f, 0.75f, 0.75f, 0.75f, 0.25f, 0.25f, 0.25f;
+  ASSERT_TRUE(d.update_uvs(with, uvs));
+  ASSERT_EQ(d.recorded_calls().size(), 1u);
+  EXPECT_EQ(d.recorded_calls()[0].kind, CallKind::kUpdateMesh);
+  EXPECT_EQ(d.recorded_calls()[0].id, with.id);
+  EXPECT_EQ(d.recorded_calls()[0].count, 4);
+  EXPECT_TRUE(d.mesh_info(with).value().has_uvs);
+
+  const Status wrong_count = d.update_uvs(with, VertexUvs::Zero(3, 2));
+  ASSERT_FALSE(wrong_count);
+  EXPECT_EQ(wrong_count.error().kind(), ErrorKind::kInvalid);
+  EXPECT_EQ(wrong_count.error().field(), "uvs");
+  EXPECT_NE(wrong_count.error().what().find("expected 4 rows (N x 2"), std::string::npos) << wrong_count.error().message();
+  VertexUvs nan = uvs;
+  nan(2, 1) = std::numeric_limits<float>::quiet_NaN();
+  const Status non_finite = d.update_uvs(with, nan);
+  ASSERT_FALSE(non_finite);
+  EXPECT_EQ(non_finite.error().field(), "uvs[2]");
+  EXPECT_EQ(non_finite.error().source(), "render::Device::update_uvs");
+
+  MeshData bare = rect(-1, -1, 1, 1);
+  bare.uvs.resize(0, 2);
+  const MeshHandle without = d.create_mesh(bare).value();
+  const Status absent = d.update_uvs(without, uvs);
+  ASSERT_FALSE(absent);
+  EXPECT_EQ(absent.error().field(), "uvs");
+  EXPECT_FALSE(d.mesh_info(without).value().has_uvs);  // an attribute cannot be added
+
+  ASSERT_TRUE(d.destroy(with));
+  const Status stale = d.update_uvs(with, uvs);
+  ASSERT_FALSE(stale);
+  EXPECT_EQ(stale.error().field(), "mesh");
+  EXPECT_EQ(d.recorded_calls().size(), 3u);  // the good update, the second create and the destroy only
+}
+
 TEST(NullDevice, ReadbackIsTheLastClearColour) {
   Device d = null_device(8, 5);
   cv::Mat before = d.read_pixels().value();
@@ -319,6 +359,7 @@ TEST(NullDevice, TheFrameLoopApiIsInertButConsistent) {
   d.set_should_close(true);
   EXPECT_TRUE(d.should_close());
   EXPECT_TRUE(d.make_current());
+  for (Key k : {Key::kEscape, Key::kEnter, Key::kSpace, Key::kA, Key::kQ, Key::kZ}) EXPECT_FALSE(d.key_pressed(k));  // no keyboard
 }
 
 TEST(NullDevice, SavePngWritesTheClearedImage) {

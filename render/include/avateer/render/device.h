@@ -6,7 +6,8 @@
 //                    platform (EGL_MESA_platform_surfaceless) drawing into a framebuffer object of
 //                    DeviceOptions::width x height pixels. For tests, batch renders and servers.
 //   kGlfwWindow      a GLFW window (needs an X display, e.g. Xvfb) drawing into its back buffer; an
-//                    app runs its loop with poll_events() / should_close() / swap_buffers().
+//                    app runs its loop with poll_events() / should_close() / swap_buffers(), and
+//                    may read its own shortcuts with key_pressed().
 //   kNull            no GPU at all: validates and records every call, creates handles, draws
 //                    nothing; read_pixels() returns the last clear colour; skin_positions()
 //                    computes on the CPU. Render logic above this
@@ -79,6 +80,10 @@ enum class Backend {
 };
 
 const char* to_string(Backend b);  // "null", "egl-surfaceless", "glfw-window"
+
+// A key of the keyboard, for Device::key_pressed(): Escape, Enter, Space, or a letter key (named by
+// its place on a US layout, whatever the user's layout types there).
+enum class Key { kEscape, kEnter, kSpace, kA, kB, kC, kD, kE, kF, kG, kH, kI, kJ, kK, kL, kM, kN, kO, kP, kQ, kR, kS, kT, kU, kV, kW, kX, kY, kZ };
 
 // Largest framebuffer side we ask for, in pixels (8K; GL 3.3 guarantees only 1024 per side, the
 // real limit is checked at creation).
@@ -259,10 +264,13 @@ class Device {
   // --- Meshes ---
   // Uploads a copy of `data` (see validate_mesh() for the rules; its errors are returned).
   Result<MeshHandle> create_mesh(const MeshData& data);
-  // Replace the positions (N x 3) / normals (N x 3) / colours (N x 4) of a mesh, N as created. An
-  // attribute the mesh was created without cannot be added (kInvalid).
+  // Replace the positions (N x 3) / normals (N x 3) / texture coordinates (N x 2, v down as in
+  // mesh.h) / colours (N x 4) of a mesh, N as created, in place. An attribute the mesh was created
+  // without cannot be added (kInvalid, naming it: "uvs", ...); a wrong row count or a non-finite
+  // value is refused the same way ("uvs[i]"), and the mesh keeps what it had.
   Status update_positions(MeshHandle mesh, const VertexPositions& positions);
   Status update_normals(MeshHandle mesh, const VertexNormals& normals);
+  Status update_uvs(MeshHandle mesh, const VertexUvs& uvs);
   Status update_colors(MeshHandle mesh, const VertexColors& colors);
   Status destroy(MeshHandle mesh);
   bool alive(MeshHandle mesh) const;
@@ -328,6 +336,12 @@ class Device {
   void wait_events(double timeout_seconds);  // waits up to that long for an event, then handles them
   bool should_close() const;                 // the user asked to close the window
   void set_should_close(bool value);
+  // Whether the user pressed `key` in the window: it is down now, or was down at some time since
+  // the previous key_pressed() call for it, as of the last poll_events() / wait_events() (GLFW's
+  // sticky keys, turned on for the window by the first call: a tap between two frames is seen
+  // once). For a window's own shortcuts (Esc to quit); Dear ImGui programs read the keyboard
+  // through ImGui. Always false for kNull and kEglSurfaceless, which have no keyboard.
+  bool key_pressed(Key key);
   // The GLFWwindow* of a kGlfwWindow Device (for Dear ImGui's GLFW backend, input callbacks);
   // nullptr for the other backends. Owned by the Device: do not destroy it.
   void* native_window() const;

@@ -4,7 +4,7 @@
 // normal, a texture coordinate, an RGBA colour and a skin (4 joints and 4 weights) each, plus a
 // list of indices that groups them into primitives (triangles, lines or points). Device::create_mesh() copies it to the GPU; the
 // MeshData can be dropped afterwards. Animated or morphed meshes keep N fixed and replace the
-// positions (and normals, colours) with Device::update_positions() and friends.
+// positions (and normals, uvs, colours) with Device::update_positions() and friends.
 //
 // Conventions:
 //   - positions are in model units, right-handed, +Y up (the template / glTF convention); the
@@ -89,5 +89,16 @@ Status validate_mesh(const MeshData& mesh, const std::string& source = "mesh");
 // `indices` as in MeshData (3 per triangle, each < positions.rows()); a vertex in no triangle, or
 // only in degenerate ones, gets (0, 0, 1). Requires valid indices (see validate_mesh()).
 VertexNormals compute_vertex_normals(const VertexPositions& positions, const std::vector<std::uint32_t>& indices);
+
+// A picture drawn flat (a photo behind an overlay, a HUD, a status bar): the unit square [0, 1]^2
+// at z = 0, two triangles, with uvs = (x, y). Drawn with BuiltinProgram::kTextured and
+//   mvp = orthographic(0, w, h, 0, -1, 1) * quad_to_rect(x, y, width, height)     (camera.h)
+// (a y-down projection of a w x h viewport's pixels, edge coordinates), it shows the texture
+// upright in the rectangle [x, x + width] x [y, y + height]: its top-left corner at (x, y).
+MeshData unit_quad();
+// The model matrix taking unit_quad() onto the rectangle [x, x + width] x [y, y + height] (a
+// scale, then a translation, in x and y; z unchanged), in whatever units the projection after it
+// expects.
+Eigen::Matrix4f quad_to_rect(float x, float y, float width, float height);
 
 }  // namespace avateer::render
