@@ -17,23 +17,24 @@ namespace avateer::avatar {
 namespace {
 
 constexpr const char* kCreateSource = "FaceAttachment";
+constexpr const char* kLocalSource = "FaceAttachment::set_local_face";
 // head_clearance: the face's central part (this fraction of its width) and the margin in front of
 // the head (this fraction of the face's height).
 constexpr double kCentralFraction = 0.6;
 constexpr float kClearanceMargin = 0.02f;
 
-// The face program: positions, normals, and the texture coordinates in a_color.xy (see the header).
+// The face program: positions, normals and texture coordinates (see the header).
 constexpr const char* kFaceVertex = R"(#version 330 core
 layout(location = 0) in vec3 a_position;
 layout(location = 1) in vec3 a_normal;
-layout(location = 3) in vec4 a_color;
+layout(location = 2) in vec2 a_uv;
 uniform mat4 u_mvp;
 uniform mat3 u_normal_matrix;
 out vec3 v_normal;
 out vec2 v_uv;
 void main() {
   v_normal = u_normal_matrix * a_normal;
-  v_uv = a_color.xy;
+  v_uv = a_uv;
   gl_Position = u_mvp * vec4(a_position, 1.0);
 }
 )";
@@ -51,26 +52,28 @@ constexpr const char* kFaceFragmentUnlit = R"(void main() {
 }
 )";
 
-// Two-sided: a face seen from behind (a turned head) is lit like its front.
+// Render's Lambert term times the texture. Two-sided, |n.l|: a face seen from behind (a turned
+// head) is lit like its front; one-sided, max(n.l, 0), as the built-in Lambert program.
 constexpr const char* kFaceFragmentLit = R"(void main() {
   vec3 n = normalize(v_normal);
-  float k = kAmbient + (1.0 - kAmbient) * abs(dot(n, kLight));
+  float k = kAmbient + (1.0 - kAmbient) * FACING(dot(n, kLight));
   vec4 base = u_color * texture(u_texture, v_uv);
   frag_color = vec4(base.rgb * k, base.a);
 }
 )";
 
-render::ProgramSource face_program_source(bool lit) {
+render::ProgramSource face_program_source(const FaceAttachmentOptions& o) {
   std::string fragment = kFaceFragmentHead;
-  if (lit) {
+  if (o.lit) {
     const auto& l = render::kLambertLightDirectionEye;
     fragment += cv::format("const vec3 kLight = vec3(%.9g, %.9g, %.9g);\nconst float kAmbient = %.9g;\n", static_cast<double>(l[0]),
                            static_cast<double>(l[1]), static_cast<double>(l[2]), static_cast<double>(render::kLambertAmbient));
+    fragment += o.two_sided ? "#define FACING(d) abs(d)\n" : "#define FACING(d) max(d, 0.0)\n";
     fragment += kFaceFragmentLit;
   } else {
     fragment += kFaceFragmentUnlit;
   }
-  return {lit ? "avatar_face_lit" : "avatar_face_unlit", kFaceVertex, fragment};
+  return {o.lit ? (o.two_sided ? "avatar_face_lit" : "avatar_face_lit_one_sided") : "avatar_face_unlit", kFaceVertex, fragment};
 }
 
 Eigen::Matrix3f nearest_rotation(const Eigen::Matrix3f& m) {
@@ -92,6 +95,27 @@ float units_in_metres(const std::string& units) {
 
 std::string frame_source(const char* kind, const std::string& user, std::uint64_t sequence) {
   return std::string(kind) + " " + user + " #" + std::to_string(sequence);
+}
+
+// Algorithm 2's texture coordinates (N x 2, v up) in render's convention: (u, 1 - v).
+render::VertexUvs texcoords_v_down(const Eigen::MatrixX2d& texcoords) {
+  render::VertexUvs uvs(texcoords.rows(), 2);
+  uvs.col(0) = texcoords.col(0).cast<float>();
+  uvs.col(1) = (1.0 - texcoords.col(1).array()).cast<float>().matrix();
+  return uvs;
+}
+
+// set_local_face's check of one of the face's matrices: n rows of finite numbers.
+template <class M>
+Status check_local_rows(const M& m, Eigen::Index n, const std::string& field) {
+  if (m.rows() != n) {
+    return Error(ErrorKind::kInvalid, kLocalSource, field,
+                 "expected " + std::to_string(n) + " rows (one per template vertex), found " + std::to_string(m.rows()));
+  }
+  for (Eigen::Index i = 0; i < m.rows(); ++i) {
+    if (!m.row(i).allFinite()) return Error(ErrorKind::kInvalid, kLocalSource, field + "[" + std::to_string(i) + "]", "expected finite numbers");
+  }
+  return Ok{};
 }
 
 }  // namespace
@@ -215,7 +239,6 @@ struct FaceAttachment::State {
   render::ProgramHandle program;
   bool gpu_textured = false;  // the GPU texture is a frame (not the plain colour)
   render::VertexPositions positions;
-  render::VertexColors colors;
 
   const Avatar* clearance_avatar = nullptr;  // the avatar `clearance_value` is for
   float clearance_value = 0;
@@ -260,9 +283,7 @@ Status FaceAttachment::set_face(const schema::FaceFrame& frame) {
   }
   auto r = face::reconstruct_face(frame.landmarks, frame.image_width, frame.image_height, *s.tmpl);
   if (!r) return r.error().with_source(frame_source("FaceFrame", frame.user, frame.sequence));
-  render::VertexUvs uvs(r->texcoords.rows(), 2);
-  uvs.col(0) = r->texcoords.col(0).cast<float>();
-  uvs.col(1) = (1.0 - r->texcoords.col(1).array()).cast<float>().matrix();
+  const render::VertexUvs uvs = texcoords_v_down(r->texcoords);
   s.face = std::move(r).value();
   s.visible = true;
   s.face_sequence = frame.sequence;
@@ -307,6 +328,25 @@ Status FaceAttachment::set_texture(const schema::TextureFrame& frame) {
   s.pending.emplace(frame.face_sequence, std::move(image));
   return Ok{};
 }
+
+Status FaceAttachment::set_local_face(const face::ReconstructedFace& face, const cv::Mat& image) {
+  State& s = *state_;
+  const Eigen::Index n = s.tmpl->vertex_count();
+  if (Status v = check_local_rows(face.vertices, n, "face.vertices"); !v) return v;
+  if (Status v = check_local_rows(face.texcoords, n, "face.texcoords"); !v) return v;
+  if (image.empty() || image.type() != CV_8UC3) {
+    return Error(ErrorKind::kInvalid, kLocalSource, "image",
+                 "expected a non-empty BGR image (CV_8UC3), found " +
+                     (image.empty() ? std::string("an empty one") : "OpenCV type " + std::to_string(image.type())));
+  }
+  s.face = face;
+  s.visible = true;
+  s.pending.reset();
+  s.use_texture(image.clone(), texcoords_v_down(face.texcoords));
+  return Ok{};
+}
+
+void FaceAttachment::hide() { state_->visible = false; }
 
 bool FaceAttachment::visible() const { return state_->visible && state_->face.has_value(); }
 const face::ReconstructedFace* FaceAttachment::reconstructed() const { return state_->face ? &*state_->face : nullptr; }
@@ -361,7 +401,7 @@ Status FaceAttachment::draw(render::Device& device, const FacePlacement& placeme
   s.positions = placed_vertices(placement);
   const render::VertexNormals normals = render::compute_vertex_normals(s.positions, s.indices);
   if (!device.alive(s.program)) {
-    auto p = device.create_program(face_program_source(s.options.lit));
+    auto p = device.create_program(face_program_source(s.options));
     if (!p) return p.error();
     s.program = *p;
   }
@@ -369,22 +409,18 @@ Status FaceAttachment::draw(render::Device& device, const FacePlacement& placeme
     render::MeshData m;
     m.positions = s.positions;
     m.normals = normals;
-    m.colors = render::VertexColors::Zero(n, 4);
-    m.colors.col(3).setOnes();
-    if (s.uvs.rows() == n) m.colors.leftCols<2>() = s.uvs;
+    m.uvs = s.uvs.rows() == n ? s.uvs : render::VertexUvs::Zero(n, 2);
     m.indices = s.indices;
     auto made = device.create_mesh(m);
     if (!made) return made.error();
     s.mesh = *made;
-    s.colors = m.colors;
     s.uvs_dirty = false;
   } else {
     if (Status u = device.update_positions(s.mesh, s.positions); !u) return u.error();
     if (Status u = device.update_normals(s.mesh, normals); !u) return u.error();
   }
   if (s.uvs_dirty && s.uvs.rows() == n) {
-    s.colors.leftCols<2>() = s.uvs;
-    if (Status u = device.update_colors(s.mesh, s.colors); !u) return u.error();
+    if (Status u = device.update_uvs(s.mesh, s.uvs); !u) return u.error();
     s.uvs_dirty = false;
   }
   if (!device.alive(s.gpu_texture) || s.texture_dirty) {

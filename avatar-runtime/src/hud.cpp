@@ -164,13 +164,7 @@ Status Hud::draw(render::Device& device, const std::vector<std::string>& lines) 
   const render::Size fb = device.framebuffer_size();
   if (fb.width < 1 || fb.height < 1) return Ok{};  // a minimised window
   if (!device.alive(s.quad)) {
-    render::MeshData q;
-    q.positions.resize(4, 3);
-    q.positions << 0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0;
-    q.uvs.resize(4, 2);
-    q.uvs << 0, 0, 1, 0, 1, 1, 0, 1;  // v down: the image's top row at y = 0
-    q.indices = {0, 1, 2, 0, 2, 3};
-    auto m = device.create_mesh(q);
+    auto m = device.create_mesh(render::unit_quad());
     if (!m) return m.error();
     s.quad = *m;
   }
@@ -188,11 +182,8 @@ Status Hud::draw(render::Device& device, const std::vector<std::string>& lines) 
   }
   // Pixels (x right, y down) -> NDC, and the unit quad onto the image's rectangle at the top left.
   const Eigen::Matrix4f pixels = render::orthographic(0.0f, static_cast<float>(fb.width), static_cast<float>(fb.height), 0.0f, -1.0f, 1.0f);
-  Eigen::Matrix4f rect = Eigen::Matrix4f::Identity();
-  rect(0, 0) = static_cast<float>(s.image_size.width);
-  rect(1, 1) = static_cast<float>(s.image_size.height);
   render::DrawParams p;
-  p.mvp = pixels * rect;
+  p.mvp = pixels * render::quad_to_rect(0, 0, static_cast<float>(s.image_size.width), static_cast<float>(s.image_size.height));
   p.texture = s.texture;
   p.blend = true;
   p.depth_test = false;

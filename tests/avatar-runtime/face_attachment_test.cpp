@@ -1,17 +1,22 @@
 // The live face on an avatar (face_attachment.h). Built twice: without AVATEER_FACE_GL the CPU
 // rules (placement and scale, the head's rotation, Algorithm 2's frontal property, texture
-// pairing by sequence, errors), label unit; with it, the face rendered offscreen (EGL) on the
-// capsule man, label gl: the texture's colour appears around the projected chin anchor.
+// pairing by sequence, the local face, errors), label unit; with it, the face rendered offscreen
+// (EGL), label gl: on the capsule man, the texture's colour around the projected chin anchor;
+// alone, a local face textured at its own coordinates (updated each frame), and the two-sided light.
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include <cmath>
+#include <limits>
+
 #include "avateer/avatar_runtime/face_attachment.h"
 #include "avateer/avatar_runtime/scene.h"
 #include "avateer/blendshapes/default_template.h"
 #include "avateer/blendshapes/projection.h"
+#include "avateer/render/camera.h"
 
 namespace avateer::avatar {
 namespace {
@@ -228,6 +233,73 @@ TEST(FaceAttachment, RefusesWhatItCannotUseNamingIt) {
   EXPECT_FALSE(face.visible());  // the failed frame changed nothing
 }
 
+// The local case: a face already rebuilt, with the frame it came from.
+struct LocalFace {
+  face::ReconstructedFace rebuilt;
+  cv::Mat frame;
+};
+
+LocalFace local_face(const cv::Scalar& bgr = {10, 20, 30}) {
+  const schema::FaceFrame f = frontal_face(3, 12);
+  return {face::reconstruct_face(f.landmarks, f.image_width, f.image_height, *default_template()).value(), cv::Mat(480, 640, CV_8UC3, bgr)};
+}
+
+TEST(FaceAttachment, ALocalFaceComesWithItsOwnFrameAsTheTexture) {
+  const face::FaceTemplate& t = *default_template();
+  LocalFace local = local_face();
+  FaceAttachment face = FaceAttachment::create(default_template()).value();
+  ASSERT_TRUE(face.set_face(frontal_face(5)));
+  ASSERT_TRUE(face.set_texture(solid_texture(7, {200, 0, 0})));  // waits for frame 7
+  ASSERT_TRUE(face.set_local_face(local.rebuilt, local.frame));
+  ASSERT_TRUE(face.visible());
+  EXPECT_EQ(face.reconstructed()->vertices, local.rebuilt.vertices);
+  // Algorithm 2's coordinates in render's convention, (u, 1 - v), at once: no pairing to wait for.
+  const render::VertexUvs& uv = face.texcoords();
+  ASSERT_EQ(uv.rows(), t.vertex_count());
+  for (Eigen::Index i = 0; i < uv.rows(); ++i) {
+    ASSERT_EQ(uv(i, 0), static_cast<float>(local.rebuilt.texcoords(i, 0))) << i;
+    ASSERT_EQ(uv(i, 1), static_cast<float>(1.0 - local.rebuilt.texcoords(i, 1))) << i;
+  }
+  EXPECT_EQ(cv::norm(face.texture_image(), local.frame, cv::NORM_INF), 0);
+  local.frame.setTo(cv::Scalar(0, 0, 0));  // the attachment keeps its own copy
+  EXPECT_EQ(face.texture_image().at<cv::Vec3b>(5, 5), cv::Vec3b(10, 20, 30));
+  // The texture that waited for frame 7 was dropped: frame 7 leaves the local frame in use.
+  ASSERT_TRUE(face.set_face(frontal_face(7)));
+  EXPECT_EQ(face.texture_image().at<cv::Vec3b>(5, 5), cv::Vec3b(10, 20, 30));
+  // hide() hides it until the next face.
+  face.hide();
+  EXPECT_FALSE(face.visible());
+  EXPECT_EQ(face.placed_vertices({}).rows(), 0);
+  ASSERT_TRUE(face.set_local_face(local.rebuilt, local.frame));
+  EXPECT_TRUE(face.visible());
+  EXPECT_EQ(face.placed_vertices({}).rows(), t.vertex_count());  // the identity placement: template space
+}
+
+TEST(FaceAttachment, RefusesALocalFaceItCannotUseNamingTheFieldAndChangesNothing) {
+  const LocalFace good = local_face();
+  FaceAttachment face = FaceAttachment::create(default_template()).value();
+  ASSERT_TRUE(face.set_local_face(good.rebuilt, good.frame));
+  const render::VertexUvs before = face.texcoords();
+  auto expect_refused = [&](const face::ReconstructedFace& f, const cv::Mat& image, const std::string& field) {
+    const Status s = face.set_local_face(f, image);
+    ASSERT_FALSE(s) << field;
+    EXPECT_EQ(s.error().kind(), ErrorKind::kInvalid);
+    EXPECT_EQ(s.error().source(), "FaceAttachment::set_local_face");
+    EXPECT_EQ(s.error().field(), field) << s.error().message();
+  };
+  face::ReconstructedFace bad = good.rebuilt;
+  bad.vertices.conservativeResize(10, 3);
+  expect_refused(bad, good.frame, "face.vertices");
+  bad = good.rebuilt;
+  bad.texcoords(3, 0) = std::numeric_limits<double>::infinity();
+  expect_refused(bad, good.frame, "face.texcoords[3]");
+  expect_refused(good.rebuilt, cv::Mat(), "image");
+  expect_refused(good.rebuilt, cv::Mat(480, 640, CV_8UC1, cv::Scalar(7)), "image");
+  EXPECT_TRUE(face.visible());
+  EXPECT_EQ(face.texcoords(), before);
+  EXPECT_EQ(face.texture_image().at<cv::Vec3b>(5, 5), cv::Vec3b(10, 20, 30));
+}
+
 #else  // AVATEER_FACE_GL
 
 class FaceGl : public ::testing::Test {
@@ -294,6 +366,104 @@ TEST_F(FaceGl, TheTexturedFaceAppearsAtTheProjectedChinAnchor) {
   // Far from the head (the picture's corners) nothing is green.
   EXPECT_EQ(green_pixels(shot, 10, kHeight - 10, 10), 0);
   if (::testing::Test::HasFailure()) cv::imwrite(::testing::TempDir() + "face_attachment_gl.png", shot);
+}
+
+// A camera in front of the template's neutral (its bounding-box centre on the axis), the model
+// turned by `yaw` radians about +Y first: the local face drawn with the identity placement.
+struct FrontCamera {
+  Eigen::Matrix4f model = Eigen::Matrix4f::Identity(), view, projection;
+
+  Eigen::Vector2i pixel(const Eigen::Vector3d& v, int width, int height) const {
+    const Eigen::Vector4f c = projection * view * model * v.cast<float>().homogeneous();
+    const Eigen::Vector2f ndc = c.head<2>() / c.w();
+    return {static_cast<int>((ndc.x() + 1) / 2 * width), static_cast<int>((1 - ndc.y()) / 2 * height)};
+  }
+};
+
+FrontCamera front_camera(float yaw, int width, int height) {
+  const Eigen::MatrixX3d& n = default_template()->neutral;
+  const Eigen::Vector3f centre = ((n.colwise().minCoeff() + n.colwise().maxCoeff()) / 2).transpose().cast<float>();
+  FrontCamera c;
+  c.model.topLeftCorner<3, 3>() = Eigen::AngleAxisf(yaw, Eigen::Vector3f::UnitY()).toRotationMatrix();
+  c.model = c.model * Eigen::Affine3f(Eigen::Translation3f(-centre)).matrix();
+  c.view = render::look_at({0, 0, 0.6f}, {0, 0, 0}, {0, 1, 0});
+  c.projection = render::perspective(0.5f, static_cast<float>(width) / height, 0.05f, 5.0f);
+  return c;
+}
+
+TEST_F(FaceGl, ALocalFaceIsTexturedAtItsOwnCoordinatesNewOnesEachFrame) {
+  const face::FaceTemplate& t = *default_template();
+  const schema::FaceFrame f = frontal_face(0);
+  face::ReconstructedFace rebuilt = face::reconstruct_face(f.landmarks, f.image_width, f.image_height, t).value();
+  // The frame in four colours, split at the nose tip's pixel.
+  const Eigen::Vector2d nose = f.landmarks.row(t.manifest.ibug68[30]).transpose();
+  cv::Mat frame(f.image_height, f.image_width, CV_8UC3);
+  const cv::Vec3b red(0, 0, 255), green(0, 255, 0), blue(255, 0, 0), yellow(0, 255, 255);
+  for (int y = 0; y < frame.rows; ++y) {
+    for (int x = 0; x < frame.cols; ++x) frame.at<cv::Vec3b>(y, x) = y < nose.y() ? (x < nose.x() ? red : green) : (x < nose.x() ? blue : yellow);
+  }
+  FaceAttachment face = FaceAttachment::create(default_template(), {.lit = false}).value();
+  const FrontCamera cam = front_camera(0, kWidth, kHeight);
+  // Where the rebuilt face has a landmark, or the midpoint of two (the lower cheeks, between the
+  // jaw and the mouth's corners, lie inside the surface, unlike the jaw line itself).
+  const std::vector<int>& ib = t.manifest.ibug68;
+  auto at = [&](int a, int b) { return Eigen::Vector3d((rebuilt.vertices.row(ib[a]) + rebuilt.vertices.row(ib[b])) / 2); };
+  const Eigen::Vector3d right_brow = at(19, 19), left_brow = at(24, 24), right_cheek = at(4, 48), left_cheek = at(12, 54);
+  auto colour_at = [&](const Eigen::Vector3d& v) {
+    EXPECT_TRUE(device_->clear());
+    const Status drawn = face.draw(*device_, {}, cam.model, cam.view, cam.projection);
+    EXPECT_TRUE(drawn) << drawn.error().message();
+    const cv::Mat shot = device_->read_pixels(render::PixelFormat::kBgr).value();
+    const Eigen::Vector2i p = cam.pixel(v, kWidth, kHeight);
+    return shot.at<cv::Vec3b>(p.y(), p.x());
+  };
+  // Frontal, the face's right (iBUG 19, 4) is on the viewer's left in the frame and the render.
+  ASSERT_TRUE(face.set_local_face(rebuilt, frame));
+  EXPECT_EQ(colour_at(right_brow), red);
+  EXPECT_EQ(colour_at(left_brow), green);
+  EXPECT_EQ(colour_at(right_cheek), blue);
+  EXPECT_EQ(colour_at(left_cheek), yellow);
+  // The next frame's coordinates mirrored (u -> 1 - u): the same mesh now samples the other side.
+  rebuilt.texcoords.col(0) = (1.0 - rebuilt.texcoords.col(0).array()).matrix();
+  ASSERT_TRUE(face.set_local_face(rebuilt, frame));
+  EXPECT_EQ(colour_at(right_brow), green);
+  EXPECT_EQ(colour_at(left_brow), red);
+  EXPECT_EQ(colour_at(right_cheek), yellow);
+  EXPECT_EQ(colour_at(left_cheek), blue);
+}
+
+TEST_F(FaceGl, TwoSidedLightLightsTheBackOfTheFaceOneSidedLeavesTheAmbient) {
+  const schema::FaceFrame f = frontal_face(0);
+  const face::ReconstructedFace rebuilt = face::reconstruct_face(f.landmarks, f.image_width, f.image_height, *default_template()).value();
+  const cv::Mat white(f.image_height, f.image_width, CV_8UC3, cv::Scalar(255, 255, 255));
+  const FrontCamera behind = front_camera(static_cast<float>(M_PI), kWidth, kHeight);
+  auto mean_face_gray = [&](bool two_sided, int* ambient_pixels) {
+    FaceAttachment face = FaceAttachment::create(default_template(), {.two_sided = two_sided}).value();
+    EXPECT_TRUE(face.set_local_face(rebuilt, white));
+    EXPECT_TRUE(device_->clear({.color = Eigen::Vector4f(0, 0, 0, 1)}));
+    EXPECT_TRUE(face.draw(*device_, {}, behind.model, behind.view, behind.projection));
+    const cv::Mat shot = device_->read_pixels(render::PixelFormat::kBgr).value();
+    double sum = 0;
+    int n = 0;
+    *ambient_pixels = 0;
+    for (int y = 0; y < shot.rows; ++y) {
+      for (int x = 0; x < shot.cols; ++x) {
+        const int g = shot.at<cv::Vec3b>(y, x)[1];
+        if (g == 0) continue;  // the black background
+        sum += g;
+        ++n;
+        *ambient_pixels += std::abs(g - static_cast<int>(std::lround(255 * render::kLambertAmbient))) <= 1;
+      }
+    }
+    EXPECT_GT(n, kWidth * kHeight / 10) << "the face covers a good part of the picture";
+    return n ? sum / n : 0.0;
+  };
+  int ambient_two = 0, ambient_one = 0;
+  const double two = mean_face_gray(true, &ambient_two);
+  const double one = mean_face_gray(false, &ambient_one);
+  EXPECT_GT(two, one + 60) << "two-sided " << two << ", one-sided " << one;
+  EXPECT_LT(ambient_two, ambient_one / 10);
+  EXPECT_GT(one, 255 * render::kLambertAmbient - 1);  // never below the ambient term
 }
 
 #endif

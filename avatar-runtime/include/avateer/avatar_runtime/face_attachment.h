@@ -47,15 +47,21 @@
 // texture the face is drawn in untextured_color. Render uvs have v down (mesh.h): the face is drawn
 // with (u, 1 - v) of Algorithm 2's (u, v up).
 //
-// GPU side: one mesh (positions, normals, and the texture coordinates in the colour attribute,
-// a_color = (u, v down, 0, 1), because render updates positions, normals and colours in place but
-// not uvs) and one texture per attachment, made on the first draw and updated in place after;
-// drawn with the attachment's own program (render's Lambert light times the texture, or unlit).
+// The local case (set_local_face): a capturer showing its own face, Algorithm 2 already run on the
+// frame it has in hand, gives the face and that frame together; no FaceFrame, JPEG or pairing.
+//
+// GPU side: one mesh (positions, normals and texture coordinates, each updated in place:
+// render::Device::update_uvs for the coordinates) and one texture per attachment, made on the
+// first draw and updated in place after; drawn with the attachment's own program (render's
+// Lambert light times the texture, two-sided or not, or unlit).
 //
 //   auto face = FaceAttachment::create(tmpl).value();
 //   face.set_face(face_frame);                          // Algorithm 2 (errors name the frame)
 //   face.set_texture(texture_frame);                    // JPEG decode
 //   face.draw(device, face_placement(avatar, pose, *tmpl, {}, face.clearance(avatar)), user_model, view, projection);
+//
+//   face.set_local_face(rebuilt, frame_bgr);            // or: the capturer's own face and frame
+//   face.draw(device, {}, model, view, projection);     // identity placement: template space
 //
 // Thread safety: one thread's. Failures: set_face returns reconstruct_face's kInvalid (source
 // "FaceFrame <user> #<sequence>"); set_texture kParse when the JPEG does not decode (source
@@ -86,7 +92,8 @@ struct FaceAttachmentOptions {
   bool fit_to_head = true;                                      // add head_clearance() (see the file comment)
   Eigen::Vector4f untextured_color{0.87f, 0.72f, 0.62f, 1.0f};  // RGBA before the first texture
   bool lit = true;                                              // render's Lambert light times the texture
-  std::size_t texcoord_history = 64;                            // FaceFrames remembered for their textures
+  bool two_sided = true;              // lit: |n.l|, a face seen from behind lit like its front; false: max(n.l, 0), as render's kLambert
+  std::size_t texcoord_history = 64;  // FaceFrames remembered for their textures
 };
 
 // The avatar's height above its chin in the bind pose (metres; see the file comment).
@@ -127,6 +134,15 @@ class FaceAttachment {
   Status set_face(const schema::FaceFrame& frame);
   // Decodes the JPEG and pairs it with its FaceFrame's texture coordinates (see the file comment).
   Status set_texture(const schema::TextureFrame& frame);
+  // The local case: `face`, Algorithm 2's output for `image` (reconstruct_face on the image's
+  // landmarks), textured with that image at the face's own coordinates, both in use at once (a
+  // texture waiting for its FaceFrame is dropped). face: N rows of finite vertices and texcoords
+  // (v up, as reconstruct_face gives them); image: BGR (CV_8UC3), non-empty, copied. Fails with
+  // kInvalid (source "FaceAttachment::set_local_face", field "face.vertices", "face.texcoords[i]"
+  // or "image"), changing nothing.
+  Status set_local_face(const face::ReconstructedFace& face, const cv::Mat& image);
+  // Hides the face (as a FaceFrame without landmarks does) until the next face is set.
+  void hide();
 
   bool visible() const;                                  // a face to draw
   const face::ReconstructedFace* reconstructed() const;  // the last good face, or nullptr
