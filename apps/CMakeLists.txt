@@ -13,9 +13,9 @@ avateer_program(eval SOURCES eval/main.cpp common/progress.cpp common/training.c
 avateer_program(net SOURCES net/main.cpp LIBS avateer::net avateer::data_schema)
 
 # avateer-track's preview window (track/preview.h), a library of its own so that it is tested
-# apart (tests/apps/track_preview_test.cpp). GLFW only for its Esc / Q keys.
+# apart (tests/apps/track_preview_test.cpp). The face is avatar-runtime's FaceAttachment.
 add_library(avateer_track_preview STATIC track/preview.cpp)
-target_link_libraries(avateer_track_preview PUBLIC avateer::blendshapes avateer::render opencv_core PRIVATE opencv_imgproc glfw)
+target_link_libraries(avateer_track_preview PUBLIC avateer::blendshapes avateer::render opencv_core PRIVATE avateer::avatar_runtime opencv_imgproc)
 target_include_directories(avateer_track_preview PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 avateer_program(track SOURCES track/main.cpp track/dump.cpp common/template_arg.cpp
   LIBS avateer::tracker avateer::net avateer::blendshapes avateer_track_preview)

@@ -1,6 +1,6 @@
 // avateer-track's preview: the frame with its landmarks (left) and Algorithm 2's face (right),
-// drawn through render/ (see preview.h). The meshes are made once at open() at their final sizes
-// and updated in place each frame; the frame is one texture that both halves sample.
+// drawn through render/ and avatar-runtime's FaceAttachment (see preview.h). The landmark meshes
+// are made once at open() at their final sizes and updated in place each frame.
 #include "preview.h"
 
 #include <algorithm>
@@ -8,16 +8,13 @@
 #include <cstdint>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 #include <utility>
 #include <vector>
 
+#include "avateer/avatar_runtime/face_attachment.h"
 #include "avateer/render/camera.h"
 #include "avateer/render/device.h"
-
-// Only for Esc / Q: render::Device has no key query, so the keyboard is read here from its
-// GLFWwindow* (as the annotator's gui_input.cpp does); no GL header comes with it.
-#define GLFW_INCLUDE_NONE
-#include <GLFW/glfw3.h>
 
 namespace avateer::apps {
 namespace {
@@ -39,60 +36,6 @@ constexpr int kStatusTextBaseline = 7;  // pixels from the band's bottom to the 
 Eigen::Vector4f rgba(const std::array<float, 4>& c) { return {c[0], c[1], c[2], c[3]}; }
 cv::Scalar bgra_bytes(const std::array<float, 4>& c) {
   return cv::Scalar(std::lround(c[2] * 255), std::lround(c[1] * 255), std::lround(c[0] * 255), std::lround(c[3] * 255));
-}
-
-// The face programs. render::Device updates a mesh's positions, normals and colours in place but
-// not its uvs, and Algorithm 2's texture coordinates change every frame: so they ride in the colour
-// attribute, a_color = (u, v down, 0, 1), and these programs read them from there.
-constexpr const char* kFaceVertex = R"(#version 330 core
-layout(location = 0) in vec3 a_position;
-layout(location = 1) in vec3 a_normal;
-layout(location = 3) in vec4 a_color;
-uniform mat4 u_mvp;
-uniform mat3 u_normal_matrix;
-out vec3 v_normal;
-out vec2 v_uv;
-void main() {
-  v_normal = u_normal_matrix * a_normal;
-  v_uv = a_color.xy;
-  gl_Position = u_mvp * vec4(a_position, 1.0);
-}
-)";
-
-constexpr const char* kFaceFragmentHead = R"(#version 330 core
-in vec3 v_normal;
-in vec2 v_uv;
-uniform vec4 u_color;
-uniform sampler2D u_texture;
-out vec4 frag_color;
-)";
-
-constexpr const char* kFaceFragmentUnlit = R"(void main() {
-  frag_color = u_color * texture(u_texture, v_uv);
-}
-)";
-
-// The built-in Lambert program's light and ambient term (program.h), times the texture.
-constexpr const char* kFaceFragmentLit = R"(void main() {
-  vec3 n = normalize(v_normal);
-  float k = kAmbient + (1.0 - kAmbient) * max(dot(n, kLight), 0.0);
-  vec4 base = u_color * texture(u_texture, v_uv);
-  frag_color = vec4(base.rgb * k, base.a);
-}
-)";
-
-render::ProgramSource face_program_source(bool lit) {
-  std::string fragment = kFaceFragmentHead;
-  if (lit) {
-    const auto& l = render::kLambertLightDirectionEye;
-    cv::String light = cv::format("const vec3 kLight = vec3(%.9g, %.9g, %.9g);\nconst float kAmbient = %.9g;\n", static_cast<double>(l[0]),
-                                  static_cast<double>(l[1]), static_cast<double>(l[2]), static_cast<double>(render::kLambertAmbient));
-    fragment += light;
-    fragment += kFaceFragmentLit;
-  } else {
-    fragment += kFaceFragmentUnlit;
-  }
-  return {lit ? "track_face_lit" : "track_face_unlit", kFaceVertex, fragment};
 }
 
 // The neutral's bounding box: centre and half diagonal (template units).
@@ -119,27 +62,6 @@ FaceView face_view(const Framing& f, double aspect) {
   return v;
 }
 
-// Maps the unit square [0, 1]^2 (x right, y down) onto the window rectangle [x, x + w] x [y, y + h]
-// of edge coordinates.
-Eigen::Matrix4f rect_model(double x, double y, double w, double h) {
-  Eigen::Matrix4f m = Eigen::Matrix4f::Identity();
-  m(0, 0) = static_cast<float>(w);
-  m(1, 1) = static_cast<float>(h);
-  m(0, 3) = static_cast<float>(x);
-  m(1, 3) = static_cast<float>(y);
-  return m;
-}
-
-render::MeshData unit_quad() {
-  render::MeshData q;
-  q.positions.resize(4, 3);
-  q.positions << 0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0;
-  q.uvs.resize(4, 2);
-  q.uvs << 0, 0, 1, 0, 1, 1, 0, 1;  // v down: the image's top row at y = 0
-  q.indices = {0, 1, 2, 0, 2, 3};
-  return q;
-}
-
 render::MeshData points_mesh(Eigen::Index n) {
   render::MeshData m;
   m.positions = render::VertexPositions::Zero(n, 3);
@@ -147,15 +69,9 @@ render::MeshData points_mesh(Eigen::Index n) {
   return m;
 }
 
-bool quit_key_pressed(void* native_window) {
-  auto* w = static_cast<GLFWwindow*>(native_window);
-  return w != nullptr && (glfwGetKey(w, GLFW_KEY_ESCAPE) == GLFW_PRESS || glfwGetKey(w, GLFW_KEY_Q) == GLFW_PRESS);
-}
-
 std::string dims(const Eigen::Index rows, const Eigen::Index cols) { return std::to_string(rows) + " x " + std::to_string(cols); }
 
-template <class M>
-Status check_rows(const M& m, Eigen::Index n, const std::string& field) {
+Status check_rows(const Eigen::MatrixX2d& m, Eigen::Index n, const std::string& field) {
   if (m.rows() != n) {
     return Error(ErrorKind::kInvalid, kShowSource, field,
                  "expected " + dims(n, m.cols()) + " (one row per template vertex), found " + dims(m.rows(), m.cols()));
@@ -193,26 +109,25 @@ struct TrackPreview::State {
 
   render::Device device;
   bool window = false;
-  bool lit = true;
   Eigen::Index vertex_count = 0;
   std::vector<int> ibug68;
-  std::vector<std::uint32_t> triangles;
   Framing framing;
 
-  render::ProgramHandle face_program;
+  // The right half's face: Algorithm 2's face with the frame it was rebuilt from (its own mesh,
+  // texture and program on `device`).
+  std::optional<avatar::FaceAttachment> face;
   render::TextureHandle frame_texture, status_texture;
-  render::MeshHandle quad, points, points68, face;
+  render::MeshHandle quad, points, points68;
 
   // Per-frame buffers, sized at open() (assignment into them does not allocate).
-  render::VertexPositions point_positions, point68_positions, face_positions;
-  render::VertexColors face_uvs;  // (u, v down, 0, 1): see the face programs
-  cv::Mat status_image;           // BGRA
-  std::string status_text;        // what status_image shows
+  render::VertexPositions point_positions, point68_positions;
+  cv::Mat status_image;     // BGRA
+  std::string status_text;  // what status_image shows
   bool status_found = false;
 
   // What the last show() left on the GPU, for draw_scene().
   int image_width = 0, image_height = 0;
-  bool shown = false, has_landmarks = false, has_face = false;
+  bool shown = false, has_landmarks = false;
   bool closed = false;
 };
 
@@ -264,7 +179,8 @@ Status draw_scene(TrackPreview::State& st) {
   render::DrawParams flat{.depth_test = false, .depth_write = false};
 
   render::DrawParams frame = flat;
-  frame.mvp = ortho * rect_model(l.image_x, l.image_y, l.image_scale * st.image_width, l.image_scale * st.image_height);
+  frame.mvp = ortho * render::quad_to_rect(static_cast<float>(l.image_x), static_cast<float>(l.image_y),
+                                           static_cast<float>(l.image_scale * st.image_width), static_cast<float>(l.image_scale * st.image_height));
   frame.texture = st.frame_texture;
   if (Status s = d.draw(st.quad, textured, frame); !s) return s;
 
@@ -287,18 +203,17 @@ Status draw_scene(TrackPreview::State& st) {
   }
 
   render::DrawParams status = flat;
-  status.mvp = ortho * rect_model(0, 0, st.status_image.cols, st.status_image.rows);
+  status.mvp = ortho * render::quad_to_rect(0, 0, static_cast<float>(st.status_image.cols), static_cast<float>(st.status_image.rows));
   status.texture = st.status_texture;
   status.blend = true;
   if (Status s = d.draw(st.quad, textured, status); !s) return s;
 
-  // Right half: the face from the frontal camera, depth-tested.
-  if (st.has_face && l.right_width > 0) {
+  // Right half: the face from the frontal camera, depth-tested, in template space (the identity
+  // placement).
+  if (st.face->visible() && l.right_width > 0) {
     d.set_viewport({l.left_width, 0, l.right_width, l.height});
     const FaceView v = face_view(st.framing, static_cast<double>(l.right_width) / l.height);
-    const Eigen::Matrix4f model_view = v.view * v.model;
-    const render::DrawParams face{.mvp = v.projection * model_view, .model_view = model_view, .texture = st.frame_texture};
-    if (Status s = d.draw(st.face, st.face_program, face); !s) return s;
+    if (Status s = st.face->draw(d, {}, v.model, v.view, v.projection); !s) return s;
   }
   d.set_viewport({});
   return Ok{};
@@ -317,11 +232,7 @@ Status validate_frame(const TrackPreview::State& st, const TrackPreviewFrame& f)
   if (f.found) {
     if (Status s = check_rows(f.landmarks, st.vertex_count, "frame.landmarks"); !s) return s;
   }
-  if (f.face != nullptr) {
-    if (Status s = check_rows(f.face->vertices, st.vertex_count, "frame.face.vertices"); !s) return s;
-    if (Status s = check_rows(f.face->texcoords, st.vertex_count, "frame.face.texcoords"); !s) return s;
-  }
-  return Ok{};
+  return Ok{};  // the face: FaceAttachment::set_local_face checks it
 }
 
 Status check_template(const face::FaceTemplate& t) {
@@ -371,17 +282,15 @@ Result<TrackPreview> TrackPreview::open(const face::FaceTemplate& t, const Track
   auto st = std::make_unique<State>(std::move(made.value()));
   render::Device& d = st->device;
   st->window = !o.offscreen;
-  st->lit = o.lit;
   st->vertex_count = t.neutral.rows();
   st->ibug68 = t.manifest.ibug68;
   st->framing = framing_of(t.neutral);
-  for (Eigen::Index f = 0; f < t.triangles.rows(); ++f) {
-    for (int c = 0; c < 3; ++c) st->triangles.push_back(static_cast<std::uint32_t>(t.triangles(f, c)));
-  }
+  // Lit as render's Lambert program (one-sided): the fixed camera sees the face from the front.
+  auto attachment =
+      avatar::FaceAttachment::create(std::make_shared<const face::FaceTemplate>(t), {.fit_to_head = false, .lit = o.lit, .two_sided = false});
+  if (!attachment) return attachment.error();
+  st->face.emplace(std::move(attachment).value());
 
-  auto program = d.create_program(face_program_source(o.lit));
-  if (!program) return program.error();
-  st->face_program = *program;
   auto frame_texture = d.create_texture(cv::Mat(1, 1, CV_8UC3, cv::Scalar(0, 0, 0)));
   if (!frame_texture) return frame_texture.error();
   st->frame_texture = *frame_texture;
@@ -389,7 +298,7 @@ Result<TrackPreview> TrackPreview::open(const face::FaceTemplate& t, const Track
   if (!status_texture) return status_texture.error();
   st->status_texture = *status_texture;
 
-  auto quad = d.create_mesh(unit_quad());
+  auto quad = d.create_mesh(render::unit_quad());
   if (!quad) return quad.error();
   st->quad = *quad;
   auto points = d.create_mesh(points_mesh(st->vertex_count));
@@ -403,21 +312,6 @@ Result<TrackPreview> TrackPreview::open(const face::FaceTemplate& t, const Track
     st->points68 = *points68;
     st->point68_positions = render::VertexPositions::Zero(n68, 3);
   }
-  render::MeshData face;
-  face.positions = t.neutral.cast<float>();
-  face.normals = render::compute_vertex_normals(face.positions, st->triangles);
-  face.colors = render::VertexColors::Zero(st->vertex_count, 4);
-  face.indices = st->triangles;
-  auto face_mesh = d.create_mesh(face);
-  if (!face_mesh) return face_mesh.error();
-  st->face = *face_mesh;
-  st->face_positions = face.positions;
-  st->face_uvs = face.colors;
-
-  if (st->window) {
-    // A key pressed and released between two show() calls still reads as pressed once.
-    if (auto* w = static_cast<GLFWwindow*>(d.native_window())) glfwSetInputMode(w, GLFW_STICKY_KEYS, GLFW_TRUE);
-  }
   if (Status s = draw_scene(*st); !s) return s.error();
   return TrackPreview(std::move(st));
 }
@@ -428,10 +322,20 @@ Result<bool> TrackPreview::show(const TrackPreviewFrame& frame) {
   render::Device& d = st.device;
   if (st.window && !st.closed) {
     d.poll_events();
-    if (d.should_close() || quit_key_pressed(d.native_window())) st.closed = true;
+    // key_pressed: a key pressed and released between two show() calls still reads as pressed once.
+    if (d.should_close() || d.key_pressed(render::Key::kEscape) || d.key_pressed(render::Key::kQ)) st.closed = true;
   }
   if (st.closed) return false;
+  // Everything is checked before anything changes (the face by the attachment, which keeps its
+  // previous face when it refuses one).
   if (Status s = validate_frame(st, frame); !s) return s.error();
+  if (frame.face != nullptr) {
+    if (Status s = st.face->set_local_face(*frame.face, *frame.image); !s) {
+      return Error(s.error().kind(), kShowSource, "frame." + s.error().field(), s.error().what());
+    }
+  } else {
+    st.face->hide();
+  }
 
   if (Status s = d.update_texture(st.frame_texture, *frame.image); !s) return s.error();
   st.image_width = frame.image->cols;
@@ -448,19 +352,6 @@ Result<bool> TrackPreview::show(const TrackPreviewFrame& frame) {
       if (Status s = d.update_positions(st.points68, st.point68_positions); !s) return s.error();
     }
     st.has_landmarks = true;
-  }
-  st.has_face = false;
-  if (frame.face != nullptr) {
-    st.face_positions = frame.face->vertices.cast<float>();
-    st.face_uvs.col(0) = frame.face->texcoords.col(0).cast<float>();
-    st.face_uvs.col(1) = (1.0 - frame.face->texcoords.col(1).array()).cast<float>().matrix();  // v up -> v down
-    st.face_uvs.col(3).setOnes();
-    if (Status s = d.update_positions(st.face, st.face_positions); !s) return s.error();
-    if (Status s = d.update_colors(st.face, st.face_uvs); !s) return s.error();
-    if (st.lit) {
-      if (Status s = d.update_normals(st.face, render::compute_vertex_normals(st.face_positions, st.triangles)); !s) return s.error();
-    }
-    st.has_face = true;
   }
   const render::Size fb = d.framebuffer_size();
   if (Status s = update_status(st, std::max(fb.width / 2, 1), frame.found, frame.status); !s) return s.error();

@@ -9,11 +9,15 @@
 //          when it is lost, then the caller's status text (fps, fit quality, ...).
 //   right  the 3D face rebuilt by the paper's Algorithm 2 (blendshapes/reconstruct_face.h): the
 //          template's triangles over the N reconstructed vertices, textured with the same frame at
-//          the reconstruction's texture coordinates, lit (the render module's Lambert light times
-//          the texture) or unlit (the frame's colours as they are), seen by a fixed frontal camera
-//          that frames the template's neutral (frontal_face_view()).
-// Each show() uploads the frame as a GL texture (used by both halves), updates the landmark and
-// face meshes in place (their sizes are fixed at open()), draws, and for a window swaps buffers.
+//          the reconstruction's texture coordinates, lit (the render module's Lambert light,
+//          one-sided as its kLambert program, times the texture) or unlit (the frame's colours as
+//          they are), seen by a fixed frontal camera that frames the template's neutral
+//          (frontal_face_view()). It is drawn by avatar-runtime's FaceAttachment (the renderer's
+//          own face on an avatar; set_local_face: the face with the frame it was rebuilt from,
+//          placed in template space).
+// Each show() uploads the frame as a GL texture for the left half (render::unit_quad()) and hands
+// it with the face to the FaceAttachment (which keeps its own copy and texture), updates the
+// landmark meshes in place (their sizes are fixed at open()), draws, and for a window swaps buffers.
 //
 //   auto preview = TrackPreview::open(tmpl, {.offscreen = !has_display});
 //   if (!preview) return preview.error();                     // e.g. no display, no EGL
@@ -43,10 +47,12 @@
 // row is at v = 1, that is at image y = 0, as reconstruct_face's step 1 defines it.
 //
 // Ownership: the TrackPreview owns its render::Device (and so the window) and every GPU resource;
-// show() copies what it needs from the frame into GPU memory and keeps no pointer to it.
+// show() copies what it needs from the frame (into GPU memory, and the face's copy of the image) and
+// keeps no pointer to it.
 // Thread safety: none; use it on the thread that opened it (for a window, the main thread: GLFW).
 // Failures: open() fails like render::Device::create (kUnsupported: no display, no EGL, no OpenGL
-// 3.3) or with kInvalid on bad options or a template it cannot draw. show() fails with kInvalid,
+// 3.3) or with kInvalid on bad options or a template it cannot draw (as FaceAttachment::create:
+// one without a chin anchor, which Algorithm 2 needs too). show() fails with kInvalid,
 // drawing nothing and changing nothing, on a frame it cannot show (no image, an empty image, not
 // CV_8UC3, found with landmarks that are not N x 2 or not finite, a face whose vertices or
 // texcoords are not N rows of finite numbers). Nothing is printed. A moved-from TrackPreview

@@ -65,6 +65,14 @@ endif()
 avateer_test(track_preview LABELS gl
   SOURCES track_preview_test.cpp
   LIBS avateer_track_preview avateer::blendshapes opencv_core)
+# The same preview on the real video, through avateer-track --screenshot (gl, data).
+avateer_test(track_preview_video LABELS gl data
+  SOURCES track_preview_video_test.cpp
+  LIBS avateer_test_run_program avateer_track_preview avateer::blendshapes opencv_core opencv_imgcodecs)
+if(TARGET test_track_preview_video)
+  target_compile_definitions(test_track_preview_video PRIVATE AVATEER_TRACK_BIN="$<TARGET_FILE:avateer-track>")
+  add_dependencies(test_track_preview_video avateer-track)
+endif()
 
 # avateer-track end to end on the real video (data): sources, dump, filter, bad input; one run
 # publishes through the private nats-server the program starts.
