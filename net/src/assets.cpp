@@ -59,6 +59,17 @@ std::string prefix_of(std::string_view room, std::string_view user) {
   return s;
 }
 
+// The kOk reply to `chunk` of `bytes` (chunk < asset_chunk_count(bytes.size(), chunk_bytes)).
+std::vector<std::uint8_t> chunk_reply(std::span<const std::uint8_t> bytes, std::uint32_t chunk, std::size_t chunk_bytes) {
+  const std::size_t offset = static_cast<std::size_t>(chunk) * chunk_bytes;
+  AssetReplyHeader h;
+  h.total_bytes = bytes.size();
+  h.chunk = chunk;
+  h.chunk_count = static_cast<std::uint32_t>(asset_chunk_count(bytes.size(), chunk_bytes));
+  h.chunk_bytes = static_cast<std::uint32_t>(chunk_bytes);
+  return encode_asset_reply(h, bytes.subspan(offset, std::min(chunk_bytes, bytes.size() - offset)));
+}
+
 std::vector<std::uint8_t> refusal(AssetReplyStatus status, std::string_view reason) {
   const std::string_view r = reason.substr(0, kMaxAssetReasonBytes);
   AssetReplyHeader h;
@@ -174,6 +185,73 @@ Result<AssetReplyView> parse_asset_reply(std::span<const std::uint8_t> bytes, co
   return r;
 }
 
+// --- Joining chunks; assets in a recording
+
+Result<AssetSubject> parse_asset_subject(std::string_view subject) {
+  const std::string source = printable_subject(subject);
+  const std::string head = std::string(kSubjectPrefix) + ".";
+  const auto bad = [&] { return invalid(source, "", "not an asset subject avateer.<room>.<user>._asset.<id>"); };
+  if (!subject.starts_with(head)) return bad();
+  const std::string_view rest = subject.substr(head.size());
+  const std::size_t a = rest.find('.');
+  const std::size_t b = a == std::string_view::npos ? a : rest.find('.', a + 1);
+  if (b == std::string_view::npos || rest.substr(b + 1, kAssetToken.size() + 1) != std::string(kAssetToken) + ".") return bad();
+  AssetSubject out{std::string(rest.substr(0, a)), std::string(rest.substr(a + 1, b - a - 1)), std::string(rest.substr(b + kAssetToken.size() + 2))};
+  if (!check_room_user(out.room, out.user, source) || !is_subject_id(out.id)) return bad();
+  return out;
+}
+
+Result<std::vector<std::vector<std::uint8_t>>> asset_replies(std::span<const std::uint8_t> bytes, std::size_t chunk_bytes) {
+  if (chunk_bytes < kMinAssetChunkBytes || chunk_bytes > kMaxAssetChunkBytes) {
+    return invalid("asset_replies", "chunk_bytes", "expected 1024..4194304, found " + std::to_string(chunk_bytes));
+  }
+  if (bytes.size() > kMaxAssetBytes) {
+    return Error(ErrorKind::kTooLarge, "asset_replies", "bytes",
+                 std::to_string(bytes.size()) + " bytes, the limit is " + std::to_string(kMaxAssetBytes));
+  }
+  std::vector<std::vector<std::uint8_t>> out;
+  const std::uint64_t count = asset_chunk_count(bytes.size(), chunk_bytes);
+  for (std::uint32_t chunk = 0; chunk < count; ++chunk) out.push_back(chunk_reply(bytes, chunk, chunk_bytes));
+  return out;
+}
+
+AssetJoiner::AssetJoiner(std::string source) : source_(std::move(source)) {}
+
+Status AssetJoiner::add(const AssetReplyView& reply) {
+  const AssetReplyHeader& h = reply.header;
+  if (h.status != AssetReplyStatus::kOk) {
+    const std::string reason(reinterpret_cast<const char*>(reply.payload.data()), reply.payload.size());
+    const std::string what = std::string("the server answered \"") + to_string(h.status) + "\": " + printable_subject(reason);
+    if (h.status == AssetReplyStatus::kUnknownAsset) return Error(ErrorKind::kIo, source_, "id", what);
+    return invalid(source_, "status", what);
+  }
+  if (complete()) return invalid(source_, "chunk", "chunk " + std::to_string(h.chunk) + " after the last one");
+  if (h.chunk != next_) return invalid(source_, "chunk", "asked for chunk " + std::to_string(next_) + ", got " + std::to_string(h.chunk));
+  if (next_ == 0) {
+    first_ = h;  // no reserve: a hostile chunk 0 may claim 256 MiB
+  } else if (h.total_bytes != first_.total_bytes || h.chunk_bytes != first_.chunk_bytes) {
+    return invalid(source_, h.total_bytes != first_.total_bytes ? "total_bytes" : "chunk_bytes",
+                   "chunk " + std::to_string(h.chunk) + " contradicts chunk 0 (the asset changed while it was fetched?)");
+  }
+  bytes_.insert(bytes_.end(), reply.payload.begin(), reply.payload.end());
+  ++next_;
+  return Ok{};
+}
+
+Result<std::vector<std::uint8_t>> AssetJoiner::finish(const schema::AssetInfo& expected) && {
+  if (!complete()) {
+    return invalid(source_, "chunk",
+                   "incomplete: " + std::to_string(next_) + " of " + (next_ ? std::to_string(first_.chunk_count) : std::string("?")) + " chunks");
+  }
+  if (first_.total_bytes != expected.size) {
+    return Error(ErrorKind::kChecksum, source_, "size",
+                 "the announce says " + std::to_string(expected.size) + " bytes, the server has " + std::to_string(first_.total_bytes));
+  }
+  const std::string digest = schema::sha256_hex(std::span<const std::uint8_t>(bytes_));
+  if (digest != expected.sha256) return Error(ErrorKind::kChecksum, source_, "sha256", "expected " + expected.sha256 + ", computed " + digest);
+  return std::move(bytes_);
+}
+
 // --- AssetServer
 
 namespace {
@@ -218,15 +296,8 @@ struct AssetServer::State {
       malformed.fetch_add(1, std::memory_order_relaxed);
       return refusal(AssetReplyStatus::kNoSuchChunk, "chunk " + std::to_string(req->chunk) + " of " + std::to_string(count));
     }
-    const std::size_t offset = static_cast<std::size_t>(req->chunk) * chunk_bytes;
-    const std::size_t n = std::min<std::size_t>(chunk_bytes, asset->bytes.size() - offset);
-    AssetReplyHeader h;
-    h.total_bytes = total;
-    h.chunk = req->chunk;
-    h.chunk_count = static_cast<std::uint32_t>(count);
-    h.chunk_bytes = static_cast<std::uint32_t>(chunk_bytes);
     chunks_served.fetch_add(1, std::memory_order_relaxed);
-    return encode_asset_reply(h, std::span<const std::uint8_t>(asset->bytes).subspan(offset, n));
+    return chunk_reply(asset->bytes, req->chunk, chunk_bytes);
   }
 };
 
@@ -306,48 +377,28 @@ Result<std::vector<std::uint8_t>> fetch_asset(Client& client, std::string_view r
   if (timeout.count() <= 0) return invalid(subject, "timeout", "expected > 0 ms, found " + std::to_string(timeout.count()));
 
   const Clock::time_point deadline = Clock::now() + timeout;
-  std::vector<std::uint8_t> out;
-  AssetReplyHeader first;
-  std::uint32_t count = 1;
-  for (std::uint32_t chunk = 0; chunk < count; ++chunk) {
+  AssetJoiner joiner(subject);
+  while (!joiner.complete()) {
+    const std::uint32_t chunk = joiner.next_chunk();
     const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now());
     if (left.count() <= 0) {
       return Error(ErrorKind::kIo, subject, "",
-                   "no complete asset within " + std::to_string(timeout.count()) + " ms (" + std::to_string(chunk) + " of " + std::to_string(count) +
-                       " chunks)");
+                   "no complete asset within " + std::to_string(timeout.count()) + " ms (" + std::to_string(chunk) + " of " +
+                       std::to_string(std::max<std::uint32_t>(1, joiner.chunk_count())) + " chunks)");
     }
     const std::array<std::uint8_t, kAssetRequestBytes> request = encode_asset_request({chunk});
     Result<std::vector<std::uint8_t>> bytes = client.request(subject, request, left);
     if (!bytes) return bytes.error();
     Result<AssetReplyView> reply = parse_asset_reply(bytes.value(), subject);
     if (!reply) return reply.error().kind() == ErrorKind::kParse ? invalid(subject, reply.error().field(), reply.error().what()) : reply.error();
-    const AssetReplyHeader& h = reply->header;
-    if (h.status != AssetReplyStatus::kOk) {
-      const std::string reason(reinterpret_cast<const char*>(reply->payload.data()), reply->payload.size());
-      const std::string what = std::string("the server answered \"") + to_string(h.status) + "\": " + printable_subject(reason);
-      if (h.status == AssetReplyStatus::kUnknownAsset) return Error(ErrorKind::kIo, subject, "id", what);
-      return invalid(subject, "status", what);
+    if (Status s = joiner.add(*reply); !s) return s.error();
+    // The size is known from chunk 0: stop before fetching the rest of a wrong asset.
+    if (chunk == 0 && reply->header.total_bytes != expected.size) {
+      return Error(ErrorKind::kChecksum, subject, "size",
+                   "the announce says " + std::to_string(expected.size) + " bytes, the server has " + std::to_string(reply->header.total_bytes));
     }
-    if (h.chunk != chunk) return invalid(subject, "chunk", "asked for chunk " + std::to_string(chunk) + ", got " + std::to_string(h.chunk));
-    if (chunk == 0) {
-      if (h.total_bytes != expected.size) {
-        return Error(ErrorKind::kChecksum, subject, "size",
-                     "the announce says " + std::to_string(expected.size) + " bytes, the server has " + std::to_string(h.total_bytes));
-      }
-      first = h;
-      count = h.chunk_count;
-      out.reserve(static_cast<std::size_t>(h.total_bytes));
-    } else if (h.total_bytes != first.total_bytes || h.chunk_bytes != first.chunk_bytes) {
-      return invalid(subject, h.total_bytes != first.total_bytes ? "total_bytes" : "chunk_bytes",
-                     "chunk " + std::to_string(chunk) + " contradicts chunk 0 (the asset changed while it was fetched?)");
-    }
-    out.insert(out.end(), reply->payload.begin(), reply->payload.end());
   }
-  const std::string digest = schema::sha256_hex(std::span<const std::uint8_t>(out));
-  if (digest != expected.sha256) {
-    return Error(ErrorKind::kChecksum, subject, "sha256", "expected " + expected.sha256 + ", computed " + digest);
-  }
-  return out;
+  return std::move(joiner).finish(expected);
 }
 
 }  // namespace avateer::net

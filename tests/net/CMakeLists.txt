@@ -1,7 +1,7 @@
 # net tests. unit: subjects and option checks, no network. net: each test starts its own
 # nats-server (LocalServer, a port the server picks) and stops it; safe under ctest -j.
 avateer_test(net_unit LABELS unit
-  SOURCES channel_test.cpp options_test.cpp stream_stats_test.cpp
+  SOURCES channel_test.cpp options_test.cpp stream_stats_test.cpp asset_chunks_test.cpp
   LIBS avateer::net)
 
 # A helper process for the cross-process test: publishes N frames to a URL and exits.

@@ -117,6 +117,46 @@ std::vector<std::uint8_t> encode_asset_reply(AssetReplyHeader header, std::span<
 // kMinAssetChunkBytes <= chunk_bytes <= kMaxAssetChunkBytes.
 Result<AssetReplyView> parse_asset_reply(std::span<const std::uint8_t> bytes, const std::string& source);
 
+// --- Joining chunks, and assets in a recording (data-schema/docs/recording.md, "Assets").
+
+// The parts of an asset subject `avateer.<room>.<user>._asset.<id>`.
+struct AssetSubject {
+  std::string room, user, id;
+  bool operator==(const AssetSubject&) const = default;
+};
+// Fails (kInvalid, source = the printable subject) on any other subject. Pure.
+Result<AssetSubject> parse_asset_subject(std::string_view subject);
+
+// The kOk replies that serve `bytes` whole, chunk 0 first: what an AssetServer answers to each
+// chunk's request, and what a recording carries of an asset. Fails (kInvalid, field
+// "chunk_bytes") outside kMinAssetChunkBytes..kMaxAssetChunkBytes, (kTooLarge) above
+// kMaxAssetBytes.
+Result<std::vector<std::vector<std::uint8_t>>> asset_replies(std::span<const std::uint8_t> bytes, std::size_t chunk_bytes = kDefaultAssetChunkBytes);
+
+// Joins the replies of one asset, chunk 0 first, with fetch_asset's checks (fetch_asset uses
+// it; so does a reader of a recording's assets). Errors name `source` (the asset's subject).
+class AssetJoiner {
+ public:
+  explicit AssetJoiner(std::string source);
+  // The chunk that add() takes next (0 first), and whether every chunk is in.
+  std::uint32_t next_chunk() const { return next_; }
+  bool complete() const { return next_ > 0 && next_ == first_.chunk_count; }
+  std::uint32_t chunk_count() const { return next_ > 0 ? first_.chunk_count : 0; }  // 0 until chunk 0 is in
+  // Takes a parsed reply: it must be kOk (else kInvalid, field "status", or kIo, field "id", for
+  // kUnknownAsset; the reason quoted), answer next_chunk() (field "chunk") and agree with chunk
+  // 0's total_bytes and chunk_bytes (those fields). Not after complete().
+  Status add(const AssetReplyView& reply);
+  // The joined bytes, checked against the announce's size and sha256 (kChecksum, those fields).
+  // kInvalid (field "chunk") unless complete().
+  Result<std::vector<std::uint8_t>> finish(const schema::AssetInfo& expected) &&;
+
+ private:
+  std::string source_;
+  AssetReplyHeader first_;
+  std::uint32_t next_ = 0;
+  std::vector<std::uint8_t> bytes_;
+};
+
 // --- Serving.
 
 struct AssetServerOptions {
