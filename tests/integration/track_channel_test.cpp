@@ -161,6 +161,21 @@ TEST(TrackChannel, EveryFrameArrivesDecodesAndRebuilds) {
   }
   EXPECT_EQ(face_messages, static_cast<std::size_t>(kFrames));
   EXPECT_EQ(texture_messages, textures.size());
+  // It carries the template too: the announce first, then each asset's chunks (recording.md,
+  // "Assets in a recording"), which join to the bytes the announce describes.
+  EXPECT_EQ(rec->messages.front().subject, "avateer.lab.alice.announce");
+  for (const schema::AssetInfo& a : announce->assets) {
+    const std::string subject = net::asset_subject("lab", "alice", a.id).value();
+    net::AssetJoiner joiner(subject);
+    for (const auto& msg : rec->messages) {
+      if (msg.subject != subject) continue;
+      auto reply = net::parse_asset_reply(msg.payload, subject);
+      ASSERT_TRUE(reply) << reply.error().message();
+      ASSERT_TRUE(joiner.add(*reply));
+    }
+    auto carried = std::move(joiner).finish(a);
+    ASSERT_TRUE(carried) << carried.error().message();
+  }
   SourceSpec replay;
   replay.kind = SourceSpec::Kind::kReplay;
   replay.path = dir / "alice.avrec";

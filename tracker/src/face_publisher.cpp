@@ -131,7 +131,9 @@ Result<FacePublisher> FacePublisher::start(net::Client* client, const face::Face
     auto pattern = net::user_pattern(options.room, options.user);
     if (!pattern) return pattern.error();
     schema::RecordingHeader h;
-    h.patterns = {*pattern};
+    // The user's channels, and the asset subjects avateer.<room>.<user>._asset.<id> (the id's
+    // dots make more tokens) that carry the template's chunks.
+    h.patterns = {*pattern, std::string(net::kSubjectPrefix) + "." + options.room + "." + options.user + "." + std::string(net::kAssetToken) + ".>"};
     h.start_wall_clock_ns = impl->start_ns + net::wall_clock_offset_ns();
     auto w = schema::RecordingWriter::create(*options.record, h);
     if (!w) return w.error();
@@ -144,28 +146,47 @@ Result<FacePublisher> FacePublisher::start(net::Client* client, const face::Face
   if (options.texture_hz > 0) a.streams.push_back(schema::StreamKind::kTexture);
   a.template_id = t.manifest.id;
   a.wall_clock_offset_ns = net::wall_clock_offset_ns();
-  if (client && options.announce) {
+  // The template as two assets: served with a client, carried in the recording.
+  std::vector<std::pair<schema::AssetInfo, std::vector<std::uint8_t>>> assets;
+  if (options.announce && (client || impl->recording)) {
     auto bytes = template_bytes(t);
     if (!bytes) return bytes.error();
-    auto assets = net::AssetServer::start(*client, options.room, options.user);
-    if (!assets) return assets.error();
-    auto glb = assets->add(t.manifest.id + ".glb", "template", std::move(bytes->first));
-    if (!glb) return glb.error();
-    auto manifest = assets->add(t.manifest.id + ".manifest.json", "template-manifest", std::move(bytes->second));
-    if (!manifest) return manifest.error();
-    a.assets = {*glb, *manifest};
-    impl->assets.emplace(std::move(assets).value());
-    auto announcer = net::Announcer::start(*client, a);
-    if (!announcer) return announcer.error();
-    impl->announcer.emplace(std::move(announcer).value());
+    const auto add = [&](std::string id, std::string kind, std::vector<std::uint8_t> b) {
+      schema::AssetInfo info{std::move(id), std::move(kind), schema::sha256_hex(std::span<const std::uint8_t>(b)), b.size()};
+      a.assets.push_back(info);
+      assets.emplace_back(std::move(info), std::move(b));
+    };
+    add(t.manifest.id + ".glb", "template", std::move(bytes->first));
+    add(t.manifest.id + ".manifest.json", "template-manifest", std::move(bytes->second));
   }
-  if (impl->recording) {  // the recording opens with the announce, so a replay announces too
+  if (impl->recording) {  // the announce first (a replay announces too), then the assets' chunks
     auto subject = net::channel_subject(options.room, options.user, net::Stream::kAnnounce);
     if (!subject) return subject.error();
     auto bytes = schema::encode_channel_announce(a);
     if (!bytes) return bytes.error();
     if (Status s = impl->recording->append(*subject, 0, *bytes); !s) return s.error();
     ++impl->stats.recorded;
+    for (const auto& [info, b] : assets) {
+      auto asset_subject = net::asset_subject(options.room, options.user, info.id);
+      if (!asset_subject) return asset_subject.error();
+      auto replies = net::asset_replies(b);
+      if (!replies) return replies.error();
+      for (const std::vector<std::uint8_t>& reply : *replies) {
+        if (Status s = impl->recording->append(*asset_subject, 0, reply); !s) return s.error();
+        ++impl->stats.recorded;
+      }
+    }
+  }
+  if (client && options.announce) {
+    auto server = net::AssetServer::start(*client, options.room, options.user);
+    if (!server) return server.error();
+    for (auto& [info, b] : assets) {
+      if (auto added = server->add(info.id, info.kind, std::move(b)); !added) return added.error();
+    }
+    impl->assets.emplace(std::move(server).value());
+    auto announcer = net::Announcer::start(*client, a);
+    if (!announcer) return announcer.error();
+    impl->announcer.emplace(std::move(announcer).value());
   }
   return FacePublisher(std::move(impl));
 }

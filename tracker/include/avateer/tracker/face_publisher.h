@@ -15,11 +15,14 @@
 //                                   assets: "<id>.glb" (kind "template") and "<id>.manifest.json"
 //                                   (kind "template-manifest"), fetched with net::fetch_asset.
 // Offline (no client) nothing is sent; a recording still gets every message.
-// Recording: the announce first (offset 0; with the assets listed when they are served), then the
-// exact bytes of every FaceFrame and TextureFrame, with their subjects, at their send times
-// (offsets on the monotonic clock from the start), through schema::RecordingWriter (atomic: a
-// temporary file renamed by finish()); net::replay plays it back (the assets are not in it: a
-// renderer of a replay uses a template it has), and FrameSource replays its textures.
+// Recording: the announce first (offset 0, listing the two template assets), then each asset's
+// chunks as the AssetServer's replies on its subject avateer.<room>.<user>._asset.<id> (offset 0;
+// data-schema/docs/recording.md, "Assets in a recording"), then the exact bytes of every
+// FaceFrame and TextureFrame, with their subjects, at their send times (offsets on the monotonic
+// clock from the start), through schema::RecordingWriter (atomic: a temporary file renamed by
+// finish()). Offline too: the recording carries the template either way. net::replay plays it
+// back (the asset records are published as recorded; renderers skip `_asset` subjects), and
+// FrameSource replays its textures.
 // Times: a FaceFrame's capture_time_ns is the Frame's (the camera's monotonic clock; a video's
 // stream time).
 //
@@ -61,7 +64,7 @@ struct PublisherOptions {
   int texture_max_side = 640;                   // >= 16: larger frames are shrunk before JPEG (aspect kept)
   schema::FaceEncodeOptions encode;             // landmark quantisation
   std::optional<std::filesystem::path> record;  // a recording of everything sent
-  bool announce = true;                         // the Announcer and the template assets (with a client)
+  bool announce = true;                         // the template assets (served with a client, and recorded) and the Announcer
 };
 
 struct PublisherStats {
