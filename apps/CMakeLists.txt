@@ -10,7 +10,7 @@ avateer_program(template SOURCES template/main.cpp template/preview.cpp
 avateer_program(fit SOURCES fit/main.cpp LIBS avateer::asm_core opencv_imgcodecs opencv_imgproc)
 avateer_program(eval SOURCES eval/main.cpp common/progress.cpp common/training.cpp common/template_arg.cpp
   LIBS avateer::trainer avateer::asm_core avateer::blendshapes opencv_imgcodecs)
-avateer_program(net SOURCES net/main.cpp LIBS avateer::net avateer::data_schema)
+avateer_program(net SOURCES net/main.cpp net/recording_tools.cpp LIBS avateer::net avateer::data_schema nlohmann_json::nlohmann_json)
 
 # avateer-track's preview window (track/preview.h), a library of its own so that it is tested
 # apart (tests/apps/track_preview_test.cpp). GLFW only for its Esc / Q keys.

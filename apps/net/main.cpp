@@ -5,6 +5,8 @@
 //   avateer-net stats --room R [--seconds N] per-channel rate, loss, skips and latency, every second
 //   avateer-net record --room R --out FILE [--seconds N]   the room's channels to a recording
 //   avateer-net replay FILE [--room R] [--speed X] [--loop]  publish a recording with its timing
+//   avateer-net dump FILE                    a recording decoded, as JSON (net/recording_tools.h)
+//   avateer-net merge IN... --out FILE       recordings joined into one, on their common clock
 // Every command but `serve --config` takes --url URL; without it, it joins (or starts) the shared
 // local nats-server of this machine (net/shared_server.h).
 #include <unistd.h>
@@ -28,6 +30,7 @@
 #include "avateer/net/server.h"
 #include "avateer/net/shared_server.h"
 #include "avateer/net/stream_stats.h"
+#include "recording_tools.h"
 
 namespace fs = std::filesystem;
 using namespace avateer;
@@ -200,7 +203,7 @@ int replay(const std::string& url, const std::string& file, const std::string& r
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"avateer-net: the channels of a room over NATS (serve, who, stats, record, replay)"};
+  CLI::App app{"avateer-net: the channels of a room over NATS (serve, who, stats, record, replay), and recordings (dump, merge)"};
   app.require_subcommand(1);
   std::string url, room, config, out, file;
   double seconds = 0, timeout = 0.5, speed = 1;
@@ -220,7 +223,25 @@ int main(int argc, char** argv) {
   rp->add_option("--room", room, "Replay into this room instead of the recorded one");
   rp->add_option("--speed", speed, "Playback rate")->check(CLI::Range(0.001, 1000.0));
   rp->add_flag("--loop", loop, "Start again at the end, until Ctrl+C");
+  auto* dp = app.add_subcommand("dump", "Decode every message of a recording, and its assets, as JSON on stdout");
+  dp->add_option("file", file, "The recording")->required();
+  std::vector<std::filesystem::path> inputs;
+  auto* mg = app.add_subcommand("merge", "Join recordings into one, each message at its wall-clock time");
+  mg->add_option("inputs", inputs, "The recordings")->required();
+  mg->add_option("--out", out, "The recording to write")->required();
   CLI11_PARSE(app, argc, argv);
+
+  if (*dp) {
+    auto json = apps::dump_recording_json(file);
+    if (!json) return fail(json.error());
+    std::cout << *json;
+    return 0;
+  }
+  if (*mg) {
+    if (Status s = apps::merge_recordings(inputs, out); !s) return fail(s.error());
+    std::cout << "merged " << inputs.size() << " recordings into " << out << "\n";
+    return 0;
+  }
 
   install_stop_signals();
   if (*sv) return serve(config);
