@@ -16,6 +16,22 @@ add_custom_command(
   COMMENT "flatc: data-schema wire messages")
 add_custom_target(avateer_wire_headers DEPENDS ${gen_headers})
 
+# The same schemas as Python classes (package avateer.wire, for Debian's python3-flatbuffers), in
+# build/data-schema/python/: what data-schema/python/avateer_wire.py reads messages with. Not
+# committed; the Release build makes them for tests/data-schema/python_consumer_test.py.
+if(NOT AVATEER_SANITIZE)
+  set(AVATEER_WIRE_PYTHON_DIR ${CMAKE_CURRENT_BINARY_DIR}/python CACHE INTERNAL "flatc --python output")
+  set(py_stamp ${AVATEER_WIRE_PYTHON_DIR}/avateer/wire/flatc.stamp)
+  add_custom_command(
+    OUTPUT ${py_stamp}
+    COMMAND ${CMAKE_COMMAND} -E rm -rf ${AVATEER_WIRE_PYTHON_DIR}/avateer
+    COMMAND ${FLATC} --python -o ${AVATEER_WIRE_PYTHON_DIR} -I ${fbs_dir} ${fbs_paths}
+    COMMAND ${CMAKE_COMMAND} -E touch ${py_stamp}
+    DEPENDS ${fbs_paths}
+    COMMENT "flatc --python: data-schema wire messages")
+  add_custom_target(avateer_wire_python ALL DEPENDS ${py_stamp})
+endif()
+
 avateer_module(data_schema
   SOURCES
     src/result.cpp
