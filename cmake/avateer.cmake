@@ -73,10 +73,12 @@ endfunction()
 
 # avateer_fuzzer(<name> SOURCES ... LIBS ...)
 # A libFuzzer target for one parser of untrusted bytes; its seed corpus is fuzz/corpus/<name>/.
+# Its SOURCES define avateer::fuzz::run_one (fuzz/fuzz_target.h): the reader's verdict on one input.
 # - Sanitizer build: a real libFuzzer binary, and the CTest test "fuzz.<name>" runs it for
 #   AVATEER_FUZZ_SECONDS (5 s) over a scratch copy of the corpus (label fuzz).
 # - Normal build: the same target linked with a replay driver, and "fuzz_replay.<name>" runs
-#   every corpus file through it once (label unit), so the corpus is a regression suite too.
+#   every corpus file through it once (label unit), so the corpus is a regression suite too: each
+#   seed listed in fuzz/corpus/invalid.txt must be refused, and every other seed must decode.
 set(AVATEER_FUZZ_SECONDS 5 CACHE STRING "Seconds each fuzzer runs in the fuzz tests")
 # `cmake --build <dir> --target avateer_fuzzers` builds every fuzz target and nothing else.
 add_custom_target(avateer_fuzzers)
@@ -88,11 +90,14 @@ function(avateer_fuzzer name)
   endif()
   add_executable(fuzz_${name} ${F_SOURCES})
   target_link_libraries(fuzz_${name} PRIVATE ${F_LIBS})
+  target_include_directories(fuzz_${name} PRIVATE ${CMAKE_SOURCE_DIR}/fuzz)
+  set_property(GLOBAL APPEND PROPERTY AVATEER_FUZZERS ${name})
   set_target_properties(fuzz_${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/fuzz)
   add_dependencies(avateer_fuzzers fuzz_${name})
   if(AVATEER_SANITIZE)
     target_compile_options(fuzz_${name} PRIVATE -fsanitize=fuzzer-no-link)
     target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
+    target_link_libraries(fuzz_${name} PRIVATE avateer_fuzz_entry)
     set(work ${CMAKE_BINARY_DIR}/fuzz-work/${name})
     file(MAKE_DIRECTORY ${work})
     add_test(NAME fuzz.${name}
@@ -101,7 +106,7 @@ function(avateer_fuzzer name)
     set_tests_properties(fuzz.${name} PROPERTIES LABELS "fuzz" TIMEOUT 600)
   else()
     target_link_libraries(fuzz_${name} PRIVATE avateer_fuzz_replay)
-    add_test(NAME fuzz_replay.${name} COMMAND fuzz_${name} ${corpus})
+    add_test(NAME fuzz_replay.${name} COMMAND fuzz_${name} --expect ${CMAKE_SOURCE_DIR}/fuzz/corpus/invalid.txt ${name} ${corpus})
     set_tests_properties(fuzz_replay.${name} PROPERTIES LABELS "unit")
   endif()
 endfunction()

@@ -2,7 +2,8 @@
 // parser: AVATEER_FUZZ_TARGET selects which (set by fuzz/CMakeLists.txt).
 //
 // Each target parses; when parsing succeeds, it writes the value back and parses that again, and
-// the second parse must succeed too (a writer never produces what its reader refuses).
+// the second parse must succeed too (a writer never produces what its reader refuses). The
+// verdict (fuzz_target.h) is the first parse's; for "recording", the strict read's.
 #include <cstdint>
 #include <cstdlib>
 #include <span>
@@ -16,6 +17,7 @@
 #include "avateer/data_schema/recording.h"
 #include "avateer/data_schema/template_manifest.h"
 #include "avateer/data_schema/wire.h"
+#include "fuzz_target.h"
 
 namespace {
 
@@ -24,31 +26,31 @@ using namespace avateer::schema;
 [[noreturn]] void writer_reader_disagree() { std::abort(); }
 
 template <class T, class Parse, class Format>
-void roundtrip_text(std::string_view text, Parse parse, Format format) {
+avateer::Status roundtrip_text(std::string_view text, Parse parse, Format format) {
   auto a = parse(text, "fuzz");
-  if (!a) return;
+  if (!a) return a.error();
   auto t = format(a.value());
-  if (!t) return;  // e.g. a value the writer's stricter checks refuse
+  if (!t) return avateer::Ok{};  // e.g. a value the writer's stricter checks refuse
   auto b = parse(t.value(), "fuzz-again");
   if (!b) writer_reader_disagree();
+  return avateer::Ok{};
 }
 
 }  // namespace
 
-extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  const std::string_view text(reinterpret_cast<const char*>(data), size);
-  const std::span<const std::uint8_t> bytes(data, size);
+avateer::Status avateer::fuzz::run_one(std::span<const std::uint8_t> bytes) {
+  const std::string_view text(reinterpret_cast<const char*>(bytes.data()), bytes.size());
   const std::string_view target = AVATEER_FUZZ_TARGET;
   if (target == "pts") {
-    roundtrip_text<Eigen::MatrixX2d>(text, parse_pts, [](const Eigen::MatrixX2d& p) { return format_pts(p); });
+    return roundtrip_text<Eigen::MatrixX2d>(text, parse_pts, [](const Eigen::MatrixX2d& p) { return format_pts(p); });
   } else if (target == "dlib_xml") {
-    roundtrip_text<DlibDataset>(text, parse_dlib_xml, [](const DlibDataset& d) { return format_dlib_xml(d, {.integer_coordinates = false}); });
+    return roundtrip_text<DlibDataset>(text, parse_dlib_xml, [](const DlibDataset& d) { return format_dlib_xml(d, {.integer_coordinates = false}); });
   } else if (target == "annotation") {
-    roundtrip_text<Annotation>(text, parse_annotation, [](const Annotation& a) { return format_annotation(a); });
+    return roundtrip_text<Annotation>(text, parse_annotation, [](const Annotation& a) { return format_annotation(a); });
   } else if (target == "template_manifest") {
-    roundtrip_text<TemplateManifest>(text, parse_template_manifest, [](const TemplateManifest& m) { return format_template_manifest(m); });
+    return roundtrip_text<TemplateManifest>(text, parse_template_manifest, [](const TemplateManifest& m) { return format_template_manifest(m); });
   } else if (target == "dataset") {
-    roundtrip_text<DatasetManifest>(text, parse_dataset, [](const DatasetManifest& d) { return format_dataset(d); });
+    return roundtrip_text<DatasetManifest>(text, parse_dataset, [](const DatasetManifest& d) { return format_dataset(d); });
   } else if (target == "model_container") {
     ContainerLimits limits;
     limits.max_total_bytes = 1 << 20;
@@ -66,21 +68,26 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         (void)r.i32_array("indices", 1 << 16);
       }
     }
+    return fuzz::verdict(c);
   } else if (target == "skeleton_frame") {
     auto f = decode_skeleton_frame(bytes, "fuzz");
     if (f && !decode_skeleton_frame(encode_skeleton_frame(*f).value(), "again")) writer_reader_disagree();
+    return fuzz::verdict(f);
   } else if (target == "face_frame") {
     auto f = decode_face_frame(bytes, "fuzz");
     if (f) {
       auto again = encode_face_frame(*f);
       if (!again || !decode_face_frame(*again, "again")) writer_reader_disagree();
     }
+    return fuzz::verdict(f);
   } else if (target == "texture_frame") {
     auto f = decode_texture_frame(bytes, "fuzz");
     if (f && !decode_texture_frame(encode_texture_frame(*f).value(), "again")) writer_reader_disagree();
+    return fuzz::verdict(f);
   } else if (target == "channel_announce") {
     auto f = decode_channel_announce(bytes, "fuzz");
     if (f && !decode_channel_announce(encode_channel_announce(*f).value(), "again")) writer_reader_disagree();
+    return fuzz::verdict(f);
   } else if (target == "recording") {
     // Strict, then salvaging: whatever either accepts re-encodes (as a complete file) and reads
     // back equal, and a strict success is also a salvage success with the same messages.
@@ -93,6 +100,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       auto back = decode_recording(*again, "fuzz-again");
       if (!back || back->header != salvaged->header || back->messages != salvaged->messages) writer_reader_disagree();
     }
+    return fuzz::verdict(strict);
   }
-  return 0;
+  std::abort();  // AVATEER_FUZZ_TARGET names no target of this file
 }

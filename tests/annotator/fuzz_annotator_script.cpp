@@ -7,9 +7,10 @@
 #include <string_view>
 
 #include "avateer/annotator/app.h"
+#include "fuzz_target.h"
 
-extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  const std::string_view text(reinterpret_cast<const char*>(data), size);
+avateer::Status avateer::fuzz::run_one(std::span<const std::uint8_t> input) {
+  const std::string_view text(reinterpret_cast<const char*>(input.data()), input.size());
   auto first = avateer::annotator::check_script(text, "fuzz.txt");
   if (first) {
     auto again = avateer::annotator::check_script(text, "fuzz.txt");
@@ -17,5 +18,5 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   } else if (first.error().message().find("fuzz.txt") == std::string::npos) {
     std::abort();  // every error names its source
   }
-  return 0;
+  return avateer::fuzz::verdict(first);
 }

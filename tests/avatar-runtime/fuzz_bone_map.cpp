@@ -12,6 +12,7 @@
 #include <string_view>
 
 #include "avateer/avatar_runtime/avatar.h"
+#include "fuzz_target.h"
 
 namespace {
 
@@ -21,14 +22,15 @@ void require(bool condition) {
 
 }  // namespace
 
-extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  if (size > (std::size_t{1} << 20)) return 0;  // read_bone_map refuses more
-  const std::string_view text(reinterpret_cast<const char*>(data), size);
+avateer::Status avateer::fuzz::run_one(std::span<const std::uint8_t> input) {
+  if (input.size() > (std::size_t{1} << 20))
+    return avateer::Error(avateer::ErrorKind::kTooLarge, "fuzz", "", "above 1 MiB");  // read_bone_map refuses more
+  const std::string_view text(reinterpret_cast<const char*>(input.data()), input.size());
   const avateer::Result<avateer::avatar::BoneMap> r = avateer::avatar::parse_bone_map(text, "fuzz");
   if (!r) {
     require(!r.error().message().empty());
     require(r.error().source() == "fuzz");
-    return 0;
+    return r.error();
   }
   const avateer::avatar::BoneMap& m = r.value();
   std::set<std::string> names;
@@ -44,5 +46,5 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
   const auto again = avateer::avatar::parse_bone_map(text, "fuzz-again");
   require(again.ok() && again.value() == m);
-  return 0;
+  return avateer::Ok{};
 }

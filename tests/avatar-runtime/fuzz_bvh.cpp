@@ -11,6 +11,7 @@
 
 #include "avateer/avatar_runtime/bvh.h"
 #include "avateer/avatar_runtime/bvh_kinematics.h"
+#include "fuzz_target.h"
 
 namespace {
 
@@ -51,15 +52,15 @@ void check_motion(const BvhMotion& m) {
 
 }  // namespace
 
-extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  const std::string_view text(reinterpret_cast<const char*>(data), size);
+avateer::Status avateer::fuzz::run_one(std::span<const std::uint8_t> input) {
+  const std::string_view text(reinterpret_cast<const char*>(input.data()), input.size());
   // Keep the fuzzer's inputs small and its limits tight, so that each run is fast.
   BvhReadOptions options;
   options.max_file_bytes = 1 << 20;
   Result<BvhMotion> r = parse_bvh(text, "fuzz", options);
   if (!r) {
     require(!r.error().message().empty());
-    return 0;
+    return r.error();
   }
   const BvhMotion& m = r.value();
   check_motion(m);
@@ -75,5 +76,5 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   Result<BvhMotion> scaled = parse_bvh(text, "fuzz-scaled", options);
   require(scaled.ok());
   if (m.frame_count > 0) require(pose_at(scaled.value(), 0).rotations == pose_at(m, 0).rotations);
-  return 0;
+  return avateer::Ok{};
 }

@@ -10,6 +10,7 @@
 
 #include "avateer/avatar_runtime/kinect.h"
 #include "avateer/avatar_runtime/skeleton.h"
+#include "fuzz_target.h"
 
 namespace {
 
@@ -21,21 +22,21 @@ void require(bool condition) {
 
 }  // namespace
 
-extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  if (size == 0) return 0;
-  const int which = data[0] % 4;
-  const std::string_view text(reinterpret_cast<const char*>(data + 1), size - 1);
+avateer::Status avateer::fuzz::run_one(std::span<const std::uint8_t> input) {
+  if (input.empty()) return avateer::Error(avateer::ErrorKind::kParse, "fuzz", "", "empty: no first byte to pick the parser");
+  const int which = input[0] % 4;
+  const std::string_view text(reinterpret_cast<const char*>(input.data() + 1), input.size() - 1);
   if (which == 3) {
     auto m = parse_joint_map(text, "fuzz.json");
     if (!m) {
       require(!m.error().message().empty());
-      return 0;
+      return m.error();
     }
     for (int i = 0; i < avateer::schema::kSkeletonJointCount; ++i) {
       const auto j = static_cast<avateer::schema::SkeletonJoint>(i);
       require(m->joints[i].has_value() || j == avateer::schema::SkeletonJoint::kLeftCollar || j == avateer::schema::SkeletonJoint::kRightCollar);
     }
-    return 0;
+    return avateer::Ok{};
   }
   const KinectFormat format = which == 0 ? KinectFormat::kMsrc12 : which == 1 ? KinectFormat::kUtKinect : KinectFormat::kMsrAction3d;
   KinectReadOptions options;
@@ -43,7 +44,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   auto clip = parse_kinect(text, format, "fuzz", options);
   if (!clip) {
     require(!clip.error().message().empty());
-    return 0;
+    return clip.error();
   }
   require(!clip->frames.empty());
   require(clip->frames.size() + clip->untracked_skipped + clip->duplicates_dropped == clip->rows);
@@ -52,5 +53,5 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     require(check_skeleton(clip->frames[i], "fuzz").ok());
     if (i > 0) require(clip->frames[i].capture_time_ns > clip->frames[i - 1].capture_time_ns);
   }
-  return 0;
+  return avateer::Ok{};
 }

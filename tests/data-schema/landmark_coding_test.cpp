@@ -88,19 +88,6 @@ TEST(LandmarkCoding, ThroughAFaceFrame) {
   EXPECT_LE(rms(seeded->landmarks, f.landmarks), 0.05);
 }
 
-// Every FaceFrame seed of the fuzz corpus is a valid frame (the corpus has no deliberately broken
-// FaceFrame): each decodes with today's reader.
-TEST(LandmarkCoding, EveryFaceFrameSeedDecodes) {
-  const auto dir = avateer::testing::source_root() / "fuzz" / "corpus" / "face_frame";
-  int seeds = 0;
-  for (const auto& e : std::filesystem::directory_iterator(dir)) {
-    auto r = decode_face_frame(file_bytes(e.path()), e.path().string());
-    EXPECT_TRUE(r) << e.path() << ": " << r.error().message();
-    ++seeds;
-  }
-  EXPECT_GE(seeds, 4);
-}
-
 TEST(LandmarkCoding, DamagedCodesAreRefusedWithTheField) {
   const PackedLandmarks good = pack_landmarks(grid(10, 10, 200)).value();
   ASSERT_NE(good.coding, LandmarkCoding::kFixed);

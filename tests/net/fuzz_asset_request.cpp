@@ -1,6 +1,7 @@
 // libFuzzer target: asset requests and replies (net/assets.h) are untrusted bytes, parsed by the
 // AssetServer and by fetch_asset(). Whatever parses must re-encode to exactly the input, and a
-// parsed kOk reply must describe a chunk that lies inside its asset.
+// parsed kOk reply must describe a chunk that lies inside its asset. Verdict: it parses as a
+// request or as a reply.
 #include <algorithm>
 #include <cstdint>
 #include <cstdlib>
@@ -9,18 +10,23 @@
 #include <vector>
 
 #include "avateer/net/assets.h"
+#include "fuzz_target.h"
 
-extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+avateer::Status avateer::fuzz::run_one(std::span<const std::uint8_t> input) {
   using namespace avateer::net;
-  const std::span<const std::uint8_t> bytes(data, size);
+  const std::span<const std::uint8_t> bytes = input;
+  const std::uint8_t* data = input.data();
+  const std::size_t size = input.size();
   const std::string source = "avateer.fuzz.user._asset.x";
 
-  if (auto request = parse_asset_request(bytes, source)) {
+  auto request = parse_asset_request(bytes, source);
+  if (request) {
     const auto again = encode_asset_request(*request);
     if (size != again.size() || !std::equal(again.begin(), again.end(), data)) std::abort();
   }
 
-  if (auto reply = parse_asset_reply(bytes, source)) {
+  auto reply = parse_asset_reply(bytes, source);
+  if (reply) {
     const AssetReplyHeader& h = reply->header;
     if (reply->payload.size() != h.payload_bytes) std::abort();
     if (h.status == AssetReplyStatus::kOk) {
@@ -30,5 +36,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const std::vector<std::uint8_t> again = encode_asset_reply(h, reply->payload);
     if (again.size() != size || !std::equal(again.begin(), again.end(), data)) std::abort();
   }
-  return 0;
+  if (request || reply) return avateer::Ok{};
+  return reply.error();
 }

@@ -7,14 +7,15 @@
 #include <string_view>
 
 #include "avateer/net/security.h"
+#include "fuzz_target.h"
 
-extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  const std::string_view text(reinterpret_cast<const char*>(data), size);
+avateer::Status avateer::fuzz::run_one(std::span<const std::uint8_t> input) {
+  const std::string_view text(reinterpret_cast<const char*>(input.data()), input.size());
   auto seed = avateer::net::find_user_seed(text, "fuzz.nk");
   if (!seed) {
     if (seed.error().field() != "nkey_seed_file") std::abort();
-    return 0;
+    return seed.error();
   }
   if (!avateer::net::is_valid_user_seed(*seed) || text.find(*seed) == std::string_view::npos) std::abort();
-  return 0;
+  return avateer::Ok{};
 }

@@ -5,12 +5,13 @@
 #include <string_view>
 
 #include "avateer/net/shared_server.h"
+#include "fuzz_target.h"
 
-extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  const std::string_view text(reinterpret_cast<const char*>(data), size);
+avateer::Status avateer::fuzz::run_one(std::span<const std::uint8_t> input) {
+  const std::string_view text(reinterpret_cast<const char*>(input.data()), input.size());
   auto s = avateer::net::parse_shared_state(text, "fuzz");
-  if (!s) return 0;
+  if (!s) return s.error();
   auto again = avateer::net::parse_shared_state(avateer::net::format_shared_state(*s), "fuzz");
   if (!again || !(*again == *s)) std::abort();
-  return 0;
+  return avateer::Ok{};
 }

@@ -20,6 +20,7 @@
 
 #include "avateer/asm_core/model_io.h"
 #include "avateer/data_schema/model_container.h"
+#include "fuzz_target.h"
 
 namespace {
 
@@ -48,8 +49,10 @@ avateer::schema::Container as_container(std::span<const std::uint8_t> in) {
 
 }  // namespace
 
-extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  const std::span<const std::uint8_t> in(data, size);
+avateer::Status avateer::fuzz::run_one(std::span<const std::uint8_t> input) {
+  const std::span<const std::uint8_t> in = input;
+  const std::uint8_t* data = input.data();
+  const std::size_t size = input.size();
   static constexpr std::uint8_t kMagic[4] = {0x89, 'A', 'V', 'T'};
   std::vector<std::uint8_t> wrapped;
   std::span<const std::uint8_t> file = in;
@@ -62,7 +65,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   auto model = avateer::asm_core::decode_model(file, "fuzz");
   if (!model) {
     if (model.error().message().empty()) std::abort();
-    return 0;
+    return model.error();
   }
   auto encoded = avateer::asm_core::encode_model(*model);
   if (!encoded) std::abort();  // the reader accepted it, so the writer must too
@@ -70,5 +73,5 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (!back || !(*back == *model)) std::abort();
   auto again = avateer::asm_core::encode_model(*back);
   if (!again || *again != *encoded) std::abort();  // deterministic
-  return 0;
+  return avateer::Ok{};
 }

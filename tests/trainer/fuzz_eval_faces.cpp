@@ -7,13 +7,14 @@
 #include <string_view>
 
 #include "avateer/trainer/fold_report.h"
+#include "fuzz_target.h"
 
-extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  const std::string_view text(reinterpret_cast<const char*>(data), size);
+avateer::Status avateer::fuzz::run_one(std::span<const std::uint8_t> input) {
+  const std::string_view text(reinterpret_cast<const char*>(input.data()), input.size());
   auto r = avateer::trainer::parse_run_json(text, "fuzz.json");
   if (!r) {
     if (r.error().message().find("fuzz.json") == std::string::npos) std::abort();
-    return 0;
+    return r.error();
   }
   auto again = avateer::trainer::parse_run_json(avateer::trainer::format_run_json(*r), "again.json");
   if (!again || again->faces.size() != r->faces.size()) std::abort();
@@ -23,5 +24,5 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (a.image != b.image || a.fold != b.fold || a.outcome.has_value() != b.outcome.has_value()) std::abort();
     if (a.outcome && a.outcome->nme != b.outcome->nme) std::abort();
   }
-  return 0;
+  return avateer::Ok{};
 }
