@@ -9,6 +9,7 @@
 #include <utility>
 
 #include "avateer/data_schema/names.h"
+#include "avateer/net/assets.h"
 #include "avateer/net/channel.h"
 #include "avateer/net/stream_stats.h"
 
@@ -260,8 +261,8 @@ Result<ReplayStats> replay(Client& client, const schema::Recording& recording, c
   return stats;
 }
 
-Result<schema::RecordingWriter> start_own_recording(const std::filesystem::path& path, const schema::ChannelAnnounce& announce,
-                                                    std::int64_t start_monotonic_ns) {
+Result<OwnRecording> start_own_recording(const std::filesystem::path& path, const schema::ChannelAnnounce& announce, std::int64_t start_monotonic_ns,
+                                         const std::vector<OwnAsset>& assets) {
   auto pattern = user_pattern(announce.room, announce.user);
   if (!pattern) return pattern.error();
   auto subject = channel_subject(announce.room, announce.user, Stream::kAnnounce);
@@ -269,12 +270,25 @@ Result<schema::RecordingWriter> start_own_recording(const std::filesystem::path&
   auto bytes = schema::encode_channel_announce(announce);
   if (!bytes) return bytes.error();
   schema::RecordingHeader h;
-  h.patterns = {*pattern};
+  // The id's dots make more tokens after _asset: hence ">".
+  h.patterns = {*pattern, std::string(kSubjectPrefix) + "." + announce.room + "." + announce.user + "." + std::string(kAssetToken) + ".>"};
   h.start_wall_clock_ns = start_monotonic_ns + wall_clock_offset_ns();
   auto w = schema::RecordingWriter::create(path, h);
   if (!w) return w.error();
-  if (Status s = w->append(*subject, 0, *bytes); !s) return s.error();
-  return w;
+  OwnRecording r{std::move(w).value(), 0};
+  if (Status s = r.writer.append(*subject, 0, *bytes); !s) return s.error();
+  ++r.records;
+  for (const OwnAsset& a : assets) {
+    auto asset = asset_subject(announce.room, announce.user, a.info.id);
+    if (!asset) return asset.error();
+    auto replies = asset_replies(a.bytes);
+    if (!replies) return replies.error();
+    for (const std::vector<std::uint8_t>& reply : *replies) {
+      if (Status s = r.writer.append(*asset, 0, reply); !s) return s.error();
+      ++r.records;
+    }
+  }
+  return r;
 }
 
 }  // namespace avateer::net

@@ -2,6 +2,7 @@
 #include "avateer/numerics/similarity_2d.h"
 
 #include <cmath>
+#include <optional>
 #include <string>
 
 namespace avateer::numerics {
@@ -11,50 +12,65 @@ namespace {
 // values is not exactly that value), not a shape.
 constexpr double kMinRelativeSpread = 1e-9;
 
-struct ClosedForm {
-  Similarity2d s;
-  double mean_square_radius = 0;  // S / sum w: the weighted spread of `from`
-  bool ok = false;
+// The closed form's last step, shared by both layouts: the weighted centroids (fx, fy) of `from`
+// and (tx, ty) of `to`, and the centred sums S = sum w |p|^2, dot = sum w p.q, cross = sum w p x q.
+struct Sums {
+  double fx = 0, fy = 0, tx = 0, ty = 0;
+  double sxx = 0, dot = 0, cross = 0;
 };
 
-// The header's closed form over N points read through x(i), y(i) of `from` and `to`: one pass
-// for the weighted centroids, one for S, the dot and the cross sums.
-template <class From, class To, class Weights>
-ClosedForm closed_form(Eigen::Index n, const From& from, const To& to, const Weights& w) {
-  ClosedForm r;
-  double sw = 0, fx = 0, fy = 0, tx = 0, ty = 0;
-  for (Eigen::Index i = 0; i < n; ++i) {
-    sw += w(i);
-    fx += w(i) * from(i, 0);
-    fy += w(i) * from(i, 1);
-    tx += w(i) * to(i, 0);
-    ty += w(i) * to(i, 1);
-  }
-  if (!(sw > 0)) return r;
-  fx /= sw, fy /= sw, tx /= sw, ty /= sw;
-  double sxx = 0, dot = 0, cross = 0;
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const double ax = from(i, 0) - fx, ay = from(i, 1) - fy;
-    const double bx = to(i, 0) - tx, by = to(i, 1) - ty;
-    sxx += w(i) * (ax * ax + ay * ay);
-    dot += w(i) * (ax * bx + ay * by);
-    cross += w(i) * (ax * by - ay * bx);
-  }
-  if (!(sxx > 1e-300)) return r;
-  r.s.a = dot / sxx;
-  r.s.b = cross / sxx;
-  if (!(r.s.scale() > 1e-12) || !std::isfinite(r.s.a) || !std::isfinite(r.s.b)) return r;
-  r.s.t = Eigen::Vector2d(tx - (r.s.a * fx - r.s.b * fy), ty - (r.s.b * fx + r.s.a * fy));
-  r.mean_square_radius = sxx / sw;
-  r.ok = true;
-  return r;
+// a = dot / S, b = cross / S, t = (tx, ty) - [a -b; b a] (fx, fy). nullopt when S is not above
+// 1e-300 (the points of `from` coincide) or, with `need_scale`, the result is not finite or its
+// scale is not above 1e-12.
+std::optional<Similarity2d> from_sums(const Sums& m, bool need_scale) {
+  if (!(m.sxx > 1e-300)) return std::nullopt;
+  Similarity2d s;
+  s.a = m.dot / m.sxx;
+  s.b = m.cross / m.sxx;
+  if (need_scale && (!(s.scale() > 1e-12) || !std::isfinite(s.a) || !std::isfinite(s.b))) return std::nullopt;
+  s.t = Eigen::Vector2d(m.tx - (s.a * m.fx - s.b * m.fy), m.ty - (s.b * m.fx + s.a * m.fy));
+  return s;
 }
 
-// An interleaved vector (x0 y0 x1 y1 ...) read as points.
-struct Interleaved {
-  const Eigen::VectorXd& v;
-  double operator()(Eigen::Index i, int axis) const { return v[2 * i + axis]; }
-};
+// The sums of N x 2 point sets: the centroids as Eigen's weighted means, then one pass.
+Sums matrix_sums(const Eigen::MatrixX2d& from, const Eigen::MatrixX2d& to, const Eigen::VectorXd& w) {
+  const double wsum = w.sum();
+  const Eigen::RowVector2d cf = (w.transpose() * from) / wsum;
+  const Eigen::RowVector2d ct = (w.transpose() * to) / wsum;
+  const Eigen::MatrixX2d x = from.rowwise() - cf;
+  const Eigen::MatrixX2d y = to.rowwise() - ct;
+  Sums m{cf.x(), cf.y(), ct.x(), ct.y()};
+  for (Eigen::Index i = 0; i < from.rows(); ++i) {
+    m.sxx += w[i] * x.row(i).squaredNorm();
+    m.dot += w[i] * (x(i, 0) * y(i, 0) + x(i, 1) * y(i, 1));
+    m.cross += w[i] * (x(i, 0) * y(i, 1) - x(i, 1) * y(i, 0));
+  }
+  return m;
+}
+
+// The sums of interleaved point sets (x0 y0 x1 y1 ...), allocating nothing: two passes of scalar
+// sums. nullopt when the weights do not sum above 0.
+std::optional<Sums> interleaved_sums(const Eigen::VectorXd& from, const Eigen::VectorXd& to, const Eigen::VectorXd& w) {
+  Sums m;
+  double sw = 0;
+  for (Eigen::Index i = 0; i < w.size(); ++i) {
+    sw += w[i];
+    m.fx += w[i] * from[2 * i];
+    m.fy += w[i] * from[2 * i + 1];
+    m.tx += w[i] * to[2 * i];
+    m.ty += w[i] * to[2 * i + 1];
+  }
+  if (!(sw > 0)) return std::nullopt;
+  m.fx /= sw, m.fy /= sw, m.tx /= sw, m.ty /= sw;
+  for (Eigen::Index i = 0; i < w.size(); ++i) {
+    const double ax = from[2 * i] - m.fx, ay = from[2 * i + 1] - m.fy;
+    const double bx = to[2 * i] - m.tx, by = to[2 * i + 1] - m.ty;
+    m.sxx += w[i] * (ax * ax + ay * ay);
+    m.dot += w[i] * (ax * bx + ay * by);
+    m.cross += w[i] * (ax * by - ay * bx);
+  }
+  return m;
+}
 
 }  // namespace
 
@@ -95,18 +111,21 @@ Result<Similarity2d> fit_similarity_2d(const Eigen::MatrixX2d& from, const Eigen
   if (!to.allFinite()) return invalid("to", "not finite");
   if (weights.size() != 0 && weights.size() != n)
     return invalid("weights", "expected 0 or " + std::to_string(n) + " weights, found " + std::to_string(weights.size()));
-  if (!weights.allFinite() || (weights.array() < 0).any()) return invalid("weights", "expected finite values >= 0");
-  if (weights.size() != 0 && !(weights.sum() > 0)) return invalid("weights", "expected a positive sum");
-  const ClosedForm r = weights.size() == 0 ? closed_form(n, from, to, [](Eigen::Index) { return 1.0; }) : closed_form(n, from, to, weights);
-  if (!r.ok || !(std::sqrt(r.mean_square_radius) > kMinRelativeSpread * from.cwiseAbs().maxCoeff()))
+  const Eigen::VectorXd w = weights.size() == 0 ? Eigen::VectorXd::Ones(n) : weights;
+  if (!w.allFinite() || (w.array() < 0).any()) return invalid("weights", "expected finite values >= 0");
+  if (!(w.sum() > 0)) return invalid("weights", "expected a positive sum");
+  const Sums m = matrix_sums(from, to, w);
+  const std::optional<Similarity2d> s = from_sums(m, false);
+  if (!s || !(std::sqrt(m.sxx / w.sum()) > kMinRelativeSpread * from.cwiseAbs().maxCoeff()))
     return invalid("from", "the points have no (weighted) spread: they all coincide");
-  return r.s;
+  return *s;
 }
 
 bool fit_similarity_2d_interleaved(const Eigen::VectorXd& from, const Eigen::VectorXd& to, const Eigen::VectorXd& weights, Similarity2d& out) {
-  const ClosedForm r = closed_form(weights.size(), Interleaved{from}, Interleaved{to}, weights);
-  if (r.ok) out = r.s;
-  return r.ok;
+  const std::optional<Sums> m = interleaved_sums(from, to, weights);
+  const std::optional<Similarity2d> s = m ? from_sums(*m, true) : std::nullopt;
+  if (s) out = *s;
+  return s.has_value();
 }
 
 double rms_distance(const Eigen::MatrixX2d& a, const Eigen::MatrixX2d& b) {

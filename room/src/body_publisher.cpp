@@ -40,28 +40,6 @@ struct BodyPublisher::Impl {
   std::int64_t start_ns = 0;
   std::uint64_t sequence = 0;
   BodyPublisherStats stats;
-
-  // Serves the avatar (and its bone map) and lists them in the announce.
-  Status offer_assets() {
-    if (!options.avatar) return Ok{};
-    auto avatar = file_bytes(*options.avatar);
-    if (!avatar) return avatar.error();
-    auto server = net::AssetServer::start(*client, options.room, options.user);
-    if (!server) return server.error();
-    auto info = server->add(options.avatar->filename().string(), "avatar", std::move(avatar).value());
-    if (!info) return info.error().with_source(options.avatar->string());
-    announce.avatar_id = info->id;
-    announce.assets.push_back(*info);
-    if (options.bone_map) {
-      auto map = file_bytes(*options.bone_map);
-      if (!map) return map.error();
-      auto map_info = server->add(options.avatar->stem().string() + ".bone-map.json", "bone-map", std::move(map).value());
-      if (!map_info) return map_info.error().with_source(options.bone_map->string());
-      announce.assets.push_back(*map_info);
-    }
-    assets.emplace(std::move(server).value());
-    return Ok{};
-  }
 };
 
 BodyPublisher::BodyPublisher(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -83,24 +61,40 @@ Result<BodyPublisher> BodyPublisher::start(net::Client* client, const BodyPublis
   a.room = options.room;
   a.streams = {schema::StreamKind::kBody};
   a.wall_clock_offset_ns = net::wall_clock_offset_ns();
-  // The asset files are read even offline, so that a wrong path fails at once.
-  if (options.avatar && !client) {
-    if (auto b = file_bytes(*options.avatar); !b) return b.error();
+  // The avatar and its bone map: read (a wrong path fails at once), listed in the announce,
+  // carried in the recording and served with a client.
+  std::vector<net::OwnAsset> assets;
+  if (options.announce && options.avatar) {
+    auto add = [&](const fs::path& file, std::string id, std::string kind) -> Status {
+      auto bytes = file_bytes(file);
+      if (!bytes) return bytes.error();
+      schema::AssetInfo info{std::move(id), std::move(kind), schema::sha256_hex(std::span<const std::uint8_t>(*bytes)), bytes->size()};
+      a.assets.push_back(info);
+      assets.push_back({std::move(info), std::move(bytes).value()});
+      return Ok{};
+    };
+    if (Status s = add(*options.avatar, options.avatar->filename().string(), "avatar"); !s) return s.error();
+    a.avatar_id = options.avatar->filename().string();
+    if (options.bone_map) {
+      if (Status s = add(*options.bone_map, options.avatar->stem().string() + ".bone-map.json", "bone-map"); !s) return s.error();
+    }
   }
-  if (options.bone_map && !client) {
-    if (auto b = file_bytes(*options.bone_map); !b) return b.error();
+  if (options.record) {
+    auto r = net::start_own_recording(*options.record, a, impl->start_ns, assets);
+    if (!r) return r.error();
+    impl->recording.emplace(std::move(r->writer));
+    impl->stats.recorded += r->records;
   }
   if (client && options.announce) {
-    if (Status s = impl->offer_assets(); !s) return s.error();
+    auto server = net::AssetServer::start(*client, options.room, options.user);
+    if (!server) return server.error();
+    for (net::OwnAsset& asset : assets) {
+      if (auto added = server->add(asset.info.id, asset.info.kind, std::move(asset.bytes)); !added) return added.error().with_source(asset.info.id);
+    }
+    impl->assets.emplace(std::move(server).value());
     auto announcer = net::Announcer::start(*client, a);
     if (!announcer) return announcer.error();
     impl->announcer.emplace(std::move(announcer).value());
-  }
-  if (options.record) {
-    auto w = net::start_own_recording(*options.record, a, impl->start_ns);
-    if (!w) return w.error();
-    impl->recording.emplace(std::move(w).value());
-    ++impl->stats.recorded;
   }
   return BodyPublisher(std::move(impl));
 }

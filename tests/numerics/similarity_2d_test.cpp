@@ -74,8 +74,8 @@ TEST(Similarity2d, RefusesDegenerateInput) {
   EXPECT_FALSE(fit_similarity_2d(ok, ok, Eigen::VectorXd::Zero(5)));
 }
 
-// The interleaved fit of the inner loops is the same closed form: on the same points it gives the
-// matrix fit's result to the last bit, and fails where the matrix fit finds no spread.
+// The interleaved fit of the inner loops is the same closed form (its sums run in another order, so
+// the two agree to rounding), and fails, leaving its output alone, where there is no spread.
 TEST(Similarity, InterleavedFitIsTheMatrixFit) {
   std::mt19937 rng(3);
   const Eigen::MatrixX2d from = random_shape(68, rng), to = random_shape(68, rng);
@@ -89,7 +89,9 @@ TEST(Similarity, InterleavedFitIsTheMatrixFit) {
   const Similarity2d matrix = fit_similarity_2d(from, to, w).value();
   Similarity2d interleaved;
   ASSERT_TRUE(fit_similarity_2d_interleaved(interleave(from), interleave(to), w, interleaved));
-  EXPECT_EQ(interleaved, matrix);
+  EXPECT_NEAR(interleaved.a, matrix.a, 1e-14);
+  EXPECT_NEAR(interleaved.b, matrix.b, 1e-14);
+  EXPECT_LT((interleaved.t - matrix.t).norm(), 1e-11);
   const Eigen::MatrixX2d same = Eigen::MatrixX2d::Constant(68, 2, 4.0);
   Similarity2d untouched{2, 0, {1, 1}};
   EXPECT_FALSE(fit_similarity_2d_interleaved(interleave(same), interleave(to), w, untouched));

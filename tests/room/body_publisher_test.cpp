@@ -69,7 +69,7 @@ TEST(BodyPublisher, EveryFrameArrivesStampedAndTheAvatarIsOffered) {
   auto stats = pub->finish();
   ASSERT_TRUE(stats) << stats.error().message();
   EXPECT_EQ(stats->frames, 20u);
-  EXPECT_EQ(stats->recorded, 21u);  // the announce, then every frame
+  EXPECT_EQ(stats->recorded, 23u);  // the announce, one chunk per asset, then every frame
   ASSERT_TRUE(net::testing::wait_until([&] {
     std::lock_guard lock(m);
     return got.size() == frames.size() && announce.has_value();
@@ -97,19 +97,32 @@ TEST(BodyPublisher, EveryFrameArrivesStampedAndTheAvatarIsOffered) {
     ASSERT_TRUE(bytes) << bytes.error().message();
     EXPECT_EQ(std::string(bytes->begin(), bytes->end()), want[k]);
   }
-  // The recording: the announce (with its assets), then the frames' exact bytes.
+  // The recording: the announce (with its assets), each asset as its one reply chunk, then the
+  // frames' exact bytes.
   auto rec = schema::read_recording(dir / "bob.avrec");
   ASSERT_TRUE(rec) << rec.error().message();
-  ASSERT_EQ(rec->messages.size(), 21u);
+  ASSERT_EQ(rec->messages.size(), 23u);
   EXPECT_EQ(rec->messages[0].subject, "avateer.lab.bob.announce");
   auto recorded_announce = schema::decode_channel_announce(rec->messages[0].payload, "rec");
   ASSERT_TRUE(recorded_announce);
-  EXPECT_EQ(recorded_announce->assets.size(), 2u);
-  for (std::size_t i = 1; i < rec->messages.size(); ++i) {
+  EXPECT_EQ(recorded_announce->assets, announce->assets);
+  EXPECT_EQ(rec->messages[1].subject, "avateer.lab.bob._asset.Fox.glb");
+  EXPECT_EQ(rec->messages[2].subject, "avateer.lab.bob._asset.Fox.bone-map.json");
+  for (int k = 0; k < 2; ++k) {
+    net::AssetJoiner joiner("rec");
+    auto reply = net::parse_asset_reply(rec->messages[1 + k].payload, "rec");
+    ASSERT_TRUE(reply) << reply.error().message();
+    ASSERT_TRUE(joiner.add(*reply)) << k;
+    ASSERT_TRUE(joiner.complete());
+    auto joined = std::move(joiner).finish(announce->assets[k]);
+    ASSERT_TRUE(joined) << joined.error().message();
+    EXPECT_EQ(std::string(joined->begin(), joined->end()), want[k]);
+  }
+  for (std::size_t i = 3; i < rec->messages.size(); ++i) {
     EXPECT_EQ(rec->messages[i].subject, "avateer.lab.bob.body");
     auto f = schema::decode_skeleton_frame(rec->messages[i].payload, "rec");
     ASSERT_TRUE(f) << f.error().message();
-    EXPECT_EQ(f->sequence, i - 1);
+    EXPECT_EQ(f->sequence, i - 3);
   }
 }
 

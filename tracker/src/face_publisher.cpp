@@ -135,26 +135,35 @@ Result<FacePublisher> FacePublisher::start(net::Client* client, const face::Face
   if (options.texture_hz > 0) a.streams.push_back(schema::StreamKind::kTexture);
   a.template_id = t.manifest.id;
   a.wall_clock_offset_ns = net::wall_clock_offset_ns();
-  if (client && options.announce) {
+  // The template as two assets: served with a client, carried in the recording.
+  std::vector<net::OwnAsset> assets;
+  if (options.announce && (client || options.record)) {
     auto bytes = template_bytes(t);
     if (!bytes) return bytes.error();
-    auto assets = net::AssetServer::start(*client, options.room, options.user);
-    if (!assets) return assets.error();
-    auto glb = assets->add(t.manifest.id + ".glb", "template", std::move(bytes->first));
-    if (!glb) return glb.error();
-    auto manifest = assets->add(t.manifest.id + ".manifest.json", "template-manifest", std::move(bytes->second));
-    if (!manifest) return manifest.error();
-    a.assets = {*glb, *manifest};
-    impl->assets.emplace(std::move(assets).value());
+    const auto add = [&](std::string id, std::string kind, std::vector<std::uint8_t> b) {
+      schema::AssetInfo info{std::move(id), std::move(kind), schema::sha256_hex(std::span<const std::uint8_t>(b)), b.size()};
+      a.assets.push_back(info);
+      assets.push_back({std::move(info), std::move(b)});
+    };
+    add(t.manifest.id + ".glb", "template", std::move(bytes->first));
+    add(t.manifest.id + ".manifest.json", "template-manifest", std::move(bytes->second));
+  }
+  if (options.record) {  // the announce first (a replay announces too), then the assets' chunks
+    auto r = net::start_own_recording(*options.record, a, impl->start_ns, assets);
+    if (!r) return r.error();
+    impl->recording.emplace(std::move(r->writer));
+    impl->stats.recorded += r->records;
+  }
+  if (client && options.announce) {
+    auto server = net::AssetServer::start(*client, options.room, options.user);
+    if (!server) return server.error();
+    for (net::OwnAsset& asset : assets) {
+      if (auto added = server->add(asset.info.id, asset.info.kind, std::move(asset.bytes)); !added) return added.error();
+    }
+    impl->assets.emplace(std::move(server).value());
     auto announcer = net::Announcer::start(*client, a);
     if (!announcer) return announcer.error();
     impl->announcer.emplace(std::move(announcer).value());
-  }
-  if (options.record) {  // opened with the announce (its assets listed when served), so a replay announces too
-    auto w = net::start_own_recording(*options.record, a, impl->start_ns);
-    if (!w) return w.error();
-    impl->recording.emplace(std::move(w).value());
-    ++impl->stats.recorded;
   }
   return FacePublisher(std::move(impl));
 }

@@ -151,11 +151,22 @@ Result<ReplayStats> replay(Client& client, const schema::Recording& recording, c
 Result<std::string> subject_in_room(std::string_view subject, std::string_view room);
 
 // A capturer's recording of what it sends itself (tracker's FacePublisher, room's BodyPublisher):
-// a RecordingWriter for the user's channels (pattern avateer.<room>.<user>.>, its header's start
-// on the wall clock = start_monotonic_ns + wall_clock_offset_ns()), opened with `announce` on the
-// announce channel at offset 0, so that a replay announces too. Fails as channel_subject,
-// encode_channel_announce and RecordingWriter::create / append do.
-Result<schema::RecordingWriter> start_own_recording(const std::filesystem::path& path, const schema::ChannelAnnounce& announce,
-                                                    std::int64_t start_monotonic_ns);
+// a RecordingWriter for the user's channels and asset replies (patterns avateer.<room>.<user>.*
+// and avateer.<room>.<user>._asset.>), its header's start on the wall clock = start_monotonic_ns +
+// wall_clock_offset_ns(), opened with `announce` on the announce channel at offset 0 (so that a
+// replay announces too), then each of `assets` as its AssetServer replies on its asset subject
+// (offset 0; data-schema/docs/recording.md, "Assets in a recording"). `records` counts what was
+// written. Fails as channel_subject, encode_channel_announce, asset_replies and
+// RecordingWriter::create / append do.
+struct OwnAsset {
+  schema::AssetInfo info;
+  std::vector<std::uint8_t> bytes;
+};
+struct OwnRecording {
+  schema::RecordingWriter writer;
+  std::uint64_t records = 0;
+};
+Result<OwnRecording> start_own_recording(const std::filesystem::path& path, const schema::ChannelAnnounce& announce, std::int64_t start_monotonic_ns,
+                                         const std::vector<OwnAsset>& assets = {});
 
 }  // namespace avateer::net

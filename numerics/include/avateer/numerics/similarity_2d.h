@@ -48,7 +48,8 @@ struct Similarity2d {
 // beyond rounding (its RMS radius at most 1e-9 of its largest coordinate).
 Result<Similarity2d> fit_similarity_2d(const Eigen::MatrixX2d& from, const Eigen::MatrixX2d& to, const Eigen::VectorXd& weights = Eigen::VectorXd());
 
-// The same fit for inner loops, allocating nothing and checking nothing beyond the closed form:
+// The same fit for inner loops (the same closed form; its sums run in another order, so the two
+// agree to rounding, not to the bit), allocating nothing and checking nothing beyond it:
 // `from` and `to` hold N points interleaved (x0 y0 x1 y1 ..., 2N values) and `weights` N values.
 // Returns false, leaving `out` alone, when the weights sum to zero, the weighted points coincide,
 // or the result is not finite or has a scale below 1e-12.

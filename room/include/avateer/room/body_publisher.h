@@ -20,9 +20,10 @@
 // wall_clock_offset_ns a renderer on another machine turns it into its own time and shows the
 // latency. The recording's offsets are the send times (monotonic since the start), or,
 // offline, the media times (an offline run does not wait for them).
-// Recording: the announce first (offset 0, its assets listed), then the exact bytes of every
-// SkeletonFrame with its subject, through schema::RecordingWriter (atomic: a temporary file renamed
-// by finish()). The asset bytes are not in it.
+// Recording: the announce first (offset 0, its assets listed), then the assets' chunks as the
+// AssetServer's replies (data-schema/docs/recording.md, "Assets in a recording"), then the exact
+// bytes of every SkeletonFrame with its subject, through schema::RecordingWriter (atomic: a
+// temporary file renamed by finish()).
 //
 //   Result<BodyPublisher> pub = BodyPublisher::start(&client, {.user = "bob", .room = "lab", .avatar = "Fox.glb"});
 //   while (auto f = source->next(); f && *f) pub->publish(**f, (*f)->capture_time_ns);
