@@ -76,3 +76,7 @@ target_compile_definitions(bench_template_fit PRIVATE AVATEER_DEFAULT_SHARED_DAT
 # The per-frame solvers after the landmarks (expression weights, head pose), timed here rather than
 # in the test suite.
 avateer_bench(face_solvers SOURCES face_solvers_bench.cpp LIBS avateer::tracker avateer::blendshapes)
+
+# avateer-track's preview window offscreen (bench_track_preview): TrackPreview::show per frame at
+# 1280 x 480 (moved from the preview's test: timing lives here, not in the suite).
+avateer_bench(track_preview SOURCES track_preview_bench.cpp LIBS avateer_track_preview avateer::blendshapes opencv_core)

@@ -7,9 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
-#include <chrono>
 #include <cmath>
-#include <iostream>
 #include <limits>
 #include <opencv2/core.hpp>
 #include <set>
@@ -387,20 +385,18 @@ TEST(TrackPreview, MovesKeepTheWindowAndEmptyTheSource) {
   EXPECT_FALSE(preview.read_pixels());
 }
 
-TEST(TrackPreview, FrameTimeAt1280x480) {
+// Forty frames in a row at the window's default size show and read back; the time per frame is
+// bench/track_preview_bench.cpp's (bench_track_preview), not this test's.
+TEST(TrackPreview, ManyFramesInARowAtTheDefaultSize) {
   OPEN_OR_SKIP(preview, {.offscreen = true});
   const Scene sc = make_scene(640, 480);
-  ASSERT_TRUE(preview.show(frame_of(sc)));  // warm up (first uploads, shader compiles in the driver)
-  constexpr int kFrames = 40;
-  const auto t0 = std::chrono::steady_clock::now();
-  for (int i = 0; i < kFrames; ++i) {
-    ASSERT_TRUE(preview.show(frame_of(sc, true, "frame " + std::to_string(i))));
-  }
-  ASSERT_TRUE(preview.read_pixels());  // waits for the GPU to finish
-  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() / kFrames;
-  std::cout << "TrackPreview::show at 1280 x 480, 640 x 480 frame, " << tmpl().vertex_count() << " landmarks: " << ms << " ms per frame\n";
-  RecordProperty("ms_per_show", std::to_string(ms));
-  EXPECT_LT(ms, 500);  // a sanity bound only: llvmpipe on a loaded machine
+  for (int i = 0; i < 40; ++i) ASSERT_TRUE(preview.show(frame_of(sc, true, "frame " + std::to_string(i))));
+  auto img = preview.read_pixels();
+  ASSERT_TRUE(img) << img.error().message();
+  EXPECT_EQ(img->size(), cv::Size(1280, 480));
+  const TrackPreviewLayout l = track_preview_layout(1280, 480, 640, 480);
+  const Eigen::Vector2d p = l.image_to_window(sc.landmarks.row(tmpl().manifest.ibug68[30]).transpose());
+  EXPECT_TRUE(near(at(*img, p), bgr(kCorrespondenceColor), 2)) << str(at(*img, p));
 }
 
 // The GLFW window (needs a display: the suite runs under xvfb-run; skips without one).

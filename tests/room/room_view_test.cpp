@@ -148,7 +148,9 @@ namespace {
 
 // Faces from a file source (a video's frames, times from 0) published at their own pace: sent as
 // the publisher's start + media time (face_publisher.h), the room's HUD shows a real latency
-// (0..1 s on one machine); stamped with the bare media time, as before, it shows none (unknown).
+// (a few ms on one machine; asserted under 10 s, far below the hours a bare media time gives
+// against a monotonic clock, so that a loaded machine cannot break it); stamped with the bare
+// media time, as before, it shows none (unknown).
 TEST(RoomView, AFileSourcesFaceShowsARealLatencyOnTheHud) {
   Room r;
   ASSERT_NO_FATAL_FAILURE(r.connect());
@@ -180,7 +182,7 @@ TEST(RoomView, AFileSourcesFaceShowsARealLatencyOnTheHud) {
   const auto vid = view->scene().user("vid")->stats.face, old = view->scene().user("old")->stats.face;
   ASSERT_TRUE(vid.latency_ms) << "a file source's latency is known";
   EXPECT_GE(*vid.latency_ms, 0.0);
-  EXPECT_LT(*vid.latency_ms, 1000.0);
+  EXPECT_LT(*vid.latency_ms, 10'000.0);
   EXPECT_FALSE(old.latency_ms) << "bare media times are on no clock of this machine";
   bool shown = false;
   for (const std::string& line : avatar::hud_lines(view->scene().hud_entries(2.0))) shown |= line.find(" ms ") != std::string::npos;
