@@ -63,7 +63,7 @@ TEST(ChannelStats, TypedSubscriptionsCountEachChannel) {
   EXPECT_EQ(snap[1].frames, 20u);
   EXPECT_EQ(snap[1].lost, 0u);
   EXPECT_GE(snap[1].latency.p50_ms, 0.0);
-  EXPECT_LT(snap[1].latency.p50_ms, kAliceAgeNs * 1e-6);
+  EXPECT_LT(snap[1].latency.p50_ms, snap[0].latency.p50_ms);  // fresh frames, against alice's stamped-old ones
   EXPECT_GT(snap[1].bytes, 0u);
 }
 

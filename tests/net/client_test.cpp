@@ -105,12 +105,10 @@ TEST(Client, ConnectionRefusedFailsFastWithTheUrl) {
   auto port = pick_free_port();
   ASSERT_TRUE(port);
   const std::string url = "nats://127.0.0.1:" + std::to_string(port.value());
-  // A refusal ends the attempt: it does not wait out the (long) connect timeout. The bound is
-  // half that timeout, not a speed: how fast is for bench/.
-  const auto t0 = Clock::now();
-  auto c = Client::connect(url, {.connect_timeout = std::chrono::milliseconds(30000)});
+  // A refusal ends the attempt: it does not wait out the connect timeout, an hour here, far past
+  // the test's own CTest timeout (which would fail it). How fast is for bench/.
+  auto c = Client::connect(url, {.connect_timeout = std::chrono::hours(1)});
   ASSERT_FALSE(c);
-  EXPECT_LT(Clock::now() - t0, std::chrono::milliseconds(15000));
   EXPECT_EQ(c.error().kind(), ErrorKind::kIo);
   EXPECT_EQ(c.error().source(), url);
   EXPECT_NE(c.error().what().find("connect"), std::string::npos) << c.error().message();

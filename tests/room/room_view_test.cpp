@@ -148,9 +148,8 @@ namespace {
 
 // Faces from a file source (a video's frames, times from 0) published at their own pace: sent as
 // the publisher's start + media time (face_publisher.h), the room's HUD shows a real latency
-// (a few ms on one machine; asserted under 10 s, far below the hours a bare media time gives
-// against a monotonic clock, so that a loaded machine cannot break it); stamped with the bare
-// media time, as before, it shows none (unknown).
+// (no more than the run itself took, against the hours a bare media time gives on a monotonic
+// clock); stamped with the bare media time, as before, it shows none (unknown).
 TEST(RoomView, AFileSourcesFaceShowsARealLatencyOnTheHud) {
   Room r;
   ASSERT_NO_FATAL_FAILURE(r.connect());
@@ -182,7 +181,9 @@ TEST(RoomView, AFileSourcesFaceShowsARealLatencyOnTheHud) {
   const auto vid = view->scene().user("vid")->stats.face, old = view->scene().user("old")->stats.face;
   ASSERT_TRUE(vid.latency_ms) << "a file source's latency is known";
   EXPECT_GE(*vid.latency_ms, 0.0);
-  EXPECT_LT(*vid.latency_ms, 10'000.0);
+  // Not above the time the whole publishing took: a frame's latency is within the run.
+  const double run_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_LT(*vid.latency_ms, run_ms);
   EXPECT_FALSE(old.latency_ms) << "bare media times are on no clock of this machine";
   bool shown = false;
   for (const std::string& line : avatar::hud_lines(view->scene().hud_entries(2.0))) shown |= line.find(" ms ") != std::string::npos;
